@@ -1,0 +1,12 @@
+# One Google Benchmark program per bench/bench_<kernel>.cpp, with the peer in the same binary;
+# bench/support/ratios.hpp prints the ours/peer ratios after the run.
+find_package(benchmark REQUIRED)
+file(GLOB RIGSENSE_BENCHES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp")
+foreach(bench_source IN LISTS RIGSENSE_BENCHES)
+  get_filename_component(name "${bench_source}" NAME_WE)
+  add_executable(${name} "${bench_source}")
+  target_link_libraries(${name} PRIVATE rigsense::core benchmark::benchmark)
+  target_include_directories(${name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/support" "${PROJECT_SOURCE_DIR}/tests/support")
+  target_compile_definitions(${name} PRIVATE RIGSENSE_DEFAULT_DATA_DIR="${RIGSENSE_DATA_DIR}"
+                                             RIGSENSE_DEFAULT_REFERENCE_DIR="${RIGSENSE_REFERENCE_DIR}")
+endforeach()

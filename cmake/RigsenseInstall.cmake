@@ -1,0 +1,15 @@
+# cmake --install exports rigsense::rigsense (headers) and rigsense::core (compiled parts).
+include(CMakePackageConfigHelpers)
+install(DIRECTORY include/rigsense DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS rigsense rigsense_core EXPORT rigsenseTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT rigsenseTargets NAMESPACE rigsense:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rigsense)
+configure_package_config_file(cmake/rigsenseConfig.cmake.in
+  "${CMAKE_CURRENT_BINARY_DIR}/rigsenseConfig.cmake"
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rigsense)
+write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/rigsenseConfigVersion.cmake"
+  COMPATIBILITY SameMinorVersion)
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/rigsenseConfig.cmake" "${CMAKE_CURRENT_BINARY_DIR}/rigsenseConfigVersion.cmake"
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rigsense)

@@ -1,0 +1,23 @@
+# ctest script: install the build tree to a scratch prefix and build + run examples/consumer
+# against it with find_package(rigsense), as a user's project would.
+set(prefix "${BUILD_DIR}/consumer-test/prefix")
+set(consumer_build "${BUILD_DIR}/consumer-test/build")
+file(REMOVE_RECURSE "${BUILD_DIR}/consumer-test")
+execute_process(COMMAND ${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix "${prefix}" RESULT_VARIABLE rc)
+if(rc)
+  message(FATAL_ERROR "cmake --install failed (${rc})")
+endif()
+execute_process(COMMAND ${CMAKE_COMMAND} -S "${SOURCE_DIR}/examples/consumer" -B "${consumer_build}"
+                        -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release RESULT_VARIABLE rc)
+if(rc)
+  message(FATAL_ERROR "configuring examples/consumer against ${prefix} failed (${rc})")
+endif()
+execute_process(COMMAND ${CMAKE_COMMAND} --build "${consumer_build}" -j2 RESULT_VARIABLE rc)
+if(rc)
+  message(FATAL_ERROR "building examples/consumer failed (${rc})")
+endif()
+execute_process(COMMAND "${consumer_build}/rigsense_consumer" RESULT_VARIABLE rc OUTPUT_VARIABLE out)
+message(STATUS "${out}")
+if(rc)
+  message(FATAL_ERROR "rigsense_consumer exited with ${rc}")
+endif()

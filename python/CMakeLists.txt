@@ -1,0 +1,35 @@
+# One extension module per python/src/<module>.cpp, named rigsense._<module>, so each module
+# builds (and fails) on its own. Types registered by one (RigidTransform, ...) are visible to
+# the others once imported (pybind11 shares its type registry within a process).
+# The build tree gets a complete importable package in ${RIGSENSE_PYTHON_BUILD_DIR}/rigsense (the
+# pure-Python files copied beside the extensions); setup.py sets RIGSENSE_PYTHON_OUTPUT_DIR.
+set(PYTHON_EXECUTABLE "${RIGSENSE_PYTHON}" CACHE FILEPATH "" FORCE)
+find_package(pybind11 2.6 CONFIG REQUIRED)
+
+set(RIGSENSE_PYTHON_OUTPUT_DIR "" CACHE PATH "Where the extensions go (default: the build tree's package)")
+if(RIGSENSE_PYTHON_OUTPUT_DIR)
+  set(package_dir "${RIGSENSE_PYTHON_OUTPUT_DIR}")
+else()
+  set(package_dir "${RIGSENSE_PYTHON_BUILD_DIR}/rigsense")
+  file(GLOB_RECURSE RIGSENSE_PY_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/rigsense/*")
+  add_custom_target(rigsense_python_package ALL
+    COMMAND ${CMAKE_COMMAND} -E copy_directory "${CMAKE_CURRENT_SOURCE_DIR}/rigsense" "${package_dir}"
+    DEPENDS ${RIGSENSE_PY_SOURCES}
+    COMMENT "Copying the rigsense Python package into the build tree")
+endif()
+
+add_custom_target(rigsense_python)
+file(GLOB RIGSENSE_BINDING_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
+foreach(binding_source IN LISTS RIGSENSE_BINDING_SOURCES)
+  get_filename_component(module "${binding_source}" NAME_WE)
+  pybind11_add_module(_${module} "${binding_source}")
+  target_link_libraries(_${module} PRIVATE rigsense::core)
+  target_include_directories(_${module} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")
+  target_compile_options(_${module} PRIVATE -Wall -Wextra)
+  target_compile_definitions(_${module} PRIVATE RIGSENSE_PY_MODULE=_${module})
+  set_target_properties(_${module} PROPERTIES LIBRARY_OUTPUT_DIRECTORY "${package_dir}")
+  if(TARGET rigsense_python_package)
+    add_dependencies(_${module} rigsense_python_package)
+  endif()
+  add_dependencies(rigsense_python _${module})
+endforeach()

@@ -1,0 +1,79 @@
+#pragma once
+// numpy <-> OpenCV without copies where the layout allows:
+//  - mat_view(): a cv::Mat header over a C-contiguous numpy array (the array must outlive it);
+//  - to_numpy(): a numpy array that owns a cv::Mat (its buffer is handed over, not copied).
+// Bad dtypes and shapes raise ValueError naming the argument.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <initializer_list>
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "rigsense/core/errors.hpp"
+
+namespace rigsense::python {
+namespace py = pybind11;
+
+inline int cv_depth_of(const py::dtype& dtype) {
+  if (dtype.is(py::dtype::of<uint8_t>())) return CV_8U;
+  if (dtype.is(py::dtype::of<int8_t>())) return CV_8S;
+  if (dtype.is(py::dtype::of<uint16_t>())) return CV_16U;
+  if (dtype.is(py::dtype::of<int16_t>())) return CV_16S;
+  if (dtype.is(py::dtype::of<int32_t>())) return CV_32S;
+  if (dtype.is(py::dtype::of<float>())) return CV_32F;
+  if (dtype.is(py::dtype::of<double>())) return CV_64F;
+  return -1;
+}
+
+inline std::string depth_name(int depth) {
+  switch (depth) {
+    case CV_8U: return "uint8";
+    case CV_8S: return "int8";
+    case CV_16U: return "uint16";
+    case CV_16S: return "int16";
+    case CV_32S: return "int32";
+    case CV_32F: return "float32";
+    case CV_64F: return "float64";
+    default: return "unsupported";
+  }
+}
+
+/// A cv::Mat over `array` (H, W) or (H, W, C), no copy. `allowed` lists the accepted OpenCV
+/// depths (CV_8U, ...); `channels` the accepted channel counts (empty: any up to 4).
+inline cv::Mat mat_view(const py::array& array, const char* argument, std::initializer_list<int> allowed,
+                        std::initializer_list<int> channels = {}) {
+  const int depth = cv_depth_of(array.dtype());
+  bool depth_ok = false;
+  std::string allowed_names;
+  for (int d : allowed) {
+    depth_ok = depth_ok || d == depth;
+    allowed_names += (allowed_names.empty() ? "" : " or ") + depth_name(d);
+  }
+  require(depth_ok, argument, "must have dtype ", allowed_names, ", got ", std::string(py::str(array.dtype())));
+  require(array.ndim() == 2 || array.ndim() == 3, argument, "must be a 2-D (H, W) or 3-D (H, W, C) array, got ",
+          array.ndim(), " dimensions");
+  require(array.size() > 0, argument, "is empty");
+  const int rows = int(array.shape(0)), cols = int(array.shape(1));
+  const int n_channels = array.ndim() == 3 ? int(array.shape(2)) : 1;
+  bool channels_ok = channels.size() == 0 ? (n_channels >= 1 && n_channels <= 4) : false;
+  for (int c : channels) channels_ok = channels_ok || c == n_channels;
+  require(channels_ok, argument, "has an unsupported channel count ", n_channels);
+  require(array.flags() & py::array::c_style, argument,
+          "must be C-contiguous (use numpy.ascontiguousarray); views with strides are not accepted");
+  return cv::Mat(rows, cols, CV_MAKETYPE(depth, n_channels), const_cast<void*>(array.data()));
+}
+
+/// A numpy array owning `mat` (moved onto the heap; the buffer is shared, not copied).
+/// Single-channel mats become (H, W), multi-channel (H, W, C).
+template <typename Element>
+py::array_t<Element> to_numpy(cv::Mat mat) {
+  RIGSENSE_ASSERT(mat.isContinuous());
+  auto* owner = new cv::Mat(std::move(mat));
+  py::capsule free_when_done(owner, [](void* p) { delete static_cast<cv::Mat*>(p); });
+  std::vector<py::ssize_t> shape{owner->rows, owner->cols};
+  if (owner->channels() > 1) shape.push_back(owner->channels());
+  return py::array_t<Element>(shape, reinterpret_cast<Element*>(owner->data), free_when_done);
+}
+
+}  // namespace rigsense::python

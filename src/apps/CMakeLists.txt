@@ -1,0 +1,12 @@
+# Command-line tools: one executable per src/apps/<tool>/main.cpp, named rigsense-<tool>.
+file(GLOB RIGSENSE_APP_DIRS LIST_DIRECTORIES true "${CMAKE_CURRENT_SOURCE_DIR}/*")
+foreach(app_dir IN LISTS RIGSENSE_APP_DIRS)
+  if(IS_DIRECTORY "${app_dir}" AND EXISTS "${app_dir}/main.cpp")
+    get_filename_component(tool "${app_dir}" NAME)
+    file(GLOB app_sources CONFIGURE_DEPENDS "${app_dir}/*.cpp")
+    add_executable(rigsense-${tool} ${app_sources})
+    target_link_libraries(rigsense-${tool} PRIVATE rigsense::core)
+    target_compile_options(rigsense-${tool} PRIVATE -Wall -Wextra)
+    install(TARGETS rigsense-${tool} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
+endforeach()

@@ -1,0 +1,42 @@
+# One GoogleTest executable per tests/cpp/<module>/test_<name>.cpp, discovered by ctest at test
+# time; one ctest entry per pytest file in python/tests, run with the built module on PYTHONPATH.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+file(GLOB_RECURSE RIGSENSE_CPP_TESTS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cpp/*/test_*.cpp")
+foreach(test_source IN LISTS RIGSENSE_CPP_TESTS)
+  get_filename_component(test_module "${test_source}" DIRECTORY)
+  get_filename_component(test_module "${test_module}" NAME)
+  get_filename_component(test_name "${test_source}" NAME_WE)
+  set(target "${test_module}_${test_name}")
+  add_executable(${target} "${test_source}")
+  target_link_libraries(${target} PRIVATE rigsense::core GTest::gtest GTest::gmock GTest::gtest_main)
+  target_include_directories(${target} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/support")
+  target_compile_definitions(${target} PRIVATE
+    RIGSENSE_DEFAULT_DATA_DIR="${RIGSENSE_DATA_DIR}"
+    RIGSENSE_DEFAULT_REFERENCE_DIR="${RIGSENSE_REFERENCE_DIR}"
+    RIGSENSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_compile_options(${target} PRIVATE -Wall -Wextra)
+  gtest_discover_tests(${target} DISCOVERY_MODE PRE_TEST TEST_PREFIX "${test_module}." DISCOVERY_TIMEOUT 60)
+endforeach()
+
+if(RIGSENSE_BUILD_PYTHON)
+  file(GLOB RIGSENSE_PY_TESTS CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/python/tests/test_*.py")
+  foreach(py_test IN LISTS RIGSENSE_PY_TESTS)
+    get_filename_component(name "${py_test}" NAME_WE)
+    add_test(NAME python.${name}
+             COMMAND ${RIGSENSE_PYTHON} -m pytest -q -p no:cacheprovider "${py_test}"
+             WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
+    set_tests_properties(python.${name} PROPERTIES
+      ENVIRONMENT "PYTHONPATH=${RIGSENSE_PYTHON_BUILD_DIR};RIGSENSE_DATA=${RIGSENSE_DATA_DIR};RIGSENSE_REFERENCE=${RIGSENSE_REFERENCE_DIR};RIGSENSE_BUILD_DIR=${PROJECT_BINARY_DIR}"
+      SKIP_RETURN_CODE 5)
+  endforeach()
+endif()
+
+# The installed tree works for a consumer: install to a scratch prefix, build examples/consumer.
+if(RIGSENSE_BUILD_APPS AND NOT RIGSENSE_SANITIZE)
+  add_test(NAME packaging.consumer_builds_against_install
+           COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   -P "${PROJECT_SOURCE_DIR}/cmake/TestConsumer.cmake")
+  set_tests_properties(packaging.consumer_builds_against_install PROPERTIES TIMEOUT 600)
+endif()
