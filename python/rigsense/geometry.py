@@ -14,3 +14,4 @@ from ._geometry import (  # noqa: F401
     register_depth,
     save_rig,
 )
+from ._pose import *  # noqa: F401,F403  (issue 3: EPnP, robust PnP, POSIT, rig calibration)

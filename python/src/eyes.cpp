@@ -1,0 +1,8 @@
+// rigsense._eyes: bindings (filled in by its module's issue).
+#include "module_common.hpp"
+#include "numpy_views.hpp"
+
+PYBIND11_MODULE(_eyes, m) {
+  rigsense::python::register_common(m);
+  m.doc() = "rigsense eyes compiled kernels";
+}
