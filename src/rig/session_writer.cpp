@@ -1,0 +1,289 @@
+// Writing a session folder as it is recorded (docs/session-format.md).
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+
+#include "rigsense/core/errors.hpp"
+#include "rigsense/rig/session_wav.hpp"
+#include "rigsense/rig/session_writer.hpp"
+
+namespace rigsense::rig {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+void SessionWriterOptions::check() const {
+  require(colour_format == "jpg" || colour_format == "png", "colour_format",
+          "must be \"jpg\" or \"png\", got \"", colour_format, "\"");
+  require(jpeg_quality >= 1 && jpeg_quality <= 100, "jpeg_quality", "must be in 1..100, got ", jpeg_quality);
+  require(std::isfinite(duration_s) && duration_s >= 0, "duration_s", "must be finite and >= 0, got ",
+          duration_s);
+  require(!name.empty(), "name", "must not be empty");
+}
+
+struct SessionWriter::OpenStream {
+  std::string sensor;
+  StreamKind kind = StreamKind::colour;
+  std::string name;
+  std::string relative;  ///< index (or WAV) path relative to the session root
+  std::ofstream index;
+  std::unique_ptr<WavWriter> wav;
+  double audio_start_s = 0;
+  std::int64_t count = 0;
+  std::optional<double> last_timestamp_s;
+  std::size_t columns = 0;
+};
+
+namespace {
+
+std::string number_text(double value) {
+  if (std::isnan(value)) return "nan";
+  std::ostringstream out;
+  out << std::setprecision(10) << value;
+  return out.str();
+}
+
+void write_text_atomically(const fs::path& path, const std::string& text) {
+  const fs::path temporary = path.string() + ".tmp";
+  {
+    std::ofstream out(temporary);
+    if (!out || !(out << text) || !out.flush()) throw FileError(path.string() + ": cannot write");
+  }
+  std::error_code error;
+  fs::rename(temporary, path, error);
+  if (error) throw FileError(path.string() + ": cannot replace (" + error.message() + ")");
+}
+
+void require_increasing(std::optional<double>& last, double timestamp_s, const std::string& stream) {
+  require(std::isfinite(timestamp_s), "timestamp_s", "must be finite (stream ", stream, ")");
+  require(!last || timestamp_s >= *last, "timestamp_s", "goes backwards in stream ", stream, ": ",
+          timestamp_s, " s after ", last.value_or(0.0), " s");
+  last = timestamp_s;
+}
+
+}  // namespace
+
+SessionWriter::SessionWriter(const fs::path& directory, const geometry::Rig& rig,
+                             const SessionWriterOptions& options)
+    : root_(fs::absolute(directory)), rig_(rig), options_(options) {
+  options_.check();
+  std::error_code error;
+  fs::create_directories(root_, error);
+  if (error) throw FileError(root_.string() + ": cannot create the session folder (" + error.message() + ")");
+  if (fs::exists(root_ / kSessionManifest)) {
+    throw FileError((root_ / kSessionManifest).string() +
+                    ": a session is already recorded here; choose a new folder");
+  }
+  geometry::save_rig(rig_, (root_ / "rig.json").string());
+  write_manifest();
+}
+
+SessionWriter::~SessionWriter() {
+  try {
+    close();
+  } catch (...) {
+    // A destructor must not throw; close() explicitly to see write errors.
+  }
+}
+
+void SessionWriter::require_sensor(const std::string& sensor) const {
+  (void)rig_.sensor(sensor);  // throws InvalidArgument naming the sensor and those the rig has
+}
+
+SessionWriter::OpenStream& SessionWriter::stream(const std::string& key) { return *streams_.at(key); }
+
+SessionWriter::OpenStream& SessionWriter::open_frame_stream(const std::string& sensor, StreamKind kind) {
+  const std::string key = sensor + "/" + to_string(kind);
+  auto it = streams_.find(key);
+  if (it != streams_.end()) return *it->second;
+  require_sensor(sensor);
+  auto s = std::make_unique<OpenStream>();
+  s->sensor = sensor;
+  s->kind = kind;
+  s->name = key;
+  s->relative = key + ".csv";
+  fs::create_directories(root_ / key);
+  s->index.open(root_ / s->relative);
+  if (!s->index) throw FileError((root_ / s->relative).string() + ": cannot create the stream index");
+  if (kind == StreamKind::skeleton) {
+    s->index << "timestamp_s,tracked";
+    for (const auto& joint : world::kJointNames)
+      s->index << ',' << joint << "_x," << joint << "_y," << joint << "_z";
+    s->index << '\n';
+  } else {
+    s->index << "frame,timestamp_s,file\n";
+  }
+  s->index.flush();
+  order_.push_back(key);
+  streams_[key] = std::move(s);
+  write_manifest();
+  return *streams_[key];
+}
+
+void SessionWriter::add_colour(const std::string& sensor, double timestamp_s, const cv::Mat& image) {
+  require(!image.empty() && image.depth() == CV_8U && (image.channels() == 3 || image.channels() == 1),
+          "image", "must be a non-empty 8-bit BGR or grey image");
+  std::lock_guard<std::mutex> lock(mutex_);
+  require(!closed_, "writer", "is closed");
+  OpenStream& s = open_frame_stream(sensor, StreamKind::colour);
+  require_increasing(s.last_timestamp_s, timestamp_s, s.name);
+  char file[32];
+  std::snprintf(file, sizeof file, "%06lld.%s", static_cast<long long>(s.count),
+                options_.colour_format.c_str());
+  std::vector<int> parameters;
+  if (options_.colour_format == "jpg") parameters = {cv::IMWRITE_JPEG_QUALITY, options_.jpeg_quality};
+  const fs::path path = root_ / s.name / file;
+  if (!cv::imwrite(path.string(), image, parameters))
+    throw FileError(path.string() + ": cannot write the image");
+  // The index line goes last: a reader never sees a frame whose image is not complete.
+  s.index << s.count << ',' << number_text(timestamp_s) << ',' << "colour/" << file << '\n';
+  s.index.flush();
+  ++s.count;
+}
+
+void SessionWriter::add_depth(const std::string& sensor, double timestamp_s, const cv::Mat& depth) {
+  require(!depth.empty() && depth.type() == CV_16UC1, "depth",
+          "must be a non-empty 16-bit single-channel image");
+  std::lock_guard<std::mutex> lock(mutex_);
+  require(!closed_, "writer", "is closed");
+  OpenStream& s = open_frame_stream(sensor, StreamKind::depth);
+  require_increasing(s.last_timestamp_s, timestamp_s, s.name);
+  char file[32];
+  std::snprintf(file, sizeof file, "%06lld.png", static_cast<long long>(s.count));
+  const fs::path path = root_ / s.name / file;
+  if (!cv::imwrite(path.string(), depth)) throw FileError(path.string() + ": cannot write the depth image");
+  s.index << s.count << ',' << number_text(timestamp_s) << ',' << "depth/" << file << '\n';
+  s.index.flush();
+  ++s.count;
+}
+
+void SessionWriter::add_audio(const std::string& sensor, double start_timestamp_s, const cv::Mat& samples,
+                              int sample_rate_hz) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  require(!closed_, "writer", "is closed");
+  const std::string key = sensor + "/audio";
+  auto it = streams_.find(key);
+  if (it == streams_.end()) {
+    require_sensor(sensor);
+    require(std::isfinite(start_timestamp_s), "start_timestamp_s", "must be finite");
+    auto s = std::make_unique<OpenStream>();
+    s->sensor = sensor;
+    s->kind = StreamKind::audio;
+    s->name = key;
+    s->relative = sensor + "/audio.wav";
+    s->audio_start_s = start_timestamp_s;
+    fs::create_directories(root_ / sensor);
+    s->wav = std::make_unique<WavWriter>(root_ / s->relative, sample_rate_hz, samples.cols);
+    order_.push_back(key);
+    it = streams_.emplace(key, std::move(s)).first;
+    write_manifest();
+  }
+  OpenStream& s = *it->second;
+  require(sample_rate_hz == s.wav->sample_rate_hz(), "sample_rate_hz", "must stay ", s.wav->sample_rate_hz(),
+          " Hz within a stream, got ", sample_rate_hz);
+  s.wav->append(samples);
+}
+
+void SessionWriter::add_skeleton(const std::string& sensor, double timestamp_s,
+                                 const world::Skeleton& skeleton) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  require(!closed_, "writer", "is closed");
+  OpenStream& s = open_frame_stream(sensor, StreamKind::skeleton);
+  require_increasing(s.last_timestamp_s, timestamp_s, s.name);
+  s.index << number_text(timestamp_s) << ',' << (skeleton.tracked ? 1 : 0);
+  for (const auto& joint : skeleton.joints) {
+    s.index << ',' << number_text(joint.x()) << ',' << number_text(joint.y()) << ','
+            << number_text(joint.z());
+  }
+  s.index << '\n';
+  s.index.flush();
+  ++s.count;
+}
+
+void SessionWriter::add_log(const std::string& name, double timestamp_s, const std::vector<double>& values,
+                            const std::vector<std::string>& columns) {
+  require(!name.empty() && name.find("..") == std::string::npos && name.front() != '/', "name",
+          "must be a relative name like \"results/getArmAngle\", got \"", name, "\"");
+  std::lock_guard<std::mutex> lock(mutex_);
+  require(!closed_, "writer", "is closed");
+  auto it = streams_.find("log:" + name);
+  if (it == streams_.end()) {
+    require(!columns.empty(), "columns", "must name the values of log ", name);
+    for (const auto& c : columns) {
+      require(!c.empty() && c.find(',') == std::string::npos, "columns",
+              "must be non-empty names without commas");
+    }
+    auto s = std::make_unique<OpenStream>();
+    s->kind = StreamKind::log;
+    s->name = name;
+    s->relative = name + ".csv";
+    s->columns = columns.size();
+    fs::create_directories((root_ / s->relative).parent_path());
+    s->index.open(root_ / s->relative);
+    if (!s->index) throw FileError((root_ / s->relative).string() + ": cannot create the log");
+    s->index << "timestamp_s";
+    for (const auto& c : columns) s->index << ',' << c;
+    s->index << '\n';
+    order_.push_back("log:" + name);
+    it = streams_.emplace("log:" + name, std::move(s)).first;
+    write_manifest();
+  }
+  OpenStream& s = *it->second;
+  require(values.size() == s.columns, "values", "log ", name, " has ", s.columns, " columns, got ",
+          values.size(), " values");
+  require_increasing(s.last_timestamp_s, timestamp_s, name);
+  s.index << number_text(timestamp_s);
+  for (double v : values) s.index << ',' << number_text(v);
+  s.index << '\n';
+  s.index.flush();
+  ++s.count;
+}
+
+void SessionWriter::set_duration(double duration_s) {
+  require(std::isfinite(duration_s) && duration_s >= 0, "duration_s", "must be finite and >= 0, got ",
+          duration_s);
+  std::lock_guard<std::mutex> lock(mutex_);
+  options_.duration_s = duration_s;
+  write_manifest();
+}
+
+void SessionWriter::write_manifest() {
+  json streams = json::array();
+  for (const auto& key : order_) {
+    const OpenStream& s = *streams_.at(key);
+    json entry = {{"kind", to_string(s.kind)}, {"name", s.name}};
+    if (!s.sensor.empty()) entry["sensor"] = s.sensor;
+    if (s.kind == StreamKind::audio) {
+      entry["file"] = s.relative;
+      entry["start_timestamp_s"] = s.audio_start_s;
+    } else {
+      entry["index"] = s.relative;
+    }
+    streams.push_back(entry);
+  }
+  const json manifest = {
+      {"format", kSessionFormatName},
+      {"version", kSessionFormatVersion},
+      {"name", options_.name},
+      {"rig", "rig.json"},
+      {"clock", "seconds on the session clock (the recording machine's steady clock, 0 = start)"},
+      {"duration_s", options_.duration_s},
+      {"streams", streams}};
+  write_text_atomically(root_ / kSessionManifest, manifest.dump(2) + "\n");
+}
+
+void SessionWriter::close() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (closed_) return;
+  closed_ = true;
+  for (auto& [key, s] : streams_) {
+    if (s->index.is_open()) s->index.close();
+    s->wav.reset();
+  }
+  write_manifest();
+}
+
+}  // namespace rigsense::rig

@@ -1,0 +1,233 @@
+// The session format round-trips through the writer and the reader, and bad sessions are
+// reported (file and line) while what is valid still replays.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <random>
+
+#include "rigsense/rig/session.hpp"
+#include "rigsense/rig/session_wav.hpp"
+#include "rigsense/rig/session_writer.hpp"
+
+namespace fs = std::filesystem;
+using namespace rigsense;
+using namespace rigsense::rig;
+
+namespace {
+
+geometry::Rig small_rig() {
+  geometry::Rig rig;
+  geometry::Intrinsics<double> K{500, 500, 160, 120, 0, 320, 240};
+  geometry::SensorCalibration camera;
+  camera.id = "camera0";
+  camera.kind = "camera";
+  camera.colour = geometry::PinholeCamera<double>(K);
+  geometry::SensorCalibration kinect = camera;
+  kinect.id = "kinect0";
+  kinect.kind = "kinect_v1";
+  kinect.depth = geometry::PinholeCamera<double>(K);
+  rig.sensors = {kinect, camera};
+  return rig;
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("rigsense_test_session_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  return dir;
+}
+
+world::Skeleton skeleton_at(double t) {
+  world::Skeleton s;
+  s.tracked = true;
+  for (int j = 0; j < world::kJointCount; ++j) s.joints[j] = Eigen::Vector3d(j * 0.1, t, -j * 0.01);
+  return s;
+}
+
+/// Writes a small session: 5 colour + 5 depth frames, 0.5 s of 4-channel audio, skeletons, a log.
+fs::path write_small_session(const std::string& name) {
+  const fs::path dir = fresh_dir(name);
+  SessionWriterOptions options;
+  options.name = name;
+  options.colour_format = "png";
+  SessionWriter writer(dir, small_rig(), options);
+  cv::RNG rng(7);
+  for (int i = 0; i < 5; ++i) {
+    const double t = 0.1 * i;
+    cv::Mat colour(240, 320, CV_8UC3);
+    rng.fill(colour, cv::RNG::UNIFORM, 0, 255);
+    writer.add_colour("camera0", t, colour);
+    cv::Mat depth(240, 320, CV_16UC1, cv::Scalar(1000 + i));
+    writer.add_depth("kinect0", t, depth);
+    writer.add_skeleton("kinect0", t, skeleton_at(t));
+    writer.add_log("results/getArmAngle", t, {1.0 * i, 2.0, 3.0, std::nan("")},
+                   {"le_deg", "la_deg", "re_deg", "ra_deg"});
+  }
+  cv::Mat audio(8000, 4, CV_32F);
+  for (int r = 0; r < audio.rows; ++r)
+    for (int c = 0; c < 4; ++c) audio.at<float>(r, c) = 0.5f * std::sin(0.01f * r + c);
+  writer.add_audio("kinect0", 0.0, audio.rowRange(0, 4000), 16000);
+  writer.add_audio("kinect0", 0.25, audio.rowRange(4000, 8000), 16000);
+  writer.set_duration(0.5);
+  writer.close();
+  return dir;
+}
+
+bool has_issue(const Session& session, const std::string& needle) {
+  for (const auto& issue : session.issues) {
+    if (issue.to_string().find(needle) != std::string::npos) return true;
+  }
+  return false;
+}
+
+std::string issues_text(const Session& session) {
+  std::string out;
+  for (const auto& i : session.issues) out += i.to_string() + "\n";
+  return out;
+}
+
+}  // namespace
+
+TEST(Session, RoundTripsEveryStream) {
+  const fs::path dir = write_small_session("roundtrip");
+  const Session session = open_session(dir);
+  EXPECT_TRUE(session.issues.empty()) << issues_text(session);
+  EXPECT_EQ(session.version, kSessionFormatVersion);
+  EXPECT_EQ(session.name, "roundtrip");
+  EXPECT_DOUBLE_EQ(session.duration_s, 0.5);
+  ASSERT_EQ(session.rig.sensors.size(), 2u);
+
+  const Stream* colour = session.find("camera0", StreamKind::colour);
+  ASSERT_NE(colour, nullptr);
+  ASSERT_EQ(colour->frames.size(), 5u);
+  EXPECT_DOUBLE_EQ(colour->frames[3].timestamp_s, 0.3);
+  EXPECT_EQ(read_colour(colour->frames[0]).size(), cv::Size(320, 240));
+
+  const Stream* depth = session.find("kinect0", StreamKind::depth);
+  ASSERT_NE(depth, nullptr);
+  ASSERT_EQ(depth->frames.size(), 5u);
+  EXPECT_EQ(read_depth(depth->frames[4]).at<std::uint16_t>(10, 10), 1004);
+
+  const Stream* skeleton = session.find("kinect0", StreamKind::skeleton);
+  ASSERT_NE(skeleton, nullptr);
+  ASSERT_EQ(skeleton->skeletons.size(), 5u);
+  EXPECT_NEAR((skeleton->skeletons[2].skeleton_in_sensor.joints[7] - skeleton_at(0.2).joints[7]).norm(), 0,
+              1e-9);
+
+  const Stream* audio = session.find("kinect0", StreamKind::audio);
+  ASSERT_NE(audio, nullptr);
+  ASSERT_TRUE(audio->audio.has_value());
+  EXPECT_EQ(audio->audio->frames, 8000);
+  EXPECT_EQ(audio->audio->channels, 4);
+  const AudioClip clip = read_audio(*audio->audio);
+  EXPECT_NEAR(clip.samples.at<float>(5000, 2), 0.5f * std::sin(0.01f * 5000 + 2), 1e-4);
+
+  const Stream* log = session.find_log("results/getArmAngle");
+  ASSERT_NE(log, nullptr);
+  ASSERT_EQ(log->rows.size(), 5u);
+  EXPECT_EQ(log->columns.size(), 4u);
+  EXPECT_DOUBLE_EQ(log->rows[4].values[0], 4.0);
+  EXPECT_TRUE(std::isnan(log->rows[4].values[3]));
+  fs::remove_all(dir);
+}
+
+TEST(Session, WriterRejectsBadInput) {
+  const fs::path dir = fresh_dir("writer_bad");
+  SessionWriter writer(dir, small_rig());
+  cv::Mat colour(10, 10, CV_8UC3, cv::Scalar(1, 2, 3));
+  writer.add_colour("camera0", 1.0, colour);
+  EXPECT_THROW(writer.add_colour("camera0", 0.5, colour), InvalidArgument);  // backwards
+  EXPECT_THROW(writer.add_colour("nosuchsensor", 2.0, colour), InvalidArgument);
+  EXPECT_THROW(writer.add_depth("kinect0", 1.0, colour), InvalidArgument);  // not 16-bit
+  writer.add_log("results/x", 0, {1}, {"a"});
+  EXPECT_THROW(writer.add_log("results/x", 1, {1, 2}, {"a"}), InvalidArgument);
+  writer.close();
+  EXPECT_THROW(SessionWriter(dir, small_rig()), FileError);  // folder already holds a session
+  fs::remove_all(dir);
+}
+
+TEST(Session, CutOffLastLineAndLastImageAreSkippedAndNamed) {
+  const fs::path dir = write_small_session("cutoff");
+  {
+    std::ofstream index(dir / "camera0/colour.csv", std::ios::app);
+    index << "5,0.5,colour/0000";  // a write cut off mid-line
+  }
+  {
+    // The last depth image cut off: keep only its first 100 bytes.
+    const fs::path last = dir / "kinect0/depth/000004.png";
+    std::ifstream in(last, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    in.close();
+    std::ofstream(last, std::ios::binary | std::ios::trunc) << bytes.substr(0, 100);
+  }
+  const Session session = open_session(dir);
+  EXPECT_EQ(session.find("camera0", StreamKind::colour)->frames.size(), 5u);
+  EXPECT_TRUE(has_issue(session, "colour.csv:7: cut-off last line")) << issues_text(session);
+  EXPECT_EQ(session.find("kinect0", StreamKind::depth)->frames.size(), 4u);
+  EXPECT_TRUE(has_issue(session, "000004.png: last image does not decode")) << issues_text(session);
+  fs::remove_all(dir);
+}
+
+TEST(Session, BackwardTimestampsAreSkippedWithTheirLine) {
+  const fs::path dir = write_small_session("backwards");
+  {
+    std::ofstream log(dir / "results/getArmAngle.csv", std::ios::app);
+    log << "0.2,9,9,9,9\n0.6,5,5,5,5\n";
+  }
+  const Session session = open_session(dir);
+  const Stream* log = session.find_log("results/getArmAngle");
+  ASSERT_EQ(log->rows.size(), 6u);  // the backward row (line 7) dropped, the next one kept
+  EXPECT_DOUBLE_EQ(log->rows.back().timestamp_s, 0.6);
+  EXPECT_TRUE(has_issue(session, "getArmAngle.csv:7: timestamp 0.2 s goes backwards"))
+      << issues_text(session);
+  fs::remove_all(dir);
+}
+
+TEST(Session, MissingStreamIsSkippedOthersReplay) {
+  const fs::path dir = write_small_session("missing");
+  fs::remove(dir / "kinect0/skeleton.csv");
+  const Session session = open_session(dir);
+  EXPECT_EQ(session.find("kinect0", StreamKind::skeleton), nullptr);
+  EXPECT_NE(session.find("camera0", StreamKind::colour), nullptr);
+  EXPECT_TRUE(has_issue(session, "skeleton.csv: missing stream kinect0/skeleton")) << issues_text(session);
+  SessionReadOptions strict;
+  strict.require_all_streams = true;
+  EXPECT_THROW(open_session(dir, strict), FileError);
+  fs::remove_all(dir);
+}
+
+TEST(Session, CutOffWavReadsTheCompleteFrames) {
+  const fs::path dir = write_small_session("wav");
+  const fs::path wav = dir / "kinect0/audio.wav";
+  fs::resize_file(wav, 44 + 4 * 2 * 1000 + 3);  // 1000 whole frames and a partial one
+  const Session session = open_session(dir);
+  const Stream* audio = session.find("kinect0", StreamKind::audio);
+  ASSERT_NE(audio, nullptr);
+  EXPECT_EQ(audio->audio->frames, 1000);
+  EXPECT_TRUE(has_issue(session, "audio.wav: header declares 64000 data bytes")) << issues_text(session);
+  EXPECT_EQ(read_audio(*audio->audio).samples.rows, 1000);
+  fs::remove_all(dir);
+}
+
+TEST(Session, UnknownVersionNamesFileAndLine) {
+  const fs::path dir = write_small_session("version");
+  std::ifstream in(dir / "session.json");
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  in.close();
+  const auto at = text.find("\"version\": 1");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 12, "\"version\": 7");
+  std::ofstream(dir / "session.json", std::ios::trunc) << text;
+  try {
+    open_session(dir);
+    FAIL() << "accepted version 7";
+  } catch (const FileError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("session.json:"), std::string::npos) << message;
+    EXPECT_NE(message.find("unknown version 7"), std::string::npos) << message;
+  }
+  EXPECT_THROW(open_session(dir / "nothing_here"), FileError);
+  fs::remove_all(dir);
+}
