@@ -76,6 +76,16 @@ birth_sigma_position, birth_sigma_velocity). merge_style: 'toolbox' (gaus_merge.
             return std::string(o.merge_style == MergeStyle::toolbox ? "toolbox" : "paper");
           },
           [](GmPhdOptions& o, const std::string& name) { o.merge_style = merge_style_from(name); })
+      .def_property(
+          "merged_label",
+          [](const GmPhdOptions& o) {
+            return std::string(o.merged_label == MergedLabel::heaviest ? "heaviest" : "oldest");
+          },
+          [](GmPhdOptions& o, const std::string& name) {
+            require(name == "heaviest" || name == "oldest", "merged_label",
+                    "must be 'heaviest' or 'oldest', got '", name, "'");
+            o.merged_label = name == "heaviest" ? MergedLabel::heaviest : MergedLabel::oldest;
+          })
       .def_readwrite("labelled", &GmPhdOptions::labelled)
       .def_property(
           "confirm_frames", [](const GmPhdOptions& o) { return o.tracks.confirm_frames; },
@@ -83,6 +93,12 @@ birth_sigma_position, birth_sigma_velocity). merge_style: 'toolbox' (gaus_merge.
       .def_property(
           "max_coast_frames", [](const GmPhdOptions& o) { return o.tracks.max_coast_frames; },
           [](GmPhdOptions& o, int v) { o.tracks.max_coast_frames = v; })
+      .def_property(
+          "confirm_weight", [](const GmPhdOptions& o) { return o.tracks.confirm_weight; },
+          [](GmPhdOptions& o, double v) { o.tracks.confirm_weight = v; })
+      .def_property(
+          "split_confirm_frames", [](const GmPhdOptions& o) { return o.tracks.split_confirm_frames; },
+          [](GmPhdOptions& o, int v) { o.tracks.split_confirm_frames = v; })
       .def_readwrite("measurement_birth", &GmPhdOptions::measurement_birth)
       .def_readwrite("birth_weight", &GmPhdOptions::birth_weight)
       .def_readwrite("birth_sigma_position", &GmPhdOptions::birth_sigma_position)

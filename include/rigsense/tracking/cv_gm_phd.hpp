@@ -32,6 +32,7 @@ struct GmPhdOptions {
   double extract_threshold = 0.5;
   double gate_threshold = kGate999TwoDof;  ///< 0: no gating
   MergeStyle merge_style = MergeStyle::toolbox;
+  MergedLabel merged_label = MergedLabel::heaviest;
   std::vector<BirthComponent> births;
   // labelled tracks (off: the oracle's round(w)-copies extraction)
   bool labelled = false;
@@ -86,6 +87,7 @@ struct GmPhdOptions {
     r.extract_threshold = extract_threshold;
     r.gate_threshold = gate_threshold;
     r.merge_style = merge_style;
+    r.merged_label = merged_label;
     return r;
   }
 

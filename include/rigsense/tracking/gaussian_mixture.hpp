@@ -60,11 +60,18 @@ void cap_components(ComponentList<N, Scalar>& components, int max_components) {
   components.resize(max_components);
 }
 
-/// Greedy heaviest-first merge (see the header comment); the merged component carries the label
-/// of the heaviest one it absorbed. Output is heaviest-first in merge order, like the oracle.
+/// Which label a merged component carries.
+enum class MergedLabel {
+  heaviest,  ///< the heaviest member's (report 001: "associated with the highest weight")
+  oldest,    ///< the smallest (oldest) member label: a birth or a clutter-made copy that merges
+             ///< back into a track never takes the track's identity away
+};
+
+/// Greedy heaviest-first merge (see the header comment). Output is heaviest-first in merge
+/// order, like the oracle.
 template <int N, typename Scalar>
 ComponentList<N, Scalar> merge_components(const ComponentList<N, Scalar>& in, Scalar threshold,
-                                          MergeStyle style) {
+                                          MergeStyle style, MergedLabel label_rule = MergedLabel::heaviest) {
   using Component = GaussianComponent<N, Scalar>;
   using State = typename Component::State;
   using Covariance = typename Component::Covariance;
@@ -121,6 +128,8 @@ ComponentList<N, Scalar> merge_components(const ComponentList<N, Scalar>& in, Sc
       merged.mean += in[i].weight * in[i].mean;
       merged.cov += in[i].weight * in[i].cov;
       used[i] = 1;
+      if (label_rule == MergedLabel::oldest && in[i].label != 0 && in[i].label < merged.label)
+        merged.label = in[i].label;
     }
     merged.mean /= merged.weight;
     if (style == MergeStyle::paper) {

@@ -61,6 +61,7 @@ struct ReductionOptions {
   double extract_threshold = 0.5;
   double gate_threshold = kGate999TwoDof;  ///< squared Mahalanobis; 0 turns gating off
   MergeStyle merge_style = MergeStyle::toolbox;
+  MergedLabel merged_label = MergedLabel::heaviest;
 
   void check() const {
     require(prune_threshold >= 0 && std::isfinite(prune_threshold), "prune_threshold", "must be >= 0, got ",
@@ -228,8 +229,8 @@ class GmPhdFilter {
     }
     report.n_after_update = n_after_update;
     report.n_after_prune = int(updated.size());
-    components_ =
-        merge_components<N, Scalar>(updated, Scalar(reduction_.merge_threshold), reduction_.merge_style);
+    components_ = merge_components<N, Scalar>(updated, Scalar(reduction_.merge_threshold),
+                                              reduction_.merge_style, reduction_.merged_label);
     report.n_after_merge = int(components_.size());
     cap_components<N, Scalar>(components_, reduction_.max_components);
     report.n_components = int(components_.size());

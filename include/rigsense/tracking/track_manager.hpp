@@ -22,10 +22,19 @@ namespace rigsense::tracking {
 struct TrackOptions {
   int confirm_frames = 2;    ///< consecutive extractions before a label is reported
   int max_coast_frames = 2;  ///< frames a confirmed track is reported without an extraction
+  /// A label whose weight reaches this is confirmed at once (a birth the model is sure of);
+  /// above 1 (the default) turns this off.
+  double confirm_weight = 2.0;
+  /// Consecutive extractions a label needs when it was split off a duplicate (a component that
+  /// shared its label with a heavier one: usually clutter next to a track, sometimes two
+  /// targets parting).
+  int split_confirm_frames = 2;
 
   void check() const {
     require(confirm_frames >= 1, "confirm_frames", "must be >= 1, got ", confirm_frames);
     require(max_coast_frames >= 0, "max_coast_frames", "must be >= 0, got ", max_coast_frames);
+    require(split_confirm_frames >= 1, "split_confirm_frames", "must be >= 1, got ", split_confirm_frames);
+    require(confirm_weight > 0, "confirm_weight", "must be positive, got ", confirm_weight);
   }
 };
 
@@ -64,8 +73,12 @@ class TrackManager {
       if (!inserted && components[i].weight > components[it->second].weight) it->second = i;
     }
     std::unordered_map<TrackLabel, char> seen;
+    std::unordered_map<TrackLabel, char> split_off;  // labels handed to duplicates this frame
     for (const int i : extracted) {
-      if (!seen.emplace(components[i].label, 1).second) components[i].label = next_label++;
+      if (!seen.emplace(components[i].label, 1).second) {
+        components[i].label = next_label++;
+        split_off[components[i].label] = 1;
+      }
       seen[components[i].label] = 1;
     }
 
@@ -74,11 +87,14 @@ class TrackManager {
     for (const int i : extracted) {
       const auto& c = components[i];
       Record record;
+      record.needed = options_.confirm_frames;
       const auto old = records_.find(c.label);
       if (old != records_.end()) record = old->second;
+      if (split_off.count(c.label)) record.needed = options_.split_confirm_frames;
       record.hits += 1;
       record.misses = 0;
-      record.confirmed = record.confirmed || record.hits >= options_.confirm_frames;
+      record.confirmed =
+          record.confirmed || record.hits >= record.needed || c.weight >= options_.confirm_weight;
       next_records[c.label] = record;
       if (record.confirmed) out.push_back(estimate_of(c, 0));
     }
@@ -101,6 +117,7 @@ class TrackManager {
  private:
   struct Record {
     int hits = 0, misses = 0;
+    int needed = 0;  ///< extractions before confirmation
     bool confirmed = false;
   };
   static TrackEstimate<N, Scalar> estimate_of(const GaussianComponent<N, Scalar>& c, int misses) {
