@@ -59,7 +59,8 @@ inline int run_with_ratios(int argc, char** argv, const std::vector<Ratio>& rati
     std::string goal = "-";
     if (ratio.goal_max > 0) {
       char text[64];
-      std::snprintf(text, sizeof text, "<= %.2f %s", ratio.goal_max, value <= ratio.goal_max ? "met" : "NOT MET");
+      std::snprintf(text, sizeof text, "<= %.2f %s", ratio.goal_max,
+                    value <= ratio.goal_max ? "met" : "NOT MET");
       goal = text;
     }
     std::printf("%-52s / %-38s %9.3f  %s %s\n", ratio.numerator.c_str(), ratio.denominator.c_str(), value,

@@ -14,7 +14,9 @@ int main() {
   const Rig rig = parse_rig(R"({"version": 1, "sensors": [{"id": "kinect0", "kind": "kinect_v1",
       "intrinsics": {"width": 640, "height": 480, "fx": 525, "fy": 525, "cx": 319.5, "cy": 239.5},
       "world_from_sensor": {"R": [[1,0,0],[0,1,0],[0,0,1]], "t": [0, 0, 1]}}]})");
-  const Eigen::Vector3d x_in_world = rig.sensor("kinect0").world_from_sensor * Eigen::Vector3d(centre[0], centre[1], centre[2]);
-  std::cout << "rigsense " << rigsense::version() << ": centre pixel at " << x_in_world.transpose() << " m in the world\n";
+  const Eigen::Vector3d x_in_world =
+      rig.sensor("kinect0").world_from_sensor * Eigen::Vector3d(centre[0], centre[1], centre[2]);
+  std::cout << "rigsense " << rigsense::version() << ": centre pixel at " << x_in_world.transpose()
+            << " m in the world\n";
   return (x_in_world.z() > 2.99 && x_in_world.z() < 3.01) ? 0 : 1;
 }

@@ -4,11 +4,11 @@
 
 #include "module_common.hpp"
 #include "numpy_views.hpp"
+#include "rigsense/core/version.hpp"
 #include "rigsense/geometry/backproject.hpp"
 #include "rigsense/geometry/reference_depth.hpp"
 #include "rigsense/geometry/register_depth.hpp"
 #include "rigsense/geometry/rig.hpp"
-#include "rigsense/core/version.hpp"
 #include "rigsense/geometry/rigid_transform.hpp"
 
 namespace rigsense::python {
@@ -19,7 +19,8 @@ using Transform = RigidTransform<double>;
 using PointsD = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
 using PixelsD = Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>;
 
-Intrinsics<double> intrinsics_from(const Eigen::Matrix3d& K, const char* argument, int width = 0, int height = 0) {
+Intrinsics<double> intrinsics_from(const Eigen::Matrix3d& K, const char* argument, int width = 0,
+                                   int height = 0) {
   try {
     return Intrinsics<double>::from_matrix(K, width, height);
   } catch (const InvalidArgument& e) {
@@ -27,7 +28,8 @@ Intrinsics<double> intrinsics_from(const Eigen::Matrix3d& K, const char* argumen
   }
 }
 
-Distortion<double> distortion_from(const std::optional<std::vector<double>>& coefficients, const char* argument) {
+Distortion<double> distortion_from(const std::optional<std::vector<double>>& coefficients,
+                                   const char* argument) {
   Distortion<double> d;
   if (!coefficients) return d;
   require(coefficients->size() <= 8, argument, "takes up to 8 coefficients (k1 k2 p1 p2 k3 k4 k5 k6), got ",
@@ -43,7 +45,8 @@ Transform transform_from(const py::object& object, const char* argument) {
   require(bool(matrix) && matrix.ndim() == 2 && matrix.shape(0) == 4 && matrix.shape(1) == 4, argument,
           "must be a RigidTransform or a 4x4 matrix");
   try {
-    return Transform::from_matrix(Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(matrix.data()));
+    return Transform::from_matrix(
+        Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(matrix.data()));
   } catch (const InvalidArgument& e) {
     throw InvalidArgument(std::string(argument) + ": " + e.what());
   }
@@ -70,8 +73,16 @@ t : (3,) float64, metres (zero if omitted)
              return Transform(R.value_or(Eigen::Matrix3d::Identity()), t.value_or(Eigen::Vector3d::Zero()));
            }),
            py::arg("R") = py::none(), py::arg("t") = py::none())
-      .def_static("from_matrix", [](const Eigen::Matrix4d& T) { return Transform::from_matrix(T); }, py::arg("T"),
-                  "From a 4x4 homogeneous matrix.")
+      .def_static(
+          "from_approximate_rotation",
+          [](const Eigen::Matrix3d& R, const Eigen::Vector3d& t, double tolerance) {
+            return Transform::from_approximate_rotation(R, t, tolerance);
+          },
+          py::arg("R"), py::arg("t"), py::arg("tolerance") = 1e-2,
+          "The nearest rotation to R (SVD), for matrices printed with few decimals.")
+      .def_static(
+          "from_matrix", [](const Eigen::Matrix4d& T) { return Transform::from_matrix(T); }, py::arg("T"),
+          "From a 4x4 homogeneous matrix.")
       .def_static(
           "from_quaternion",
           [](const Eigen::Vector4d& wxyz, const Eigen::Vector3d& t) {
@@ -84,17 +95,20 @@ t : (3,) float64, metres (zero if omitted)
       .def_property_readonly("t", &Transform::translation)
       .def_property_readonly("matrix", &Transform::matrix, "The 4x4 homogeneous matrix.")
       .def_property_readonly(
-          "quaternion", [](const Transform& T) {
+          "quaternion",
+          [](const Transform& T) {
             const auto q = T.quaternion();
             return Eigen::Vector4d(q.w(), q.x(), q.y(), q.z());
           },
           "(w, x, y, z)")
       .def_property_readonly("axis_angle", &Transform::axis_angle, "Rotation vector in radians.")
       .def("inverse", &Transform::inverse, "b_from_a from a_from_b.")
-      .def("__mul__", [](const Transform& a, const Transform& b) { return a * b; }, py::is_operator())
+      .def(
+          "__mul__", [](const Transform& a, const Transform& b) { return a * b; }, py::is_operator())
       .def(
           "__mul__",
-          [](const Transform& T, const py::array_t<double, py::array::c_style | py::array::forcecast>& points) -> py::object {
+          [](const Transform& T,
+             const py::array_t<double, py::array::c_style | py::array::forcecast>& points) -> py::object {
             if (points.ndim() == 1) {
               require(points.shape(0) == 3, "points", "a single point must have 3 coordinates");
               return py::cast(Eigen::Vector3d(T * Eigen::Vector3d(points.at(0), points.at(1), points.at(2))));
@@ -103,14 +117,17 @@ t : (3,) float64, metres (zero if omitted)
             return py::cast(T.apply(Eigen::Map<const PointsD>(points.data(), points.shape(0), 3)));
           },
           py::is_operator())
-      .def("apply", [](const Transform& T, const Eigen::Ref<const PointsD>& points) { return T.apply(points); },
-           py::arg("points"), "Moves (N, 3) points: returns (N, 3).")
-      .def("rotation_angle_to", &Transform::rotation_angle_to, py::arg("other"), "Angle (radians) between rotations.")
+      .def(
+          "apply",
+          [](const Transform& T, const Eigen::Ref<const PointsD>& points) { return T.apply(points); },
+          py::arg("points"), "Moves (N, 3) points: returns (N, 3).")
+      .def("rotation_angle_to", &Transform::rotation_angle_to, py::arg("other"),
+           "Angle (radians) between rotations.")
       .def("__repr__", [](const Transform& T) {
         std::ostringstream out;
         out << "RigidTransform(R=" << T.rotation().format(Eigen::IOFormat(6, 0, ", ", "; ", "", "", "[", "]"))
-            << ", t=" << T.translation().transpose().format(Eigen::IOFormat(6, 0, ", ", ", ", "", "", "[", "]"))
-            << ")";
+            << ", t="
+            << T.translation().transpose().format(Eigen::IOFormat(6, 0, ", ", ", ", "", "", "[", "]")) << ")";
         return out.str();
       });
 
@@ -123,22 +140,27 @@ K : (3, 3) camera matrix [[fx, s, cx], [0, fy, cy], [0, 0, 1]]
 dist : up to 8 distortion coefficients in OpenCV's order (none: no distortion)
 width, height : image size in pixels
 )doc")
-      .def(py::init([](const Eigen::Matrix3d& K, std::optional<std::vector<double>> dist, int width, int height) {
-             return PinholeCamera<double>(intrinsics_from(K, "K", width, height), distortion_from(dist, "dist"));
-           }),
+      .def(py::init(
+               [](const Eigen::Matrix3d& K, std::optional<std::vector<double>> dist, int width, int height) {
+                 return PinholeCamera<double>(intrinsics_from(K, "K", width, height),
+                                              distortion_from(dist, "dist"));
+               }),
            py::arg("K"), py::arg("dist") = py::none(), py::arg("width") = 0, py::arg("height") = 0)
       .def_property_readonly("K", [](const PinholeCamera<double>& c) { return c.intrinsics().matrix(); })
-      .def_property_readonly("dist", [](const PinholeCamera<double>& c) { return c.distortion().coefficients; })
+      .def_property_readonly("dist",
+                             [](const PinholeCamera<double>& c) { return c.distortion().coefficients; })
       .def_property_readonly("width", [](const PinholeCamera<double>& c) { return c.intrinsics().width; })
       .def_property_readonly("height", [](const PinholeCamera<double>& c) { return c.intrinsics().height; })
       .def(
           "project",
           [](const PinholeCamera<double>& c, const Eigen::Ref<const PointsD>& points_in_cam) {
             PixelsD pixels(points_in_cam.rows(), 2);
-            for (Eigen::Index i = 0; i < points_in_cam.rows(); ++i) pixels.row(i) = c.project(points_in_cam.row(i).transpose());
+            for (Eigen::Index i = 0; i < points_in_cam.rows(); ++i)
+              pixels.row(i) = c.project(points_in_cam.row(i).transpose());
             return pixels;
           },
-          py::arg("points_in_cam"), "(N, 3) points in the camera frame -> (N, 2) pixels (NaN behind the camera).")
+          py::arg("points_in_cam"),
+          "(N, 3) points in the camera frame -> (N, 2) pixels (NaN behind the camera).")
       .def(
           "unproject",
           [](const PinholeCamera<double>& c, const Eigen::Ref<const PixelsD>& pixels,
@@ -156,19 +178,21 @@ width, height : image size in pixels
           "undistort_pixels",
           [](const PinholeCamera<double>& c, const Eigen::Ref<const PixelsD>& pixels) {
             PixelsD out(pixels.rows(), 2);
-            for (Eigen::Index i = 0; i < pixels.rows(); ++i) out.row(i) = c.undistort_pixel(pixels.row(i).transpose());
+            for (Eigen::Index i = 0; i < pixels.rows(); ++i)
+              out.row(i) = c.undistort_pixel(pixels.row(i).transpose());
             return out;
           },
           py::arg("pixels"));
 
   m.def(
       "backproject",
-      [](const py::array& depth, const Eigen::Matrix3d& K, double depth_scale, double min_depth_m, double max_depth_m,
-         std::optional<std::vector<double>> dist) {
+      [](const py::array& depth, const Eigen::Matrix3d& K, double depth_scale, double min_depth_m,
+         double max_depth_m, std::optional<std::vector<double>> dist) {
         const cv::Mat depth_view = mat_view(depth, "depth", {CV_16U, CV_32F}, {1});
         Intrinsics<double> intrinsics = intrinsics_from(K, "K", depth_view.cols, depth_view.rows);
-        const DepthBackprojector backprojector(PinholeCamera<double>(intrinsics, distortion_from(dist, "dist")),
-                                               encoding_from(depth_scale, min_depth_m, max_depth_m));
+        const DepthBackprojector backprojector(
+            PinholeCamera<double>(intrinsics, distortion_from(dist, "dist")),
+            encoding_from(depth_scale, min_depth_m, max_depth_m));
         cv::Mat cloud;
         {
           py::gil_scoped_release release;
@@ -202,10 +226,11 @@ Returns
          std::optional<std::vector<double>> dist_depth, std::optional<std::vector<double>> dist_color,
          bool fill_cracks, double min_depth_m, double max_depth_m) {
         const cv::Mat depth_view = mat_view(depth, "depth", {CV_16U, CV_32F}, {1});
-        require(color_size.first > 0 && color_size.second > 0, "color_size", "must be (width, height) > 0, got (",
-                color_size.first, ", ", color_size.second, ")");
-        const PinholeCamera<double> depth_camera(intrinsics_from(K_depth, "K_depth", depth_view.cols, depth_view.rows),
-                                                 distortion_from(dist_depth, "dist_depth"));
+        require(color_size.first > 0 && color_size.second > 0, "color_size",
+                "must be (width, height) > 0, got (", color_size.first, ", ", color_size.second, ")");
+        const PinholeCamera<double> depth_camera(
+            intrinsics_from(K_depth, "K_depth", depth_view.cols, depth_view.rows),
+            distortion_from(dist_depth, "dist_depth"));
         const PinholeCamera<double> colour_camera(
             intrinsics_from(K_color, "K_color", color_size.first, color_size.second),
             distortion_from(dist_color, "dist_color"));
@@ -222,9 +247,9 @@ Returns
         }
         return to_numpy<float>(std::move(registered));
       },
-      py::arg("depth"), py::arg("K_depth"), py::arg("K_color"), py::arg("color_from_depth"), py::arg("color_size"),
-      py::arg("depth_scale") = 1000.0, py::arg("dist_depth") = py::none(), py::arg("dist_color") = py::none(),
-      py::arg("fill_cracks") = false, py::arg("min_depth_m") = 0.0,
+      py::arg("depth"), py::arg("K_depth"), py::arg("K_color"), py::arg("color_from_depth"),
+      py::arg("color_size"), py::arg("depth_scale") = 1000.0, py::arg("dist_depth") = py::none(),
+      py::arg("dist_color") = py::none(), py::arg("fill_cracks") = false, py::arg("min_depth_m") = 0.0,
       py::arg("max_depth_m") = std::numeric_limits<double>::infinity(),
       R"doc(
 Depth image -> depth on the colour camera's grid, z-buffered (the nearest surface wins).
@@ -251,7 +276,8 @@ Returns
         return point_at_reference_depth<double>(pixel, camera, world_from_cam, reference_in_world);
       },
       py::arg("pixel"), py::arg("camera"), py::arg("world_from_cam"), py::arg("reference_in_world"),
-      "Report 001 eq 5-4: the world point of a pixel at the depth of a known reference point (None if behind).");
+      "Report 001 eq 5-4: the world point of a pixel at the depth of a known reference point (None if "
+      "behind).");
 
   py::class_<SensorCalibration>(m, "SensorCalibration")
       .def_readonly("id", &SensorCalibration::id)
@@ -259,7 +285,8 @@ Returns
       .def_readonly("colour", &SensorCalibration::colour)
       .def_readonly("depth", &SensorCalibration::depth)
       .def_readonly("colour_from_depth", &SensorCalibration::colour_from_depth)
-      .def_property_readonly("depth_scale", [](const SensorCalibration& s) { return s.depth_encoding.depth_scale; })
+      .def_property_readonly("depth_scale",
+                             [](const SensorCalibration& s) { return s.depth_encoding.depth_scale; })
       .def_readonly("world_from_sensor", &SensorCalibration::world_from_sensor);
   py::class_<Rig>(m, "Rig")
       .def_readonly("version", &Rig::version)

@@ -28,14 +28,22 @@ inline int cv_depth_of(const py::dtype& dtype) {
 
 inline std::string depth_name(int depth) {
   switch (depth) {
-    case CV_8U: return "uint8";
-    case CV_8S: return "int8";
-    case CV_16U: return "uint16";
-    case CV_16S: return "int16";
-    case CV_32S: return "int32";
-    case CV_32F: return "float32";
-    case CV_64F: return "float64";
-    default: return "unsupported";
+    case CV_8U:
+      return "uint8";
+    case CV_8S:
+      return "int8";
+    case CV_16U:
+      return "uint16";
+    case CV_16S:
+      return "int16";
+    case CV_32S:
+      return "int32";
+    case CV_32F:
+      return "float32";
+    case CV_64F:
+      return "float64";
+    default:
+      return "unsupported";
   }
 }
 
@@ -50,9 +58,10 @@ inline cv::Mat mat_view(const py::array& array, const char* argument, std::initi
     depth_ok = depth_ok || d == depth;
     allowed_names += (allowed_names.empty() ? "" : " or ") + depth_name(d);
   }
-  require(depth_ok, argument, "must have dtype ", allowed_names, ", got ", std::string(py::str(array.dtype())));
-  require(array.ndim() == 2 || array.ndim() == 3, argument, "must be a 2-D (H, W) or 3-D (H, W, C) array, got ",
-          array.ndim(), " dimensions");
+  require(depth_ok, argument, "must have dtype ", allowed_names, ", got ",
+          std::string(py::str(array.dtype())));
+  require(array.ndim() == 2 || array.ndim() == 3, argument,
+          "must be a 2-D (H, W) or 3-D (H, W, C) array, got ", array.ndim(), " dimensions");
   require(array.size() > 0, argument, "is empty");
   const int rows = int(array.shape(0)), cols = int(array.shape(1));
   const int n_channels = array.ndim() == 3 ? int(array.shape(2)) : 1;

@@ -42,7 +42,8 @@ PinholeCamera<double> parse_camera(const json& j, const std::string& origin, con
   Distortion<double> distortion;
   if (j.contains("distortion")) {
     const json& d = j["distortion"];
-    if (!d.is_array() || d.size() > 8) fail(origin, where + ".distortion", "must be an array of up to 8 numbers (k1 k2 p1 p2 k3 k4 k5 k6)");
+    if (!d.is_array() || d.size() > 8)
+      fail(origin, where + ".distortion", "must be an array of up to 8 numbers (k1 k2 p1 p2 k3 k4 k5 k6)");
     for (size_t i = 0; i < d.size(); ++i) {
       if (!d[i].is_number()) fail(origin, where + ".distortion", "must hold numbers only");
       distortion.coefficients[i] = d[i].get<double>();
@@ -57,10 +58,10 @@ PinholeCamera<double> parse_camera(const json& j, const std::string& origin, con
 
 json camera_to_json(const PinholeCamera<double>& camera) {
   const auto& K = camera.intrinsics();
-  json j = {{"width", K.width}, {"height", K.height}, {"fx", K.fx}, {"fy", K.fy},
+  json j = {{"width", K.width}, {"height", K.height}, {"fx", K.fx},    {"fy", K.fy},
             {"cx", K.cx},       {"cy", K.cy},         {"skew", K.skew}};
-  j["distortion"] = std::vector<double>(camera.distortion().coefficients.begin(),
-                                        camera.distortion().coefficients.end());
+  j["distortion"] =
+      std::vector<double>(camera.distortion().coefficients.begin(), camera.distortion().coefficients.end());
   return j;
 }
 
@@ -84,10 +85,7 @@ RigidTransform<double> parse_transform(const json& j, const std::string& origin,
   }
   try {
     // Calibrations printed to 5 decimals (report 001 Table 5.1) are orthonormal to ~1e-4 only.
-    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(rotation, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    const double tolerance = 1e-3;
-    RigidTransform<double> checked(rotation, translation, tolerance);
-    return RigidTransform<double>(svd.matrixU() * svd.matrixV().transpose(), translation);
+    return RigidTransform<double>::from_approximate_rotation(rotation, translation);
   } catch (const InvalidArgument& e) {
     fail(origin, where, e.what());
   }
@@ -124,8 +122,9 @@ Rig parse_rig(const std::string& json_text, const std::string& origin) {
   Rig rig;
   rig.version = int(number(root, "version", origin, "rig"));
   if (rig.version != Rig::kFormatVersion) {
-    fail(origin, "rig.version", "unknown version " + std::to_string(rig.version) + " (this build reads version " +
-                                    std::to_string(Rig::kFormatVersion) + ")");
+    fail(origin, "rig.version",
+         "unknown version " + std::to_string(rig.version) + " (this build reads version " +
+             std::to_string(Rig::kFormatVersion) + ")");
   }
   if (root.contains("world_frame")) rig.world_frame = root["world_frame"].get<std::string>();
   const json& sensors = field(root, "sensors", origin, "rig");
@@ -135,7 +134,8 @@ Rig parse_rig(const std::string& json_text, const std::string& origin) {
     const json& s = sensors[i];
     SensorCalibration sensor;
     const json& id = field(s, "id", origin, where);
-    if (!id.is_string() || id.get<std::string>().empty()) fail(origin, where + ".id", "must be a non-empty string");
+    if (!id.is_string() || id.get<std::string>().empty())
+      fail(origin, where + ".id", "must be a non-empty string");
     sensor.id = id.get<std::string>();
     for (const auto& other : rig.sensors) {
       if (other.id == sensor.id) fail(origin, where + ".id", "duplicate sensor id '" + sensor.id + "'");
@@ -146,11 +146,12 @@ Rig parse_rig(const std::string& json_text, const std::string& origin) {
       sensor.depth = parse_camera(s["depth_intrinsics"], origin, where + ".depth_intrinsics");
     }
     if (s.contains("colour_from_depth")) {
-      sensor.colour_from_depth = parse_transform(s["colour_from_depth"], origin, where + ".colour_from_depth");
+      sensor.colour_from_depth =
+          parse_transform(s["colour_from_depth"], origin, where + ".colour_from_depth");
     }
     sensor.depth_encoding.depth_scale = number(s, "depth_scale", origin, where, 1000.0);
-    sensor.world_from_sensor = parse_transform(field(s, "world_from_sensor", origin, where), origin,
-                                               where + ".world_from_sensor");
+    sensor.world_from_sensor =
+        parse_transform(field(s, "world_from_sensor", origin, where), origin, where + ".world_from_sensor");
     rig.sensors.push_back(std::move(sensor));
   }
   return rig;
@@ -167,7 +168,9 @@ Rig load_rig(const std::string& path) {
 std::string rig_to_json(const Rig& rig) {
   json root = {{"version", rig.version}, {"world_frame", rig.world_frame}, {"sensors", json::array()}};
   for (const auto& s : rig.sensors) {
-    json j = {{"id", s.id}, {"kind", s.kind}, {"intrinsics", camera_to_json(s.colour)},
+    json j = {{"id", s.id},
+              {"kind", s.kind},
+              {"intrinsics", camera_to_json(s.colour)},
               {"world_from_sensor", transform_to_json(s.world_from_sensor)},
               {"depth_scale", s.depth_encoding.depth_scale}};
     if (s.depth) j["depth_intrinsics"] = camera_to_json(*s.depth);
@@ -185,7 +188,8 @@ void save_rig(const Rig& rig, const std::string& path) {
     out << rig_to_json(rig);
     if (!out.flush()) throw FileError(path + ": write failed");
   }
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) throw FileError(path + ": cannot replace the rig file");
+  if (std::rename(temporary.c_str(), path.c_str()) != 0)
+    throw FileError(path + ": cannot replace the rig file");
 }
 
 }  // namespace rigsense::geometry

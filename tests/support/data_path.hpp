@@ -30,10 +30,10 @@ inline std::optional<std::filesystem::path> reference_path(const std::string& re
 }  // namespace rigsense::testing
 
 /// Skips the current test when `relative` is absent from the data folder; binds the path.
-#define RIGSENSE_REQUIRE_DATA(variable, relative)                                                      \
-  const auto variable##_optional = ::rigsense::testing::data_path(relative);                          \
-  if (!variable##_optional) {                                                                          \
-    GTEST_SKIP() << "real data absent: " << relative << " not found under RIGSENSE_DATA (default "    \
-                 << RIGSENSE_DEFAULT_DATA_DIR << ")";                                                 \
-  }                                                                                                    \
+#define RIGSENSE_REQUIRE_DATA(variable, relative)                                                  \
+  const auto variable##_optional = ::rigsense::testing::data_path(relative);                       \
+  if (!variable##_optional) {                                                                      \
+    GTEST_SKIP() << "real data absent: " << relative << " not found under RIGSENSE_DATA (default " \
+                 << RIGSENSE_DEFAULT_DATA_DIR << ")";                                              \
+  }                                                                                                \
   const std::filesystem::path variable = *variable##_optional

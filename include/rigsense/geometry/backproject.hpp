@@ -58,22 +58,25 @@ class DepthBackprojector {
   /// Only `region` (pixel coordinates of the full image) -> region-sized CV_32FC3.
   void backproject_region(const cv::Mat& depth, const cv::Rect& region, cv::Mat& cloud) const {
     check_image(depth);
-    require(region.width > 0 && region.height > 0 && (region & cv::Rect(0, 0, depth.cols, depth.rows)) == region,
-            "region", "must be a non-empty rectangle inside the ", depth.cols, "x", depth.rows,
-            " image, got (", region.x, ", ", region.y, ", ", region.width, ", ", region.height, ")");
+    require(
+        region.width > 0 && region.height > 0 && (region & cv::Rect(0, 0, depth.cols, depth.rows)) == region,
+        "region", "must be a non-empty rectangle inside the ", depth.cols, "x", depth.rows, " image, got (",
+        region.x, ", ", region.y, ", ", region.width, ", ", region.height, ")");
     cloud.create(region.height, region.width, CV_32FC3);
     if (depth.type() == CV_16UC1) {
-      run_rows<uint16_t>(depth, region, cloud, [this](const uint16_t* row, int u) { return raw_range_.metres(row[u]); });
+      run_rows<uint16_t>(depth, region, cloud,
+                         [this](const uint16_t* row, int u) { return raw_range_.metres(row[u]); });
     } else {
       run_rows<float>(depth, region, cloud,
-               [this](const float* row, int u) { return valid_depth_or_nan(row[u], encoding_); });
+                      [this](const float* row, int u) { return valid_depth_or_nan(row[u], encoding_); });
     }
   }
 
   /// Selected pixels (N x 2, (u, v), rounded to the nearest pixel) -> N x 3 points (NaN rows
   /// where the reading is invalid). Pixels outside the image throw InvalidArgument.
   Eigen::Matrix<float, Eigen::Dynamic, 3, Eigen::RowMajor> backproject_pixels(
-      const cv::Mat& depth, const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>>& pixels) const {
+      const cv::Mat& depth,
+      const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>>& pixels) const {
     check_image(depth);
     Eigen::Matrix<float, Eigen::Dynamic, 3, Eigen::RowMajor> points(pixels.rows(), 3);
     for (Eigen::Index i = 0; i < pixels.rows(); ++i) {

@@ -5,7 +5,7 @@
 //   normalised (x, y) = (X / Z, Y / Z)
 //   distorted  (xd, yd) = radial * (x, y) + tangential            (OpenCV's projectPoints)
 //   pixel      u = fx xd + skew yd + cx,   v = fy yd + cy
-#include <Eigen/Core>
+#include <Eigen/Dense>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -26,8 +26,7 @@ struct Intrinsics {
       require(std::isfinite(value), argument, name, " must be finite, got ", value);
     }
     require(fx > 0 && fy > 0, argument, "focal lengths must be positive, got fx=", fx, " fy=", fy);
-    require(width >= 0 && height >= 0, argument, "image size must not be negative, got ", width, "x",
-            height);
+    require(width >= 0 && height >= 0, argument, "image size must not be negative, got ", width, "x", height);
   }
 
   /// The 3x3 camera matrix K.

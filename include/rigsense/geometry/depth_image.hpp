@@ -18,10 +18,10 @@ struct DepthEncoding {
   double max_depth_m = std::numeric_limits<double>::infinity();  ///< readings above are invalid
 
   void check() const {
-    require(std::isfinite(depth_scale) && depth_scale > 0, "depth_scale",
-            "must be finite and positive, got ", depth_scale);
-    require(std::isfinite(min_depth_m) && min_depth_m >= 0, "min_depth_m",
-            "must be finite and >= 0, got ", min_depth_m);
+    require(std::isfinite(depth_scale) && depth_scale > 0, "depth_scale", "must be finite and positive, got ",
+            depth_scale);
+    require(std::isfinite(min_depth_m) && min_depth_m >= 0, "min_depth_m", "must be finite and >= 0, got ",
+            min_depth_m);
     require(!std::isnan(max_depth_m) && max_depth_m > min_depth_m, "max_depth_m",
             "must exceed min_depth_m, got ", max_depth_m);
   }
@@ -62,7 +62,7 @@ struct RawDepthRange {
 /// Metres from a float reading, NaN where invalid.
 inline float valid_depth_or_nan(float z, const DepthEncoding& encoding) {
   return (z > encoding.min_depth_m && z <= encoding.max_depth_m) ? z
-                                                                  : std::numeric_limits<float>::quiet_NaN();
+                                                                 : std::numeric_limits<float>::quiet_NaN();
 }
 
 }  // namespace rigsense::geometry

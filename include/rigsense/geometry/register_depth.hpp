@@ -26,7 +26,8 @@ struct RegistrationOptions {
 
 class DepthToColourRegistration {
  public:
-  DepthToColourRegistration(const PinholeCamera<double>& depth_camera, const PinholeCamera<double>& colour_camera,
+  DepthToColourRegistration(const PinholeCamera<double>& depth_camera,
+                            const PinholeCamera<double>& colour_camera,
                             const RigidTransform<double>& colour_from_depth, cv::Size colour_size,
                             const RegistrationOptions& options = {})
       : backprojector_(depth_camera, options.encoding),

@@ -13,13 +13,13 @@
 namespace rigsense::geometry {
 
 struct SensorCalibration {
-  std::string id;    ///< unique within the rig, e.g. "kinect0", "camera1"
-  std::string kind;  ///< "camera", "kinect_v1", "kinect_v2", "openni", ...
-  PinholeCamera<double> colour;                          ///< the colour (or only) camera
-  std::optional<PinholeCamera<double>> depth;            ///< the depth camera, if any
+  std::string id;                              ///< unique within the rig, e.g. "kinect0", "camera1"
+  std::string kind;                            ///< "camera", "kinect_v1", "kinect_v2", "openni", ...
+  PinholeCamera<double> colour;                ///< the colour (or only) camera
+  std::optional<PinholeCamera<double>> depth;  ///< the depth camera, if any
   std::optional<RigidTransform<double>> colour_from_depth;  ///< how depth maps onto colour
-  DepthEncoding depth_encoding;                          ///< how raw depth encodes metres
-  RigidTransform<double> world_from_sensor;              ///< pose of the colour camera in the world
+  DepthEncoding depth_encoding;                             ///< how raw depth encodes metres
+  RigidTransform<double> world_from_sensor;                 ///< pose of the colour camera in the world
 };
 
 struct Rig {

@@ -4,6 +4,7 @@
 // Report 001 eq 5-3 "P = R P' + t" is world_from_cam; OpenCV's solvePnP returns cam_from_world.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <Eigen/SVD>
 #include <cmath>
 
 #include "rigsense/core/errors.hpp"
@@ -25,14 +26,12 @@ class RigidTransform {
 
   /// From a rotation matrix and a translation; throws InvalidArgument unless the rotation is
   /// orthonormal with determinant +1 (to `tolerance`) and both are finite.
-  RigidTransform(const Matrix3& rotation, const Vector3& translation,
-                 Scalar tolerance = default_tolerance())
+  RigidTransform(const Matrix3& rotation, const Vector3& translation, Scalar tolerance = default_tolerance())
       : rotation_(rotation), translation_(translation) {
     require(rotation.allFinite(), "rotation", "must be finite");
     require(translation.allFinite(), "translation", "must be finite");
     const Scalar orthogonality = (rotation.transpose() * rotation - Matrix3::Identity()).norm();
-    require(orthogonality <= tolerance, "rotation", "must be orthonormal, |R^T R - I| = ",
-            orthogonality);
+    require(orthogonality <= tolerance, "rotation", "must be orthonormal, |R^T R - I| = ", orthogonality);
     require(rotation.determinant() > 0, "rotation", "must have determinant +1 (a reflection was given)");
   }
 
@@ -119,7 +118,21 @@ class RigidTransform {
   }
 
   static constexpr Scalar default_tolerance() {
-    return std::is_same_v<Scalar, float> ? Scalar(1e-4) : Scalar(1e-6);
+    // Calibrations printed to 6 decimals are orthonormal to ~1e-6; 1e-5 accepts them.
+    return std::is_same_v<Scalar, float> ? Scalar(1e-4) : Scalar(1e-5);
+  }
+
+  /// The rotation nearest to `approximate` (SVD, Frobenius norm), for matrices printed with few
+  /// decimals; throws InvalidArgument when it is farther than `tolerance` from orthonormal or a
+  /// reflection, since then it is not a rounded rotation but something else.
+  static RigidTransform from_approximate_rotation(const Matrix3& approximate, const Vector3& translation,
+                                                  Scalar tolerance = Scalar(1e-2)) {
+    require(approximate.allFinite(), "rotation", "must be finite");
+    const Eigen::JacobiSVD<Matrix3> svd(approximate, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const Matrix3 nearest = svd.matrixU() * svd.matrixV().transpose();
+    require((nearest - approximate).norm() <= tolerance, "rotation", "is ", (nearest - approximate).norm(),
+            " from the nearest rotation (more than rounding)");
+    return RigidTransform(nearest, translation);
   }
 
  private:

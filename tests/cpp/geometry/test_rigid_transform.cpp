@@ -70,7 +70,10 @@ TEST(RigidTransform, QuaternionRoundTrip) {
   EXPECT_LT(T.rotation_angle_to(back), 1e-12);
   // Unnormalised quaternions are normalised, not rejected.
   const Eigen::Quaterniond q(2.0, 0.0, 0.0, 0.0);
-  EXPECT_LT((RigidTransform<double>::from_quaternion(q, Eigen::Vector3d::Zero()).rotation() - Eigen::Matrix3d::Identity()).norm(), 1e-15);
+  EXPECT_LT((RigidTransform<double>::from_quaternion(q, Eigen::Vector3d::Zero()).rotation() -
+             Eigen::Matrix3d::Identity())
+                .norm(),
+            1e-15);
 }
 
 TEST(RigidTransform, RejectsNonRotationsNamingTheArgument) {
@@ -82,13 +85,16 @@ TEST(RigidTransform, RejectsNonRotationsNamingTheArgument) {
   } catch (const rigsense::InvalidArgument& e) {
     EXPECT_NE(std::string(e.what()).find("rotation"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(RigidTransform<double>(2.0 * Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero()), rigsense::InvalidArgument);
-  EXPECT_THROW(RigidTransform<double>(Eigen::Matrix3d::Identity(), Eigen::Vector3d(NAN, 0, 0)), rigsense::InvalidArgument);
+  EXPECT_THROW(RigidTransform<double>(2.0 * Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero()),
+               rigsense::InvalidArgument);
+  EXPECT_THROW(RigidTransform<double>(Eigen::Matrix3d::Identity(), Eigen::Vector3d(NAN, 0, 0)),
+               rigsense::InvalidArgument);
   Eigen::Matrix4d bad = Eigen::Matrix4d::Identity();
   bad(3, 0) = 1;
   EXPECT_THROW(RigidTransform<double>::from_matrix(bad), rigsense::InvalidArgument);
-  EXPECT_THROW(RigidTransform<double>::from_quaternion(Eigen::Quaterniond(0, 0, 0, 0), Eigen::Vector3d::Zero()),
-               rigsense::InvalidArgument);
+  EXPECT_THROW(
+      RigidTransform<double>::from_quaternion(Eigen::Quaterniond(0, 0, 0, 0), Eigen::Vector3d::Zero()),
+      rigsense::InvalidArgument);
 }
 
 // Report 001 eq 5-3, P = R P' + t, is world_from_cam: a point at the camera centre lands on t.
