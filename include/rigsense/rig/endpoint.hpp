@@ -1,0 +1,36 @@
+#pragma once
+// ZeroMQ endpoints and their security. The default bind is loopback; a non-loopback bind must be
+// asked for explicitly (allow_remote), and then CURVE encrypts and authenticates when keys are
+// given (Z85 text, as zmq_curve_keypair / `rigsense-runner keygen` print them).
+#include <string>
+#include <utility>
+
+namespace rigsense::rig {
+
+struct CurveKeys {
+  std::string server_public;  ///< Z85, 40 characters
+  std::string server_secret;  ///< the binding side only
+  std::string client_public;  ///< the connecting side only
+  std::string client_secret;
+  bool enabled() const { return !server_public.empty(); }
+};
+
+struct EndpointOptions {
+  EndpointOptions() = default;
+  EndpointOptions(std::string endpoint_, bool allow_remote_ = false, CurveKeys curve_ = {})
+      : endpoint(std::move(endpoint_)), allow_remote(allow_remote_), curve(std::move(curve_)) {}
+  std::string endpoint;       ///< "tcp://127.0.0.1:5560", "ipc:///tmp/rigsense.pub"
+  bool allow_remote = false;  ///< must be true to bind a non-loopback address
+  CurveKeys curve;
+};
+
+/// True for tcp://127.x.x.x, tcp://localhost, tcp://[::1], ipc:// and inproc://.
+bool is_loopback_endpoint(const std::string& endpoint);
+/// Throws InvalidArgument(`argument`) for a non-loopback bind without allow_remote, or keys of the
+/// wrong length.
+void check_bind(const EndpointOptions& options, const char* argument);
+
+/// A fresh CURVE key pair {public, secret} in Z85.
+std::pair<std::string, std::string> curve_keypair();
+
+}  // namespace rigsense::rig

@@ -1,0 +1,97 @@
+// Messages as JSON, topic names, endpoint policy.
+#include <zmq.h>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "rigsense/core/errors.hpp"
+#include "rigsense/rig/endpoint.hpp"
+#include "rigsense/rig/message.hpp"
+#include "rigsense/rig/primitive_topics.hpp"
+
+namespace rigsense::rig {
+namespace {
+using nlohmann::json;
+
+// JSON has no NaN: a missing number is null, and null reads back as NaN.
+json number_or_null(double value) { return std::isfinite(value) ? json(value) : json(nullptr); }
+double number_from(const json& value) { return value.is_number() ? value.get<double>() : std::nan(""); }
+}  // namespace
+
+std::string primitive_topic(int number) {
+  require(number >= 1 && number <= 25, "number", "primitives are F1..F25, got F", number);
+  return std::string(kPrimitiveTopics[std::size_t(number - 1)].topic);
+}
+
+std::string to_json(const Message& message) {
+  json vector = json::array();
+  for (double v : message.vector) vector.push_back(number_or_null(v));
+  json j = {{"topic", message.topic},
+            {"function", message.function},
+            {"timestamp_s", message.timestamp_s},
+            {"vector", vector},
+            {"state", message.state},
+            {"source", message.source},
+            {"seq", message.sequence},
+            {"published_s", message.published_s},
+            {"latency_ms", std::isfinite(message.latency_s) ? json(message.latency_s * 1e3) : json(nullptr)}};
+  if (!message.text.empty()) j["text"] = message.text;
+  if (!message.note.empty()) j["note"] = message.note;
+  return j.dump();
+}
+
+Message message_from_json(const std::string& payload) {
+  json j;
+  try {
+    j = json::parse(payload);
+  } catch (const json::parse_error& e) {
+    throw InvalidArgument(std::string("payload: not JSON: ") + e.what());
+  }
+  require(j.is_object(), "payload", "must be a JSON object");
+  for (const char* key : {"topic", "timestamp_s", "vector", "state"}) {
+    require(j.contains(key), "payload", "missing field '", key, "'");
+  }
+  require(j["vector"].is_array(), "payload", "'vector' must be an array");
+  Message m;
+  m.topic = j["topic"].get<std::string>();
+  m.function = j.value("function", std::string());
+  m.timestamp_s = number_from(j["timestamp_s"]);
+  for (const auto& v : j["vector"]) m.vector.push_back(number_from(v));
+  m.state = j["state"].get<int>();
+  m.text = j.value("text", std::string());
+  m.source = j.value("source", std::string());
+  m.sequence = j.value("seq", std::int64_t(0));
+  m.published_s = j.contains("published_s") ? number_from(j["published_s"]) : 0.0;
+  if (j.contains("latency_ms") && j["latency_ms"].is_number())
+    m.latency_s = j["latency_ms"].get<double>() / 1e3;
+  m.note = j.value("note", std::string());
+  return m;
+}
+
+bool is_loopback_endpoint(const std::string& endpoint) {
+  if (endpoint.rfind("ipc://", 0) == 0 || endpoint.rfind("inproc://", 0) == 0) return true;
+  for (const char* prefix : {"tcp://127.", "tcp://localhost:", "tcp://[::1]:", "tcp://lo:"}) {
+    if (endpoint.rfind(prefix, 0) == 0) return true;
+  }
+  return false;
+}
+
+void check_bind(const EndpointOptions& options, const char* argument) {
+  require(!options.endpoint.empty(), argument, "needs an endpoint like tcp://127.0.0.1:5560");
+  require(
+      options.allow_remote || is_loopback_endpoint(options.endpoint), argument, "'", options.endpoint,
+      "' is not a loopback address: binding elsewhere must be explicit (allow_remote: true, and CURVE keys "
+      "to authenticate)");
+  if (options.curve.enabled()) {
+    require(options.curve.server_public.size() == 40 && options.curve.server_secret.size() == 40, argument,
+            "CURVE keys are 40 Z85 characters (rigsense-runner keygen prints a pair)");
+    require(zmq_has("curve") != 0, argument, "this libzmq has no CURVE support");
+  }
+}
+
+std::pair<std::string, std::string> curve_keypair() {
+  char public_key[41] = {0}, secret_key[41] = {0};
+  require(zmq_curve_keypair(public_key, secret_key) == 0, "curve", "this libzmq has no CURVE support");
+  return {public_key, secret_key};
+}
+
+}  // namespace rigsense::rig

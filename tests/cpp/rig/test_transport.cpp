@@ -1,0 +1,200 @@
+// ZeroMQ on 127.0.0.1 only, every wait bounded: PUB/SUB of JSON messages with the JSONL log, the
+// REP control socket, NTP-style clock offsets against a node with a skewed clock, loopback-only
+// binds, CURVE.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <thread>
+
+#include "rigsense/core/errors.hpp"
+#include "rigsense/rig/clock.hpp"
+#include "rigsense/rig/clock_offset.hpp"
+#include "rigsense/rig/control.hpp"
+#include "rigsense/rig/primitive_topics.hpp"
+#include "rigsense/rig/publisher.hpp"
+#include "rigsense/rig/subscriber.hpp"
+
+using namespace rigsense::rig;
+namespace fs = std::filesystem;
+
+namespace {
+fs::path scratch(const std::string& name) {
+  const auto dir = fs::temp_directory_path() / ("rigsense_rig_test_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  return dir / name;
+}
+
+Message sample(int number, double t) {
+  Message m;
+  m.topic = primitive_topic(number);
+  m.function = std::string(kPrimitiveTopics[number - 1].function);
+  m.timestamp_s = t;
+  m.vector = {1.5, -2.0, std::nan("")};
+  m.state = 1;
+  m.source = "test";
+  return m;
+}
+}  // namespace
+
+TEST(PrimitiveTopics, TwentyFiveDistinctSeedPortNames) {
+  std::set<std::string> topics;
+  for (const auto& p : kPrimitiveTopics) {
+    topics.insert(std::string(p.topic));
+    EXPECT_EQ(std::string(p.topic).rfind("/sensoryInterpretation/", 0), 0u);
+    EXPECT_EQ(std::string(p.topic).substr(std::string(p.topic).size() - 2), ":o");
+  }
+  EXPECT_EQ(topics.size(), 25u);
+  EXPECT_EQ(primitive_topic(2), "/sensoryInterpretation/getArmAngle:o");
+  EXPECT_THROW(primitive_topic(26), rigsense::InvalidArgument);
+}
+
+TEST(Message, JsonRoundTripKeepsNanAsNull) {
+  Message m = sample(2, 12.25);
+  m.text = "hello robot";
+  m.latency_s = 0.004;
+  const std::string json = to_json(m);
+  EXPECT_NE(json.find("null"), std::string::npos);
+  const Message back = message_from_json(json);
+  EXPECT_EQ(back.topic, m.topic);
+  EXPECT_DOUBLE_EQ(back.timestamp_s, 12.25);
+  ASSERT_EQ(back.vector.size(), 3u);
+  EXPECT_DOUBLE_EQ(back.vector[1], -2.0);
+  EXPECT_TRUE(std::isnan(back.vector[2]));
+  EXPECT_EQ(back.text, "hello robot");
+  EXPECT_NEAR(back.latency_s, 0.004, 1e-12);
+  EXPECT_THROW(message_from_json("{\"topic\": 1"), rigsense::InvalidArgument);
+  EXPECT_THROW(message_from_json("{\"topic\": \"x\"}"), rigsense::InvalidArgument);
+}
+
+TEST(Endpoint, NonLoopbackBindMustBeExplicit) {
+  EXPECT_TRUE(is_loopback_endpoint("tcp://127.0.0.1:5560"));
+  EXPECT_TRUE(is_loopback_endpoint("ipc:///tmp/x"));
+  EXPECT_FALSE(is_loopback_endpoint("tcp://0.0.0.0:5560"));
+  EXPECT_FALSE(is_loopback_endpoint("tcp://*:5560"));
+  EXPECT_THROW(check_bind({"tcp://*:5560"}, "publish"), rigsense::InvalidArgument);
+  EXPECT_NO_THROW(check_bind({"tcp://*:5560", true}, "publish"));
+}
+
+TEST(Publisher, EveryMessageReachesTheSubscriberAndTheLog) {
+  const auto log = scratch("pubsub.jsonl");
+  fs::remove(log);
+  PublisherOptions options;
+  options.bind.endpoint = "tcp://127.0.0.1:*";
+  options.jsonl_log = log.string();
+  Publisher publisher(options);
+  Subscriber subscriber({publisher.endpoint()}, {"/sensoryInterpretation/"});
+  // PUB/SUB joins late: publish a probe until the subscription is live (bounded).
+  bool joined = false;
+  for (int i = 0; i < 200 && !joined; ++i) {
+    publisher.publish(sample(1, 0));
+    joined = subscriber.receive(0.01).has_value();
+  }
+  ASSERT_TRUE(joined);
+  while (subscriber.receive(0.05)) {
+  }
+  const std::int64_t before = publisher.published();
+  for (int k = 0; k < 10; ++k) {
+    for (int f = 1; f <= 25; ++f) publisher.publish(sample(f, k * 0.1));
+  }
+  std::set<std::string> seen;
+  int received = 0;
+  while (auto m = subscriber.receive(0.5)) {
+    seen.insert(m->topic);
+    ++received;
+    if (received == 250) break;
+  }
+  EXPECT_EQ(received, 250);
+  EXPECT_EQ(seen.size(), 25u);
+  publisher.close();
+  std::ifstream in(log);
+  std::string line;
+  int lines = 0;
+  while (std::getline(in, line)) {
+    EXPECT_NO_THROW(message_from_json(line));
+    ++lines;
+  }
+  EXPECT_EQ(lines, before + 250);
+}
+
+TEST(Publisher, ASlowSubscriberNeverBlocksThePublisherNorCostsALogLine) {
+  const auto log = scratch("slow.jsonl");
+  fs::remove(log);
+  PublisherOptions options;
+  options.bind.endpoint = "tcp://127.0.0.1:*";
+  options.jsonl_log = log.string();
+  options.send_high_water_mark = 50;
+  Publisher publisher(options);
+  Subscriber slow({publisher.endpoint()}, {});  // never reads
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  const double start = monotonic_time_s();
+  for (int i = 0; i < 20000; ++i) publisher.publish(sample(1 + i % 25, i));
+  const double elapsed = monotonic_time_s() - start;
+  EXPECT_LT(elapsed, 5.0);  // it would hang forever if a full subscriber blocked it
+  publisher.close();
+  std::ifstream in(log);
+  int lines = 0;
+  for (std::string line; std::getline(in, line);) ++lines;
+  EXPECT_EQ(lines, 20000);
+}
+
+TEST(ControlServer, AnswersStatusAndRejectsBadRequests) {
+  ControlServer server(
+      {"tcp://127.0.0.1:*"},
+      [](const std::string& request) {
+        const auto j = nlohmann::json::parse(request);
+        if (j.value("cmd", "") == "status") return std::string(R"({"ok":true,"fps":30})");
+        return std::string(R"({"ok":false,"error":"unknown cmd"})");
+      },
+      wall_time_s);
+  const auto reply = nlohmann::json::parse(control_request(server.endpoint(), R"({"cmd":"status"})", 2.0));
+  EXPECT_TRUE(reply["ok"].get<bool>());
+  EXPECT_EQ(reply["fps"].get<int>(), 30);
+  const auto bad = nlohmann::json::parse(control_request(server.endpoint(), "not json", 2.0));
+  EXPECT_FALSE(bad["ok"].get<bool>());
+  EXPECT_EQ(control_request("tcp://127.0.0.1:1", R"({"cmd":"status"})", 0.2), "");  // nobody there: times out
+}
+
+TEST(ClockOffset, MeasuresASkewedNodeClockOverTheControlSocket) {
+  const double skew_s = 3.25;  // the node's wall clock runs 3.25 s ahead
+  ControlServer node(
+      {"tcp://127.0.0.1:*"}, [](const std::string&) { return std::string("{}"); },
+      [&] { return wall_time_s() + skew_s; });
+  ClockOffsetEstimator estimator;
+  for (int i = 0; i < 5; ++i) {
+    double t0, t1, t2, t3;
+    ASSERT_TRUE(probe_clock(node.endpoint(), wall_time_s, 2.0, t0, t1, t2, t3));
+    estimator.add(t0, t1, t2, t3);
+  }
+  EXPECT_NEAR(estimator.offset_s(), skew_s, 0.005);
+  EXPECT_LT(estimator.uncertainty_s(), 0.005);
+  EXPECT_NEAR(estimator.to_local(100.0 + skew_s), 100.0, 0.005);
+}
+
+TEST(ClockOffset, KeepsTheLowestDelaySample) {
+  ClockOffsetEstimator estimator(4);
+  estimator.add(0.0, 10.05, 10.05, 0.1);   // symmetric 50 ms each way: offset 10
+  estimator.add(1.0, 11.30, 11.30, 1.32);  // asymmetric, 320 ms round trip: biased
+  EXPECT_NEAR(estimator.offset_s(), 10.0, 1e-9);
+  EXPECT_NEAR(estimator.uncertainty_s(), 0.05, 1e-9);
+}
+
+TEST(Curve, EncryptedPubSubWorksAndAPlainSubscriberHearsNothing) {
+  const auto [server_public, server_secret] = curve_keypair();
+  const auto [client_public, client_secret] = curve_keypair();
+  PublisherOptions options;
+  options.bind.endpoint = "tcp://127.0.0.1:*";
+  options.bind.curve = {server_public, server_secret, "", ""};
+  Publisher publisher(options);
+  Subscriber good({publisher.endpoint()}, {}, CurveKeys{server_public, "", client_public, client_secret});
+  Subscriber plain({publisher.endpoint()}, {});
+  bool heard = false;
+  for (int i = 0; i < 200 && !heard; ++i) {
+    publisher.publish(sample(3, i));
+    heard = good.receive(0.01).has_value();
+  }
+  EXPECT_TRUE(heard);
+  EXPECT_FALSE(plain.receive(0.2).has_value());
+}
