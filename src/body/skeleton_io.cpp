@@ -78,8 +78,9 @@ SkeletonSequence load_utkinect(const std::string& path, const UtkinectOptions& o
     bool clean = true;
     const std::vector<double> v = numbers_of(line, &clean);
     if (!clean || int(v.size()) != 1 + 3 * joints) {
-      fail(path, number, "expected 'frame_no x1 y1 z1 ... x20 y20 z20' (61 numbers), got " +
-                             std::to_string(v.size()) + (clean ? "" : " and text that is not a number"));
+      fail(path, number,
+           "expected 'frame_no x1 y1 z1 ... x20 y20 z20' (61 numbers), got " + std::to_string(v.size()) +
+               (clean ? "" : " and text that is not a number"));
     }
     if (!std::isfinite(v[0]) || v[0] < 0 || v[0] != double(std::int64_t(v[0]))) {
       fail(path, number, "frame_no must be a non-negative integer");
@@ -198,11 +199,12 @@ SkeletonSequence read_trajectory_log(const std::string& path) {
       break;
     }
     if (fields.size() != fields_expected) {
-      fail(path, number, "expected " + std::to_string(fields_expected) + " fields, got " +
-                             std::to_string(fields.size()));
+      fail(path, number,
+           "expected " + std::to_string(fields_expected) + " fields, got " + std::to_string(fields.size()));
     }
     double timestamp = 0, id = 0;
-    if (!parse_double(fields[0], &timestamp) || !std::isfinite(timestamp)) fail(path, number, "bad timestamp_s");
+    if (!parse_double(fields[0], &timestamp) || !std::isfinite(timestamp))
+      fail(path, number, "bad timestamp_s");
     if (!parse_double(fields[1], &id)) fail(path, number, "bad body_id");
     if (timestamp < last_timestamp) {
       ++sequence.out_of_order_rows_dropped;

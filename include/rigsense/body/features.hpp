@@ -26,11 +26,13 @@ namespace rigsense::body {
 inline Eigen::Vector3d default_up() { return Eigen::Vector3d::UnitY(); }
 
 struct BodyFrame {
-  Eigen::Vector3d origin_m;   ///< the shoulder centre
-  Eigen::Matrix3d axes;       ///< columns: lateral (left -> right), up, forward (where the body faces)
-  double shoulder_width_m;    ///< |shoulder_right - shoulder_left|
+  Eigen::Vector3d origin_m;  ///< the shoulder centre
+  Eigen::Matrix3d axes;      ///< columns: lateral (left -> right), up, forward (where the body faces)
+  double shoulder_width_m;   ///< |shoulder_right - shoulder_left|
   /// A point of the skeleton's frame in the body frame (unscaled).
-  Eigen::Vector3d to_body(const Eigen::Vector3d& point) const { return axes.transpose() * (point - origin_m); }
+  Eigen::Vector3d to_body(const Eigen::Vector3d& point) const {
+    return axes.transpose() * (point - origin_m);
+  }
 };
 
 /// Shoulder centre: the joint where the set has it, else the midpoint of the shoulders.
@@ -63,7 +65,8 @@ inline std::optional<BodyFrame> body_frame(const Skeleton& s, const Eigen::Vecto
 /// Report 001's feature: p_i - p_j for every pair i < j of the set's joints, in the body frame,
 /// divided by the shoulder width; pairs with an unusable joint are NaN. Layout: (pairs, 3), pairs
 /// in the order (0,1), (0,2), ..., (n-2, n-1).
-inline std::optional<Positions> relative_positions(const Skeleton& s, const Eigen::Vector3d& up = default_up()) {
+inline std::optional<Positions> relative_positions(const Skeleton& s,
+                                                   const Eigen::Vector3d& up = default_up()) {
   const auto frame = body_frame(s, up);
   if (!frame || frame->shoulder_width_m < 1e-6) return std::nullopt;
   const int n = s.size();
@@ -88,7 +91,8 @@ struct ArmAngle {
 };
 
 /// Angles of the upper arm (shoulder -> elbow) of one side; nullopt without both and a body frame.
-inline std::optional<ArmAngle> arm_angle(const Skeleton& s, bool left, const Eigen::Vector3d& up = default_up()) {
+inline std::optional<ArmAngle> arm_angle(const Skeleton& s, bool left,
+                                         const Eigen::Vector3d& up = default_up()) {
   const auto frame = body_frame(s, up);
   const Joint shoulder = left ? Joint::shoulder_left : Joint::shoulder_right;
   const Joint elbow = left ? Joint::elbow_left : Joint::elbow_right;
@@ -107,7 +111,8 @@ inline std::array<double, 4> arm_angles_deg(const Skeleton& s, const Eigen::Vect
   std::array<double, 4> out;
   out.fill(std::nan(""));
   if (const auto l = arm_angle(s, true, up)) out[0] = l->elevation_rad * kDeg, out[1] = l->azimuth_rad * kDeg;
-  if (const auto r = arm_angle(s, false, up)) out[2] = r->elevation_rad * kDeg, out[3] = r->azimuth_rad * kDeg;
+  if (const auto r = arm_angle(s, false, up))
+    out[2] = r->elevation_rad * kDeg, out[3] = r->azimuth_rad * kDeg;
   return out;
 }
 

@@ -57,19 +57,22 @@ struct BodyView {
 };
 
 struct FusedSkeleton {
-  Skeleton skeleton;                          ///< in the world frame
-  std::vector<std::uint32_t> used_sensors;    ///< per joint: bit s set when sensor s contributed
+  Skeleton skeleton;                            ///< in the world frame
+  std::vector<std::uint32_t> used_sensors;      ///< per joint: bit s set when sensor s contributed
   std::vector<std::uint32_t> rejected_sensors;  ///< per joint: bit s set when s disagreed
-  std::vector<int> source_body_ids;           ///< per sensor index: its body id, -1 if it did not see it
-  int substituted_joints = 0;                 ///< joints only one sensor had
-  int rejected_joints = 0;                    ///< joint observations rejected as disagreeing
+  std::vector<int> source_body_ids;             ///< per sensor index: its body id, -1 if it did not see it
+  int substituted_joints = 0;                   ///< joints only one sensor had
+  int rejected_joints = 0;                      ///< joint observations rejected as disagreeing
 };
 
 inline double state_weight(TrackingState state, const FusionOptions& o) {
   switch (state) {
-    case TrackingState::tracked: return o.tracked_weight;
-    case TrackingState::inferred: return o.inferred_weight;
-    default: return 0;
+    case TrackingState::tracked:
+      return o.tracked_weight;
+    case TrackingState::inferred:
+      return o.inferred_weight;
+    default:
+      return 0;
   }
 }
 
@@ -111,7 +114,8 @@ inline FusedSkeleton fuse_views(const std::vector<BodyView>& views, int sensor_c
       const Skeleton& s = view.skeleton_in_world;
       if (!s.usable(j)) continue;
       const double weight = state_weight(s.states[std::size_t(j)], options) * s.confidence(j);
-      if (weight > 0) candidates.push_back({s.position(j), weight, s.confidence(j), s.states[std::size_t(j)], view.sensor});
+      if (weight > 0)
+        candidates.push_back({s.position(j), weight, s.confidence(j), s.states[std::size_t(j)], view.sensor});
     }
     if (candidates.empty()) continue;
     // Reject the one farthest from the weighted mean of the others while it disagrees.
@@ -189,7 +193,8 @@ inline std::vector<std::vector<int>> associate_views(const std::vector<BodyView>
         if (d <= options.association_max_distance_m) pairs.push_back({d, i, g});
       }
     }
-    std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.distance < b.distance; });
+    std::sort(pairs.begin(), pairs.end(),
+              [](const Pair& a, const Pair& b) { return a.distance < b.distance; });
     std::vector<std::uint8_t> view_done(views.size(), 0), group_done(groups.size(), 0);
     for (const Pair& p : pairs) {
       if (view_done[std::size_t(p.view)] || group_done[std::size_t(p.group)]) continue;
@@ -225,7 +230,8 @@ class SkeletonStream {
   /// Appends a frame; returns false and counts it when its timestamp is not after the last one
   /// (a clock going backwards) or not finite.
   bool push(SensorFrame frame) {
-    if (!std::isfinite(frame.timestamp_s) || (!frames_.empty() && frame.timestamp_s <= frames_.back().timestamp_s)) {
+    if (!std::isfinite(frame.timestamp_s) ||
+        (!frames_.empty() && frame.timestamp_s <= frames_.back().timestamp_s)) {
       ++out_of_order_dropped_;
       return false;
     }
@@ -271,7 +277,8 @@ class SkeletonStream {
     for (const Skeleton& body_a : a.bodies) {
       const Skeleton* body_b = nullptr;
       for (const Skeleton& candidate : b.bodies) {
-        if (candidate.body_id == body_a.body_id && candidate.joint_set == body_a.joint_set) body_b = &candidate;
+        if (candidate.body_id == body_a.body_id && candidate.joint_set == body_a.joint_set)
+          body_b = &candidate;
       }
       if (!body_b) {
         if (a_close) out.push_back(body_a), out.back().timestamp_s = time_s;
@@ -309,7 +316,8 @@ class SkeletonStream {
 /// The fuser of one rig: sensor s of the list has world_from_sensor[s].
 class SkeletonFuser {
  public:
-  explicit SkeletonFuser(std::vector<geometry::RigidTransformd> world_from_sensor, const FusionOptions& options = {})
+  explicit SkeletonFuser(std::vector<geometry::RigidTransformd> world_from_sensor,
+                         const FusionOptions& options = {})
       : world_from_sensor_(std::move(world_from_sensor)), options_((options.check(), options)) {
     require(!world_from_sensor_.empty() && world_from_sensor_.size() <= 32, "world_from_sensor",
             "needs 1 to 32 sensors, got ", world_from_sensor_.size());
@@ -326,7 +334,8 @@ class SkeletonFuser {
   const FusionOptions& options() const { return options_; }
 
   /// Fuses one instant: bodies_per_sensor[s] are sensor s's bodies in its own frame. Bodies are
-  /// converted to `target` (default: the joint set of the first body) first. Persons come out in the order of their first sensor's bodies.
+  /// converted to `target` (default: the joint set of the first body) first. Persons come out in the order of
+  /// their first sensor's bodies.
   std::vector<FusedSkeleton> fuse(const std::vector<std::vector<Skeleton>>& bodies_per_sensor,
                                   std::optional<JointSet> target = std::nullopt) const {
     require(int(bodies_per_sensor.size()) == sensor_count(), "bodies_per_sensor", "has ",
@@ -340,7 +349,8 @@ class SkeletonFuser {
       for (const Skeleton& body : bodies_per_sensor[std::size_t(s)]) {
         BodyView view{s, body.joint_set == joint_set ? body : convert(body, joint_set)};
         view.skeleton_in_world.check("bodies_per_sensor");
-        view.skeleton_in_world.positions_m = world_from_sensor_[std::size_t(s)].apply(view.skeleton_in_world.positions_m);
+        view.skeleton_in_world.positions_m =
+            world_from_sensor_[std::size_t(s)].apply(view.skeleton_in_world.positions_m);
         views.push_back(std::move(view));
       }
     }
@@ -355,9 +365,9 @@ class SkeletonFuser {
 
   /// Fuses the streams at each of `times_s`: every stream is sampled (SkeletonStream::at) and the
   /// instant fused; an instant no stream covers gives an empty list.
-  std::vector<std::vector<FusedSkeleton>> fuse_streams(const std::vector<SkeletonStream>& streams,
-                                                       const std::vector<double>& times_s,
-                                                       std::optional<JointSet> joint_set = std::nullopt) const {
+  std::vector<std::vector<FusedSkeleton>> fuse_streams(
+      const std::vector<SkeletonStream>& streams, const std::vector<double>& times_s,
+      std::optional<JointSet> joint_set = std::nullopt) const {
     require(int(streams.size()) == sensor_count(), "streams", "has ", streams.size(), " entries for ",
             sensor_count(), " sensors");
     std::vector<std::vector<FusedSkeleton>> out;

@@ -55,32 +55,38 @@ inline const JointSetTable& table(JointSet set) {
   using J = Joint;
   static const JointSetTable v1{
       "kinect_v1",
-      {J::spine_base, J::spine_mid, J::spine_shoulder, J::head, J::shoulder_left, J::elbow_left, J::wrist_left,
-       J::hand_left, J::shoulder_right, J::elbow_right, J::wrist_right, J::hand_right, J::hip_left, J::knee_left,
-       J::ankle_left, J::foot_left, J::hip_right, J::knee_right, J::ankle_right, J::foot_right},
-      {"HipCenter", "Spine", "ShoulderCenter", "Head", "ShoulderLeft", "ElbowLeft", "WristLeft", "HandLeft",
-       "ShoulderRight", "ElbowRight", "WristRight", "HandRight", "HipLeft", "KneeLeft", "AnkleLeft", "FootLeft",
-       "HipRight", "KneeRight", "AnkleRight", "FootRight"}};
+      {J::spine_base,  J::spine_mid,  J::spine_shoulder, J::head,           J::shoulder_left,
+       J::elbow_left,  J::wrist_left, J::hand_left,      J::shoulder_right, J::elbow_right,
+       J::wrist_right, J::hand_right, J::hip_left,       J::knee_left,      J::ankle_left,
+       J::foot_left,   J::hip_right,  J::knee_right,     J::ankle_right,    J::foot_right},
+      {"HipCenter", "Spine",         "ShoulderCenter", "Head",       "ShoulderLeft", "ElbowLeft", "WristLeft",
+       "HandLeft",  "ShoulderRight", "ElbowRight",     "WristRight", "HandRight",    "HipLeft",   "KneeLeft",
+       "AnkleLeft", "FootLeft",      "HipRight",       "KneeRight",  "AnkleRight",   "FootRight"}};
   static const JointSetTable v2{
       "kinect_v2",
-      {J::spine_base, J::spine_mid, J::neck, J::head, J::shoulder_left, J::elbow_left, J::wrist_left, J::hand_left,
-       J::shoulder_right, J::elbow_right, J::wrist_right, J::hand_right, J::hip_left, J::knee_left, J::ankle_left,
-       J::foot_left, J::hip_right, J::knee_right, J::ankle_right, J::foot_right, J::spine_shoulder,
-       J::hand_tip_left, J::thumb_left, J::hand_tip_right, J::thumb_right},
-      {"SpineBase", "SpineMid", "Neck", "Head", "ShoulderLeft", "ElbowLeft", "WristLeft", "HandLeft",
-       "ShoulderRight", "ElbowRight", "WristRight", "HandRight", "HipLeft", "KneeLeft", "AnkleLeft", "FootLeft",
-       "HipRight", "KneeRight", "AnkleRight", "FootRight", "SpineShoulder", "HandTipLeft", "ThumbLeft",
-       "HandTipRight", "ThumbRight"}};
+      {J::spine_base,     J::spine_mid,     J::neck,       J::head,           J::shoulder_left,
+       J::elbow_left,     J::wrist_left,    J::hand_left,  J::shoulder_right, J::elbow_right,
+       J::wrist_right,    J::hand_right,    J::hip_left,   J::knee_left,      J::ankle_left,
+       J::foot_left,      J::hip_right,     J::knee_right, J::ankle_right,    J::foot_right,
+       J::spine_shoulder, J::hand_tip_left, J::thumb_left, J::hand_tip_right, J::thumb_right},
+      {"SpineBase",     "SpineMid",    "Neck",      "Head",          "ShoulderLeft",
+       "ElbowLeft",     "WristLeft",   "HandLeft",  "ShoulderRight", "ElbowRight",
+       "WristRight",    "HandRight",   "HipLeft",   "KneeLeft",      "AnkleLeft",
+       "FootLeft",      "HipRight",    "KneeRight", "AnkleRight",    "FootRight",
+       "SpineShoulder", "HandTipLeft", "ThumbLeft", "HandTipRight",  "ThumbRight"}};
   static const JointSetTable upper{
       "upper_body",
-      {J::spine_shoulder, J::head, J::shoulder_left, J::elbow_left, J::wrist_left, J::hand_left, J::shoulder_right,
-       J::elbow_right, J::wrist_right, J::hand_right},
+      {J::spine_shoulder, J::head, J::shoulder_left, J::elbow_left, J::wrist_left, J::hand_left,
+       J::shoulder_right, J::elbow_right, J::wrist_right, J::hand_right},
       {"ShoulderCenter", "Head", "ShoulderLeft", "ElbowLeft", "WristLeft", "HandLeft", "ShoulderRight",
        "ElbowRight", "WristRight", "HandRight"}};
   switch (set) {
-    case JointSet::kinect_v1: return v1;
-    case JointSet::kinect_v2: return v2;
-    case JointSet::upper_body: return upper;
+    case JointSet::kinect_v1:
+      return v1;
+    case JointSet::kinect_v2:
+      return v2;
+    case JointSet::upper_body:
+      return upper;
   }
   throw InvalidArgument("joint_set: unknown value " + std::to_string(int(set)));
 }

@@ -25,9 +25,12 @@ enum class Posture : int { unknown = 0, sitting = 1, standing = 2 };
 
 inline const char* posture_name(Posture p) {
   switch (p) {
-    case Posture::sitting: return "sitting";
-    case Posture::standing: return "standing";
-    default: return "unknown";
+    case Posture::sitting:
+      return "sitting";
+    case Posture::standing:
+      return "standing";
+    default:
+      return "unknown";
   }
 }
 
@@ -46,8 +49,8 @@ struct FloorPlane {
 
 struct FloorFitOptions {
   Eigen::Vector3d up = default_up();
-  double inlier_m = 0.05;   ///< foot joints this close to the plane refine it
-  double ridge_m2 = 0.01;   ///< pulls the tilt toward horizontal when the feet lie along a line
+  double inlier_m = 0.05;  ///< foot joints this close to the plane refine it
+  double ridge_m2 = 0.01;  ///< pulls the tilt toward horizontal when the feet lie along a line
   int iterations = 5;
   int min_points = 10;
   void check() const {
@@ -71,9 +74,8 @@ struct FloorFit {
 inline FloorFit fit_floor(const std::vector<Skeleton>& frames, const FloorFitOptions& options = {}) {
   options.check();
   const Eigen::Vector3d up = options.up.normalized();
-  const Eigen::Vector3d e1 = (std::abs(up.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY())
-                                 .cross(up)
-                                 .normalized();
+  const Eigen::Vector3d e1 =
+      (std::abs(up.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY()).cross(up).normalized();
   const Eigen::Vector3d e2 = up.cross(e1);
   std::vector<Eigen::Vector3d> uvh;
   for (const Skeleton& s : frames) {
@@ -107,8 +109,8 @@ inline FloorFit fit_floor(const std::vector<Skeleton>& frames, const FloorFitOpt
     normal(1, 1) += options.ridge_m2 * used;
     coefficients = normal.ldlt().solve(rhs);
     for (std::size_t i = 0; i < uvh.size(); ++i) {
-      const double residual = uvh[i].z() - (coefficients.x() * uvh[i].x() + coefficients.y() * uvh[i].y() +
-                                            coefficients.z());
+      const double residual =
+          uvh[i].z() - (coefficients.x() * uvh[i].x() + coefficients.y() * uvh[i].y() + coefficients.z());
       use[i] = std::abs(residual) < options.inlier_m ? 1 : 0;
     }
   }
@@ -119,7 +121,8 @@ inline FloorFit fit_floor(const std::vector<Skeleton>& frames, const FloorFitOpt
   double squares = 0;
   for (std::size_t i = 0; i < uvh.size(); ++i) {
     if (!use[i]) continue;
-    const double r = uvh[i].z() - (coefficients.x() * uvh[i].x() + coefficients.y() * uvh[i].y() + coefficients.z());
+    const double r =
+        uvh[i].z() - (coefficients.x() * uvh[i].x() + coefficients.y() * uvh[i].y() + coefficients.z());
     squares += r * r;
     ++fit.inliers;
   }
@@ -129,18 +132,19 @@ inline FloorFit fit_floor(const std::vector<Skeleton>& frames, const FloorFitOpt
 }
 
 struct PostureOptions {
-  double sitting_below = -0.5;   ///< score under which the posture becomes sitting
-  double standing_above = 0.5;   ///< score over which it becomes standing
-  double head_ratio_mid = 0.95, head_ratio_scale = 0.05;     ///< head height / stature
-  double knee_mid_deg = 145, knee_scale_deg = 15;            ///< hip - knee - ankle
-  double hip_mid_deg = 148, hip_scale_deg = 10;              ///< shoulder centre - hip - knee
+  double sitting_below = -0.5;                            ///< score under which the posture becomes sitting
+  double standing_above = 0.5;                            ///< score over which it becomes standing
+  double head_ratio_mid = 0.95, head_ratio_scale = 0.05;  ///< head height / stature
+  double knee_mid_deg = 145, knee_scale_deg = 15;         ///< hip - knee - ankle
+  double hip_mid_deg = 148, hip_scale_deg = 10;           ///< shoulder centre - hip - knee
   double head_height_mid_m = 1.40, head_height_scale_m = 0.05;  ///< without legs
   Eigen::Vector3d up = default_up();
   std::optional<FloorPlane> floor;  ///< none: fitted (sequence) or the lower foot (stream)
 
   void check() const {
     require(std::isfinite(sitting_below) && std::isfinite(standing_above) && sitting_below <= standing_above,
-            "sitting_below", "must be finite and <= standing_above, got ", sitting_below, " > ", standing_above);
+            "sitting_below", "must be finite and <= standing_above, got ", sitting_below, " > ",
+            standing_above);
     for (double scale : {head_ratio_scale, knee_scale_deg, hip_scale_deg, head_height_scale_m}) {
       require(std::isfinite(scale) && scale > 0, "scale", "every *_scale must be > 0, got ", scale);
     }
@@ -165,8 +169,10 @@ inline std::optional<double> stature_m(const Skeleton& s) {
   double legs = 0;
   int n = 0;
   for (bool left : {true, false}) {
-    const auto thigh = detail::length(s, left ? J::hip_left : J::hip_right, left ? J::knee_left : J::knee_right);
-    const auto shin = detail::length(s, left ? J::knee_left : J::knee_right, left ? J::ankle_left : J::ankle_right);
+    const auto thigh =
+        detail::length(s, left ? J::hip_left : J::hip_right, left ? J::knee_left : J::knee_right);
+    const auto shin =
+        detail::length(s, left ? J::knee_left : J::knee_right, left ? J::ankle_left : J::ankle_right);
     if (thigh && shin) legs += *thigh + *shin, ++n;
   }
   if (n == 0) return std::nullopt;
@@ -175,8 +181,8 @@ inline std::optional<double> stature_m(const Skeleton& s) {
 
 /// Scores one frame (> 0 standing). `floor` may be null: then the lower foot is the floor.
 /// `stature` is the body's stature estimate (nullopt: absolute head height is used).
-inline std::optional<double> posture_score(const Skeleton& s, const PostureOptions& o, const FloorPlane* floor,
-                                           std::optional<double> stature) {
+inline std::optional<double> posture_score(const Skeleton& s, const PostureOptions& o,
+                                           const FloorPlane* floor, std::optional<double> stature) {
   constexpr double kDeg = 180.0 / M_PI;
   using J = Joint;
   double sum = 0;
@@ -256,16 +262,17 @@ class PostureClassifier {
 
 struct PostureResult {
   std::vector<Posture> postures;
-  std::vector<double> scores;          ///< NaN where the frame had no cue
-  std::optional<FloorPlane> floor;     ///< the floor used (given or fitted)
-  std::optional<double> stature_m;     ///< median stature over the sequence
+  std::vector<double> scores;       ///< NaN where the frame had no cue
+  std::optional<FloorPlane> floor;  ///< the floor used (given or fitted)
+  std::optional<double> stature_m;  ///< median stature over the sequence
   int frames_without_cues = 0;
   int out_of_order_frames = 0;
 };
 
 /// Classifies a whole sequence: fits the floor when none is given (falls back to the lower foot
 /// when the fit fails), uses the median stature of the sequence, then the hysteresis in time order.
-inline PostureResult classify_postures(const std::vector<Skeleton>& frames, const PostureOptions& options = {}) {
+inline PostureResult classify_postures(const std::vector<Skeleton>& frames,
+                                       const PostureOptions& options = {}) {
   options.check();
   PostureResult result;
   result.floor = options.floor;

@@ -21,10 +21,10 @@
 namespace rigsense::body {
 
 struct WaveOptions {
-  double amplitude_m = 0.30;       ///< smallest reversal that ends a leg
-  int min_legs = 3;                ///< consecutive strokes that make a wave (3 = one and a half cycles)
-  double max_leg_s = 1.2;          ///< a slower leg is not a stroke
-  double raised_margin_m = 0.15;   ///< the hand must rise this far above its shoulder in each stroke
+  double amplitude_m = 0.30;      ///< smallest reversal that ends a leg
+  int min_legs = 3;               ///< consecutive strokes that make a wave (3 = one and a half cycles)
+  double max_leg_s = 1.2;         ///< a slower leg is not a stroke
+  double raised_margin_m = 0.15;  ///< the hand must rise this far above its shoulder in each stroke
   Eigen::Vector3d up = default_up();
 
   void check() const {
@@ -37,7 +37,7 @@ struct WaveOptions {
 };
 
 struct TurningPoint {
-  int index;      ///< sample index (frame of the sequence)
+  int index;  ///< sample index (frame of the sequence)
   double time_s;
   double value;
 };
@@ -208,7 +208,7 @@ class WaveDetector {
     ZigZag zigzag;
     std::deque<std::pair<int, double>> heights;  ///< (index, hand height above shoulder) since last turn
     std::optional<TurningPoint> last_turn;
-    int strokes;                                  ///< consecutive strokes ending at last_turn
+    int strokes;  ///< consecutive strokes ending at last_turn
   };
   void close_leg(Channel& c, const TurningPoint& turn) {
     bool raised = false;

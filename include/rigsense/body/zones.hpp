@@ -6,6 +6,8 @@
 // floor coordinates (u, v) are the world coordinates along two fixed axes perpendicular to `up`
 // (for y-up: u = x, v = z).
 #include <Eigen/Core>
+#include <Eigen/Geometry>  // cross()
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
@@ -26,7 +28,8 @@ inline bool polygon_contains(const std::vector<Eigen::Vector2d>& polygon, const 
   for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
     const Eigen::Vector2d& a = polygon[i];
     const Eigen::Vector2d& b = polygon[j];
-    if ((a.y() > p.y()) != (b.y() > p.y()) && p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x()) {
+    if ((a.y() > p.y()) != (b.y() > p.y()) &&
+        p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x()) {
       inside = !inside;
     }
   }
@@ -52,8 +55,8 @@ class ZoneMap {
   /// Adds a zone; throws InvalidArgument for fewer than 3 vertices, non-finite ones, or a name used.
   void add(const Zone& zone) {
     require(!zone.name.empty(), "zone.name", "must not be empty");
-    require(zone.polygon_uv_m.size() >= 3, "zone.polygon", "needs at least 3 vertices, '", zone.name, "' has ",
-            zone.polygon_uv_m.size());
+    require(zone.polygon_uv_m.size() >= 3, "zone.polygon", "needs at least 3 vertices, '", zone.name,
+            "' has ", zone.polygon_uv_m.size());
     for (const auto& p : zone.polygon_uv_m) require(p.allFinite(), "zone.polygon", "vertices must be finite");
     for (const Zone& z : zones_) require(z.name != zone.name, "zone.name", "'", zone.name, "' is used twice");
     zones_.push_back(zone);
@@ -63,14 +66,19 @@ class ZoneMap {
   /// midpoint that is nearer to its sensor (world positions, e.g. world_from_sensor translations).
   static ZoneMap split_between(const std::string& name_a, const Eigen::Vector3d& sensor_a_in_world,
                                const std::string& name_b, const Eigen::Vector3d& sensor_b_in_world,
-                               const Eigen::Vector3d& up = Eigen::Vector3d::UnitY(), double extent_m = 100.0) {
+                               const Eigen::Vector3d& up = Eigen::Vector3d::UnitY(),
+                               double extent_m = 100.0) {
     ZoneMap map(up);
     const Eigen::Vector2d a = map.floor_uv(sensor_a_in_world), b = map.floor_uv(sensor_b_in_world);
     require((a - b).norm() > 1e-6, "sensor_b_in_world", "must differ from sensor_a_in_world on the floor");
     const Eigen::Vector2d mid = 0.5 * (a + b), along = (b - a).normalized(), across(-along.y(), along.x());
     const double e = extent_m;
-    map.add({name_a, {mid + e * across, mid + e * across - e * along, mid - e * across - e * along, mid - e * across}});
-    map.add({name_b, {mid + e * across, mid - e * across, mid - e * across + e * along, mid + e * across + e * along}});
+    map.add(
+        {name_a,
+         {mid + e * across, mid + e * across - e * along, mid - e * across - e * along, mid - e * across}});
+    map.add(
+        {name_b,
+         {mid + e * across, mid - e * across, mid - e * across + e * along, mid + e * across + e * along}});
     return map;
   }
 

@@ -12,7 +12,8 @@ using namespace rigsense::body;
 
 TEST(Floor, FitRecoversATiltedPlaneFromNoisyFeet) {
   // Floor: normal tilted 8 deg about x, 1.1 m below the origin (a Kinect looking down).
-  const Eigen::Vector3d normal = Eigen::AngleAxisd(8 * M_PI / 180, Eigen::Vector3d::UnitX()) * Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d normal =
+      Eigen::AngleAxisd(8 * M_PI / 180, Eigen::Vector3d::UnitX()) * Eigen::Vector3d::UnitY();
   const double offset = -1.1;
   std::mt19937 random(7);
   std::normal_distribution<double> noise(0, 0.01);
@@ -24,7 +25,8 @@ TEST(Floor, FitRecoversATiltedPlaneFromNoisyFeet) {
     for (Joint foot : {Joint::foot_left, Joint::foot_right}) {
       // 20 % of the feet are in the air (walking): 5-15 cm above the floor.
       const double height = lifted(random) < 0.2 ? 0.05 + 0.1 * lifted(random) : noise(random);
-      const Eigen::Vector3d p = offset * normal + spread(random) * e1 + (2.5 + spread(random)) * e2 + height * normal;
+      const Eigen::Vector3d p =
+          offset * normal + spread(random) * e1 + (2.5 + spread(random)) * e2 + height * normal;
       s.set(joint_index(JointSet::kinect_v1, foot), p);
     }
     frames.push_back(s);

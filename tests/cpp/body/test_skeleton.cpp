@@ -41,7 +41,8 @@ TEST(JointSets, UnknownNamesAreRejectedWithTheNamesThereAre) {
 
 Skeleton numbered(JointSet set) {
   Skeleton s(set, 1.5, 7);
-  for (int j = 0; j < s.size(); ++j) s.set(j, Eigen::Vector3d(int(joint_at(set, j)), 0, 1), TrackingState::tracked, 0.9);
+  for (int j = 0; j < s.size(); ++j)
+    s.set(j, Eigen::Vector3d(int(joint_at(set, j)), 0, 1), TrackingState::tracked, 0.9);
   return s;
 }
 
@@ -57,7 +58,8 @@ TEST(Convert, CopiesSharedJointsByIdentity) {
       EXPECT_EQ(v2.position(j).x(), int(joint));
       EXPECT_EQ(v2.states[j], TrackingState::tracked);
     } else {
-      EXPECT_EQ(v2.states[j], TrackingState::inferred) << "stand-ins are inferred: " << joint_name(JointSet::kinect_v2, j);
+      EXPECT_EQ(v2.states[j], TrackingState::inferred)
+          << "stand-ins are inferred: " << joint_name(JointSet::kinect_v2, j);
     }
   }
   // v1 -> upper body -> v1: the 10 joints survive, the legs are not tracked.
@@ -85,5 +87,6 @@ TEST(Skeleton, CheckNamesWhatIsWrong) {
   Skeleton t = numbered(JointSet::kinect_v1);
   t.positions_m.conservativeResize(19, 3);
   EXPECT_THROW(t.check(), rigsense::InvalidArgument);
-  EXPECT_THROW(skeleton_from_positions(JointSet::kinect_v2, Positions::Zero(20, 3)), rigsense::InvalidArgument);
+  EXPECT_THROW(skeleton_from_positions(JointSet::kinect_v2, Positions::Zero(20, 3)),
+               rigsense::InvalidArgument);
 }

@@ -18,7 +18,9 @@ fs::path scratch(const std::string& name) {
   fs::create_directories(dir);
   return dir / name;
 }
-void write_text(const fs::path& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
+void write_text(const fs::path& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
 }  // namespace
 
 TEST(Utkinect, RealEpisodeDeduplicatesRepeatedFrameNumbers) {
@@ -75,7 +77,7 @@ TEST(Utkinect, BackwardsFrameNumbersAndNanJointsAreSkippedAndCounted) {
   const fs::path path = scratch("backwards.txt");
   write_text(path, text);
   const SkeletonSequence s = load_utkinect(path.string());
-  ASSERT_EQ(s.frames.size(), 3u);  // 10, 14, 18
+  ASSERT_EQ(s.frames.size(), 3u);             // 10, 14, 18
   EXPECT_EQ(s.out_of_order_rows_dropped, 1);  // 12
   EXPECT_EQ(s.duplicate_rows_dropped, 1);     // the second 14
   EXPECT_EQ(s.non_finite_joints, 1);
@@ -86,7 +88,8 @@ Skeleton sample(double t, int id) {
   Skeleton s(JointSet::kinect_v2, t, id);
   for (int j = 0; j < s.size(); ++j) {
     if (j % 7 == 3) continue;  // some joints not tracked
-    s.set(j, Eigen::Vector3d(0.1 * j + t, -0.25 * j, 2.0 + 1e-3 * j), j % 5 == 0 ? TrackingState::inferred : TrackingState::tracked);
+    s.set(j, Eigen::Vector3d(0.1 * j + t, -0.25 * j, 2.0 + 1e-3 * j),
+          j % 5 == 0 ? TrackingState::inferred : TrackingState::tracked);
   }
   return s;
 }

@@ -38,7 +38,8 @@ double fraction(const std::vector<std::uint8_t>& v, std::size_t from = 0) {
 
 TEST(Wave, RaisedSideToSideHandIsWaving) {
   // 1 Hz, +-0.25 m side to side, 0.3 m above the shoulder: legs of 0.5 s, 0.5 m.
-  const auto frames = person(6, 15, [](double t) { return Eigen::Vector3d(0.25 * std::sin(2 * M_PI * t), 0.3, 0); });
+  const auto frames =
+      person(6, 15, [](double t) { return Eigen::Vector3d(0.25 * std::sin(2 * M_PI * t), 0.3, 0); });
   const WaveResult result = detect_waving(frames);
   EXPECT_GT(fraction(result.waving), 0.85);
   EXPECT_GE(result.waves, 1);
@@ -50,18 +51,22 @@ TEST(Wave, RaisedSideToSideHandIsWaving) {
 
 TEST(Wave, LoweredHandsOneStrokeAndSlowSwaysAreNot) {
   // Clapping height: below the shoulder.
-  const auto clap = person(6, 15, [](double t) { return Eigen::Vector3d(0.25 * std::sin(2 * M_PI * t), -0.35, 0.2); });
+  const auto clap =
+      person(6, 15, [](double t) { return Eigen::Vector3d(0.25 * std::sin(2 * M_PI * t), -0.35, 0.2); });
   EXPECT_EQ(fraction(detect_waving(clap).waving), 0.0);
   // One raise and down again (a throw): at most two legs.
-  const auto raise = person(6, 15, [](double t) { return Eigen::Vector3d(0, t > 2 && t < 3 ? 0.4 : -0.5, 0); });
+  const auto raise =
+      person(6, 15, [](double t) { return Eigen::Vector3d(0, t > 2 && t < 3 ? 0.4 : -0.5, 0); });
   EXPECT_EQ(fraction(detect_waving(raise).waving), 0.0);
   // Raised but a leg takes 2.5 s: too slow to be a wave.
-  const auto slow = person(15, 15, [](double t) { return Eigen::Vector3d(0.25 * std::sin(2 * M_PI * t / 5), 0.3, 0); });
+  const auto slow =
+      person(15, 15, [](double t) { return Eigen::Vector3d(0.25 * std::sin(2 * M_PI * t / 5), 0.3, 0); });
   EXPECT_EQ(fraction(detect_waving(slow).waving), 0.0);
 }
 
 TEST(Wave, BadInputIsSkippedAndCountedOrRejected) {
-  auto frames = person(6, 15, [](double t) { return Eigen::Vector3d(0.25 * std::sin(2 * M_PI * t), 0.3, 0); });
+  auto frames =
+      person(6, 15, [](double t) { return Eigen::Vector3d(0.25 * std::sin(2 * M_PI * t), 0.3, 0); });
   frames[10].positions_m.row(11).setConstant(std::nan(""));  // NaN right hand
   frames[20].timestamp_s = 0.1;                              // clock going backwards
   const WaveResult result = detect_waving(frames);
@@ -85,7 +90,8 @@ TEST(Wave, UtkinectWaveHandsSegmentsAreDetectedAndOthersAreNot) {
     for (std::size_t i = 0; i < frames.size(); ++i) frames[i].timestamp_s = double(i) / 15.0;
     const WaveResult result = detect_waving(frames);
     for (const auto& segment : segments) {
-      if (segment.subject != subject || segment.episode != episode || std::isnan(segment.start_frame)) continue;
+      if (segment.subject != subject || segment.episode != episode || std::isnan(segment.start_frame))
+        continue;
       double flagged = 0, n = 0;
       for (std::size_t i = 0; i < frames.size(); ++i) {
         const double f = double(sequence.frame_numbers[i]);
