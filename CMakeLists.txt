@@ -33,16 +33,8 @@ target_include_directories(rigsense INTERFACE
 target_compile_features(rigsense INTERFACE cxx_std_17)
 target_link_libraries(rigsense INTERFACE Eigen3::Eigen ${RIGSENSE_OPENCV_LIBS})
 
-# --- the compiled parts (IO, wrappers around C libraries) --------------------------------------
-file(GLOB_RECURSE RIGSENSE_CORE_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*/*.cpp")
-list(FILTER RIGSENSE_CORE_SOURCES EXCLUDE REGEX "/src/apps/")
-add_library(rigsense_core ${RIGSENSE_CORE_SOURCES})
-add_library(rigsense::core ALIAS rigsense_core)
-set_target_properties(rigsense_core PROPERTIES EXPORT_NAME core)
-target_link_libraries(rigsense_core PUBLIC rigsense PRIVATE nlohmann_json::nlohmann_json ${RIGSENSE_CORE_PRIVATE_LIBS})
-target_include_directories(rigsense_core PRIVATE ${RIGSENSE_CORE_PRIVATE_INCLUDES})
-target_compile_definitions(rigsense_core PRIVATE ${RIGSENSE_CORE_DEFINITIONS} RIGSENSE_VERSION_STRING="${PROJECT_VERSION}")
-target_compile_options(rigsense_core PRIVATE -Wall -Wextra)
+# --- the compiled parts, one library per module (cmake/RigsenseModules.cmake) ---------------
+include(RigsenseModules)
 
 if(RIGSENSE_BUILD_APPS)
   add_subdirectory(src/apps)

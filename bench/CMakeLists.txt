@@ -5,7 +5,10 @@ file(GLOB RIGSENSE_BENCHES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/bench_
 foreach(bench_source IN LISTS RIGSENSE_BENCHES)
   get_filename_component(name "${bench_source}" NAME_WE)
   add_executable(${name} "${bench_source}")
-  target_link_libraries(${name} PRIVATE rigsense::core benchmark::benchmark)
+  # bench_<module>_<kernel>: links its module's library
+  string(REGEX REPLACE "^bench_([a-z0-9]+)_.*$" "\\1" module "${name}")
+  rigsense_link_module(${name} ${module})
+  target_link_libraries(${name} PRIVATE benchmark::benchmark)
   target_include_directories(${name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/support" "${PROJECT_SOURCE_DIR}/tests/support")
   target_compile_definitions(${name} PRIVATE RIGSENSE_DEFAULT_DATA_DIR="${RIGSENSE_DATA_DIR}"
                                              RIGSENSE_DEFAULT_REFERENCE_DIR="${RIGSENSE_REFERENCE_DIR}")

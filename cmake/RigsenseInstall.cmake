@@ -1,7 +1,7 @@
 # cmake --install exports rigsense::rigsense (headers) and rigsense::core (compiled parts).
 include(CMakePackageConfigHelpers)
 install(DIRECTORY include/rigsense DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS rigsense rigsense_core EXPORT rigsenseTargets
+install(TARGETS rigsense rigsense_core ${RIGSENSE_MODULE_LIBRARIES} EXPORT rigsenseTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

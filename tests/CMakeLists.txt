@@ -10,7 +10,8 @@ foreach(test_source IN LISTS RIGSENSE_CPP_TESTS)
   get_filename_component(test_name "${test_source}" NAME_WE)
   set(target "${test_module}_${test_name}")
   add_executable(${target} "${test_source}")
-  target_link_libraries(${target} PRIVATE rigsense::core GTest::gtest GTest::gmock GTest::gtest_main)
+  rigsense_link_module(${target} ${test_module})
+  target_link_libraries(${target} PRIVATE GTest::gtest GTest::gmock GTest::gtest_main)
   target_include_directories(${target} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/support")
   target_compile_definitions(${target} PRIVATE
     RIGSENSE_DEFAULT_DATA_DIR="${RIGSENSE_DATA_DIR}"

@@ -28,13 +28,13 @@ class RatioReporter : public benchmark::ConsoleReporter {
       if (run.run_type == Run::RT_Aggregate && !is_median) continue;
       if (is_median) name = name.substr(0, name.size() - std::string("_median").size());
       if (is_median || !from_median_[name]) {
-        seconds_[name] = run.GetAdjustedRealTime() / benchmark::GetTimeUnitMultiplier(run.time_unit);
+        seconds_[name] = run.GetAdjustedCPUTime() / benchmark::GetTimeUnitMultiplier(run.time_unit);
         from_median_[name] = is_median;
       }
     }
     ConsoleReporter::ReportRuns(runs);
   }
-  /// Median (or single-run) real time per iteration in seconds; < 0 when it did not run.
+  /// Median (or single-run) CPU time per iteration (single-threaded kernels: robust to other load on the machine) in seconds; < 0 when it did not run.
   double seconds(const std::string& name) const {
     const auto it = seconds_.find(name);
     return it == seconds_.end() ? -1.0 : it->second;
@@ -51,7 +51,7 @@ inline int run_with_ratios(int argc, char** argv, const std::vector<Ratio>& rati
   RatioReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   benchmark::Shutdown();
-  std::printf("\n%-52s %-40s %9s  %s\n", "ratio (real time per call)", "", "value", "goal");
+  std::printf("\n%-52s %-40s %9s  %s\n", "ratio (CPU time per call, median)", "", "value", "goal");
   for (const Ratio& ratio : ratios) {
     const double a = reporter.seconds(ratio.numerator), b = reporter.seconds(ratio.denominator);
     if (a < 0 || b <= 0) continue;  // filtered out by --benchmark_filter

@@ -5,14 +5,16 @@
 // pixels without a valid reading are (NaN, NaN, NaN).
 //
 // Speed: without distortion the ray is separable, ray(u, v) = (a[u], b[v], 1), so the inner loop
-// is an integer range check, a scale and two multiplies per pixel, written straight into the
-// output; with distortion a per-pixel ray table is built once per camera and reused.
+// is an integer range check, a scale and two multiplies per pixel, four pixels at a time with
+// SSE2 (detail/backproject_simd.hpp) written straight into the output; with distortion a per-pixel ray table
+// is built once per camera and reused.
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 #include <vector>
 
 #include "rigsense/geometry/camera.hpp"
 #include "rigsense/geometry/depth_image.hpp"
+#include "rigsense/geometry/detail/backproject_simd.hpp"
 
 namespace rigsense::geometry {
 
@@ -28,6 +30,11 @@ class DepthBackprojector {
       ray_x_.resize(K.width);
       ray_y_.resize(K.height);
       for (int u = 0; u < K.width; ++u) ray_x_[u] = float((u - K.cx) / K.fx);
+      ray_x0_one_.resize(size_t(K.width) * 3);
+      for (int u = 0; u < K.width; ++u) {
+        ray_x0_one_[3 * u] = ray_x_[u];
+        ray_x0_one_[3 * u + 2] = 1.0f;
+      }
       for (int v = 0; v < K.height; ++v) ray_y_[v] = float((v - K.cy) / K.fy);
     } else {
       ray_xy_.resize(size_t(K.width) * K.height * 2);
@@ -115,10 +122,12 @@ class DepthBackprojector {
       float* out = cloud.ptr<float>(r);
       if (separable_) {
         const float ray_y = ray_y_[v];
-        const float* ray_x = ray_x_.data();
-        for (int c = 0, u = region.x; c < region.width; ++c, ++u) {
-          const float z = metres_of(row, u);
-          out[3 * c] = ray_x[u] * z;
+        const float* ray_x = ray_x_.data() + region.x;
+        const int done =
+            simd_row(row + region.x, ray_x0_one_.data() + 3 * region.x, ray_y, region.width, out);
+        for (int c = done; c < region.width; ++c) {
+          const float z = metres_of(row, region.x + c);
+          out[3 * c] = ray_x[c] * z;
           out[3 * c + 1] = ray_y * z;
           out[3 * c + 2] = z;
         }
@@ -134,11 +143,31 @@ class DepthBackprojector {
     }
   }
 
+  // The vectorised part of a separable row; returns how many pixels it did.
+  int simd_row(const uint16_t* depth, const float* ray_x0_one, float ray_y, int count, float* out) const {
+#if defined(RIGSENSE_HAVE_SSE2_BACKPROJECT)
+    const auto& r = raw_range_;
+    return detail::backproject_row_u16(depth, ray_x0_one, ray_y, r.metres_per_raw, r.raw_exclusive_min,
+                                       r.raw_inclusive_max, count, out);
+#else
+    return 0;
+#endif
+  }
+  int simd_row(const float* depth, const float* ray_x0_one, float ray_y, int count, float* out) const {
+#if defined(RIGSENSE_HAVE_SSE2_BACKPROJECT)
+    const float lo = float(encoding_.min_depth_m), hi = float(std::min(encoding_.max_depth_m, 3.0e38));
+    return detail::backproject_row_f32(depth, ray_x0_one, ray_y, lo, hi, count, out);
+#else
+    return 0;
+#endif
+  }
+
   PinholeCamera<double> camera_;
   DepthEncoding encoding_;
   RawDepthRange raw_range_;
   bool separable_ = true;
   std::vector<float> ray_x_, ray_y_, ray_xy_;
+  std::vector<float> ray_x0_one_;  // (ray_x, 0, 1) per column, for the SIMD rows
 };
 
 /// One-shot back-projection of a whole depth image (builds the tables each call; keep a

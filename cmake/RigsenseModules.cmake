@@ -1,0 +1,76 @@
+# The compiled parts, one static library per module, so a module that does not build does not
+# stop the others (and a test links only what it uses):
+#   rigsense_base      src/core + src/geometry (everything else builds on it)
+#   rigsense_<module>  src/<module>/*.cpp, linking rigsense_base and the modules it names in
+#                      RIGSENSE_MODULE_DEPENDS_<module> below
+#   rigsense::core     an umbrella over all of them (what apps and installed consumers link)
+# Private C libraries (libsvm, FLANN, ZeroMQ, pocketsphinx, ...) link by path; the definitions
+# RIGSENSE_HAVE_<NAME> are visible to every module's sources.
+
+# Modules whose compiled code uses another module's compiled code say so here.
+set(RIGSENSE_MODULE_DEPENDS_world "")
+set(RIGSENSE_MODULE_DEPENDS_rig "world")
+
+function(rigsense_add_module_library module)
+  file(GLOB sources CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/src/${module}/*.cpp")
+  if(NOT sources)
+    return()
+  endif()
+  set(target rigsense_${module})
+  if(module STREQUAL "base")
+    return()
+  endif()
+  add_library(${target} STATIC ${sources})
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${module})
+  target_link_libraries(${target} PUBLIC rigsense_base)
+  foreach(dependency IN LISTS RIGSENSE_MODULE_DEPENDS_${module})
+    if(TARGET rigsense_${dependency})
+      target_link_libraries(${target} PUBLIC rigsense_${dependency})
+    endif()
+  endforeach()
+  target_link_libraries(${target} PRIVATE nlohmann_json::nlohmann_json ${RIGSENSE_CORE_PRIVATE_LIBS})
+  target_include_directories(${target} PRIVATE ${RIGSENSE_CORE_PRIVATE_INCLUDES})
+  target_compile_definitions(${target} PRIVATE ${RIGSENSE_CORE_DEFINITIONS})
+  target_compile_options(${target} PRIVATE -Wall -Wextra)
+  set_property(GLOBAL APPEND PROPERTY RIGSENSE_MODULE_LIBRARIES ${target})
+endfunction()
+
+# Links `target` with the library of `module` when it has one (else the base).
+function(rigsense_link_module target module)
+  if(TARGET rigsense_${module})
+    target_link_libraries(${target} PRIVATE rigsense_${module})
+  else()
+    target_link_libraries(${target} PRIVATE rigsense_base)
+  endif()
+endfunction()
+
+# base: core + geometry
+file(GLOB RIGSENSE_BASE_SOURCES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/src/core/*.cpp" "${PROJECT_SOURCE_DIR}/src/geometry/*.cpp")
+add_library(rigsense_base STATIC ${RIGSENSE_BASE_SOURCES})
+set_target_properties(rigsense_base PROPERTIES EXPORT_NAME base)
+target_link_libraries(rigsense_base PUBLIC rigsense Threads::Threads PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(rigsense_base PRIVATE RIGSENSE_VERSION_STRING="${PROJECT_VERSION}")
+target_compile_options(rigsense_base PRIVATE -Wall -Wextra)
+set_property(GLOBAL APPEND PROPERTY RIGSENSE_MODULE_LIBRARIES rigsense_base)
+
+# The other modules, dependencies first.
+file(GLOB RIGSENSE_SRC_DIRS LIST_DIRECTORIES true "${PROJECT_SOURCE_DIR}/src/*")
+set(RIGSENSE_MODULES "")
+foreach(dir IN LISTS RIGSENSE_SRC_DIRS)
+  get_filename_component(module "${dir}" NAME)
+  if(IS_DIRECTORY "${dir}" AND NOT module MATCHES "^(apps|core|geometry)$")
+    list(APPEND RIGSENSE_MODULES ${module})
+  endif()
+endforeach()
+list(REMOVE_ITEM RIGSENSE_MODULES world rig)
+foreach(module IN LISTS RIGSENSE_MODULES ITEMS world rig)
+  if(IS_DIRECTORY "${PROJECT_SOURCE_DIR}/src/${module}")
+    rigsense_add_module_library(${module})
+  endif()
+endforeach()
+
+add_library(rigsense_core INTERFACE)
+add_library(rigsense::core ALIAS rigsense_core)
+set_target_properties(rigsense_core PROPERTIES EXPORT_NAME core)
+get_property(RIGSENSE_MODULE_LIBRARIES GLOBAL PROPERTY RIGSENSE_MODULE_LIBRARIES)
+target_link_libraries(rigsense_core INTERFACE ${RIGSENSE_MODULE_LIBRARIES})
