@@ -1,0 +1,158 @@
+"""rigsense.geometry from Python: closed forms, OpenCV as the oracle, real RGB-D frames, bad input."""
+import json
+import re
+
+import numpy as np
+import pytest
+
+import rigsense
+import rigsense.geometry as g
+from conftest import data_path
+
+K = np.array([[525.0, 0.0, 319.5], [0.0, 525.0, 239.5], [0.0, 0.0, 1.0]])
+
+
+def random_depth_mm(seed=0, shape=(480, 640), invalid=0.1):
+    rng = np.random.default_rng(seed)
+    depth = rng.integers(300, 9000, size=shape).astype(np.uint16)
+    depth[rng.random(shape) < invalid] = 0
+    return depth
+
+
+def test_backproject_equals_eq_5_2():
+    depth = random_depth_mm()
+    cloud = g.backproject(depth, K, depth_scale=1000.0)
+    assert cloud.shape == (480, 640, 3) and cloud.dtype == np.float32
+    v, u = np.mgrid[0:480, 0:640]
+    z = depth / 1000.0
+    expected = np.dstack([(u - 319.5) * z / 525.0, (v - 239.5) * z / 525.0, z])
+    valid = depth > 0
+    np.testing.assert_allclose(cloud[valid], expected[valid], atol=1e-5)
+    assert np.isnan(cloud[~valid]).all()
+
+
+def test_backproject_matches_opencv_depth_to_3d():
+    cv2 = pytest.importorskip("cv2")
+    if not hasattr(cv2, "rgbd"):
+        pytest.skip("this cv2 has no rgbd module")
+    depth = random_depth_mm(seed=1)
+    ours = g.backproject(depth, K, depth_scale=1000.0)
+    theirs = cv2.rgbd.depthTo3d(depth, K.astype(np.float32))
+    valid = depth > 0
+    np.testing.assert_allclose(ours[valid], theirs[valid], atol=1e-5)
+
+
+def test_float_metres_and_ranges():
+    depth = np.full((4, 6), 2.0, np.float32)
+    depth[0, :4] = [np.nan, 0.0, 12.0, 0.2]
+    cloud = g.backproject(depth, K, min_depth_m=0.3, max_depth_m=10.0)
+    assert np.isnan(cloud[0, :4]).all()
+    assert np.isfinite(cloud[1:]).all()
+
+
+def test_rigid_transform_frames_and_numpy():
+    rng = np.random.default_rng(2)
+    world_from_cam = g.RigidTransform.from_axis_angle(rng.normal(size=3), rng.normal(size=3))
+    points_in_cam = rng.normal(size=(10, 3))
+    points_in_world = world_from_cam * points_in_cam
+    np.testing.assert_allclose(points_in_world, points_in_cam @ world_from_cam.R.T + world_from_cam.t)
+    np.testing.assert_allclose(world_from_cam.inverse().apply(points_in_world), points_in_cam, atol=1e-12)
+    identity = world_from_cam * world_from_cam.inverse()
+    np.testing.assert_allclose(identity.matrix, np.eye(4), atol=1e-12)
+    q = world_from_cam.quaternion
+    again = g.RigidTransform.from_quaternion(q, world_from_cam.t)
+    assert world_from_cam.rotation_angle_to(again) < 1e-12
+    np.testing.assert_allclose(g.RigidTransform.from_matrix(world_from_cam.matrix).R, world_from_cam.R)
+
+
+def test_camera_projection_matches_opencv_with_distortion():
+    cv2 = pytest.importorskip("cv2")
+    dist = [0.207966, -0.586138, 0.000722, 0.001048, 0.498570]
+    Kc = np.array([[518.86, 0, 325.58], [0, 519.47, 253.74], [0, 0, 1.0]])
+    camera = g.PinholeCamera(Kc, dist, 640, 480)
+    rng = np.random.default_rng(3)
+    points = np.column_stack([rng.uniform(-0.5, 0.5, 50), rng.uniform(-0.4, 0.4, 50), rng.uniform(1, 4, 50)])
+    points[:, :2] *= points[:, 2:]
+    ours = camera.project(points)
+    theirs, _ = cv2.projectPoints(points, np.zeros(3), np.zeros(3), Kc, np.array(dist))
+    np.testing.assert_allclose(ours, theirs.reshape(-1, 2), atol=1e-8)
+    np.testing.assert_allclose(camera.unproject(ours, points[:, 2]), points, atol=1e-7)
+
+
+def test_point_at_reference_depth_eq_5_4():
+    camera = g.PinholeCamera(K, None, 640, 480)
+    world_from_cam = g.RigidTransform.from_axis_angle([0.0, 0.3, 0.0], [0.5, 0.0, 0.0])
+    head_in_world = world_from_cam * np.array([0.1, -0.05, 2.0])
+    pixel = camera.project((world_from_cam.inverse() * head_in_world).reshape(1, 3))[0]
+    np.testing.assert_allclose(g.point_at_reference_depth(pixel, camera, world_from_cam, head_in_world), head_in_world)
+    behind = world_from_cam * np.array([0.0, 0.0, -1.0])
+    assert g.point_at_reference_depth(pixel, camera, world_from_cam, behind) is None
+
+
+@pytest.mark.parametrize(
+    "call, needle",
+    [
+        (lambda: g.backproject(np.zeros((4, 4), np.int32), K), "depth: must have dtype uint16 or float32"),
+        (lambda: g.backproject(np.zeros((4, 4, 3), np.uint16), K), "depth: has an unsupported channel count"),
+        (lambda: g.backproject(np.zeros((0, 4), np.uint16), K), "depth: is empty"),
+        (lambda: g.backproject(np.zeros((4, 4), np.uint16), np.diag([np.nan, 1.0, 1.0])), "K"),
+        (lambda: g.backproject(np.zeros((4, 4), np.uint16), K, depth_scale=0.0), "depth_scale"),
+        (lambda: g.backproject(np.zeros((8, 8), np.uint16)[::2, ::2], K), "C-contiguous"),
+        (lambda: g.register_depth(np.zeros((4, 4), np.uint16), K, K, np.eye(4), (0, 4)), "color_size"),
+        (lambda: g.register_depth(np.zeros((4, 4), np.uint16), K, K, np.ones((4, 4)), (4, 4)), "color_from_depth"),
+        (lambda: g.RigidTransform(np.diag([1.0, 1.0, -1.0]), np.zeros(3)), "rotation"),
+    ],
+)
+def test_bad_input_raises_value_error_naming_the_argument(call, needle):
+    with pytest.raises(ValueError, match=re.escape(needle)):
+        call()
+
+
+def test_rig_file_errors_are_file_errors(tmp_path):
+    bad = tmp_path / "rig.json"
+    bad.write_text('{"version": 7, "sensors": []}')
+    with pytest.raises(rigsense.FileError, match="unknown version 7"):
+        g.load_rig(str(bad))
+    with pytest.raises(OSError):
+        g.load_rig(str(tmp_path / "missing.json"))
+
+
+def read_nyu_pair():
+    folder = data_path("rgbd/open3d_testdata/RGBD/other_formats")
+    calibration = json.loads(data_path("rgbd/intrinsics.json").read_text())["open3d_testdata/RGBD/other_formats/NYU_*"]
+    raw = (folder / "NYU_depth.pgm").read_bytes()
+    header = re.match(rb"P5\s+(\d+)\s+(\d+)\s+(\d+)\s", raw)
+    disparity = np.frombuffer(raw[header.end():header.end() + 640 * 480 * 2], dtype="<u2").reshape(480, 640)
+    with np.errstate(divide="ignore"):
+        depth = 351.3 / (1092.5 - disparity.astype(np.float64))
+    depth[(disparity >= 2047) | (depth <= 0) | (depth > 10)] = np.nan
+    return folder, calibration, depth.astype(np.float32)
+
+
+def test_nyu_registration_aligns_depth_edges_with_colour_edges():
+    cv2 = pytest.importorskip("cv2")
+    folder, cal, depth = read_nyu_pair()
+    colour = cv2.imread(str(folder / "NYU_color.ppm"))
+    grey = cv2.GaussianBlur(cv2.cvtColor(colour, cv2.COLOR_BGR2GRAY), (5, 5), 1.5)
+    distance = cv2.distanceTransform((cv2.Canny(grey, 40, 100) == 0).astype(np.uint8), cv2.DIST_L2, 3)
+
+    def edge_distance(d):
+        finite = np.isfinite(d)
+        filled = np.nan_to_num(d)
+        jumps = np.zeros(d.shape, bool)
+        jumps[:, :-1] |= finite[:, :-1] & finite[:, 1:] & (np.abs(filled[:, :-1] - filled[:, 1:]) > 0.1 * np.minimum(filled[:, :-1], filled[:, 1:]))
+        jumps[:-1] |= finite[:-1] & finite[1:] & (np.abs(filled[:-1] - filled[1:]) > 0.1 * np.minimum(filled[:-1], filled[1:]))
+        jumps[:20] = jumps[-20:] = False
+        jumps[:, :20] = jumps[:, -20:] = False
+        return distance[jumps].mean()
+
+    def camera(c):
+        return np.array([[c["fx"], 0, c["cx"]], [0, c["fy"], c["cy"]], [0, 0, 1.0]]), [c[k] for k in ("k1", "k2", "p1", "p2", "k3")]
+
+    K_depth, dist_depth = camera(cal["depth"])
+    K_colour, dist_colour = camera(cal["rgb"])
+    toolbox = g.RigidTransform.from_approximate_rotation(np.array(cal["depth_to_rgb"]["R"]), np.array(cal["depth_to_rgb"]["t_m"]))
+    registered = g.register_depth(depth, K_depth, K_colour, toolbox.inverse(), (640, 480),
+                                  dist_depth=dist_depth, dist_color=dist_colour)
+    assert registered.shape == (480, 640)
+    assert edge_distance(registered) < 0.6 * edge_distance(depth)
