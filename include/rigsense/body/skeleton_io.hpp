@@ -57,6 +57,7 @@ class TrajectoryLogWriter {
   int lines_written() const { return lines_written_; }
   int out_of_order_dropped() const { return out_of_order_dropped_; }
   const std::string& path() const { return path_; }
+  JointSet joint_set() const { return joint_set_; }
 
  private:
   std::string path_;
