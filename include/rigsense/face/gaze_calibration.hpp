@@ -3,7 +3,9 @@
 // fixation the normalised pupil displacement (u, v) and the true eye angles (θ, φ) relative to
 // the head. Eq 3-4 is linear in the tangents, tan θ = γ u (+ b_θ), tan φ = ε v (+ b_φ), so each
 // gain (and bias, when fitted) is an ordinary least-squares line through the fixations.
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <Eigen/LU>
 
 #include <cmath>
 #include <vector>
