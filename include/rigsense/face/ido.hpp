@@ -173,7 +173,9 @@ class ImprovedIdo {
         kFftCostPerPointLog * (r_hi - r_lo + 2) * dft_area * std::log2(std::max(2.0, dft_area));
     return direct_cost <= fft_cost ? ConvolutionMode::direct : ConvolutionMode::fft;
   }
-  static constexpr double kFftCostPerPointLog = 1.0;
+  // Measured (bench_face_eyes, CPU time): FFT / direct = 2.36 at a 34x22 region (120 px IOD),
+  // 1.16 at 102x66 (360 px IOD): constants 2.3 and 3.0 in this model; 3.0 keeps both on direct.
+  static constexpr double kFftCostPerPointLog = 3.0;
 
   std::vector<cv::Mat> ring_means_direct(const cv::Mat& patch, cv::Size region_size, int margin, int r_lo,
                                          int r_hi) {
