@@ -1,0 +1,30 @@
+// The module registry: which names a config file may list, and what each wraps.
+#include "rigsense/core/errors.hpp"
+#include "rigsense/rig/module.hpp"
+
+namespace rigsense::rig {
+
+std::unique_ptr<Module> make_skeleton_module();
+std::unique_ptr<Module> make_camera_selection_module();
+
+std::vector<std::pair<std::string, std::string>> known_modules() {
+  return {
+      {"camera_selection",
+       "faces on every camera (OpenCV Haar cascade, stand-in for the face front end), best camera selected, "
+       "NCC tracking in between: camID, F7 getFaces, F10 getHead, F23 trackFace"},
+      {"skeleton",
+       "Kinect skeletons to the world frame, fused across sensors (body kernels): F2 getArmAngle, F3 "
+       "getBody, "
+       "F4 getBodyPose, F9 getHands, F20 identifyTrajectory (waving), F24 trackHand"},
+  };
+}
+
+std::unique_ptr<Module> make_module(const std::string& name) {
+  if (name == "camera_selection") return make_camera_selection_module();
+  if (name == "skeleton") return make_skeleton_module();
+  std::string known;
+  for (const auto& [n, what] : known_modules()) known += (known.empty() ? "" : ", ") + n;
+  throw InvalidArgument("modules: unknown module '" + name + "' (known: " + known + ")");
+}
+
+}  // namespace rigsense::rig

@@ -1,0 +1,60 @@
+#include "rigsense/rig/recorder.hpp"
+
+#include "rigsense/rig/session_writer.hpp"
+
+namespace rigsense::rig {
+
+Recorder::Recorder(const std::string& directory, const geometry::Rig& rig, std::size_t queue_capacity)
+    : writer_(std::make_unique<SessionWriter>(directory, rig)),
+      queue_(queue_capacity, DropPolicy::drop_newest) {
+  thread_ = std::thread([this] { run(); });
+}
+
+Recorder::~Recorder() { close(); }
+
+void Recorder::add(const Frame& frame) { queue_.push(frame); }
+
+void Recorder::close() {
+  queue_.close();
+  if (thread_.joinable()) thread_.join();
+  if (writer_) {
+    writer_->close();
+    writer_.reset();
+  }
+}
+
+void Recorder::run() {
+  while (true) {
+    auto frame = queue_.pop(std::chrono::milliseconds(100));
+    if (!frame) {
+      if (queue_.closed() && queue_.size() == 0) return;
+      continue;
+    }
+    // Sessions use a clock that starts near zero: recorded times are wall times minus the first.
+    if (first_time_s_ < 0) first_time_s_ = frame->capture_time_s;
+    const double t = frame->capture_time_s - first_time_s_;
+    try {
+      switch (frame->stream) {
+        case StreamKind::colour:
+          writer_->add_colour(frame->sensor_id, t, frame->image);
+          break;
+        case StreamKind::depth:
+          writer_->add_depth(frame->sensor_id, t, frame->image);
+          break;
+        case StreamKind::audio:
+          writer_->add_audio(frame->sensor_id, t, frame->audio, frame->audio_rate_hz);
+          break;
+        case StreamKind::skeleton:
+          writer_->add_skeleton(frame->sensor_id, t, frame->skeleton_in_sensor);
+          break;
+        case StreamKind::log:
+          break;
+      }
+      ++written_;
+    } catch (const std::exception& e) {
+      last_error_ = e.what();  // e.g. a timestamp that did not increase: that frame is skipped
+    }
+  }
+}
+
+}  // namespace rigsense::rig

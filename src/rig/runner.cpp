@@ -1,0 +1,717 @@
+#include "rigsense/rig/runner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <condition_variable>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "rigsense/body/fusion.hpp"
+#include "rigsense/rig/clock.hpp"
+#include "rigsense/rig/clock_offset.hpp"
+#include "rigsense/rig/module.hpp"
+#include "rigsense/rig/primitive_topics.hpp"
+#include "rigsense/rig/recorder.hpp"
+#include "rigsense/rig/session.hpp"
+#include "rigsense/rig/skeleton_primitives.hpp"
+#include "rigsense/rig/subscriber.hpp"
+
+namespace rigsense::rig {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+double percentile(std::vector<double> values, double q) {
+  if (values.empty()) return std::nan("");
+  const auto k = std::size_t(std::clamp(q, 0.0, 1.0) * double(values.size() - 1));
+  std::nth_element(values.begin(), values.begin() + std::ptrdiff_t(k), values.end());
+  return values[k];
+}
+
+/// A rig for sources the rig file does not describe (synthetic tests): identity pose, a nominal camera.
+geometry::SensorCalibration nominal_sensor(const SourceConfig& s) {
+  geometry::SensorCalibration c;
+  c.id = s.id;
+  c.kind =
+      (has_stream(s, "skeleton") || has_stream(s, "depth")) && s.kind != "video" ? "kinect_v1" : "camera";
+  geometry::Intrinsics<double> K;
+  K.width = s.width, K.height = s.height, K.fx = K.fy = s.width, K.cx = s.width / 2.0, K.cy = s.height / 2.0;
+  c.colour = geometry::PinholeCamera<double>(K, {});
+  return c;
+}
+
+struct NodeState {
+  NodeEndpoints endpoints;
+  ClockOffsetEstimator clock;
+  int failed_probes = 0;
+  std::optional<Message> skeleton, faces;
+  double last_arrival_wall_s = 0;
+  std::int64_t messages = 0;
+  bool live = false;
+};
+
+}  // namespace
+
+struct Runner::Impl {
+  RunnerConfig config;
+  geometry::Rig rig;
+  std::vector<SourceConfig> sources;
+  std::vector<std::unique_ptr<SourceWorker>> workers;
+  std::vector<SourceState> last_states;
+  std::mutex wake_mutex;
+  std::condition_variable wake;
+  std::atomic<std::uint64_t> wake_count{0};
+  std::unique_ptr<StreamMatcher> matcher;
+  std::vector<std::unique_ptr<Module>> modules;
+  PrimitiveBoard board;
+  std::map<std::string, double> thresholds;
+  std::mutex thresholds_mutex;
+  std::unique_ptr<Publisher> publisher;
+  std::unique_ptr<ControlServer> control;
+  std::unique_ptr<Recorder> recorder;
+  std::ofstream trajectory, events_log;
+  std::atomic<bool> paused{false}, shutdown_requested{false}, started{false}, finished{false};
+  double start_wall_s = 0, start_monotonic_s = 0;
+  std::int64_t sets_since_detection = 1 << 30;
+
+  // Shared with the control thread (status) under status_mutex.
+  mutable std::mutex status_mutex;
+  std::int64_t frame_sets = 0, detection_sets = 0;
+  std::vector<double> latencies_ms, recent_latencies_ms;
+  std::map<std::string, std::int64_t> processed;  ///< frames per stream that reached a published set
+  std::map<std::string, std::pair<double, double>> processed_span;  ///< first/last publish wall time
+  std::vector<std::string> events;
+  std::map<std::string, std::string> module_status;
+  std::vector<NodeState> nodes;  ///< fuse mode
+  std::thread probe_thread;
+  std::atomic<bool> stop_probes{false};
+  std::unique_ptr<Subscriber> node_subscriber;
+  body::WaveDetector fused_waving;
+  double last_fused_time_s = -1e300;
+  std::string publish_endpoint, control_endpoint;
+
+  double node_clock() const { return wall_time_s() + config.simulated_clock_offset_s; }
+
+  void event(const std::string& text) {
+    const double t = wall_time_s() - start_wall_s;
+    {
+      std::lock_guard<std::mutex> lock(status_mutex);
+      events.push_back(text);
+    }
+    if (events_log.is_open()) {
+      events_log << json{{"t_s", t}, {"wall_s", wall_time_s()}, {"event", text}}.dump() << '\n';
+      events_log.flush();
+    }
+  }
+
+  void prepare_sources() {
+    for (const SourceConfig& s : config.sources) {
+      if (s.kind == "replay" && rig.sensors.empty()) rig = open_session(s.uri).rig;
+    }
+    if (!config.rig_file.empty()) rig = geometry::load_rig(config.rig_file);
+    for (const SourceConfig& s : config.sources) {
+      if (s.kind == "replay" && s.id == "*") {
+        const Session session = open_session(s.uri);
+        double origin = std::numeric_limits<double>::infinity();
+        for (const auto& stream : session.streams) {
+          if (!stream.frames.empty()) origin = std::min(origin, stream.frames.front().timestamp_s);
+          if (!stream.skeletons.empty()) origin = std::min(origin, stream.skeletons.front().timestamp_s);
+          if (stream.audio) origin = std::min(origin, stream.audio->start_timestamp_s);
+        }
+        for (const auto& sensor : session.rig.sensors) {
+          bool has_any = false;
+          for (const auto& stream : session.streams)
+            has_any |= stream.sensor == sensor.id && stream.kind != StreamKind::log;
+          if (!has_any) continue;
+          SourceConfig one = s;
+          one.id = sensor.id;
+          one.replay_origin_s = origin;
+          sources.push_back(one);
+        }
+      } else {
+        sources.push_back(s);
+      }
+    }
+    const double replay_start = monotonic_time_s() + 0.3;  // every replay thread plays origin at once
+    for (SourceConfig& s : sources) {
+      if (s.kind == "replay" && s.replay_start_monotonic_s == 0) s.replay_start_monotonic_s = replay_start;
+      bool known = false;
+      for (const auto& sensor : rig.sensors) known |= sensor.id == s.id;
+      if (!known) rig.sensors.push_back(nominal_sensor(s));
+      if (s.kind == "synthetic") {
+        s.world_from_sensor = rig.sensor(s.id).world_from_sensor;
+        if (config.mode == "node" && s.clock_offset_s == 0)
+          s.clock_offset_s = config.simulated_clock_offset_s;
+      }
+      s.check();
+    }
+  }
+
+  void start() {
+    start_wall_s = wall_time_s();
+    start_monotonic_s = monotonic_time_s();
+    thresholds = config.thresholds;
+    if (!config.output_dir.empty()) {
+      fs::create_directories(config.output_dir);
+      config.publish.jsonl_log = (fs::path(config.output_dir) / "primitives.jsonl").string();
+      fs::remove(config.publish.jsonl_log);
+      events_log.open(fs::path(config.output_dir) / "events.jsonl", std::ios::trunc);
+      if (config.mode != "node") {
+        trajectory.open(fs::path(config.output_dir) / "trajectory.csv", std::ios::trunc);
+        // Thesis §VI.B: timestamp and the world position of the tracked joints, here the head and the
+        // shoulder centre (the thesis logs 21 joints of a Kinect v2; the seed's upper body has 10).
+        trajectory << "timestamp_s,head_x_m,head_y_m,head_z_m,shoulder_centre_x_m,shoulder_centre_y_m,"
+                      "shoulder_centre_z_m\n";
+      }
+    }
+    publisher = std::make_unique<Publisher>(config.publish);
+    publish_endpoint = publisher->endpoint();
+    control = std::make_unique<ControlServer>(
+        config.control, [this](const std::string& request) { return handle(request); },
+        [this] { return node_clock(); });
+    control_endpoint = control->endpoint();
+    if (config.mode == "fuse") {
+      start_fuser();
+    } else {
+      prepare_sources();
+      for (const auto& name : config.modules) modules.push_back(make_module(name));
+      MatcherOptions matcher_options = config.matcher;
+      bool flat_out = false;
+      for (const auto& s : sources) flat_out |= (s.kind == "replay" && !s.realtime);
+      if (flat_out) matcher_options.max_wait_s = std::max(matcher_options.max_wait_s, 2.0);
+      matcher = std::make_unique<StreamMatcher>(matcher_options);
+      if (!config.record_dir.empty()) recorder = std::make_unique<Recorder>(config.record_dir, rig);
+      for (const auto& s : sources) {
+        workers.push_back(std::make_unique<SourceWorker>(make_source(s), s.worker, [this] {
+          wake_count.fetch_add(1);
+          wake.notify_one();
+        }));
+        last_states.push_back(SourceState::idle);
+        for (const char* stream : {"colour", "depth", "audio", "skeleton"}) {
+          if (has_stream(s, stream) && s.kind != "video")
+            matcher->add_stream(s.id + "/" + stream, std::string(stream) == "colour");
+        }
+        if (s.kind == "video") matcher->add_stream(s.id + "/colour", true);
+      }
+      for (auto& w : workers) w->start();
+    }
+    event("started in " + config.mode + " mode; publishing on " + publish_endpoint + ", control on " +
+          control_endpoint);
+    started = true;
+  }
+
+  std::string handle(const std::string& request) {
+    const json j = json::parse(request);
+    const std::string cmd = j.is_object() ? j.value("cmd", "") : (j.is_string() ? j.get<std::string>() : "");
+    if (cmd == "status") return status_json();
+    if (cmd == "start") {
+      paused = false;
+      event("publishing resumed (control)");
+      return json{{"ok", true}, {"paused", false}}.dump();
+    }
+    if (cmd == "stop") {
+      paused = true;
+      event("publishing paused (control)");
+      return json{{"ok", true}, {"paused", true}}.dump();
+    }
+    if (cmd == "set_threshold") {
+      if (!j.contains("name") || !j.contains("value") || !j["value"].is_number()) {
+        return json{{"ok", false}, {"error", "set_threshold needs name and a numeric value"}}.dump();
+      }
+      std::lock_guard<std::mutex> lock(thresholds_mutex);
+      thresholds[j["name"].get<std::string>()] = j["value"].get<double>();
+      return json{{"ok", true}, {"thresholds", thresholds}}.dump();
+    }
+    if (cmd == "shutdown") {
+      shutdown_requested = true;
+      wake.notify_one();
+      return json{{"ok", true}}.dump();
+    }
+    return json{{"ok", false},
+                {"error", "unknown cmd '" + cmd + "' (status, start, stop, set_threshold, time, shutdown)"}}
+        .dump();
+  }
+
+  // --- run and node modes -------------------------------------------------------------------
+  void watch_sources() {
+    for (std::size_t i = 0; i < workers.size(); ++i) {
+      const SourceStats stats = workers[i]->stats();
+      if (stats.state != last_states[i]) {
+        std::string text = stats.id + " (" + stats.kind + "): " + source_state_name(last_states[i]) + " -> " +
+                           source_state_name(stats.state);
+        if (!stats.last_error.empty()) text += ": " + stats.last_error;
+        event(text);
+        last_states[i] = stats.state;
+      }
+      const bool alive = stats.state == SourceState::running || stats.state == SourceState::connecting;
+      for (const char* stream : {"colour", "depth", "audio", "skeleton"}) {
+        matcher->set_alive(stats.id + "/" + stream, alive);
+      }
+    }
+  }
+
+  bool sensor_healthy(const std::string& id, std::string& why) const {
+    for (const auto& w : workers) {
+      if (w->id() != id) continue;
+      const auto stats = w->stats();
+      if (stats.state == SourceState::running || stats.state == SourceState::ended) return true;
+      why = id + " " + source_state_name(stats.state) +
+            (stats.last_error.empty() ? "" : ": " + stats.last_error);
+      return false;
+    }
+    return true;  // not one of ours (fuser: nodes report their own)
+  }
+
+  void process(const FrameSet& set) {
+    const bool detection = sets_since_detection >= config.detection_every ||
+                           std::any_of(modules.begin(), modules.end(), [&](const auto& m) {
+                             return m->tracking_confidence() < config.tracking_confidence_min;
+                           });
+    sets_since_detection = detection ? 1 : sets_since_detection + 1;
+    std::map<std::string, double> thresholds_now;
+    {
+      std::lock_guard<std::mutex> lock(thresholds_mutex);
+      thresholds_now = thresholds;
+    }
+    ModuleContext context{rig, board, thresholds_now, config.world_up};
+    std::map<std::string, std::string> statuses;
+    for (auto& m : modules) {
+      m->process(set, detection, context);
+      for (auto& [k, v] : m->status()) statuses[k] = v;
+    }
+    if (config.mode == "node") {
+      publish_node_results(set);
+    } else {
+      publish_primitives(set.timestamp_s, set.frame_in_host_s, "runner");
+    }
+    std::lock_guard<std::mutex> lock(status_mutex);
+    ++frame_sets;
+    detection_sets += detection ? 1 : 0;
+    module_status = statuses;
+    const double now = wall_time_s();
+    for (const auto& [key, frame] : set.frames) {
+      ++processed[key];
+      auto& span = processed_span[key];
+      if (span.first == 0) span.first = now;
+      span.second = now;
+    }
+  }
+
+  void record_latency(double latency_ms) {
+    std::lock_guard<std::mutex> lock(status_mutex);
+    latencies_ms.push_back(latency_ms);
+    recent_latencies_ms.push_back(latency_ms);
+    if (recent_latencies_ms.size() > 300) recent_latencies_ms.erase(recent_latencies_ms.begin());
+  }
+
+  void publish_primitives(double timestamp_s, double frame_in_wall_s, const std::string& source) {
+    if (paused) return;
+    auto message_for = [&](const std::string& topic, const std::string& function) {
+      Message m;
+      m.topic = topic;
+      m.function = function;
+      m.timestamp_s = timestamp_s;
+      m.source = source;
+      const auto entry = board.read(function);
+      if (!entry) {
+        m.state = 0;
+        m.note = "no module produces it yet (kernel not wired)";
+        return m;
+      }
+      m.vector = entry->vector;
+      m.text = entry->text;
+      m.state = entry->valid ? 1 : 0;
+      m.note = entry->note;
+      if (m.state && timestamp_s - entry->timestamp_s > config.stale_after_s) {
+        m.state = 0;
+        m.note = "stale: last result " + std::to_string(timestamp_s - entry->timestamp_s) + " s old";
+      }
+      for (const auto& sensor : entry->sensors) {
+        std::string why;
+        if (!sensor.empty() && !sensor_healthy(sensor, why)) {
+          m.state = 0;
+          m.note = why;
+        }
+      }
+      return m;
+    };
+    const double latency_s = wall_time_s() - frame_in_wall_s;
+    for (const auto& p : kPrimitiveTopics) {
+      Message m = message_for(std::string(p.topic), std::string(p.function));
+      m.latency_s = wall_time_s() - frame_in_wall_s;
+      publisher->publish(std::move(m));
+    }
+    Message camera = message_for("/cameraSelection/camID:o", "selectedCamera");
+    camera.latency_s = latency_s;
+    publisher->publish(std::move(camera));
+    record_latency((wall_time_s() - frame_in_wall_s) * 1e3);
+    write_trajectory(timestamp_s);
+  }
+
+  void write_trajectory(double timestamp_s) {
+    if (!trajectory.is_open()) return;
+    const auto pose = board.read("getBodyPose");
+    if (!pose || !pose->valid || pose->vector.size() < 6 || pose->timestamp_s != timestamp_s) return;
+    const auto& v = pose->vector;  // joint order: shoulder centre, head, ...
+    trajectory << std::setprecision(12) << timestamp_s << ',' << std::setprecision(6) << v[3] << ',' << v[4]
+               << ',' << v[5] << ',' << v[0] << ',' << v[1] << ',' << v[2] << '\n';
+  }
+
+  void publish_node_results(const FrameSet& set) {
+    if (paused) return;
+    for (const char* what : {"skeleton", "faces"}) {
+      const auto entry = board.read(std::string(what) == "skeleton" ? "getBodyPose" : "getFaces");
+      if (!entry || entry->timestamp_s != set.timestamp_s) continue;
+      Message m;
+      m.topic = node_topic(config.node_id, what);
+      m.function = what;
+      m.timestamp_s = entry->timestamp_s;  // this node's clock (live capture time)
+      m.vector = entry->vector;
+      m.state = entry->valid ? 1 : 0;
+      m.note = entry->note;
+      m.source = config.node_id;
+      for (const auto& sensor : entry->sensors) {
+        std::string why;
+        if (!sensor.empty() && !sensor_healthy(sensor, why)) m.state = 0, m.note = why;
+      }
+      m.latency_s = wall_time_s() - set.frame_in_host_s;
+      publisher->publish(std::move(m));
+    }
+    record_latency((wall_time_s() - set.frame_in_host_s) * 1e3);
+  }
+
+  bool all_sources_done() const {
+    return std::all_of(workers.begin(), workers.end(), [](const auto& w) { return w->finished(); });
+  }
+
+  void run_sources(const std::atomic<bool>& stop, const std::function<void(const std::string&)>& on_status) {
+    double next_status = monotonic_time_s() + 1.0;
+    std::uint64_t seen = 0;
+    while (!stop && !shutdown_requested) {
+      {
+        std::unique_lock<std::mutex> lock(wake_mutex);
+        wake.wait_for(lock, std::chrono::milliseconds(20),
+                      [&] { return wake_count.load() != seen || shutdown_requested; });
+      }
+      seen = wake_count.load();
+      const double now = monotonic_time_s();
+      for (auto& w : workers) {
+        while (auto frame = w->queue().pop()) {
+          if (recorder && !frame->corrupt) {
+            for (const auto& s : sources) {
+              if (s.id == frame->sensor_id && s.kind != "replay") recorder->add(*frame);
+            }
+          }
+          matcher->push(std::move(*frame), now);
+        }
+      }
+      watch_sources();
+      for (const FrameSet& set : matcher->pop_ready(monotonic_time_s())) process(set);
+      if (all_sources_done()) {
+        for (auto& w : workers) {
+          while (auto frame = w->queue().pop()) matcher->push(std::move(*frame), now);
+        }
+        for (const FrameSet& set : matcher->flush()) process(set);
+        event("every source has ended");
+        break;
+      }
+      if (config.duration_s > 0 && wall_time_s() - start_wall_s >= config.duration_s) {
+        event("duration reached");
+        break;
+      }
+      if (on_status && monotonic_time_s() >= next_status) {
+        on_status(status_line());
+        next_status += 1.0;
+      }
+    }
+    if (stop) event("stop requested (signal)");
+    if (shutdown_requested) event("shutdown requested (control)");
+  }
+
+  // --- fuse mode ----------------------------------------------------------------------------
+  void start_fuser() {
+    std::vector<std::string> endpoints;
+    for (const auto& n : config.nodes) {
+      NodeState state;
+      state.endpoints = n;
+      nodes.push_back(state);
+      endpoints.push_back(n.publish);
+    }
+    node_subscriber = std::make_unique<Subscriber>(endpoints, std::vector<std::string>{"/rigsense/node/"},
+                                                   config.node_curve);
+    probe_thread = std::thread([this] {
+      while (!stop_probes) {
+        for (std::size_t i = 0; i < nodes.size() && !stop_probes; ++i) {
+          double t0, t1, t2, t3;
+          const bool ok =
+              probe_clock(config.nodes[i].control, wall_time_s, 0.3, t0, t1, t2, t3, config.node_curve);
+          std::lock_guard<std::mutex> lock(status_mutex);
+          if (ok) {
+            nodes[i].clock.add(t0, t1, t2, t3);
+          } else {
+            ++nodes[i].failed_probes;
+          }
+        }
+        const double until = monotonic_time_s() + config.clock_probe_every_s;
+        while (!stop_probes && monotonic_time_s() < until)
+          std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+    });
+  }
+
+  void run_fuser(const std::atomic<bool>& stop, const std::function<void(const std::string&)>& on_status) {
+    const double period = 1.0 / config.fuse_rate_hz;
+    double next_tick = monotonic_time_s() + period, next_status = monotonic_time_s() + 1.0;
+    while (!stop && !shutdown_requested) {
+      const double wait = std::max(0.0, next_tick - monotonic_time_s());
+      if (auto m = node_subscriber->receive(wait)) {
+        std::lock_guard<std::mutex> lock(status_mutex);
+        for (auto& n : nodes) {
+          if (n.endpoints.id != m->source) continue;
+          n.last_arrival_wall_s = wall_time_s();
+          ++n.messages;
+          if (m->function == "skeleton") n.skeleton = *m;
+          if (m->function == "faces") n.faces = *m;
+        }
+        continue;
+      }
+      next_tick += period;
+      fuse_tick();
+      if (config.duration_s > 0 && wall_time_s() - start_wall_s >= config.duration_s) {
+        event("duration reached");
+        break;
+      }
+      if (on_status && monotonic_time_s() >= next_status) {
+        on_status(status_line());
+        next_status += 1.0;
+      }
+    }
+    if (stop) event("stop requested (signal)");
+    if (shutdown_requested) event("shutdown requested (control)");
+  }
+
+  void fuse_tick() {
+    std::vector<body::BodyView> views;
+    std::vector<std::string> used;
+    std::vector<double> faces_vector{0.0};
+    double newest_local_s = -1e300, frame_in_local_s = 0;
+    std::vector<std::string> transitions;
+    {
+      std::lock_guard<std::mutex> lock(status_mutex);
+      const double now = wall_time_s();
+      for (auto& n : nodes) {
+        const bool live = n.messages > 0 && now - n.last_arrival_wall_s < config.node_timeout_s;
+        if (live != n.live) {
+          transitions.push_back(
+              "node " + n.endpoints.id +
+              (live ? " live" : " lost (silent for " + std::to_string(config.node_timeout_s) + " s)"));
+          n.live = live;
+        }
+        if (!live || !n.clock.valid() || !n.skeleton) continue;
+        const Message& s = *n.skeleton;
+        const double local = n.clock.to_local(s.timestamp_s);
+        newest_local_s = std::max(newest_local_s, local);
+      }
+      for (auto& n : nodes) {
+        if (!n.live || !n.clock.valid() || !n.skeleton) continue;
+        const Message& s = *n.skeleton;
+        const double local = n.clock.to_local(s.timestamp_s);
+        if (newest_local_s - local > config.fuse_tolerance_s || s.state != 1 || s.vector.size() != 30)
+          continue;
+        body::Skeleton skeleton(body::JointSet::upper_body, local);
+        for (int j = 0; j < 10; ++j) {
+          const Eigen::Vector3d p(s.vector[std::size_t(3 * j)], s.vector[std::size_t(3 * j + 1)],
+                                  s.vector[std::size_t(3 * j + 2)]);
+          if (p.allFinite()) skeleton.set(j, p);
+        }
+        views.push_back({int(views.size()), skeleton});
+        used.push_back(n.endpoints.id);
+        // Latency across machines: the node's frame-in to its publish, plus its publish to ours
+        // (its published_s moved onto our clock).
+        const double node_part = std::isfinite(s.latency_s) ? s.latency_s : 0.0;
+        frame_in_local_s = std::max(frame_in_local_s, n.clock.to_local(s.published_s) - node_part);
+        if (n.faces && n.faces->state == 1 && !n.faces->vector.empty()) {
+          const auto& f = n.faces->vector;
+          for (std::size_t k = 1; k + 2 < f.size(); k += 3) {
+            // One face per person: a face within 0.25 m of one already listed is the same face.
+            bool duplicate = false;
+            for (std::size_t q = 1; q + 2 < faces_vector.size(); q += 3) {
+              duplicate |= std::hypot(f[k] - faces_vector[q], f[k + 1] - faces_vector[q + 1],
+                                      f[k + 2] - faces_vector[q + 2]) < 0.25;
+            }
+            if (!duplicate)
+              faces_vector.insert(faces_vector.end(), {f[k], f[k + 1], f[k + 2]}), faces_vector[0] += 1;
+          }
+        }
+      }
+    }
+    for (const auto& t : transitions) event(t);
+    if (views.empty()) {
+      if (!transitions.empty()) {
+        invalidate_skeleton_primitives(wall_time_s(), "no live node with a skeleton", {}, board);
+        publish_primitives(wall_time_s(), wall_time_s(), "fuser");
+      }
+      return;
+    }
+    if (newest_local_s <= last_fused_time_s) return;  // nothing new since the last tick
+    last_fused_time_s = newest_local_s;
+    const body::Skeleton fused = views.size() == 1 ? views.front().skeleton_in_world
+                                                   : body::fuse_views(views, int(views.size())).skeleton;
+    write_skeleton_primitives(fused, newest_local_s, used, fused_waving, config.world_up, board);
+    BoardEntry faces;
+    faces.vector = faces_vector;
+    faces.timestamp_s = newest_local_s;
+    faces.valid = faces_vector[0] > 0;
+    faces.sensors = used;
+    board.write("getFaces", faces);
+    publish_primitives(newest_local_s, frame_in_local_s > 0 ? frame_in_local_s : wall_time_s(), "fuser");
+    std::lock_guard<std::mutex> lock(status_mutex);
+    ++frame_sets;
+  }
+
+  // --- status -------------------------------------------------------------------------------
+  std::string status_json() const {
+    json j;
+    j["ok"] = true;
+    j["mode"] = config.mode;
+    j["uptime_s"] = wall_time_s() - start_wall_s;
+    j["paused"] = paused.load();
+    j["publish"] = publish_endpoint;
+    json sources_json = json::object(), streams_json = json::object();
+    for (const auto& w : workers) {
+      const auto stats = w->stats();
+      sources_json[stats.id] = {{"kind", stats.kind},
+                                {"state", source_state_name(stats.state)},
+                                {"reconnects", stats.reconnects},
+                                {"last_error", stats.last_error}};
+      for (const auto& [key, s] : stats.streams) {
+        streams_json[key] = {
+            {"fps", s.fps}, {"frames", s.frames}, {"dropped", s.dropped}, {"corrupt", s.corrupt}};
+      }
+    }
+    j["sources"] = sources_json;
+    std::lock_guard<std::mutex> lock(status_mutex);
+    for (const auto& [key, count] : processed) {
+      if (!streams_json.contains(key)) streams_json[key] = json::object();
+      const auto& span = processed_span.at(key);
+      streams_json[key]["processed"] = count;
+      streams_json[key]["processed_fps"] =
+          span.second > span.first ? double(count - 1) / (span.second - span.first) : 0.0;
+    }
+    j["streams"] = streams_json;
+    j["frame_sets"] = frame_sets;
+    j["detection_sets"] = detection_sets;
+    j["messages"] = publisher ? publisher->published() : 0;
+    j["latency_ms"] = {{"median", percentile(recent_latencies_ms, 0.5)},
+                       {"p95", percentile(recent_latencies_ms, 0.95)},
+                       {"median_all", percentile(latencies_ms, 0.5)}};
+    j["modules"] = module_status;
+    j["thresholds"] = config.thresholds;
+    json nodes_json = json::object();
+    for (const auto& n : nodes) {
+      nodes_json[n.endpoints.id] = {
+          {"live", n.live},
+          {"messages", n.messages},
+          {"clock_offset_s", n.clock.valid() ? json(n.clock.offset_s()) : json(nullptr)},
+          {"clock_uncertainty_s", n.clock.valid() ? json(n.clock.uncertainty_s()) : json(nullptr)},
+          {"failed_probes", n.failed_probes}};
+    }
+    if (!nodes.empty()) j["nodes"] = nodes_json;
+    j["events"] = events.size() > 20 ? std::vector<std::string>(events.end() - 20, events.end()) : events;
+    if (matcher) j["unmatched_frames"] = matcher->unmatched();
+    return j.dump();
+  }
+
+  std::string status_line() const {
+    std::ostringstream out;
+    out << std::fixed << std::setprecision(1) << "t " << (wall_time_s() - start_wall_s) << "s";
+    for (const auto& w : workers) {
+      const auto stats = w->stats();
+      for (const auto& [key, s] : stats.streams) {
+        out << " | " << key << " " << s.fps << "fps";
+        if (s.dropped) out << " drop " << s.dropped;
+      }
+      if (stats.state != SourceState::running && stats.state != SourceState::ended) {
+        out << " | " << stats.id << " " << source_state_name(stats.state);
+      }
+    }
+    std::lock_guard<std::mutex> lock(status_mutex);
+    for (const auto& n : nodes) {
+      out << " | " << n.endpoints.id << (n.live ? " live" : " lost");
+      if (n.clock.valid())
+        out << " offset " << std::setprecision(4) << n.clock.offset_s() << "s" << std::setprecision(1);
+    }
+    out << " | sets " << frame_sets << " | latency " << std::setprecision(2)
+        << percentile(recent_latencies_ms, 0.5) << "ms";
+    const auto it = module_status.find("selected_camera");
+    if (it != module_status.end()) out << " | camera " << it->second;
+    out << " | msgs " << (publisher ? publisher->published() : 0);
+    if (paused) out << " | PAUSED";
+    return out.str();
+  }
+};
+
+Runner::Runner(RunnerConfig config) : impl_(std::make_unique<Impl>()) {
+  config.check();
+  impl_->config = std::move(config);
+}
+
+Runner::~Runner() { finish(); }
+
+void Runner::start() {
+  if (!impl_->started) impl_->start();
+}
+
+void Runner::run(const std::atomic<bool>& stop, const std::function<void(const std::string&)>& on_status) {
+  start();
+  if (impl_->config.mode == "fuse") {
+    impl_->run_fuser(stop, on_status);
+  } else {
+    impl_->run_sources(stop, on_status);
+  }
+}
+
+RunnerSummary Runner::finish() {
+  RunnerSummary summary;
+  Impl& d = *impl_;
+  if (!d.started || d.finished.exchange(true)) return summary;
+  for (auto& w : d.workers) w->stop();
+  d.stop_probes = true;
+  if (d.probe_thread.joinable()) d.probe_thread.join();
+  if (d.recorder) d.recorder->close();
+  const std::string status = d.status_json();
+  if (d.control) d.control->stop();
+  d.event("finished");
+  if (d.publisher) d.publisher->close();
+  if (d.trajectory.is_open()) d.trajectory.close();
+  if (!d.config.output_dir.empty()) {
+    std::ofstream(fs::path(d.config.output_dir) / "status.json") << json::parse(status).dump(2) << '\n';
+  }
+  summary.wall_s = wall_time_s() - d.start_wall_s;
+  std::lock_guard<std::mutex> lock(d.status_mutex);
+  summary.frame_sets = d.frame_sets;
+  summary.messages = d.publisher ? d.publisher->published() : 0;
+  summary.latency_median_ms = percentile(d.latencies_ms, 0.5);
+  summary.latency_p95_ms = percentile(d.latencies_ms, 0.95);
+  for (const auto& [key, count] : d.processed) {
+    const auto& span = d.processed_span.at(key);
+    summary.stream_frames[key] = count;
+    summary.stream_fps[key] = span.second > span.first ? double(count - 1) / (span.second - span.first) : 0.0;
+  }
+  for (const auto& w : d.workers) {
+    for (const auto& [key, s] : w->stats().streams) summary.stream_dropped[key] = s.dropped;
+  }
+  summary.events = d.events;
+  return summary;
+}
+
+std::string Runner::status_json() const { return impl_->status_json(); }
+std::string Runner::status_line() const { return impl_->status_line(); }
+const std::string& Runner::publish_endpoint() const { return impl_->publish_endpoint; }
+const std::string& Runner::control_endpoint() const { return impl_->control_endpoint; }
+
+}  // namespace rigsense::rig

@@ -1,0 +1,243 @@
+#include "rigsense/rig/runner_config.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "rigsense/rig/module.hpp"
+
+namespace rigsense::rig {
+namespace {
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+std::string resolve(const std::string& path, const std::string& base_dir) {
+  if (path.empty() || path.find("://") != std::string::npos) return path;
+  const fs::path p(path);
+  return p.is_absolute() ? path : (fs::path(base_dir) / p).lexically_normal().string();
+}
+
+DropPolicy drop_policy_from(const std::string& name, const std::string& where) {
+  if (name == "drop_oldest") return DropPolicy::drop_oldest;
+  if (name == "drop_newest") return DropPolicy::drop_newest;
+  if (name == "block") return DropPolicy::block;
+  throw InvalidArgument(where + ".drop_policy: must be drop_oldest, drop_newest or block, got '" + name +
+                        "'");
+}
+
+CurveKeys curve_from(const json& j) {
+  CurveKeys keys;
+  keys.server_public = j.value("server_public", "");
+  keys.server_secret = j.value("server_secret", "");
+  keys.client_public = j.value("client_public", "");
+  keys.client_secret = j.value("client_secret", "");
+  return keys;
+}
+
+EndpointOptions endpoint_from(const json& j, EndpointOptions fallback) {
+  if (j.is_string()) {
+    fallback.endpoint = j.get<std::string>();
+    return fallback;
+  }
+  fallback.endpoint = j.value("bind", fallback.endpoint);
+  fallback.allow_remote = j.value("allow_remote", fallback.allow_remote);
+  if (j.contains("curve")) fallback.curve = curve_from(j["curve"]);
+  return fallback;
+}
+
+SourceConfig source_from(const json& j, const std::string& where, const std::string& base_dir) {
+  SourceConfig s;
+  s.id = j.value("id", "");
+  s.kind = j.value("kind", "");
+  s.uri = resolve(j.value("uri", ""), base_dir);
+  s.device_index = j.value("device", -1);
+  s.realtime = j.value("realtime", true);
+  s.speed = j.value("speed", 1.0);
+  if (j.contains("streams")) s.streams = j["streams"].get<std::vector<std::string>>();
+  s.fps = j.value("fps", s.fps);
+  s.width = j.value("width", s.width);
+  s.height = j.value("height", s.height);
+  s.seed = j.value("seed", s.seed);
+  s.duration_s = j.value("duration_s", 0.0);
+  s.fail_after_frames = j.value("fail_after_frames", std::int64_t(0));
+  s.corrupt_every = j.value("corrupt_every", std::int64_t(0));
+  s.clock_offset_s = j.value("clock_offset_s", 0.0);
+  s.worker.queue_capacity = j.value("queue", s.worker.queue_capacity);
+  // Replay flat out must not lose a recorded frame; live sensors keep the freshest.
+  const std::string policy =
+      j.value("drop_policy", (s.kind == "replay" && !s.realtime) ? "block" : "drop_oldest");
+  s.worker.drop_policy = drop_policy_from(policy, where);
+  s.worker.reconnect_initial_s = j.value("reconnect_initial_s", s.worker.reconnect_initial_s);
+  s.worker.reconnect_max_s = j.value("reconnect_max_s", s.worker.reconnect_max_s);
+  s.worker.max_reconnects = j.value("max_reconnects", s.worker.max_reconnects);
+  return s;
+}
+
+}  // namespace
+
+void RunnerConfig::check() const {
+  require(mode == "run" || mode == "node" || mode == "fuse", "mode", "must be run, node or fuse, got '", mode,
+          "'");
+  if (mode != "fuse") require(!sources.empty(), "sources", "run and node modes need at least one source");
+  if (mode == "fuse") require(!nodes.empty(), "nodes", "fuse mode needs at least one node");
+  for (const auto& s : sources) {
+    if (s.id != "*") s.check();
+  }
+  for (const auto& m : modules) make_module(m);  // throws naming an unknown one
+  require(detection_every >= 1, "detection_every", "must be >= 1, got ", detection_every);
+  require(tracking_confidence_min >= 0 && tracking_confidence_min <= 1, "tracking_confidence_min",
+          "must be in [0, 1], got ", tracking_confidence_min);
+  matcher.check();
+  check_bind(control, "control");
+  require(duration_s >= 0, "duration_s", "must be >= 0, got ", duration_s);
+  require(stale_after_s > 0, "stale_after_s", "must be positive, got ", stale_after_s);
+  require(world_up.allFinite() && world_up.norm() > 0, "world_up", "must be a non-zero vector");
+  require(node_timeout_s > 0 && clock_probe_every_s > 0 && fuse_rate_hz > 0 && fuse_tolerance_s >= 0, "nodes",
+          "node_timeout_s, clock_probe_every_s, fuse_rate_hz must be positive");
+  for (const auto& n : nodes) {
+    require(!n.id.empty() && !n.publish.empty() && !n.control.empty(), "nodes",
+            "each node needs id, publish and control endpoints");
+  }
+}
+
+RunnerConfig parse_runner_config(const std::string& json_text, const std::string& origin,
+                                 const std::string& base_dir) {
+  json root;
+  try {
+    root = json::parse(json_text);
+  } catch (const json::parse_error& e) {
+    throw FileError(origin + ": not valid JSON: " + e.what());
+  }
+  if (!root.is_object()) throw FileError(origin + ": must be a JSON object");
+  static const std::vector<std::string> known = {"mode",
+                                                 "rig",
+                                                 "sources",
+                                                 "modules",
+                                                 "detection_every",
+                                                 "tracking_confidence_min",
+                                                 "match_tolerance_s",
+                                                 "match_max_wait_s",
+                                                 "publish",
+                                                 "control",
+                                                 "output",
+                                                 "record",
+                                                 "thresholds",
+                                                 "duration_s",
+                                                 "stale_after_s",
+                                                 "world_up",
+                                                 "node",
+                                                 "nodes",
+                                                 "fuse",
+                                                 "comment"};
+  for (const auto& [key, value] : root.items()) {
+    if (std::find(known.begin(), known.end(), key) == known.end()) {
+      throw FileError(origin + ": unknown field '" + key + "' (see rigsense-runner --help)");
+    }
+  }
+  RunnerConfig c;
+  try {
+    c.mode = root.value("mode", c.mode);
+    c.rig_file = resolve(root.value("rig", ""), base_dir);
+    if (root.contains("sources")) {
+      for (std::size_t i = 0; i < root["sources"].size(); ++i) {
+        c.sources.push_back(source_from(root["sources"][i], "sources[" + std::to_string(i) + "]", base_dir));
+      }
+    }
+    if (root.contains("modules")) c.modules = root["modules"].get<std::vector<std::string>>();
+    c.detection_every = root.value("detection_every", c.detection_every);
+    c.tracking_confidence_min = root.value("tracking_confidence_min", c.tracking_confidence_min);
+    c.matcher.tolerance_s = root.value("match_tolerance_s", c.matcher.tolerance_s);
+    c.matcher.max_wait_s = root.value("match_max_wait_s", c.matcher.max_wait_s);
+    if (root.contains("publish")) {
+      c.publish.bind = endpoint_from(root["publish"], c.publish.bind);
+      if (root["publish"].is_object()) {
+        c.publish.send_high_water_mark =
+            root["publish"].value("high_water_mark", c.publish.send_high_water_mark);
+      }
+    }
+    if (root.contains("control")) c.control = endpoint_from(root["control"], c.control);
+    c.output_dir = resolve(root.value("output", ""), base_dir);
+    c.record_dir = resolve(root.value("record", ""), base_dir);
+    if (root.contains("thresholds")) {
+      for (const auto& [k, v] : root["thresholds"].items()) c.thresholds[k] = v.get<double>();
+    }
+    c.duration_s = root.value("duration_s", c.duration_s);
+    c.stale_after_s = root.value("stale_after_s", c.stale_after_s);
+    if (root.contains("world_up")) {
+      const auto up = root["world_up"].get<std::vector<double>>();
+      if (up.size() != 3) throw InvalidArgument("world_up: must be [x, y, z]");
+      c.world_up = Eigen::Vector3d(up[0], up[1], up[2]);
+    }
+    if (root.contains("node")) {
+      c.node_id = root["node"].value("id", c.node_id);
+      c.simulated_clock_offset_s = root["node"].value("simulated_clock_offset_s", 0.0);
+    }
+    if (root.contains("nodes")) {
+      for (const auto& n : root["nodes"])
+        c.nodes.push_back({n.value("id", ""), n.value("publish", ""), n.value("control", "")});
+    }
+    if (root.contains("fuse")) {
+      const auto& f = root["fuse"];
+      c.node_timeout_s = f.value("node_timeout_s", c.node_timeout_s);
+      c.clock_probe_every_s = f.value("clock_probe_every_s", c.clock_probe_every_s);
+      c.fuse_rate_hz = f.value("rate_hz", c.fuse_rate_hz);
+      c.fuse_tolerance_s = f.value("tolerance_s", c.fuse_tolerance_s);
+      if (f.contains("curve")) c.node_curve = curve_from(f["curve"]);
+    }
+    c.check();
+  } catch (const json::exception& e) {
+    throw FileError(origin + ": " + e.what());
+  } catch (const InvalidArgument& e) {
+    throw FileError(origin + ": " + e.what());
+  }
+  return c;
+}
+
+RunnerConfig load_runner_config(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw FileError(path + ": cannot open the runner config");
+  std::stringstream text;
+  text << in.rdbuf();
+  return parse_runner_config(text.str(), path, fs::absolute(path).parent_path().string());
+}
+
+std::string runner_config_help() {
+  return R"(CONFIG FILE (JSON; relative paths are relative to the file; docs/runner.md has the details)
+  mode            "run" (sensors -> modules -> primitives), "node" (publish this machine's sensor
+                  results for a fuser), "fuse" (subscribe to nodes, align clocks, fuse, publish)
+  rig             rig file (sensors, intrinsics, world_from_sensor); with a replay source the
+                  session's own rig is used when this is absent
+  sources         [{id, kind, ...}] one thread each; kind:
+                    video     {device: 0} or {uri: "file.avi" | "rtsp://..."}
+                    freenect  Kinect v1 {device: 0, streams: ["colour","depth","audio"]}
+                    openni2   {uri: ""} first device, or {uri: "rec.oni"}
+                    replay    {id: "*" (every sensor) or a sensor id, uri: "session/", realtime: true|false, speed}
+                    synthetic {fps, width, height, seed, streams, duration_s, fail_after_frames, corrupt_every}
+                  common: queue (capacity, default 4), drop_policy (drop_oldest | drop_newest | block;
+                  default drop_oldest, block for replay with realtime false), reconnect_initial_s,
+                  reconnect_max_s, max_reconnects (-1 = forever)
+  modules         ["camera_selection", "skeleton"] (see MODULES)
+  detection_every detection stage every N frame sets (default 10) or when tracking confidence
+  tracking_confidence_min  drops below this (default 0.5); tracking stage in between
+  match_tolerance_s  streams matched by capture time within this (default 0.02)
+  match_max_wait_s   how long a lead frame waits for the other streams (default 0.1)
+  publish         "tcp://127.0.0.1:5560" or {bind, allow_remote, high_water_mark, curve: {server_public, server_secret}}
+  control         "tcp://127.0.0.1:5561" or {bind, allow_remote, curve}: REP socket, JSON requests
+                  {"cmd": "status" | "start" | "stop" | "set_threshold" (name, value) | "time" | "shutdown"}
+  output          folder for primitives.jsonl (every message published), trajectory.csv, events.jsonl,
+                  status.json
+  record          record the live sources to this session folder (docs/session-format.md)
+  thresholds      {"sound_level": 0.01, ...} settable over the control socket
+  duration_s      stop after this many seconds (0: when the sources end, or on SIGINT/SIGTERM)
+  stale_after_s   results older than this are published with state 0 (default 0.5)
+  world_up        the world's up axis for arm angles and waving (default [0, 1, 0])
+  node            {id, simulated_clock_offset_s}                              (node mode)
+  nodes           [{id, publish, control}]                                    (fuse mode)
+  fuse            {node_timeout_s, clock_probe_every_s, rate_hz, tolerance_s, curve: {server_public,
+                  client_public, client_secret}}                              (fuse mode)
+Binding a non-loopback address needs allow_remote: true; give CURVE keys (rigsense-runner keygen) to
+encrypt and authenticate.)";
+}
+
+}  // namespace rigsense::rig

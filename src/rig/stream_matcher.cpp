@@ -1,0 +1,116 @@
+#include "rigsense/rig/stream_matcher.hpp"
+
+#include <cmath>
+
+namespace rigsense::rig {
+
+const Frame* FrameSet::find(const std::string& sensor, StreamKind stream) const {
+  const auto it = frames.find(sensor + "/" + stream_name(stream));
+  return it == frames.end() ? nullptr : &it->second;
+}
+
+void MatcherOptions::check() const {
+  require(tolerance_s >= 0 && std::isfinite(tolerance_s), "match_tolerance_s", "must be >= 0, got ",
+          tolerance_s);
+  require(max_wait_s >= 0 && std::isfinite(max_wait_s), "match_max_wait_s", "must be >= 0, got ", max_wait_s);
+  require(max_buffered > 0, "max_buffered", "must be positive");
+}
+
+StreamMatcher::StreamMatcher(MatcherOptions options) : options_((options.check(), options)) {}
+
+StreamMatcher::StreamState* StreamMatcher::find(const std::string& key) {
+  for (auto& s : streams_) {
+    if (s.key == key) return &s;
+  }
+  return nullptr;
+}
+
+void StreamMatcher::add_stream(const std::string& key, bool can_lead) {
+  if (find(key)) return;
+  streams_.push_back({key, can_lead, true, {}});
+}
+
+void StreamMatcher::set_alive(const std::string& key, bool alive) {
+  if (auto* s = find(key)) s->alive = alive;
+}
+
+void StreamMatcher::push(Frame frame, double arrival_monotonic_s) {
+  const std::string key = frame.stream_key();
+  StreamState* s = find(key);
+  if (!s) {
+    add_stream(key, frame.stream == StreamKind::colour);
+    s = find(key);
+  }
+  s->frames.push_back({std::move(frame), arrival_monotonic_s});
+  while (s->frames.size() > options_.max_buffered) {
+    s->frames.pop_front();
+    ++unmatched_;
+  }
+}
+
+std::string StreamMatcher::lead() const {
+  // A leader is a stream that can lead and is alive or still holds frames; colour first.
+  for (int pass = 0; pass < 2; ++pass) {
+    for (const auto& s : streams_) {
+      if ((pass == 1 || s.can_lead) && (s.alive || !s.frames.empty())) return s.key;
+    }
+  }
+  return {};
+}
+
+std::vector<FrameSet> StreamMatcher::pop_ready(double now_monotonic_s) { return pop(now_monotonic_s, true); }
+std::vector<FrameSet> StreamMatcher::flush() { return pop(0, false); }
+
+std::vector<FrameSet> StreamMatcher::pop(double now_monotonic_s, bool wait) {
+  std::vector<FrameSet> out;
+  while (true) {
+    const std::string lead_key = lead();
+    StreamState* lead_stream = lead_key.empty() ? nullptr : find(lead_key);
+    if (!lead_stream || lead_stream->frames.empty()) break;
+    const Buffered& lead_frame = lead_stream->frames.front();
+    const double t = lead_frame.frame.capture_time_s;
+    if (wait) {
+      bool waiting = false;
+      for (const auto& s : streams_) {
+        if (&s == lead_stream || !s.alive) continue;
+        const bool seen_later = !s.frames.empty() && s.frames.back().frame.capture_time_s >= t;
+        if (!seen_later && now_monotonic_s - lead_frame.arrival_s < options_.max_wait_s) waiting = true;
+      }
+      if (waiting) break;
+    }
+    FrameSet set;
+    set.timestamp_s = t;
+    set.frame_in_host_s = lead_frame.frame.host_time_s;
+    set.lead = lead_key;
+    for (auto& s : streams_) {
+      if (&s == lead_stream) continue;
+      // Frames too old to match this or any later lead frame go.
+      while (!s.frames.empty() && s.frames.front().frame.capture_time_s < t - options_.tolerance_s) {
+        s.frames.pop_front();
+        ++unmatched_;
+      }
+      std::size_t best = s.frames.size();
+      double best_dt = options_.tolerance_s;
+      for (std::size_t i = 0; i < s.frames.size(); ++i) {
+        const double dt = std::abs(s.frames[i].frame.capture_time_s - t);
+        if (dt <= best_dt) best_dt = dt, best = i;
+        if (s.frames[i].frame.capture_time_s > t + options_.tolerance_s) break;
+      }
+      if (best < s.frames.size()) {
+        // Frames before the chosen one cannot serve a later lead frame better.
+        for (std::size_t i = 0; i < best; ++i) {
+          s.frames.pop_front();
+          ++unmatched_;
+        }
+        set.frames.emplace(s.key, std::move(s.frames.front().frame));
+        s.frames.pop_front();
+      }
+    }
+    set.frames.emplace(lead_key, std::move(lead_stream->frames.front().frame));
+    lead_stream->frames.pop_front();
+    out.push_back(std::move(set));
+  }
+  return out;
+}
+
+}  // namespace rigsense::rig
