@@ -1,0 +1,42 @@
+#pragma once
+// What the runner runs on each matched frame set: modules (report 001 Fig. 2.1: camera selection,
+// modules 1-4). Each has a detection stage (expensive: detect faces, landmarks, head pose,
+// objects) and a tracking stage (cheap, in between); the runner calls detection every N sets or
+// when a module's tracking confidence drops below a threshold (report 001 §5.1). Modules write
+// the primitive board; they never print and never throw for an expected miss.
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "rigsense/geometry/rig.hpp"
+#include "rigsense/rig/primitive_board.hpp"
+#include "rigsense/rig/stream_matcher.hpp"
+
+namespace rigsense::rig {
+
+struct ModuleContext {
+  const geometry::Rig& rig;
+  PrimitiveBoard& board;
+  std::map<std::string, double>& thresholds;  ///< named thresholds settable over the control socket
+  Eigen::Vector3d world_up = Eigen::Vector3d::UnitY();
+};
+
+class Module {
+ public:
+  virtual ~Module() = default;
+  virtual std::string name() const = 0;
+  /// `detection_stage`: run the expensive detectors; else track from the last detection.
+  virtual void process(const FrameSet& frames, bool detection_stage, ModuleContext& context) = 0;
+  /// In [0, 1]; below the runner's threshold the next set runs the detection stage.
+  virtual double tracking_confidence() const { return 1.0; }
+  /// Extra status for the status object ("selected camera": "camera0", ...).
+  virtual std::map<std::string, std::string> status() const { return {}; }
+};
+
+/// The module names the runner knows, and which kernel each wraps (for --help and docs).
+std::vector<std::pair<std::string, std::string>> known_modules();
+/// Throws InvalidArgument naming `name` and the known modules.
+std::unique_ptr<Module> make_module(const std::string& name);
+
+}  // namespace rigsense::rig

@@ -1,0 +1,59 @@
+#pragma once
+// The runner's config file (JSON; docs/runner.md has the full reference, `rigsense-runner --help`
+// a summary). Relative paths are relative to the config file's folder.
+#include <Eigen/Core>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "rigsense/rig/control.hpp"
+#include "rigsense/rig/publisher.hpp"
+#include "rigsense/rig/sources.hpp"
+#include "rigsense/rig/stream_matcher.hpp"
+
+namespace rigsense::rig {
+
+struct NodeEndpoints {
+  std::string id;       ///< the node's id (its topics are /rigsense/node/<id>/...)
+  std::string publish;  ///< its PUB endpoint
+  std::string control;  ///< its REP endpoint (clock offset probes)
+};
+
+struct RunnerConfig {
+  std::string mode = "run";  ///< run | node | fuse
+  std::string rig_file;      ///< "" with a replay source: the session's rig
+  std::vector<SourceConfig> sources;
+  std::vector<std::string> modules = {"camera_selection", "skeleton"};
+  int detection_every = 10;              ///< detection stage every N frame sets ...
+  double tracking_confidence_min = 0.5;  ///< ... or when a module's tracking confidence drops below this
+  MatcherOptions matcher;
+  PublisherOptions publish;  ///< publish.jsonl_log is set from output_dir
+  EndpointOptions control{"tcp://127.0.0.1:5561"};
+  std::string output_dir;  ///< primitives.jsonl, trajectory.csv, events.jsonl, status.json
+  std::string record_dir;  ///< record live sources to this session folder ("" = off)
+  std::map<std::string, double> thresholds = {{"sound_level", 0.01}};
+  double duration_s = 0;       ///< stop after this long (wall); 0 = until the sources end
+  double stale_after_s = 0.5;  ///< a result older than this (data time) is published with state 0
+  Eigen::Vector3d world_up = Eigen::Vector3d::UnitY();
+  // node mode
+  std::string node_id = "node";
+  double simulated_clock_offset_s = 0;  ///< tests: the node's clock runs this far ahead
+  // fuse mode
+  std::vector<NodeEndpoints> nodes;
+  double node_timeout_s = 1.0;  ///< a node silent this long is "lost" and left out
+  double clock_probe_every_s = 0.5;
+  double fuse_rate_hz = 30;
+  double fuse_tolerance_s = 0.07;  ///< node results within this of each other are fused
+  CurveKeys node_curve;            ///< keys to connect to CURVE-protected nodes
+
+  void check() const;
+};
+
+/// Parses a config; throws FileError naming `origin` and the field.
+RunnerConfig parse_runner_config(const std::string& json_text, const std::string& origin,
+                                 const std::string& base_dir);
+RunnerConfig load_runner_config(const std::string& path);
+/// The config reference printed by --help.
+std::string runner_config_help();
+
+}  // namespace rigsense::rig
