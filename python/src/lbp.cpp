@@ -1,8 +1,17 @@
-// rigsense._lbp: bindings (filled in by its module's issue).
+// rigsense._lbp: LBP codes and histograms, chi-square / intersection, SVM and kNN classifiers,
+// the face recogniser (include/rigsense/face/{lbp,lbp_histogram,svm_classifier,knn_classifier,
+// face_recognizer}.hpp). Re-exported by rigsense.face.
+#include <pybind11/stl.h>
+
+#include "lbp_classifier_bindings.hpp"
+#include "lbp_kernel_bindings.hpp"
+#include "lbp_recognizer_bindings.hpp"
 #include "module_common.hpp"
-#include "numpy_views.hpp"
 
 PYBIND11_MODULE(_lbp, m) {
   rigsense::python::register_common(m);
-  m.doc() = "rigsense lbp compiled kernels";
+  m.doc() = "rigsense LBP recognition: LBP codes and histograms, SVM / kNN classifiers, face recogniser";
+  rigsense::python::register_lbp_kernels(m);
+  rigsense::python::register_lbp_classifiers(m);
+  rigsense::python::register_lbp_recognizer(m);
 }

@@ -26,8 +26,8 @@ SvmKernel svm_kernel_from_name(const std::string& name, const char* argument) {
   if (name == "linear") return SvmKernel::linear;
   if (name == "rbf") return SvmKernel::rbf;
   if (name == "chi2") return SvmKernel::chi2;
-  throw InvalidArgument(
-      detail::concat(argument, ": unknown kernel '", name, "' (expected 'linear', 'rbf' or 'chi2')"));
+  throw InvalidArgument(rigsense::detail::concat(argument, ": unknown kernel '", name,
+                                                 "' (expected 'linear', 'rbf' or 'chi2')"));
 }
 
 const char* svm_kernel_name(SvmKernel kernel) {
@@ -199,7 +199,7 @@ void SvmClassifier::train(const cv::Mat& features, const std::vector<int>& label
   std::sort(distinct.begin(), distinct.end());
   distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
   require(distinct.size() >= 2, "labels", "training needs at least two classes, got ", distinct.size(),
-          distinct.empty() ? "" : detail::concat(" (all samples are ", distinct.front(), ")"));
+          distinct.empty() ? "" : rigsense::detail::concat(" (all samples are ", distinct.front(), ")"));
 
   auto model = std::make_unique<Model>();
   model->feature_count = x.cols;
@@ -248,7 +248,7 @@ void SvmClassifier::train(const cv::Mat& features, const std::vector<int>& label
   parameter.shrinking = 1;
   parameter.probability = options_.probability ? 1 : 0;
   if (const char* error = svm_check_parameter(&problem, &parameter)) {
-    throw InvalidArgument(detail::concat("svm options: libsvm rejected the parameters: ", error));
+    throw InvalidArgument(rigsense::detail::concat("svm options: libsvm rejected the parameters: ", error));
   }
   std::srand(options_.seed);  // libsvm's probability CV shuffles with rand()
   model->svm = svm_train(&problem, &parameter);

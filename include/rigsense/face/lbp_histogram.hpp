@@ -68,8 +68,8 @@ inline CellNormalisation cell_normalisation_from_name(const std::string& name, c
   if (name == "none") return CellNormalisation::none;
   if (name == "l1") return CellNormalisation::l1;
   if (name == "sqrt") return CellNormalisation::sqrt;
-  throw InvalidArgument(
-      detail::concat(argument, ": unknown normalisation '", name, "' (expected 'none', 'l1' or 'sqrt')"));
+  throw InvalidArgument(rigsense::detail::concat(argument, ": unknown normalisation '", name,
+                                                 "' (expected 'none', 'l1' or 'sqrt')"));
 }
 
 template <typename Pixel>

@@ -2,6 +2,12 @@
 // Definitions for rigsense/face/lbp.hpp. Included from there only.
 #include <algorithm>
 #include <cmath>
+#include <mutex>
+#include <type_traits>
+#include <vector>
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 #include <vector>
 
 namespace rigsense::face {
@@ -11,8 +17,8 @@ inline LbpMethod lbp_method_from_name(const std::string& name, const char* argum
   if (name == "default" || name == "circular") return LbpMethod::circular;
   if (name == "u2" || name == "uniform" || name == "nri_uniform") return LbpMethod::uniform;
   if (name == "riu2") return LbpMethod::rotation_invariant_uniform;
-  throw InvalidArgument(detail::concat(argument, ": unknown LBP method '", name,
-                                       "' (expected 'basic', 'default', 'u2' or 'riu2')"));
+  throw InvalidArgument(rigsense::detail::concat(argument, ": unknown LBP method '", name,
+                                                 "' (expected 'basic', 'default', 'u2' or 'riu2')"));
 }
 
 inline const char* lbp_method_name(LbpMethod method) {
@@ -140,31 +146,102 @@ inline std::vector<LbpSample> lbp_samples(const LbpOptions& options, int rows, i
   return samples;
 }
 
+/// u2 / riu2 lookup table of a P-bit pattern (P <= 12), built once per (method, P) and shared.
+inline const std::vector<int32_t>& lbp_code_table(LbpMethod method, int P) {
+  static std::once_flag once[2][13];
+  static std::vector<int32_t> tables[2][13];
+  const int m = method == LbpMethod::uniform ? 0 : 1;
+  std::call_once(once[m][P], [&] {
+    std::vector<int32_t>& table = tables[m][P];
+    table.resize(size_t(1) << P);
+    for (uint32_t pattern = 0; pattern < table.size(); ++pattern) {
+      table[pattern] = m == 0 ? uniform_bin(pattern, P) : rotation_invariant_uniform_bin(pattern, P);
+    }
+  });
+  return tables[m][P];
+}
+
 /// Raw pattern -> code of the method; a table when P is small, else computed per pixel.
 class LbpCodeMap {
  public:
   explicit LbpCodeMap(const LbpOptions& options)
       : method_(options.method), P_(options.effective_neighbours()) {
     if (method_ == LbpMethod::basic || method_ == LbpMethod::circular || P_ > 12) return;
-    table_.resize(size_t(1) << P_);
-    for (uint32_t pattern = 0; pattern < table_.size(); ++pattern) table_[pattern] = compute(pattern);
+    table_ = lbp_code_table(method_, P_).data();
   }
+  bool identity() const { return method_ == LbpMethod::basic || method_ == LbpMethod::circular; }
   int32_t operator()(uint32_t pattern) const {
-    if (method_ == LbpMethod::basic || method_ == LbpMethod::circular) return int32_t(pattern);
-    return table_.empty() ? compute(pattern) : table_[pattern];
-  }
-
- private:
-  int32_t compute(uint32_t pattern) const {
+    if (identity()) return int32_t(pattern);
+    if (table_) return table_[pattern];
     return method_ == LbpMethod::uniform ? uniform_bin(pattern, P_)
                                          : rotation_invariant_uniform_bin(pattern, P_);
   }
+
+ private:
   LbpMethod method_;
   int P_;
-  std::vector<int32_t> table_;
+  const int32_t* table_ = nullptr;
 };
 
+/// Bit p of pattern[c] for an integer-offset neighbour: integer pixels compare exactly as
+/// integers (g_p - g_c >= 0 in double is g_p >= g_c), floating ones in double.
+template <bool kBitOnTie, typename Pixel>
+void integral_bits(const Pixel* __restrict neighbour, const Pixel* __restrict centre_pixels,
+                   const double* __restrict centre, uint32_t* __restrict pattern, int begin, int end, int p) {
+  if constexpr (std::is_integral_v<Pixel>) {
+    (void)centre;
+    for (int c = begin; c < end; ++c) {
+      pattern[c] |= uint32_t(kBitOnTie ? neighbour[c] >= centre_pixels[c] : neighbour[c] > centre_pixels[c])
+                    << p;
+    }
+  } else {
+    (void)centre_pixels;
+    for (int c = begin; c < end; ++c) {
+      const double d = double(neighbour[c]) - centre[c];
+      pattern[c] |= uint32_t(kBitOnTie ? d >= 0 : d > 0) << p;
+    }
+  }
+}
+
+/// Bit p for a bilinear neighbour, scikit-image's arithmetic term by term (the SSE2 path does
+/// the same IEEE operations in the same order, two pixels at a time, so the bits are identical).
+template <bool kBitOnTie>
+void interpolated_bits(const double* __restrict top, const double* __restrict bottom, int c0_offset,
+                       int c1_offset, double dr, const double* __restrict dcs,
+                       const double* __restrict centre, uint32_t* __restrict pattern, int begin, int end,
+                       int p) {
+  int c = begin;
+#ifdef __SSE2__
+  const __m128d one = _mm_set1_pd(1.0), zero = _mm_setzero_pd();
+  const __m128d weight_top = _mm_set1_pd(1 - dr), weight_bottom = _mm_set1_pd(dr);
+  for (; c + 2 <= end; c += 2) {
+    const __m128d dc = _mm_loadu_pd(dcs + c);
+    const __m128d one_minus_dc = _mm_sub_pd(one, dc);
+    const __m128d t = _mm_add_pd(_mm_mul_pd(one_minus_dc, _mm_loadu_pd(top + c + c0_offset)),
+                                 _mm_mul_pd(dc, _mm_loadu_pd(top + c + c1_offset)));
+    const __m128d b = _mm_add_pd(_mm_mul_pd(one_minus_dc, _mm_loadu_pd(bottom + c + c0_offset)),
+                                 _mm_mul_pd(dc, _mm_loadu_pd(bottom + c + c1_offset)));
+    const __m128d d = _mm_sub_pd(_mm_add_pd(_mm_mul_pd(weight_top, t), _mm_mul_pd(weight_bottom, b)),
+                                 _mm_loadu_pd(centre + c));
+    const int mask = _mm_movemask_pd(kBitOnTie ? _mm_cmpge_pd(d, zero) : _mm_cmpgt_pd(d, zero));
+    pattern[c] |= uint32_t(mask & 1) << p;
+    pattern[c + 1] |= uint32_t((mask >> 1) & 1) << p;
+  }
+#endif
+  for (; c < end; ++c) {
+    const double dc = dcs[c];
+    const double t = (1 - dc) * top[c + c0_offset] + dc * top[c + c1_offset];
+    const double b = (1 - dc) * bottom[c + c0_offset] + dc * bottom[c + c1_offset];
+    const double d = ((1 - dr) * t + dr * b) - centre[c];
+    pattern[c] |= uint32_t(kBitOnTie ? d >= 0 : d > 0) << p;
+  }
+}
+
 /// Calls sink(row, const int32_t* codes) for each image row, in order; the buffer is reused.
+///
+/// Speed: one sample at a time over a whole row (contiguous loads the compiler vectorises), the
+/// bounds checks only in the border band; interpolation weights come from the per-row and
+/// per-column tables so the arithmetic stays scikit-image's, bit for bit.
 template <typename Pixel, typename RowSink>
 void for_each_lbp_row(const cv::Mat_<Pixel>& gray, const LbpOptions& options, RowSink&& sink) {
   const int rows = gray.rows, cols = gray.cols;
@@ -181,41 +258,66 @@ void for_each_lbp_row(const cv::Mat_<Pixel>& gray, const LbpOptions& options, Ro
   auto checked = [&](int r, int c) -> double {
     return (r >= 0 && r < rows && c >= 0 && c < cols) ? double(gray(r, c)) : 0.0;
   };
+  auto set_bit = [bit_on_tie](double value, double centre) {
+    return uint32_t(bit_on_tie ? value - centre >= 0 : value - centre > 0);
+  };
+  auto sample_value = [&](const LbpSample& s, int r, int c) -> double {
+    if (s.integral) return checked(r + s.row_offset, c + s.col_offset);
+    const int r0 = s.row_min[r], r1 = s.row_max[r], c0 = s.col_min[c], c1 = s.col_max[c];
+    const double dr = s.row_fraction[r], dc = s.col_fraction[c];
+    const double top = (1 - dc) * checked(r0, c0) + dc * checked(r0, c1);
+    const double bottom = (1 - dc) * checked(r1, c0) + dc * checked(r1, c1);
+    return (1 - dr) * top + dr * bottom;
+  };
+
+  // Interpolation reads double rows (converted once): the loops vectorise, the values are the same.
+  cv::Mat_<double> as_double;
+  if constexpr (std::is_same_v<Pixel, double>) {
+    as_double = gray;
+  } else {
+    gray.convertTo(as_double, CV_64F);
+  }
   std::vector<int32_t> codes(cols);
-  std::vector<double> texture(P);
+  std::vector<uint32_t> pattern(cols);
+  std::vector<double> centre(cols);
   for (int r = 0; r < rows; ++r) {
+    const Pixel* row = gray[r];
+    for (int c = 0; c < cols; ++c) centre[c] = double(row[c]);
+    std::fill(pattern.begin(), pattern.end(), 0u);
     const bool row_safe = r >= safe_row_begin && r < safe_row_end;
-    for (int c = 0; c < cols; ++c) {
-      const double centre = double(gray(r, c));
-      const bool safe = row_safe && c >= safe_col_begin && c < safe_col_end;
-      uint32_t pattern = 0;
-      for (int p = 0; p < P; ++p) {
-        const LbpSample& s = samples[p];
-        double value;
-        if (s.integral) {
-          value = safe ? double(gray(r + s.row_offset, c + s.col_offset))
-                       : checked(r + s.row_offset, c + s.col_offset);
+    const int begin = row_safe ? safe_col_begin : cols, end = row_safe ? safe_col_end : cols;
+    for (int p = 0; p < P; ++p) {
+      const LbpSample& s = samples[p];
+      const uint32_t bit = 1u << p;
+      // Border band: checked reads, zero outside.
+      for (int c = 0; c < begin; ++c) pattern[c] |= set_bit(sample_value(s, r, c), centre[c]) ? bit : 0u;
+      for (int c = end; c < cols; ++c) pattern[c] |= set_bit(sample_value(s, r, c), centre[c]) ? bit : 0u;
+      if (begin >= end) continue;
+      if (s.integral) {
+        const Pixel* src = gray[r + s.row_offset] + s.col_offset;
+        if (bit_on_tie) {
+          integral_bits<true>(src, row, centre.data(), pattern.data(), begin, end, p);
         } else {
-          const int r0 = s.row_min[r], r1 = s.row_max[r], c0 = s.col_min[c], c1 = s.col_max[c];
-          const double dr = s.row_fraction[r], dc = s.col_fraction[c];
-          double top_left, top_right, bottom_left, bottom_right;
-          if (safe) {
-            const Pixel* top = gray[r0];
-            const Pixel* bottom = gray[r1];
-            top_left = double(top[c0]), top_right = double(top[c1]);
-            bottom_left = double(bottom[c0]), bottom_right = double(bottom[c1]);
-          } else {
-            top_left = checked(r0, c0), top_right = checked(r0, c1);
-            bottom_left = checked(r1, c0), bottom_right = checked(r1, c1);
-          }
-          const double top = (1 - dc) * top_left + dc * top_right;
-          const double bottom = (1 - dc) * bottom_left + dc * bottom_right;
-          value = (1 - dr) * top + dr * bottom;
+          integral_bits<false>(src, row, centre.data(), pattern.data(), begin, end, p);
         }
-        const bool bit = bit_on_tie ? value - centre >= 0 : value - centre > 0;
-        pattern |= uint32_t(bit) << p;
+      } else {
+        // c0 = c + floor(cp) and c1 = c0 + (cp not integral), exactly, since |cp - round(cp)| >= 1e-5.
+        const int c0_offset = s.col_min[begin] - begin, c1_offset = s.col_max[begin] - begin;
+        const double* top = as_double[s.row_min[r]];
+        const double* bottom = as_double[s.row_max[r]];
+        if (bit_on_tie) {
+          interpolated_bits<true>(top, bottom, c0_offset, c1_offset, s.row_fraction[r], s.col_fraction.data(),
+                                  centre.data(), pattern.data(), begin, end, p);
+        } else {
+          interpolated_bits<false>(top, bottom, c0_offset, c1_offset, s.row_fraction[r],
+                                   s.col_fraction.data(), centre.data(), pattern.data(), begin, end, p);
+        }
       }
-      codes[c] = code_map(pattern);
+    }
+    if (code_map.identity()) {
+      for (int c = 0; c < cols; ++c) codes[c] = int32_t(pattern[c]);
+    } else {
+      for (int c = 0; c < cols; ++c) codes[c] = code_map(pattern[c]);
     }
     sink(r, codes.data());
   }
