@@ -2,6 +2,7 @@
 // Everything of rigsense::body (include/rigsense/body/, docs/body.md).
 #include "rigsense/body/features.hpp"
 #include "rigsense/body/fusion.hpp"
+#include "rigsense/body/joint_history.hpp"
 #include "rigsense/body/joint_sets.hpp"
 #include "rigsense/body/posture.hpp"
 #include "rigsense/body/skeleton.hpp"

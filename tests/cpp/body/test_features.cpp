@@ -4,6 +4,7 @@
 #include <random>
 
 #include "rigsense/body/features.hpp"
+#include "rigsense/body/joint_history.hpp"
 
 using namespace rigsense::body;
 
@@ -94,4 +95,23 @@ TEST(BodyCentreAndHands, UseTheTorsoAndSayWhatIsMissing) {
   EXPECT_EQ(pose.rows(), 10);
   EXPECT_NEAR(pose(0, 1), 0.6, 1e-12);  // shoulder centre first
   EXPECT_TRUE(std::isnan(pose(1, 0)));  // no head
+}
+
+TEST(JointHistory, KeepsTheWindowAndMeasuresThePath) {
+  JointHistory right_hand(Joint::hand_right, 1.0);
+  for (int i = 0; i <= 30; ++i) {
+    Skeleton s(JointSet::kinect_v1, i / 10.0);
+    s.set(joint_index(JointSet::kinect_v1, Joint::hand_right),
+          Eigen::Vector3d(0.5 * i / 10.0, 1, 2));  // 0.5 m/s
+    EXPECT_TRUE(right_hand.push(s));
+  }
+  EXPECT_EQ(right_hand.samples().size(), 11u);  // 2.0 .. 3.0 s
+  EXPECT_NEAR(right_hand.path_length_m(), 0.5, 1e-9);
+  EXPECT_NEAR(right_hand.mean_speed_mps(), 0.5, 1e-9);
+  Skeleton old(JointSet::kinect_v1, 1.0);
+  old.set(joint_index(JointSet::kinect_v1, Joint::hand_right), Eigen::Vector3d(9, 9, 9));
+  EXPECT_FALSE(right_hand.push(old));
+  EXPECT_EQ(right_hand.out_of_order_frames(), 1);
+  EXPECT_FALSE(right_hand.push(Skeleton(JointSet::kinect_v1, 4.0)));  // hand not tracked
+  EXPECT_THROW(JointHistory(Joint::head, 0.0), rigsense::InvalidArgument);
 }
