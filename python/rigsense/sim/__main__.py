@@ -1,0 +1,27 @@
+"""python -m rigsense.sim --out DIR --seconds S --seed N"""
+import argparse
+import sys
+
+from . import simulate
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m rigsense.sim", description=__doc__.strip() + ": write a "
+                                     "simulated session with ground truth (docs/world.md)")
+    parser.add_argument("--out", required=True, help="folder to create")
+    parser.add_argument("--seconds", type=float, default=20.0)
+    parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--fps", type=float, default=15.0)
+    args = parser.parse_args(argv)
+    try:
+        report = simulate(args.out, args.seconds, args.seed, args.fps)
+    except (ValueError, OSError) as e:
+        print(f"rigsense.sim: {e}", file=sys.stderr)
+        return 2
+    print(f"wrote {report['frames']} frames ({report['seconds']:.1f} s) to {report['directory']} "
+          f"in {report['elapsed_s']:.1f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
