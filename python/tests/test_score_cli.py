@@ -1,0 +1,43 @@
+"""The Python contract: `python -m rigsense.sim --out DIR --seconds S --seed N` and
+`python -m rigsense.score DIR --json` (one JSON object with the required keys); fixed seeds."""
+import filecmp
+import json
+import os
+import subprocess
+import sys
+
+from rigsense.score import REQUIRED
+
+
+def run(*args):
+    return subprocess.run([sys.executable, *args], capture_output=True, text=True, env=dict(os.environ), check=False)
+
+
+def test_sim_and_score_command_lines(tmp_path):
+    out = tmp_path / "s"
+    done = run("-m", "rigsense.sim", "--out", str(out), "--seconds", "2", "--seed", "5", "--fps", "5")
+    assert done.returncode == 0, done.stderr
+    scored = run("-m", "rigsense.score", str(out), "--json")
+    assert scored.returncode == 0, scored.stderr
+    metrics = json.loads(scored.stdout)
+    for key in REQUIRED:
+        assert key in metrics
+    assert metrics["arm_angle_error_deg_median"] is not None
+
+
+def test_same_seed_same_session_other_seed_other_noise(tmp_path):
+    for name, seed in (("a", 9), ("b", 9), ("c", 10)):
+        assert run("-m", "rigsense.sim", "--out", str(tmp_path / name), "--seconds", "0.5", "--seed", str(seed),
+                   "--fps", "4").returncode == 0
+    same = filecmp.cmpfiles(tmp_path / "a", tmp_path / "b", ["kinect0/skeleton.csv", "camera1/colour/000001.jpg",
+                                                              "kinect0/audio.wav"], shallow=False)
+    assert len(same[0]) == 3, same
+    other = filecmp.cmpfiles(tmp_path / "a", tmp_path / "c", ["kinect0/skeleton.csv"], shallow=False)
+    assert len(other[1]) == 1
+
+
+def test_bad_arguments_fail_cleanly(tmp_path):
+    done = run("-m", "rigsense.sim", "--out", str(tmp_path / "x"), "--seconds", "-1")
+    assert done.returncode == 2 and "seconds" in done.stderr
+    done = run("-m", "rigsense.score", str(tmp_path / "nothing"), "--json")
+    assert done.returncode == 2 and "session.json" in done.stderr

@@ -1,0 +1,121 @@
+"""The simulator writes a complete session whose ground truth is consistent with what it renders,
+and the scorer replays it through the kernels (tolerances stated per test, docs/world.md)."""
+import math
+import shutil
+
+import cv2
+import numpy as np
+import pytest
+
+from rigsense.world import open_session, primitives, read_colour
+from rigsense.sim import rig, simulate
+from rigsense.score import REQUIRED, score
+
+FPS = 5.0  # the script is 20 s; 5 fps keeps the test short and still has 7 sound events, a pick-up and a wave
+
+
+@pytest.fixture(scope="module")
+def session_dir(tmp_path_factory):
+    directory = tmp_path_factory.mktemp("sim") / "session"
+    simulate(directory, seconds=20.0, seed=3, fps=FPS)
+    return directory
+
+
+def test_session_has_every_sensor_and_the_ground_truth(session_dir):
+    session = open_session(str(session_dir))
+    assert session.issues == []
+    assert session.duration_s == 20.0
+    for sensor in ("camera0", "camera1", "camera2", "kinect0", "kinect1"):
+        assert len(session.find(sensor, "colour")) == 100
+    for sensor in ("kinect0", "kinect1"):
+        assert len(session.find(sensor, "depth")) == 100
+    audio = session.find("kinect0", "audio").audio_info
+    assert audio["channels"] == 4 and audio["frames"] == 20 * 16000
+    assert len(session.find("kinect0", "skeleton")) == 100
+    names = {s.name for s in session.streams if s.kind == "log"}
+    for primitive in ("getArmAngle", "getEyes", "getEyeGaze", "getSoundDirection", "getObjects", "selectedCamera",
+                      "checkMutualGaze", "identifyTrajectory", "getHeadGaze", "getHeadGazeOnTable", "trackFace"):
+        assert f"ground_truth/{primitive}" in names
+
+
+def test_opencv_finds_the_rendered_face_in_the_most_frontal_camera(session_dir):
+    """Independent oracle: OpenCV's frontal-face cascade on the camera the ground truth selects."""
+    session = open_session(str(session_dir))
+    cascade = cv2.CascadeClassifier("/usr/share/opencv4/haarcascades/haarcascade_frontalface_default.xml")
+    selected = session.find_log("ground_truth/selectedCamera")
+    hits = 0
+    rows = range(0, len(selected), 4)
+    for row in rows:
+        camera = int(selected.values[row, 0])
+        image = read_colour(session.find(f"camera{camera}", "colour").files[row])
+        faces = cascade.detectMultiScale(cv2.cvtColor(image, cv2.COLOR_BGR2GRAY), 1.1, 4, minSize=(40, 40))
+        hits += len(faces) > 0
+    assert hits / len(rows) >= 0.9
+
+
+def test_irises_are_drawn_where_the_ground_truth_pupils_project(session_dir):
+    """The ground-truth pupil of each eye projects onto a dark pixel of the selected camera's image."""
+    session = open_session(str(session_dir))
+    selected = session.find_log("ground_truth/selectedCamera")
+    eyes = session.find_log("ground_truth/getEyes")
+    poses = rig.world_from_sensor()
+    darker = 0
+    rows = range(0, len(selected), 5)
+    for row in rows:
+        camera = f"camera{int(selected.values[row, 0])}"
+        grey = cv2.cvtColor(read_colour(session.find(camera, "colour").files[row]), cv2.COLOR_BGR2GRAY)
+        T, K = poses[camera], rig.intrinsics(camera)
+        pupils = eyes.values[row, :6].reshape(2, 3)
+        x = (pupils - T[:3, 3]) @ T[:3, :3]
+        uv = np.round((x @ K.T)[:, :2] / x[:, 2:3]).astype(int)
+        for u, v in uv:
+            centre = grey[v - 1:v + 2, u - 1:u + 2].mean()
+            ring = np.median(grey[v - 12:v + 13, u - 12:u + 13])
+            darker += centre < ring - 30
+    assert darker / (2 * len(rows)) >= 0.9
+
+
+def test_ground_truth_arm_angles_agree_with_the_primitive(session_dir):
+    """Two implementations of F2's definition: the simulator's (numpy) and the C++ primitive."""
+    session = open_session(str(session_dir))
+    pose = session.find_log("ground_truth/getBodyPose")
+    arm = session.find_log("ground_truth/getArmAngle")
+    for row in range(0, len(pose), 7):
+        joints = pose.values[row, :30].reshape(10, 3)
+        layout = primitives.arm_angles(joints).encode()
+        np.testing.assert_allclose(layout, arm.values[row, :4], atol=1e-6)
+
+
+def test_scorer_meets_the_stated_tolerances(session_dir):
+    metrics = score(str(session_dir))
+    for key in REQUIRED:
+        assert key in metrics
+    # Skeleton-based primitives (1 cm joint noise): arm angles within 5 deg (median), hands 25 mm.
+    assert metrics["arm_angle_error_deg_median"] < 5.0
+    assert metrics["hand_error_mm_median"] < 25.0
+    assert metrics["waving_accuracy"] >= 0.8
+    if metrics["kernels"].get("sound_direction"):
+        assert metrics["sound_events"] == 7
+        assert metrics["sound_side_accuracy"] >= 0.95
+    if metrics["kernels"].get("object_tracking"):
+        assert metrics["object_id_switches"] == 0
+        assert metrics["object_match_fraction"] >= 0.95
+        assert metrics["object_position_error_mm_median"] < 20.0
+    if metrics["kernels"].get("camera_selection"):
+        assert metrics["selected_camera_accuracy"] >= 0.95
+
+
+def test_bad_session_is_reported_and_what_is_valid_still_scores(session_dir, tmp_path):
+    broken = tmp_path / "broken"
+    shutil.copytree(session_dir, broken)
+    shutil.rmtree(broken / "kinect1")                       # a missing sensor folder
+    with open(broken / "kinect0" / "skeleton.csv", "a") as f:
+        f.write("19.9,1,0.1")                               # a cut-off last line
+    session = open_session(str(broken))
+    text = "\n".join(str(i) for i in session.issues)
+    assert "missing stream kinect1/colour" in text
+    assert "skeleton.csv:102: cut-off last line" in text
+    metrics = score(str(broken))
+    assert metrics["object_id_switches"] is None            # no top Kinect: no object metrics
+    assert metrics["arm_angle_error_deg_median"] < 5.0      # the rest still replays
+    assert len(metrics["issues"]) >= 3
