@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
   std::error_code error;
   const fs::path exe = fs::read_symlink("/proc/self/exe", error);
   if (!error) {
-    for (const fs::path candidate : {exe.parent_path() / "../../python", exe.parent_path() / "../python"}) {
+    for (const fs::path& candidate : {exe.parent_path() / "../../python", exe.parent_path() / "../python"}) {
       if (fs::exists(candidate / "rigsense" / "sim" / "__init__.py")) {
         const char* old = std::getenv("PYTHONPATH");
         const std::string value =
