@@ -24,6 +24,7 @@
 #include <Eigen/Core>
 #include <Eigen/LU>
 #include <cmath>
+#include <functional>
 #include <vector>
 
 #include "rigsense/core/errors.hpp"
@@ -186,12 +187,17 @@ class GmPhdFilter {
     }
     report.n_gated = int(gated_.size());
 
-    const Scalar pd = model_.p_detection, prune = Scalar(reduction_.prune_threshold);
+    const Scalar prune = Scalar(reduction_.prune_threshold);
+    detection_.resize(J);
+    for (int j = 0; j < J; ++j) {
+      detection_[j] =
+          detection_probability_ ? detection_probability_(components_[j].mean) : model_.p_detection;
+    }
     Components updated;
     updated.reserve(J * (1 + gated_.size()));
     for (int j = 0; j < J; ++j) {  // missed detections
       Component c = components_[j];
-      c.weight *= (1 - pd);
+      c.weight *= (1 - detection_[j]);
       if (c.weight > prune) updated.push_back(c);
     }
     int n_after_update = J;
@@ -200,7 +206,7 @@ class GmPhdFilter {
       const Measurement z = Z.row(r).transpose();
       Scalar denominator = model_.clutter_intensity;
       for (int j = 0; j < J; ++j) {
-        likelihood_[j] = pd * components_[j].weight * innovation_[j].density(z);
+        likelihood_[j] = detection_[j] * components_[j].weight * innovation_[j].density(z);
         denominator += likelihood_[j];
       }
       Scalar explained = 0;
@@ -236,6 +242,12 @@ class GmPhdFilter {
     report.n_components = int(components_.size());
     extract();
     return report;
+  }
+
+  /// A state-dependent detection probability p_D(x) for the next updates (an occlusion map: 0
+  /// where a hand covers the object); empty: the model's constant p_detection.
+  void set_detection_probability(std::function<Scalar(const State&)> p_detection) {
+    detection_probability_ = std::move(p_detection);
   }
 
   /// predict() then update().
@@ -327,7 +339,8 @@ class GmPhdFilter {
   bool predicted_ = false;
   std::vector<Innovation, Eigen::aligned_allocator<Innovation>> innovation_;
   std::vector<int> gated_;
-  std::vector<Scalar> likelihood_;
+  std::vector<Scalar> likelihood_, detection_;
+  std::function<Scalar(const State&)> detection_probability_;
 };
 
 }  // namespace rigsense::tracking
