@@ -1,8 +1,372 @@
-// rigsense._audio: bindings of include/rigsense/audio/.
+// rigsense._audio: bindings of include/rigsense/audio/ (WAV IO, microphone arrays, GCC-PHAT,
+// SRP-PHAT direction of arrival, sound side, the room simulator, keyword recognition).
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include <cmath>
+
 #include "module_common.hpp"
 #include "numpy_views.hpp"
+#include "rigsense/audio/audio_clip.hpp"
+#include "rigsense/audio/doa.hpp"
+#include "rigsense/audio/gcc_phat.hpp"
+#include "rigsense/audio/keyword_recognizer.hpp"
+#include "rigsense/audio/mic_array.hpp"
+#include "rigsense/audio/room_simulator.hpp"
+#include "rigsense/audio/sound_side.hpp"
+#include "rigsense/audio/streaming_doa.hpp"
+
+namespace rigsense::python {
+namespace {
+namespace py = pybind11;
+using namespace rigsense::audio;
+using Samples = py::array_t<float, py::array::c_style>;
+
+/// (N, C) float32 C-contiguous view of `object` (no copy when it already is one; a 1-D array is
+/// one channel). Other dtypes are converted; NaN checks happen in the kernel.
+Samples samples_from(const py::object& object, const char* argument) {
+  py::array array = py::array::ensure(object);
+  require(bool(array), argument, "must be an array of samples");
+  require(array.ndim() == 1 || array.ndim() == 2, argument, "must be (N, C) or (N,), got ", array.ndim(),
+          " dimensions");
+  const auto kind = array.dtype().kind();
+  require(kind == 'f' || kind == 'i' || kind == 'u', argument, "must be numeric, got dtype ",
+          std::string(py::str(array.dtype())));
+  if (kind == 'i' && array.itemsize() == 2) {
+    // int16 PCM: scale to [-1, 1] like read_wav does.
+    auto asfloat = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(array);
+    auto scaled = Samples(asfloat.request().shape);
+    float* out = scaled.mutable_data();
+    for (py::ssize_t i = 0; i < asfloat.size(); ++i) out[i] = asfloat.data()[i] / 32768.0f;
+    array = scaled;
+  } else if (kind == 'i' && array.itemsize() == 4) {
+    auto asdouble = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(array);
+    auto scaled = Samples(asdouble.request().shape);
+    float* out = scaled.mutable_data();
+    for (py::ssize_t i = 0; i < asdouble.size(); ++i) out[i] = float(asdouble.data()[i] / 2147483648.0);
+    array = scaled;
+  }
+  Samples samples = Samples::ensure(array);
+  require(bool(samples), argument, "cannot be converted to float32");
+  if (samples.ndim() == 1) samples = samples.reshape({samples.shape(0), py::ssize_t(1)});
+  return samples;
+}
+
+MicArray array_from_positions(const py::object& positions, double fs, const char* argument) {
+  if (py::isinstance<MicArray>(positions)) {
+    MicArray array = positions.cast<MicArray>();
+    return array;
+  }
+  auto p = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(positions);
+  require(bool(p) && p.ndim() == 2 && (p.shape(1) == 3 || p.shape(1) == 2 || p.shape(1) == 1), argument,
+          "must be a MicArray or a (C, 3) array of positions in metres");
+  MicArray array;
+  array.name = "user";
+  array.sample_rate_hz = fs;
+  for (py::ssize_t i = 0; i < p.shape(0); ++i) {
+    Eigen::Vector3d v = Eigen::Vector3d::Zero();
+    for (py::ssize_t k = 0; k < p.shape(1); ++k) v[k] = p.at(i, k);
+    array.positions_m.push_back(v);
+  }
+  try {
+    array.check();
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument(std::string(argument) + ": " + e.what());
+  }
+  return array;
+}
+
+py::array_t<float> clip_to_numpy(AudioClip clip) {
+  auto* owner = new std::vector<float>(std::move(clip.samples));
+  py::capsule free_when_done(owner, [](void* v) { delete static_cast<std::vector<float>*>(v); });
+  return py::array_t<float>({py::ssize_t(owner->size() / size_t(clip.channels)), py::ssize_t(clip.channels)},
+                            owner->data(), free_when_done);
+}
+
+void register_audio(py::module_ m) {
+  py::class_<MicArray>(m, "MicArray", R"doc(
+A microphone array as data: positions (C, 3) in metres in the array frame (+x = the user's right
+facing the sensor, +y up, +z out of the sensor), channel order = row order, and the sample rate.
+Azimuth is measured in the x-z plane from +z, positive towards +x.)doc")
+      .def(py::init([](const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& positions_m,
+                       double sample_rate_hz, const std::string& name) {
+             MicArray array;
+             array.name = name;
+             array.sample_rate_hz = sample_rate_hz;
+             for (Eigen::Index i = 0; i < positions_m.rows(); ++i)
+               array.positions_m.push_back(positions_m.row(i));
+             array.check("positions_m");
+             return array;
+           }),
+           py::arg("positions_m"), py::arg("sample_rate_hz") = 16000.0, py::arg("name") = "user")
+      .def_static(
+          "kinect_v1", &MicArray::kinect_v1,
+          "The Kinect v1 array: libfreenect mics 1..4 at x = -0.113, +0.036, +0.076, +0.113 m, 16 kHz.")
+      .def_readonly("name", &MicArray::name)
+      .def_readonly("sample_rate_hz", &MicArray::sample_rate_hz)
+      .def_property_readonly("positions_m",
+                             [](const MicArray& a) {
+                               Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> out(a.channels(), 3);
+                               for (int i = 0; i < a.channels(); ++i) out.row(i) = a.positions_m[size_t(i)];
+                               return out;
+                             })
+      .def_property_readonly("channels", &MicArray::channels)
+      .def_property_readonly("aperture_m", &MicArray::aperture_m)
+      .def("__repr__", [](const MicArray& a) {
+        return "MicArray('" + a.name + "', " + std::to_string(a.channels()) + " mics, " +
+               std::to_string(int(a.sample_rate_hz)) + " Hz)";
+      });
+
+  m.def(
+      "read_wav",
+      [](const std::string& path) {
+        AudioClip clip = [&] {
+          py::gil_scoped_release release;
+          return read_wav(path);
+        }();
+        const double fs = clip.sample_rate_hz;
+        return py::make_tuple(clip_to_numpy(std::move(clip)), fs);
+      },
+      py::arg("path"), R"doc(
+Read a WAV file (PCM int16/int24/int32 or float32) as ``(samples, sample_rate_hz)``, samples an
+(N, C) float32 array in [-1, 1]. Raises rigsense.FileError for a missing, malformed or truncated file.)doc");
+
+  m.def(
+      "write_wav",
+      [](const std::string& path, const py::object& samples, double sample_rate_hz,
+         const std::string& format) {
+        Samples s = samples_from(samples, "samples");
+        WavSampleFormat f;
+        if (format == "int16")
+          f = WavSampleFormat::int16;
+        else if (format == "int32")
+          f = WavSampleFormat::int32;
+        else if (format == "float32")
+          f = WavSampleFormat::float32;
+        else
+          throw InvalidArgument("format: must be 'int16', 'int32' or 'float32', got '" + format + "'");
+        AudioClip clip;
+        clip.channels = int(s.shape(1));
+        clip.sample_rate_hz = sample_rate_hz;
+        clip.samples.assign(s.data(), s.data() + s.size());
+        py::gil_scoped_release release;
+        write_wav(path, clip, f);
+      },
+      py::arg("path"), py::arg("samples"), py::arg("sample_rate_hz"), py::arg("format") = "int16",
+      "Write (N, C) samples in [-1, 1] as a WAV file ('int16', 'int32' or 'float32').");
+
+  py::enum_<DoaStatus>(m, "DoaStatus")
+      .value("ok", DoaStatus::ok)
+      .value("too_short", DoaStatus::too_short)
+      .value("too_quiet", DoaStatus::too_quiet)
+      .value("clipped", DoaStatus::clipped);
+
+  py::class_<DoaEstimate>(m, "DoaEstimate", "One direction-of-arrival estimate (see estimate_doa_full).")
+      .def_readonly("success", &DoaEstimate::success)
+      .def_readonly("status", &DoaEstimate::status)
+      .def_readonly("azimuth_deg", &DoaEstimate::azimuth_deg)
+      .def_readonly("azimuth_rad", &DoaEstimate::azimuth_rad)
+      .def_readonly("confidence", &DoaEstimate::confidence)
+      .def_readonly("coherence", &DoaEstimate::coherence)
+      .def_readonly("rms_dbfs", &DoaEstimate::rms_dbfs)
+      .def_readonly("clipped_fraction", &DoaEstimate::clipped_fraction)
+      .def_readonly("frames_used", &DoaEstimate::frames_used)
+      .def_readonly("time_s", &DoaEstimate::time_s)
+      .def("__repr__", [](const DoaEstimate& e) {
+        return std::string("DoaEstimate(success=") + (e.success ? "True" : "False") +
+               ", status=" + to_string(e.status) + ", azimuth_deg=" + std::to_string(e.azimuth_deg) +
+               ", confidence=" + std::to_string(e.confidence) + ")";
+      });
+
+  const auto options_from = [](int frame_length, int hop_length, double min_frequency_hz,
+                               double max_frequency_hz, double onset_ratio, double min_rms_dbfs,
+                               double azimuth_min_deg, double azimuth_max_deg, double speed_of_sound_m_per_s,
+                               double source_distance_m) {
+    DoaOptions o;
+    o.srp.source_distance_m = source_distance_m;
+    o.srp.frame_length = frame_length;
+    o.srp.hop_length = hop_length;
+    o.srp.min_frequency_hz = min_frequency_hz;
+    o.srp.max_frequency_hz = max_frequency_hz;
+    o.srp.onset_ratio = onset_ratio;
+    o.srp.azimuth_min_deg = azimuth_min_deg;
+    o.srp.azimuth_max_deg = azimuth_max_deg;
+    o.srp.speed_of_sound_m_per_s = speed_of_sound_m_per_s;
+    o.min_rms_dbfs = min_rms_dbfs;
+    o.check("options");
+    return o;
+  };
+
+  m.def(
+      "estimate_doa_full",
+      [options_from](const py::object& samples, double fs, const py::object& mic_positions, int frame_length,
+                     int hop_length, double min_frequency_hz, double max_frequency_hz, double onset_ratio,
+                     double min_rms_dbfs, double azimuth_min_deg, double azimuth_max_deg,
+                     double speed_of_sound_m_per_s, double source_distance_m) {
+        const Samples s = samples_from(samples, "samples");
+        require(std::isfinite(fs) && fs > 0, "fs", "must be a positive sample rate, got ", fs);
+        MicArray array = array_from_positions(mic_positions, fs, "mic_positions");
+        const DoaOptions o = options_from(frame_length, hop_length, min_frequency_hz, max_frequency_hz,
+                                          onset_ratio, min_rms_dbfs, azimuth_min_deg, azimuth_max_deg,
+                                          speed_of_sound_m_per_s, source_distance_m);
+        py::gil_scoped_release release;
+        return estimate_doa(s.data(), size_t(s.shape(0)), int(s.shape(1)), fs, array, o);
+      },
+      py::arg("samples"), py::arg("fs"), py::arg("mic_positions"), py::arg("frame_length") = 512,
+      py::arg("hop_length") = 128, py::arg("min_frequency_hz") = 200.0, py::arg("max_frequency_hz") = 7000.0,
+      py::arg("onset_ratio") = 6.0, py::arg("min_rms_dbfs") = -60.0, py::arg("azimuth_min_deg") = -90.0,
+      py::arg("azimuth_max_deg") = 90.0, py::arg("speed_of_sound_m_per_s") = 343.0,
+      py::arg("source_distance_m") = 0.0,
+      "SRP-PHAT with direct-path weighting on one block; returns a DoaEstimate (see "
+      "rigsense.audio.estimate_doa).");
+
+  py::class_<StreamingDoa>(m, "StreamingDoa", R"doc(
+Live direction of arrival: push (N, C) buffers of any length, get a list of DoaEstimate, one per
+``frames_per_estimate`` frames of ``hop_length`` samples (1: per frame). The cross-spectra fade
+with time constant ``history_s`` (0: each estimate stands alone).)doc")
+      .def(
+          py::init([options_from](const MicArray& array, int frames_per_estimate, int frame_length,
+                                  int hop_length, double onset_ratio, double min_rms_dbfs, double history_s) {
+            const DoaOptions o = options_from(frame_length, hop_length, 200.0, 7000.0, onset_ratio,
+                                              min_rms_dbfs, -90.0, 90.0, 343.0, 0.0);
+            return StreamingDoa(array, o, frames_per_estimate, history_s);
+          }),
+          py::arg("array"), py::arg("frames_per_estimate") = 1, py::arg("frame_length") = 512,
+          py::arg("hop_length") = 128, py::arg("onset_ratio") = 6.0, py::arg("min_rms_dbfs") = -60.0,
+          py::arg("history_s") = 0.1)
+      .def(
+          "push",
+          [](StreamingDoa& self, const py::object& samples) {
+            const Samples s = samples_from(samples, "samples");
+            py::gil_scoped_release release;
+            return self.push(s.data(), size_t(s.shape(0)));
+          },
+          py::arg("samples"))
+      .def("reset", &StreamingDoa::reset);
+
+  py::class_<DoaSmoother>(m, "DoaSmoother",
+                          "Confidence-weighted exponential smoothing of DoaEstimate over time.")
+      .def(py::init<double>(), py::arg("time_constant_s") = 1.0)
+      .def("update", &DoaSmoother::update, py::arg("estimate"), py::arg("time_s"))
+      .def("reset", &DoaSmoother::reset);
+
+  m.def(
+      "gcc_phat",
+      [](const py::object& x_i, const py::object& x_j, double fs, int interpolation, bool parabolic_peak,
+         double max_delay_s, double min_frequency_hz, double max_frequency_hz) {
+        const Samples a = samples_from(x_i, "x_i"), b = samples_from(x_j, "x_j");
+        require(a.shape(1) == 1 && b.shape(1) == 1, "x_i", "x_i and x_j must be 1-D");
+        require(a.shape(0) == b.shape(0), "x_j", "must have the length of x_i (", a.shape(0), "), got ",
+                b.shape(0));
+        GccPhatOptions o;
+        o.interpolation = interpolation;
+        o.parabolic_peak = parabolic_peak;
+        o.max_delay_s = max_delay_s;
+        o.min_frequency_hz = min_frequency_hz;
+        o.max_frequency_hz = max_frequency_hz;
+        o.check("options");
+        const GccPhatResult r = gcc_phat(a.data(), b.data(), int(a.shape(0)), fs, o);
+        return py::make_tuple(r.success ? r.delay_s : std::nan(""), r.peak);
+      },
+      py::arg("x_i"), py::arg("x_j"), py::arg("fs"), py::arg("interpolation") = 4,
+      py::arg("parabolic_peak") = true, py::arg("max_delay_s") = 0.0, py::arg("min_frequency_hz") = 200.0,
+      py::arg("max_frequency_hz") = 7000.0,
+      "GCC-PHAT delay t_i - t_j in seconds (positive when the sound reaches x_i later) and the normalised "
+      "peak.");
+
+  py::enum_<SoundSide>(m, "SoundSide")
+      .value("left", SoundSide::left)
+      .value("middle", SoundSide::middle)
+      .value("right", SoundSide::right);
+  m.def(
+      "sound_side",
+      [](double azimuth_deg, double band_deg, bool positive_azimuth_is_right) {
+        return std::string(to_string(classify_sound_side(azimuth_deg, band_deg, positive_azimuth_is_right)));
+      },
+      py::arg("azimuth_deg"), py::arg("band_deg") = 5.0, py::arg("positive_azimuth_is_right") = true,
+      "'left' (< -band), 'middle' ([-band, band]) or 'right' (> band); positive azimuth = the user's right "
+      "by default.");
+
+  py::class_<SoundSideTracker>(m, "SoundSideTracker",
+                               "Sound side with hysteresis around the +-band boundaries.")
+      .def(py::init([](double band_deg, double hysteresis_deg, bool positive_azimuth_is_right) {
+             return SoundSideTracker(SoundSideOptions{band_deg, hysteresis_deg, positive_azimuth_is_right});
+           }),
+           py::arg("band_deg") = 5.0, py::arg("hysteresis_deg") = 1.0,
+           py::arg("positive_azimuth_is_right") = true)
+      .def(
+          "update", [](SoundSideTracker& t, double az) { return std::string(to_string(t.update(az))); },
+          py::arg("azimuth_deg"))
+      .def("reset", &SoundSideTracker::reset);
+
+  m.def(
+      "simulate_room",
+      [](const py::object& dry, const MicArray& array, double azimuth_deg, double distance_m, double rt60_s,
+         double snr_db, int max_order, unsigned seed) {
+        const Samples d = samples_from(dry, "dry");
+        require(d.shape(1) == 1, "dry", "must be mono (N,), got ", d.shape(1), " channels");
+        RoomOptions room;
+        room.rt60_s = rt60_s;
+        room.snr_db = snr_db;
+        room.max_order = max_order;
+        room.seed = seed;
+        const std::vector<float> signal(d.data(), d.data() + d.size());
+        AudioClip clip = [&] {
+          py::gil_scoped_release release;
+          return simulate_room(signal, array, azimuth_deg, distance_m, room);
+        }();
+        return clip_to_numpy(std::move(clip));
+      },
+      py::arg("dry"), py::arg("array"), py::arg("azimuth_deg"), py::arg("distance_m") = 1.5,
+      py::arg("rt60_s") = 0.3, py::arg("snr_db") = 20.0, py::arg("max_order") = 3, py::arg("seed") = 1,
+      "Shoebox image-source room (6 x 5 x 3 m, fractional delays, diffuse tail, white noise; seeded): (N, C) "
+      "float32.");
+
+  py::class_<KeywordHit>(m, "KeywordHit", "A recognised dictionary phrase with its id, times and score.")
+      .def_readonly("phrase", &KeywordHit::phrase)
+      .def_readonly("id", &KeywordHit::id)
+      .def_readonly("start_s", &KeywordHit::start_s)
+      .def_readonly("end_s", &KeywordHit::end_s)
+      .def_readonly("score", &KeywordHit::score)
+      .def("__repr__", [](const KeywordHit& h) {
+        return "KeywordHit('" + h.phrase + "', id='" + h.id + "', " + std::to_string(h.start_s) + "-" +
+               std::to_string(h.end_s) + " s)";
+      });
+
+  py::class_<KeywordPhrase>(m, "KeywordPhrase", "One dictionary entry: id (speech_ID), phrase, threshold.")
+      .def_readonly("id", &KeywordPhrase::id)
+      .def_readonly("phrase", &KeywordPhrase::phrase)
+      .def_readonly("threshold", &KeywordPhrase::threshold);
+  m.def("keyword_recognition_available", &keyword_recognition_available,
+        "True when rigsense was built with pocketsphinx.");
+  py::class_<KeywordRecognizer>(m, "KeywordRecognizerCore")
+      .def(py::init([](const std::string& dictionary_path, const std::string& model_dir, double threshold) {
+             KeywordRecognizerOptions o;
+             if (!model_dir.empty()) o.model_dir = model_dir;
+             o.default_threshold = threshold;
+             py::gil_scoped_release release;
+             return std::make_unique<KeywordRecognizer>(dictionary_path, o);
+           }),
+           py::arg("dictionary_path"), py::arg("model_dir") = "", py::arg("threshold") = 1e-15)
+      .def(
+          "recognize",
+          [](KeywordRecognizer& self, const py::object& samples, double fs) {
+            const Samples s = samples_from(samples, "samples");
+            require(s.shape(1) == 1, "samples", "must be mono, got ", s.shape(1), " channels");
+            py::gil_scoped_release release;
+            return self.recognize(s.data(), size_t(s.shape(0)), fs);
+          },
+          py::arg("samples"), py::arg("fs"))
+      .def_property_readonly("phrases", &KeywordRecognizer::phrases)
+      .def_property_readonly("mode", &KeywordRecognizer::mode);
+}
+
+}  // namespace
+}  // namespace rigsense::python
 
 PYBIND11_MODULE(_audio, m) {
   rigsense::python::register_common(m);
   m.doc() = "rigsense.audio compiled kernels (use rigsense.audio)";
+  rigsense::python::register_audio(m);
 }

@@ -1,0 +1,432 @@
+#pragma once
+// SRP-PHAT direction of arrival over an azimuth grid, refined to a fraction of a degree.
+//
+//   X_m(f)        windowed spectrum of microphone m in one frame (Hann, rfft)
+//   G_ij(f)       = X_i X_j* / |X_i X_j*|                                  (PHAT, Knapp & Carter 1976)
+//   tau_ij(theta) = t_i - t_j = -(p_i - p_j) . u(theta) / c,  u = (sin theta, 0, cos theta)
+//   P(theta)      = sum_ij sum_f w(t, f) Re{ G_ij(f) exp(+j 2 pi f tau_ij(theta)) }  (DiBiase 2000)
+//
+// The coarse search reads P on a grid from each pair's inverse-FFT cross-correlation (GCC-PHAT,
+// whole-sample lags, linearly interpolated), then Newton's method on the exact P (closed-form first and
+// second derivatives) refines the best local maxima: one sample of delay on the Kinect array is
+// about 5.4 deg at broadside, so whole-sample lags cannot resolve the +-5 deg band.
+//
+// Direct-path weighting w(t, f) (precedence effect): a time-frequency bin counts only when its
+// power rises by `onset_ratio` over the recursive average of the previous frames. Onsets are
+// dominated by the direct sound, reflections arrive later, so this removes most of the pull of
+// floor/ceiling images towards 0 deg that a linear array suffers. On the reference room set
+// (RT60 0.3 s, 0.5 s blocks) it takes SRP-PHAT from 1.34 to about 0.5 deg RMSE (docs/audio.md).
+// Blocks with too few onset bins fall back to the unweighted sum.
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <initializer_list>
+#include <limits>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "rigsense/audio/mic_array.hpp"
+#include "rigsense/core/errors.hpp"
+
+namespace rigsense::audio {
+
+struct SrpPhatOptions {
+  int frame_length = 512;  ///< samples per FFT frame
+  int hop_length = 128;    ///< samples between frames of a block
+  double min_frequency_hz = 200.0;
+  double max_frequency_hz = 7000.0;
+  double speed_of_sound_m_per_s = 343.0;
+  double azimuth_min_deg = -90.0;  ///< search range; a linear array along x only resolves [-90, 90]
+  double azimuth_max_deg = 90.0;
+  double coarse_step_deg = 1.0;
+  int refined_peaks = 2;      ///< local maxima of the coarse grid refined by Newton
+  double onset_ratio = 6.0;   ///< direct-path weighting threshold on the power rise; 0: off
+  double onset_memory = 0.3;  ///< weight of the past in the recursive power average, [0, 1)
+  int min_onset_bins = 32;    ///< fewer onset bins than this in a block: use all bins
+  /// 0: far field (plane waves). > 0: spherical waves from this distance to the array origin,
+  /// tau_ij = (|s - p_i| - |s - p_j|) / c with s = distance u(theta). The Kinect array is not
+  /// symmetric, so a far-field model of a source at 1.5 m is biased by about +0.3 deg.
+  double source_distance_m = 0.0;
+
+  void check(const char* argument = "srp_options") const {
+    require(frame_length >= 32 && frame_length % 2 == 0, argument,
+            "frame_length must be even and >= 32, got ", frame_length);
+    require(hop_length >= 1 && hop_length <= frame_length, argument,
+            "hop_length must be in [1, frame_length], got ", hop_length);
+    require(std::isfinite(min_frequency_hz) && std::isfinite(max_frequency_hz) && min_frequency_hz >= 0 &&
+                max_frequency_hz > min_frequency_hz,
+            argument, "need 0 <= min_frequency_hz < max_frequency_hz, got ", min_frequency_hz, " and ",
+            max_frequency_hz);
+    require(std::isfinite(speed_of_sound_m_per_s) && speed_of_sound_m_per_s > 0, argument,
+            "speed_of_sound_m_per_s must be positive, got ", speed_of_sound_m_per_s);
+    require(std::isfinite(azimuth_min_deg) && std::isfinite(azimuth_max_deg) &&
+                azimuth_min_deg < azimuth_max_deg && azimuth_max_deg - azimuth_min_deg <= 360.0,
+            argument, "need azimuth_min_deg < azimuth_max_deg within 360 deg, got ", azimuth_min_deg, " and ",
+            azimuth_max_deg);
+    require(std::isfinite(coarse_step_deg) && coarse_step_deg > 0 && coarse_step_deg <= 10, argument,
+            "coarse_step_deg must be in (0, 10], got ", coarse_step_deg);
+    require(refined_peaks >= 1 && refined_peaks <= 16, argument, "refined_peaks must be in [1, 16], got ",
+            refined_peaks);
+    require(std::isfinite(onset_ratio) && onset_ratio >= 0, argument, "onset_ratio must be >= 0, got ",
+            onset_ratio);
+    require(onset_memory >= 0 && onset_memory < 1, argument, "onset_memory must be in [0, 1), got ",
+            onset_memory);
+    require(std::isfinite(source_distance_m) && source_distance_m >= 0, argument,
+            "source_distance_m must be >= 0 (0: far field), got ", source_distance_m);
+    require(min_onset_bins >= 1, argument, "min_onset_bins must be >= 1, got ", min_onset_bins);
+  }
+};
+
+/// The SRP maximum of the frames added since the last clear().
+struct SrpPeak {
+  bool success = false;  ///< false when no frame was added
+  double azimuth_rad = std::numeric_limits<double>::quiet_NaN();
+  /// Prominence of the peak of the unweighted response over the incoherent level (0 for random
+  /// phases): P_all(peak) / P_ideal in [0, 1], P_ideal = pairs x frames x bins (every PHAT phasor
+  /// aligned). Noise-dominated and reverberant bins lower it: it falls as conditions get worse.
+  double confidence = 0;
+  double coherence = 0;  ///< P_peak / P_ideal of the bins used for the direction (onset bins when weighted)
+  bool direct_path_weighted = false;  ///< true when the onset bins were used (not the fallback)
+  int frames = 0;
+};
+
+class SrpPhat {
+ public:
+  SrpPhat(const MicArray& array, const SrpPhatOptions& options = {}) : array_(array), options_(options) {
+    array_.check();
+    options_.check();
+    const int n = options_.frame_length;
+    const double fs = array_.sample_rate_hz;
+    first_bin_ = std::max(1, int(std::ceil(options_.min_frequency_hz * n / fs)));
+    last_bin_ = std::min(n / 2 - 1, int(std::floor(options_.max_frequency_hz * n / fs)));
+    require(last_bin_ >= first_bin_, "srp_options", "the frequency band [", options_.min_frequency_hz, ", ",
+            options_.max_frequency_hz, "] Hz holds no FFT bin at ", fs, " Hz");
+    bins_ = last_bin_ - first_bin_ + 1;
+    window_.resize(n);
+    for (int i = 0; i < n; ++i) window_[i] = float(0.5 - 0.5 * std::cos(2 * M_PI * i / n));  // periodic Hann
+    const int m = array_.channels();
+    for (int i = 0; i < m; ++i)
+      for (int j = i + 1; j < m; ++j) pairs_.push_back({i, j, array_.positions_m[i] - array_.positions_m[j]});
+    frame_ = cv::Mat(m, n, CV_32F);
+    spectra_ = cv::Mat(m, n, CV_32F);
+    unit_re_.assign(size_t(m) * bins_, 0.f);
+    unit_im_.assign(size_t(m) * bins_, 0.f);
+    onset_mask_.assign(bins_, 0.f);
+    power_.assign(bins_, 0.f);
+    recent_power_.assign(bins_, 0.f);
+    for (auto* sums : {&onset_re_, &onset_im_, &all_re_, &all_im_}) sums->assign(pairs_.size() * bins_, 0.0);
+    // Coarse grid and the lag (in half samples) of each pair at each grid azimuth.
+    const double step = options_.coarse_step_deg;
+    for (double a = options_.azimuth_min_deg; a <= options_.azimuth_max_deg + 1e-9; a += step)
+      grid_rad_.push_back(a * M_PI / 180.0);
+    coarse_size_ = n;  // whole-sample lags: enough to find the lobe, Newton does the rest
+    grid_lag_.resize(grid_rad_.size() * pairs_.size());
+    for (size_t g = 0; g < grid_rad_.size(); ++g)
+      for (size_t p = 0; p < pairs_.size(); ++p)
+        grid_lag_[g * pairs_.size() + p] = tau_s(p, grid_rad_[g]) * fs * (coarse_size_ / double(n));
+  }
+
+  const MicArray& array() const { return array_; }
+  const SrpPhatOptions& options() const { return options_; }
+  int pair_count() const { return int(pairs_.size()); }
+
+  /// Adds one frame: `frame_length` samples of every channel, interleaved with `stride` floats
+  /// between frames (stride = channels for an (N, C) block).
+  void add_frame(const float* interleaved, size_t stride) {
+    const int m = array_.channels(), n = options_.frame_length;
+    for (int c = 0; c < m; ++c) {
+      float* row = frame_.ptr<float>(c);
+      for (int i = 0; i < n; ++i) row[i] = interleaved[size_t(i) * stride + size_t(c)] * window_[i];
+    }
+    cv::dft(frame_, spectra_, cv::DFT_ROWS);  // CCS rows: Re0, Re1, Im1, Re2, Im2, ...
+    std::fill(power_.begin(), power_.end(), 0.f);
+    for (int c = 0; c < m; ++c) {
+      const float* ccs = spectra_.ptr<float>(c);
+      float* re = &unit_re_[size_t(c) * bins_];
+      float* im = &unit_im_[size_t(c) * bins_];
+      for (int b = 0; b < bins_; ++b) {
+        const int k = first_bin_ + b;
+        const float x = ccs[2 * k - 1], y = ccs[2 * k];
+        const float magnitude2 = x * x + y * y;
+        power_[b] += magnitude2;
+        const float inverse = magnitude2 > 1e-30f ? 1.f / std::sqrt(magnitude2) : 0.f;
+        re[b] = x * inverse;
+        im[b] = y * inverse;
+      }
+    }
+    const bool use_onsets = options_.onset_ratio > 0;
+    std::fill(onset_mask_.begin(), onset_mask_.end(), 0.f);
+    int onsets = 0;
+    if (use_onsets) {
+      const float ratio = float(options_.onset_ratio), memory = float(options_.onset_memory);
+      for (int b = 0; b < bins_; ++b) {
+        // The first frame has no past: it seeds the average and counts as no onset.
+        const bool onset = frames_seen_ > 0 && power_[b] > ratio * recent_power_[b] && power_[b] > 0;
+        onset_mask_[b] = onset ? 1.f : 0.f;
+        onsets += onset;
+        recent_power_[b] =
+            frames_seen_ > 0 ? memory * recent_power_[b] + (1 - memory) * power_[b] : power_[b];
+      }
+    }
+    // G_ij = u_i conj(u_j) with u = X / |X| (PHAT), summed over frames: all bins and onset bins.
+    for (size_t p = 0; p < pairs_.size(); ++p) {
+      const float* ar = &unit_re_[size_t(pairs_[p].i) * bins_];
+      const float* ai = &unit_im_[size_t(pairs_[p].i) * bins_];
+      const float* br = &unit_re_[size_t(pairs_[p].j) * bins_];
+      const float* bi = &unit_im_[size_t(pairs_[p].j) * bins_];
+      double* all_re = &all_re_[p * bins_];
+      double* all_im = &all_im_[p * bins_];
+      double* onset_re = &onset_re_[p * bins_];
+      double* onset_im = &onset_im_[p * bins_];
+      for (int b = 0; b < bins_; ++b) {
+        const float gr = ar[b] * br[b] + ai[b] * bi[b], gi = ai[b] * br[b] - ar[b] * bi[b];
+        all_re[b] += gr;
+        all_im[b] += gi;
+        const float w = onset_mask_[b];
+        onset_re[b] += w * gr;
+        onset_im[b] += w * gi;
+      }
+    }
+    onset_count_ += onsets;
+    frames_weight_ += 1.0;
+    ++frames_;
+    ++frames_seen_;
+  }
+
+  /// Adds every full frame of an (N, C) interleaved block, `hop_length` apart.
+  void add_block(const float* interleaved, size_t frames) {
+    const size_t n = size_t(options_.frame_length), hop = size_t(options_.hop_length);
+    for (size_t start = 0; start + n <= frames; start += hop)
+      add_frame(interleaved + start * size_t(array_.channels()), size_t(array_.channels()));
+  }
+
+  int frames() const { return frames_; }
+
+  /// Scales the accumulated cross-spectra by `factor` in [0, 1] (exponential forgetting for
+  /// per-frame streaming estimates: each keeps a short, fading history).
+  void decay(double factor) {
+    require(factor >= 0 && factor <= 1, "factor", "must be in [0, 1], got ", factor);
+    for (auto* sums : {&onset_re_, &onset_im_, &all_re_, &all_im_})
+      for (double& v : *sums) v *= factor;
+    onset_count_ *= factor;
+    frames_weight_ *= factor;
+  }
+
+  /// Forgets the accumulated cross-spectra (the onset history stays: streaming keeps it).
+  void clear() {
+    for (auto* sums : {&onset_re_, &onset_im_, &all_re_, &all_im_})
+      std::fill(sums->begin(), sums->end(), 0.0);
+    frames_ = 0;
+    frames_weight_ = 0;
+    onset_count_ = 0;
+  }
+  /// clear() and forget the onset history too (a new, unrelated recording).
+  void reset() {
+    clear();
+    frames_seen_ = 0;
+    std::fill(recent_power_.begin(), recent_power_.end(), 0.f);
+  }
+
+  /// The maximum of P over [azimuth_min, azimuth_max] from the frames added since clear().
+  SrpPeak locate() {
+    SrpPeak peak;
+    peak.frames = frames_;
+    if (frames_ == 0) return peak;
+    peak.direct_path_weighted = options_.onset_ratio > 0 && onset_count_ >= options_.min_onset_bins;
+    const Sums all{all_re_.data(), all_im_.data()};
+    const Sums sums = peak.direct_path_weighted ? Sums{onset_re_.data(), onset_im_.data()} : all;
+    const double ideal =
+        double(pairs_.size()) * (peak.direct_path_weighted ? onset_count_ : frames_weight_ * bins_);
+    const std::vector<double> coarse = coarse_responses({sums}).front();
+
+    // Refine the best local maxima of the grid on the exact P; keep the highest. A second
+    // maximum is refined only when the grid puts it close to the first (a near tie).
+    std::vector<size_t> maxima;
+    for (size_t g = 0; g < coarse.size(); ++g) {
+      const bool left_ok = g == 0 || coarse[g] >= coarse[g - 1];
+      const bool right_ok = g + 1 == coarse.size() || coarse[g] > coarse[g + 1];
+      if (left_ok && right_ok) maxima.push_back(g);
+    }
+    std::sort(maxima.begin(), maxima.end(), [&](size_t a, size_t b) { return coarse[a] > coarse[b]; });
+    double best_value = -std::numeric_limits<double>::infinity(), best_azimuth = grid_rad_[0];
+    for (size_t rank = 0; rank < maxima.size() && rank < size_t(options_.refined_peaks); ++rank) {
+      const size_t g = maxima[rank];
+      if (rank > 0 && coarse[g] < 0.8 * coarse[maxima[0]]) break;
+      const auto [azimuth, value] = refine(sums, coarse, g);
+      if (value > best_value) best_value = value, best_azimuth = azimuth;
+    }
+    peak.success = true;
+    peak.azimuth_rad = best_azimuth;
+    peak.coherence = std::clamp(best_value / ideal, 0.0, 1.0);
+    // The confidence always reads the unweighted response: the onset bins are chosen for being
+    // coherent, so their coherence barely moves with the room; all bins tell how clean it is.
+    const double all_ideal = double(pairs_.size()) * frames_weight_ * bins_;
+    const double at_peak = peak.direct_path_weighted ? response(all, best_azimuth).value : best_value;
+    peak.confidence = std::clamp(at_peak / all_ideal, 0.0, 1.0);
+    return peak;
+  }
+
+  /// The exact steered response P(azimuth) of the frames since clear() (all bins, unweighted).
+  double steered_response(double azimuth_rad) const {
+    return response(Sums{all_re_.data(), all_im_.data()}, azimuth_rad).value;
+  }
+
+  /// Time difference of arrival t_i - t_j of pair p (seconds) under the options' wave model.
+  double tau_s(size_t p, double azimuth_rad) const { return delay(p, azimuth_rad).tau; }
+
+ private:
+  struct Sums {
+    const double* re;  ///< pairs x bins, real parts of the summed G_ij
+    const double* im;
+  };
+  struct Pair {
+    int i, j;
+    Eigen::Vector3d baseline_m;  ///< p_i - p_j
+  };
+  struct Response {
+    double value, first, second;  ///< P, dP/dtheta, d2P/dtheta2
+  };
+  struct Delay {
+    double tau, first, second;  ///< tau_ij and its derivatives in theta
+  };
+
+  // Far field: tau = -(p_i - p_j) . u / c, u' = (cos, 0, -sin), u'' = -u.
+  // Near field: d_m = |s - p_m| with s = r u; d' = v . s' / d, d'' = (s'.s' + v . s'') / d - (v . s')^2 /
+  // d^3.
+  Delay delay(size_t p, double azimuth_rad) const {
+    const double c = options_.speed_of_sound_m_per_s, sin_a = std::sin(azimuth_rad),
+                 cos_a = std::cos(azimuth_rad);
+    const Eigen::Vector3d u(sin_a, 0, cos_a), du(cos_a, 0, -sin_a);
+    if (options_.source_distance_m <= 0) {
+      const Eigen::Vector3d& d = pairs_[p].baseline_m;
+      const double tau = -d.dot(u) / c;
+      return {tau, -d.dot(du) / c, -tau};
+    }
+    const double r = options_.source_distance_m;
+    const Eigen::Vector3d source = r * u, ds = r * du, dds = -source;
+    Delay out{0, 0, 0};
+    for (int side = 0; side < 2; ++side) {
+      const Eigen::Vector3d v = source - array_.positions_m[size_t(side == 0 ? pairs_[p].i : pairs_[p].j)];
+      const double d = v.norm(), vs = v.dot(ds);
+      const double sign = side == 0 ? 1.0 : -1.0;
+      out.tau += sign * d / c;
+      out.first += sign * vs / d / c;
+      out.second += sign * ((ds.dot(ds) + v.dot(dds)) / d - vs * vs / (d * d * d)) / c;
+    }
+    return out;
+  }
+
+  // P on the coarse grid from the inverse FFT of each pair's summed
+  // cross-spectrum, read with linear interpolation; one call of cv::dft for all pairs of all
+  // `sets` (its set-up cost dominates at this size). The unscaled inverse FFT of a one-sided
+  // spectrum is 2 Re{sum}: halved here so it reads P.
+  std::vector<std::vector<double>> coarse_responses(std::initializer_list<Sums> sets) {
+    const int rows = int(sets.size() * pairs_.size());
+    coarse_ccs_ = cv::Mat::zeros(rows, coarse_size_, CV_32F);
+    int row = 0;
+    for (const Sums& sums : sets) {
+      for (size_t p = 0; p < pairs_.size(); ++p, ++row) {
+        float* ccs = coarse_ccs_.ptr<float>(row);
+        for (int b = 0; b < bins_; ++b) {
+          const int k = first_bin_ + b;
+          ccs[2 * k - 1] = float(sums.re[p * bins_ + b]);
+          ccs[2 * k] = float(sums.im[p * bins_ + b]);
+        }
+      }
+    }
+    cv::dft(coarse_ccs_, coarse_corr_, cv::DFT_INVERSE | cv::DFT_REAL_OUTPUT | cv::DFT_ROWS);
+    std::vector<std::vector<double>> out;
+    for (size_t set = 0; set < sets.size(); ++set) {
+      std::vector<double> coarse(grid_rad_.size(), 0.0);
+      for (size_t g = 0; g < grid_rad_.size(); ++g) {
+        double sum = 0;
+        for (size_t p = 0; p < pairs_.size(); ++p) {
+          const double lag = grid_lag_[g * pairs_.size() + p];
+          const double floor_lag = std::floor(lag), t = lag - floor_lag;
+          const int i0 = ((int(floor_lag) % coarse_size_) + coarse_size_) % coarse_size_;
+          const int i1 = (i0 + 1) % coarse_size_;
+          const float* r = coarse_corr_.ptr<float>(int(set * pairs_.size() + p));
+          sum += (1 - t) * r[i0] + t * r[i1];
+        }
+        coarse[g] = 0.5 * sum;
+      }
+      out.push_back(std::move(coarse));
+    }
+    return out;
+  }
+
+  // P, P' and P'' at `azimuth_rad` with phasors by recurrence over the bins (exact, no grid):
+  //   P'  = -sum_ij tau'_ij Im S1_ij,  P'' = -sum_ij (tau''_ij Im S1_ij + tau'_ij^2 Re S2_ij),
+  //   S_q = sum_f w_f^q G_ij(f) exp(j w_f tau_ij),  w_f = 2 pi f.
+  // Complex arithmetic is spelled out: std::complex products call __muldc3 without -ffast-math.
+  Response response(const Sums& sums, double azimuth_rad) const {
+    const double fs = array_.sample_rate_hz, n = options_.frame_length;
+    const double omega_step = 2 * M_PI * fs / n;
+    Response out{0, 0, 0};
+    for (size_t p = 0; p < pairs_.size(); ++p) {
+      const auto [tau, tau1, tau2] = delay(p, azimuth_rad);
+      double pr = std::cos(omega_step * first_bin_ * tau), pi = std::sin(omega_step * first_bin_ * tau);
+      const double rr = std::cos(omega_step * tau), ri = std::sin(omega_step * tau);
+      double s0 = 0, s1 = 0, s2 = 0;  // Re S0, Im S1, Re S2
+      const double* gr = sums.re + p * bins_;
+      const double* gi = sums.im + p * bins_;
+      for (int b = 0; b < bins_; ++b) {
+        const double omega = omega_step * (first_bin_ + b);
+        const double tr = gr[b] * pr - gi[b] * pi, ti = gr[b] * pi + gi[b] * pr;
+        s0 += tr;
+        s1 += omega * ti;
+        s2 += omega * omega * tr;
+        const double next_r = pr * rr - pi * ri;
+        pi = pr * ri + pi * rr;
+        pr = next_r;
+      }
+      out.value += s0;
+      out.first += -tau1 * s1;
+      out.second += -(tau2 * s1 + tau1 * tau1 * s2);
+    }
+    return out;
+  }
+
+  // Newton's method on P from grid point g (started at the parabola through its neighbours),
+  // each step bounded by the grid step and the search range. Returns (azimuth, P).
+  std::pair<double, double> refine(const Sums& sums, const std::vector<double>& coarse, size_t g) const {
+    const double step = options_.coarse_step_deg * M_PI / 180.0;
+    const double lo = std::max(options_.azimuth_min_deg * M_PI / 180.0, grid_rad_[g] - 4 * step);
+    const double hi = std::min(options_.azimuth_max_deg * M_PI / 180.0, grid_rad_[g] + 4 * step);
+    double azimuth = grid_rad_[g];
+    if (g > 0 && g + 1 < coarse.size()) {
+      const double curvature = coarse[g - 1] - 2 * coarse[g] + coarse[g + 1];
+      if (curvature < 0)
+        azimuth += step * std::clamp(0.5 * (coarse[g - 1] - coarse[g + 1]) / curvature, -0.5, 0.5);
+    }
+    Response r = response(sums, azimuth);
+    for (int iteration = 0; iteration < 12; ++iteration) {
+      double delta = r.second < 0 ? -r.first / r.second : (r.first > 0 ? step / 4 : -step / 4);
+      delta = std::clamp(delta, -step, step);
+      const double next = std::clamp(azimuth + delta, lo, hi);
+      if (next == azimuth) break;
+      const Response trial = response(sums, next);
+      if (trial.value < r.value && std::abs(next - azimuth) < 1e-6) break;  // converged to rounding
+      azimuth = next;
+      r = trial;
+      if (std::abs(delta) < 2e-6) break;  // 1e-4 deg
+    }
+    return {azimuth, r.value};
+  }
+
+  MicArray array_;
+  SrpPhatOptions options_;
+  int first_bin_ = 0, last_bin_ = 0, bins_ = 0, coarse_size_ = 0;
+  std::vector<float> window_;
+  std::vector<Pair> pairs_;
+  cv::Mat frame_, spectra_, coarse_ccs_, coarse_corr_;
+  std::vector<float> unit_re_, unit_im_;  ///< X / |X| per channel and bin
+  std::vector<float> power_, recent_power_, onset_mask_;
+  std::vector<double> onset_re_, onset_im_, all_re_, all_im_;  ///< summed G per pair and bin
+  std::vector<double> grid_rad_, grid_lag_;
+  int frames_ = 0, frames_seen_ = 0;
+  double frames_weight_ = 0, onset_count_ = 0;  ///< counts, fractional after decay()
+};
+
+}  // namespace rigsense::audio

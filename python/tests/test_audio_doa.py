@@ -1,0 +1,155 @@
+"""rigsense.audio direction of arrival: the Python contract, the kinect_sim set against the numpy
+SRP-PHAT oracle on the same blocks, bad input, speed of a 0.5 s block."""
+import importlib.util
+import math
+import time
+import wave
+
+import numpy as np
+import pytest
+
+from conftest import data_path, reference_path
+
+import rigsense.audio as audio
+
+KINECT_X = np.array([-0.113, 0.036, 0.076, 0.113])
+KINECT = np.stack([KINECT_X, np.zeros(4), np.zeros(4)], 1)
+
+
+def load_oracle():
+    path = reference_path("audio_sim/sim_kinect_doa.py")
+    spec = importlib.util.spec_from_file_location("sim_kinect_doa", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def read_int16_wav(path):
+    """Independent reader (the wave module) to check rigsense.audio.read_wav against."""
+    with wave.open(str(path)) as w:
+        raw = np.frombuffer(w.readframes(w.getnframes()), "<i2").reshape(-1, w.getnchannels())
+        return raw.astype(np.float32) / 32768, w.getframerate()
+
+
+def reference_blocks(x, block=8000):
+    """The blocks of the oracle's evaluation: 0.5 s, energy >= 0.1 of the file mean."""
+    energy = np.mean(x.astype(float) ** 2)
+    for start in range(0, len(x) - block, block):
+        seg = x[start:start + block]
+        if np.mean(seg.astype(float) ** 2) >= 0.1 * energy:
+            yield seg
+
+
+def test_contract_on_a_simulated_plane_wave():
+    rng = np.random.default_rng(0)
+    fs = 16000
+    dry = rng.standard_normal(fs // 2 + 600)
+    for azimuth in (-40.0, -7.0, 0.0, 6.0, 25.0):
+        # far-field arrival t_m = -x_m sin(theta) / c, made exactly by a phase shift
+        spectrum = np.fft.rfft(dry)
+        f = np.fft.rfftfreq(len(dry), 1 / fs)
+        delays = -KINECT_X * math.sin(math.radians(azimuth)) / 343.0
+        x = np.stack([np.fft.irfft(spectrum * np.exp(-2j * np.pi * f * d), len(dry)) for d in delays], 1)
+        x = (0.3 * x / np.abs(x).max()).astype(np.float32)[300:-300]
+        az, confidence = audio.estimate_doa(x, fs, KINECT)
+        assert abs(az - azimuth) < 0.05, (azimuth, az)
+        assert 0.9 < confidence <= 1.0
+        assert audio.sound_side(az) == ("left" if azimuth < -5 else "right" if azimuth > 5 else "middle")
+
+
+def test_sound_side_contract():
+    assert audio.sound_side(-11.0) == "left"
+    assert audio.sound_side(4.9) == "middle"
+    assert audio.sound_side(5.0, band_deg=5.0) == "middle"
+    assert audio.sound_side(5.1) == "right"
+    assert audio.sound_side(8.0, band_deg=10.0) == "middle"
+    with pytest.raises(ValueError, match="azimuth_deg"):
+        audio.sound_side(float("nan"))
+
+
+def test_kinect_sim_beats_the_numpy_srp_phat_on_the_same_blocks():
+    folder = data_path("audio/kinect_sim")
+    oracle = load_oracle()
+    srp = oracle.SRP()
+    import csv
+    rows = list(csv.DictReader(open(folder / "ground_truth.csv")))
+    ours, theirs, sides = {}, {}, []
+    for row in rows:
+        rt60 = float(row["rt60_s"])
+        if rt60 > 0.5:
+            continue  # scripts/eval-audio covers RT60 0.6 s
+        x, fs = audio.read_wav(folder / row["file"])
+        check, fs_check = read_int16_wav(folder / row["file"])
+        assert fs == fs_check == 16000 and np.array_equal(x, check)
+        truth = float(row["azimuth_deg"])
+        for seg in reference_blocks(x):
+            az, confidence = audio.estimate_doa(seg, fs, KINECT)
+            ours.setdefault(rt60, []).append(az - truth)
+            theirs.setdefault(rt60, []).append(srp.locate(oracle.stft(seg.astype(float)))[0] - truth)
+            if abs(truth) >= 7:
+                sides.append(audio.sound_side(az) == audio.sound_side(truth))
+    for rt60 in (0.0, 0.3):
+        rmse = math.sqrt(np.mean(np.square(ours[rt60])))
+        baseline = math.sqrt(np.mean(np.square(theirs[rt60])))
+        print(f"RT60 {rt60}: ours {rmse:.3f} deg, numpy SRP-PHAT {baseline:.3f} deg, {len(ours[rt60])} blocks")
+        assert rmse <= 1.0
+        assert rmse < baseline
+    assert np.mean(sides) >= 0.99
+
+
+def test_bad_input_is_an_error_or_no_direction():
+    rng = np.random.default_rng(1)
+    x = (0.1 * rng.standard_normal((8000, 4))).astype(np.float32)
+    with pytest.raises(ValueError, match="samples"):
+        audio.estimate_doa(x[:, :1], 16000, KINECT)  # mono for a 4-mic array
+    with pytest.raises(ValueError, match="mic_positions"):
+        audio.estimate_doa(x, 16000, np.zeros((4, 3)))  # coincident microphones
+    with pytest.raises(ValueError, match="sample_rate_hz"):
+        audio.estimate_doa(x, 48000, audio.MicArray.kinect_v1())  # the Kinect array is 16 kHz
+    bad = x.copy()
+    bad[100, 2] = np.nan
+    with pytest.raises(ValueError, match="non-finite"):
+        audio.estimate_doa(bad, 16000, KINECT)
+    az, confidence = audio.estimate_doa(np.zeros((8000, 4), np.float32), 16000, KINECT)
+    assert math.isnan(az) and confidence == 0.0
+    clipped = np.clip(x * 50, -1, 1).astype(np.float32)
+    estimate = audio.estimate_doa_full(clipped, 16000, KINECT)
+    assert not estimate.success and estimate.status == audio.DoaStatus.clipped
+    with pytest.raises(ValueError, match="hop_length"):
+        audio.estimate_doa(x, 16000, KINECT, hop_length=0)
+
+
+def test_truncated_and_mono_files(tmp_path):
+    rng = np.random.default_rng(2)
+    x = (0.2 * rng.standard_normal((4000, 4))).astype(np.float32)
+    for fmt, tol in (("int16", 1 / 32768), ("int32", 1e-7), ("float32", 0.0)):
+        audio.write_wav(tmp_path / f"x_{fmt}.wav", x, 16000, fmt)
+        back, fs = audio.read_wav(tmp_path / f"x_{fmt}.wav")
+        assert fs == 16000 and back.shape == x.shape and np.max(np.abs(back - x)) <= tol
+    path = tmp_path / "x_int16.wav"
+    data = path.read_bytes()
+    (tmp_path / "cut.wav").write_bytes(data[: len(data) // 2])
+    import rigsense
+    with pytest.raises(rigsense.FileError, match="truncated"):
+        audio.read_wav(tmp_path / "cut.wav")
+    audio.write_wav(tmp_path / "mono.wav", x[:, 0], 16000)
+    mono, fs = audio.read_wav(tmp_path / "mono.wav")
+    with pytest.raises(ValueError, match="1 channel"):
+        audio.estimate_doa(mono, fs, audio.MicArray.kinect_v1())
+
+
+def test_half_second_block_under_a_millisecond_of_cpu():
+    rng = np.random.default_rng(3)
+    x = (0.2 * rng.standard_normal((8000, 4))).astype(np.float32)
+    array = audio.MicArray.kinect_v1()
+    audio.estimate_doa(x, 16000, array)
+    times = []
+    for _ in range(7):
+        start = time.process_time()
+        for _ in range(20):
+            audio.estimate_doa(x, 16000, array)
+        times.append((time.process_time() - start) / 20)
+    median_ms = 1000 * float(np.median(times))
+    print(f"0.5 s block from Python: {median_ms:.3f} ms CPU (median of 7 x 20)")
+    # The goal is 1 ms; the bound here leaves room for a machine shared by many builds.
+    assert median_ms < 3.0
