@@ -1,2 +1,133 @@
-"""rigsense.rig (see docs/)."""
+"""rigsense.rig: read what the rig runner publishes (docs/runner.md).
+
+The runner (``rigsense-runner``) publishes the 25 perception primitives of report 001 over ZeroMQ,
+one topic per primitive named like the seed's YARP ports (``/sensoryInterpretation/getArmAngle:o``),
+each message a two-part ``[topic, JSON payload]`` with ``timestamp_s``, ``vector`` (the seed's
+layout; ``None`` where a value is missing), ``state`` (1 valid, 0 not) and ``note`` (why not).
+"""
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+from typing import Dict, Iterable, Iterator, List, Optional, Sequence, Union
+
 from ._rig import *  # noqa: F401,F403
+
+#: The 25 primitives (Table 2.1) and their topics, in F-number order.
+PRIMITIVE_TOPICS: List[str] = [
+    "/sensoryInterpretation/" + name + ":o"
+    for name in (
+        "checkMutualGaze", "getArmAngle", "getBody", "getBodyPose", "getEyeGaze", "getEyes", "getFaces",
+        "getGripLocation", "getHands", "getHead", "getHeadGaze", "getHeadGaze2", "getObjects", "getObjects2",
+        "getObjectTableDistance", "getSoundDirection", "identifyFace", "identifyFaceExpression",
+        "identifyObject", "identifyTrajectory", "identifyVoice", "recognizeSpeech", "trackFace",
+        "trackHand", "trackObject",
+    )
+]
+
+
+def _check_topics(topics) -> List[str]:
+    if topics is None:
+        return [""]
+    if isinstance(topics, (str, bytes)):
+        topics = [topics]
+    out = []
+    for topic in topics:
+        if not isinstance(topic, str):
+            raise ValueError(f"topics: each topic must be a str prefix, got {topic!r}")
+        out.append(topic)
+    return out
+
+
+def subscribe(address: str, topics: Union[None, str, Sequence[str]] = None, timeout_s: Optional[float] = None,
+              curve: Optional[Dict[str, str]] = None) -> Iterator[dict]:
+    """Yield the decoded messages a runner (or a node) publishes.
+
+    Parameters
+    ----------
+    address : str
+        The runner's PUB endpoint, e.g. ``"tcp://127.0.0.1:5560"``.
+    topics : str or sequence of str, optional
+        Topic prefixes to receive (ZeroMQ prefix matching); ``None`` receives everything.
+    timeout_s : float, optional
+        Stop (end the iteration) after this long without a message; ``None`` waits forever.
+    curve : dict, optional
+        ``{"server_public", "client_public", "client_secret"}`` (Z85) for a CURVE-protected runner.
+
+    Yields
+    ------
+    dict
+        The payload (``topic``, ``function``, ``timestamp_s``, ``vector``, ``state``, ``seq``,
+        ``latency_ms``, ``note``...), ``vector`` entries ``None`` -> ``nan``.
+    """
+    import zmq  # python3-zmq; imported here so the rest of rigsense works without it
+
+    if not isinstance(address, str) or "://" not in address:
+        raise ValueError(f"address: must be a ZeroMQ endpoint like tcp://127.0.0.1:5560, got {address!r}")
+    if timeout_s is not None and not timeout_s > 0:
+        raise ValueError(f"timeout_s: must be positive, got {timeout_s!r}")
+    prefixes = _check_topics(topics)
+    context = zmq.Context.instance()
+    socket = context.socket(zmq.SUB)
+    socket.setsockopt(zmq.LINGER, 0)
+    socket.setsockopt(zmq.RCVHWM, 100000)
+    if curve:
+        try:
+            socket.curve_serverkey = curve["server_public"].encode()
+            socket.curve_publickey = curve["client_public"].encode()
+            socket.curve_secretkey = curve["client_secret"].encode()
+        except KeyError as missing:
+            raise ValueError(f"curve: missing key {missing}") from None
+    for prefix in prefixes:
+        socket.setsockopt_string(zmq.SUBSCRIBE, prefix)
+    socket.connect(address)
+    poller = zmq.Poller()
+    poller.register(socket, zmq.POLLIN)
+    try:
+        while True:
+            ready = dict(poller.poll(None if timeout_s is None else int(timeout_s * 1000)))
+            if socket not in ready:
+                return
+            parts = socket.recv_multipart()
+            if len(parts) < 2:
+                continue
+            try:
+                message = json.loads(parts[-1])
+            except ValueError:
+                continue
+            message["vector"] = [float("nan") if v is None else v for v in message.get("vector", [])]
+            yield message
+    finally:
+        socket.close(0)
+
+
+def control(address: str, cmd: str, timeout_s: float = 2.0, **fields) -> dict:
+    """Send one request to a runner's REP control socket and return the reply.
+
+    ``cmd`` is ``"status"``, ``"start"``, ``"stop"``, ``"set_threshold"`` (with ``name`` and
+    ``value``), ``"time"`` or ``"shutdown"``. Raises ``TimeoutError`` when nobody answers.
+    """
+    import zmq
+
+    if not isinstance(cmd, str) or not cmd:
+        raise ValueError(f"cmd: must be a non-empty str, got {cmd!r}")
+    socket = zmq.Context.instance().socket(zmq.REQ)
+    socket.setsockopt(zmq.LINGER, 0)
+    socket.connect(address)
+    try:
+        socket.send_string(json.dumps(dict(cmd=cmd, **fields)))
+        if not socket.poll(int(timeout_s * 1000)):
+            raise TimeoutError(f"{address}: no reply to {cmd!r} within {timeout_s} s")
+        return json.loads(socket.recv())
+    finally:
+        socket.close(0)
+
+
+def read_log(path: Union[str, Path]) -> List[dict]:
+    """The messages of a runner's JSONL log (``OUTPUT/primitives.jsonl``), in order."""
+    path = Path(path)
+    if not path.exists():
+        raise ValueError(f"path: no such log {path}")
+    with path.open() as lines:
+        return [json.loads(line) for line in lines if line.strip()]

@@ -35,7 +35,7 @@ void ControlServer::stop() {
 void ControlServer::run() {
   zmq::pollitem_t item{impl_->socket.handle(), 0, ZMQ_POLLIN, 0};
   while (!stop_) {
-    if (zmq::poll(&item, 1, std::chrono::milliseconds(50)) == 0) continue;
+    if (detail::poll(&item, 1, std::chrono::milliseconds(50)) == 0) continue;
     zmq::message_t request;
     if (!impl_->socket.recv(request, zmq::recv_flags::dontwait)) continue;
     const double t_receive = clock_();
@@ -66,7 +66,7 @@ bool round_trip(const std::string& endpoint, const std::string& request, double 
   socket.connect(endpoint);
   socket.send(zmq::buffer(request), zmq::send_flags::none);
   zmq::pollitem_t item{socket.handle(), 0, ZMQ_POLLIN, 0};
-  if (zmq::poll(&item, 1, std::chrono::milliseconds(long(timeout_s * 1000))) == 0) return false;
+  if (detail::poll(&item, 1, std::chrono::milliseconds(long(timeout_s * 1000))) == 0) return false;
   zmq::message_t message;
   if (!socket.recv(message, zmq::recv_flags::dontwait)) return false;
   reply = message.to_string();
@@ -93,7 +93,7 @@ bool probe_clock(const std::string& endpoint, std::function<double()> local_cloc
     t0 = local_clock();
     socket.send(zmq::buffer(request), zmq::send_flags::none);
     zmq::pollitem_t item{socket.handle(), 0, ZMQ_POLLIN, 0};
-    if (zmq::poll(&item, 1, std::chrono::milliseconds(long(timeout_s * 1000))) == 0) return false;
+    if (detail::poll(&item, 1, std::chrono::milliseconds(long(timeout_s * 1000))) == 0) return false;
     zmq::message_t message;
     if (!socket.recv(message, zmq::recv_flags::dontwait)) return false;
     t3 = local_clock();

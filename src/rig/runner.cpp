@@ -87,6 +87,7 @@ struct Runner::Impl {
   std::vector<std::string> events;
   std::map<std::string, std::string> module_status;
   std::vector<NodeState> nodes;  ///< fuse mode
+  std::vector<std::string> last_fused_nodes;
   std::thread probe_thread;
   std::atomic<bool> stop_probes{false};
   std::unique_ptr<Subscriber> node_subscriber;
@@ -571,6 +572,7 @@ struct Runner::Impl {
     publish_primitives(newest_local_s, frame_in_local_s > 0 ? frame_in_local_s : wall_time_s(), "fuser");
     std::lock_guard<std::mutex> lock(status_mutex);
     ++frame_sets;
+    last_fused_nodes = used;
   }
 
   // --- status -------------------------------------------------------------------------------
@@ -620,7 +622,10 @@ struct Runner::Impl {
           {"clock_uncertainty_s", n.clock.valid() ? json(n.clock.uncertainty_s()) : json(nullptr)},
           {"failed_probes", n.failed_probes}};
     }
-    if (!nodes.empty()) j["nodes"] = nodes_json;
+    if (!nodes.empty()) {
+      j["nodes"] = nodes_json;
+      j["last_fused_nodes"] = last_fused_nodes;
+    }
     j["events"] = events.size() > 20 ? std::vector<std::string>(events.end() - 20, events.end()) : events;
     if (matcher) j["unmatched_frames"] = matcher->unmatched();
     return j.dump();

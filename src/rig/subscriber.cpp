@@ -32,7 +32,7 @@ Subscriber::~Subscriber() = default;
 std::optional<Message> Subscriber::receive(double timeout_s) {
   zmq::pollitem_t item{impl_->socket.handle(), 0, ZMQ_POLLIN, 0};
   while (true) {
-    if (zmq::poll(&item, 1, std::chrono::milliseconds(long(timeout_s * 1000))) == 0) return std::nullopt;
+    if (detail::poll(&item, 1, std::chrono::milliseconds(long(timeout_s * 1000))) == 0) return std::nullopt;
     zmq::message_t topic, payload;
     if (!impl_->socket.recv(topic, zmq::recv_flags::dontwait)) return std::nullopt;
     if (!topic.more()) {

@@ -1,5 +1,7 @@
 #pragma once
 // Private to src/rig: the process's ZeroMQ context and socket set-up shared by the transport files.
+#include <cerrno>
+#include <chrono>
 #include <zmq.hpp>
 
 #include "rigsense/rig/endpoint.hpp"
@@ -27,6 +29,17 @@ inline void configure_curve_client(zmq::socket_t& socket, const CurveKeys& keys)
   socket.set(zmq::sockopt::curve_serverkey, keys.server_public);
   socket.set(zmq::sockopt::curve_publickey, keys.client_public);
   socket.set(zmq::sockopt::curve_secretkey, keys.client_secret);
+}
+
+/// zmq::poll that treats a signal (EINTR: SIGINT/SIGTERM arriving) as "nothing yet", so the caller
+/// loops back and sees its stop flag instead of dying on an exception.
+inline int poll(zmq::pollitem_t* items, std::size_t count, std::chrono::milliseconds timeout) {
+  try {
+    return zmq::poll(items, count, timeout);
+  } catch (const zmq::error_t& e) {
+    if (e.num() == EINTR) return 0;
+    throw;
+  }
 }
 
 /// Binds and returns the endpoint actually bound (a "*" port resolved).

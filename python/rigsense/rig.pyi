@@ -1,0 +1,9 @@
+from pathlib import Path
+from typing import Dict, Iterator, List, Optional, Sequence, Union
+
+PRIMITIVE_TOPICS: List[str]
+
+def subscribe(address: str, topics: Union[None, str, Sequence[str]] = ..., timeout_s: Optional[float] = ...,
+              curve: Optional[Dict[str, str]] = ...) -> Iterator[dict]: ...
+def control(address: str, cmd: str, timeout_s: float = ..., **fields: object) -> dict: ...
+def read_log(path: Union[str, Path]) -> List[dict]: ...

@@ -1,0 +1,302 @@
+// The runner end to end, in process, on loopback: every primitive topic published and logged, the
+// skeleton primitives against the synthetic person's closed form, a sensor that drops out turning
+// its primitives' state to 0 while the rest go on, corrupt frames, session replay (with a corrupt
+// image) losing no frame flat out, VideoCapture on a generated file, the control socket.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+#include <set>
+#include <thread>
+
+#include "rigsense/body/features.hpp"
+#include "rigsense/rig/clock.hpp"
+#include "rigsense/rig/control.hpp"
+#include "rigsense/rig/primitive_topics.hpp"
+#include "rigsense/rig/runner.hpp"
+#include "rigsense/rig/session_writer.hpp"
+#include "rigsense/rig/skeleton_primitives.hpp"
+#include "rigsense/rig/synthetic_person.hpp"
+
+using namespace rigsense::rig;
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+fs::path fresh_dir(const std::string& name) {
+  const auto dir = fs::temp_directory_path() / ("rigsense_runner_test_" + std::to_string(::getpid())) / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+SourceConfig synthetic(const std::string& id, std::vector<std::string> streams) {
+  SourceConfig s;
+  s.id = id;
+  s.kind = "synthetic";
+  s.streams = std::move(streams);
+  s.fps = 30;
+  s.width = 160;
+  s.height = 120;
+  return s;
+}
+
+RunnerConfig base_config(const fs::path& output) {
+  RunnerConfig c;
+  c.publish.bind.endpoint = "tcp://127.0.0.1:*";
+  c.control.endpoint = "tcp://127.0.0.1:*";
+  c.output_dir = output.string();
+  return c;
+}
+
+std::vector<json> read_jsonl(const fs::path& path) {
+  std::vector<json> out;
+  std::ifstream in(path);
+  for (std::string line; std::getline(in, line);) out.push_back(json::parse(line));
+  return out;
+}
+
+RunnerSummary run_to_end(RunnerConfig config) {
+  Runner runner(std::move(config));
+  std::atomic<bool> stop{false};
+  runner.run(stop);
+  return runner.finish();
+}
+
+}  // namespace
+
+TEST(Runner, FlatOutSyntheticRunPublishesEveryTopicAndTheSkeletonMatchesTheTruth) {
+  const auto out = fresh_dir("flat");
+  RunnerConfig c = base_config(out);
+  for (auto id : {"camera0", "camera1"}) {
+    auto s = synthetic(id, {"colour"});
+    s.realtime = false, s.duration_s = 2.0, s.worker.drop_policy = DropPolicy::block;
+    c.sources.push_back(s);
+  }
+  auto kinect = synthetic("kinect0", {"depth", "skeleton"});
+  kinect.realtime = false, kinect.duration_s = 2.0, kinect.worker.drop_policy = DropPolicy::block;
+  c.sources.push_back(kinect);
+  c.matcher.max_wait_s = 2.0;
+  const RunnerSummary summary = run_to_end(c);
+  EXPECT_EQ(summary.frame_sets, 60);  // 2 s at 30 fps, nothing lost
+  EXPECT_EQ(summary.stream_frames.at("kinect0/skeleton"), 60);
+
+  const auto log = read_jsonl(out / "primitives.jsonl");
+  EXPECT_EQ(std::int64_t(log.size()), summary.messages);
+  std::set<std::string> topics;
+  double first_t = 1e300;
+  for (const auto& m : log)
+    topics.insert(m["topic"].get<std::string>()), first_t = std::min(first_t, m["timestamp_s"].get<double>());
+  for (const auto& p : kPrimitiveTopics) EXPECT_TRUE(topics.count(std::string(p.topic))) << p.topic;
+
+  // Oracle: the synthetic person at the stream time (5 mm joint noise), in closed form.
+  int checked = 0;
+  std::map<double, std::vector<double>> pose_at;
+  for (const auto& m : log) {
+    if (m["state"] != 1 || m["function"] != "getBodyPose") continue;
+    const double t = m["timestamp_s"].get<double>() - first_t;
+    const auto truth = synthetic_person_in_world(t);
+    const auto v = m["vector"].get<std::vector<double>>();
+    ASSERT_EQ(v.size(), 30u);
+    for (int j = 0; j < 10; ++j) {
+      EXPECT_NEAR((Eigen::Vector3d(v[3 * j], v[3 * j + 1], v[3 * j + 2]) - truth.joints[j]).norm(), 0, 0.03);
+    }
+    pose_at[m["timestamp_s"].get<double>()] = v;
+    ++checked;
+  }
+  // getArmAngle is the body kernel's arm_angles_deg of the skeleton published beside it.
+  int angles = 0;
+  for (const auto& m : log) {
+    if (m["state"] != 1 || m["function"] != "getArmAngle") continue;
+    const auto& pose = pose_at.at(m["timestamp_s"].get<double>());
+    rigsense::world::Skeleton s;
+    s.tracked = true;
+    for (int j = 0; j < 10; ++j) s.joints[j] = Eigen::Vector3d(pose[3 * j], pose[3 * j + 1], pose[3 * j + 2]);
+    const auto expected = rigsense::body::arm_angles_deg(to_body_skeleton(s, 0));
+    const auto v = m["vector"].get<std::vector<double>>();
+    for (int k = 0; k < 4; ++k) EXPECT_NEAR(v[k], expected[k], 1e-6);
+    ++angles;
+  }
+  EXPECT_EQ(angles, 60);
+  EXPECT_EQ(checked, 60);
+  // The trajectory CSV has the head at every frame (thesis §VI.B).
+  std::ifstream trajectory(out / "trajectory.csv");
+  int rows = -1;
+  for (std::string line; std::getline(trajectory, line);) ++rows;
+  EXPECT_EQ(rows, 60);
+}
+
+TEST(Runner, ASensorThatDropsOutIsReportedAndItsPrimitivesGoInvalidWhileTheRestGoOn) {
+  const auto out = fresh_dir("dropout");
+  RunnerConfig c = base_config(out);
+  c.sources.push_back(synthetic("camera0", {"colour"}));
+  auto kinect = synthetic("kinect0", {"skeleton"});
+  kinect.fail_after_frames = 15;  // unplugged after 0.5 s, back after the backoff
+  kinect.worker.reconnect_initial_s = 0.4;
+  c.sources.push_back(kinect);
+  c.duration_s = 2.0;
+  c.stale_after_s = 0.2;
+  const RunnerSummary summary = run_to_end(c);
+  EXPECT_GT(summary.stream_frames.at("camera0/colour"), 45);  // the camera went on at ~30 fps
+  bool reported = false;
+  for (const auto& e : summary.events)
+    reported |= e.find("kinect0") != std::string::npos && e.find("reconnecting") != std::string::npos;
+  EXPECT_TRUE(reported);
+  int valid = 0, invalid_naming_kinect = 0;
+  for (const auto& m : read_jsonl(out / "primitives.jsonl")) {
+    if (m["function"] != "getBodyPose") continue;
+    if (m["state"] == 1) ++valid;
+    if (m["state"] == 0 && m.value("note", "").find("kinect0") != std::string::npos) ++invalid_naming_kinect;
+  }
+  EXPECT_GT(valid, 10);
+  EXPECT_GT(invalid_naming_kinect, 3);
+  const auto events = read_jsonl(out / "events.jsonl");
+  EXPECT_GE(events.size(), 4u);
+}
+
+TEST(Runner, CorruptFramesAreCountedAndPublishingGoesOn) {
+  const auto out = fresh_dir("corrupt");
+  RunnerConfig c = base_config(out);
+  auto camera = synthetic("camera0", {"colour"});
+  camera.corrupt_every = 4, camera.realtime = false, camera.duration_s = 1.0;
+  camera.worker.drop_policy = DropPolicy::block;
+  c.sources.push_back(camera);
+  Runner runner(c);
+  std::atomic<bool> stop{false};
+  runner.run(stop);
+  const auto status = json::parse(runner.status_json());
+  const RunnerSummary summary = runner.finish();
+  EXPECT_EQ(summary.frame_sets, 30);
+  EXPECT_EQ(status["streams"]["camera0/colour"]["corrupt"], 7);
+}
+
+TEST(Runner, ReplaysASessionFlatOutWithoutLosingAFrameAndSurvivesACorruptImage) {
+  const auto session_dir = fresh_dir("session") / "s";
+  rigsense::geometry::Rig rig;
+  {
+    rigsense::geometry::SensorCalibration camera;
+    camera.id = "camera0";
+    camera.kind = "camera";
+    rigsense::geometry::Intrinsics<double> K;
+    K.width = 160, K.height = 120, K.fx = K.fy = 150, K.cx = 80, K.cy = 60;
+    camera.colour = rigsense::geometry::PinholeCamera<double>(K, {});
+    rig.sensors.push_back(camera);
+    auto kinect = camera;
+    kinect.id = "kinect0";
+    kinect.kind = "kinect_v1";
+    rig.sensors.push_back(kinect);
+  }
+  {
+    SessionWriter writer(session_dir, rig);
+    for (int i = 0; i < 45; ++i) {
+      const double t = i / 30.0;
+      cv::Mat image(120, 160, CV_8UC3, cv::Scalar(40, 80, 120));
+      cv::circle(image, {20 + 2 * i, 60}, 10, cv::Scalar(0, 255, 255), cv::FILLED);
+      writer.add_colour("camera0", t, image);
+      writer.add_skeleton("kinect0", t, synthetic_person_in_world(t));
+    }
+  }
+  // A frame corrupted on disk after recording: the replay counts it and goes on.
+  for (const auto& entry : fs::recursive_directory_iterator(session_dir)) {
+    if (entry.path().filename().string().find("000010") != std::string::npos) {
+      std::ofstream(entry.path(), std::ios::trunc) << "not an image";
+    }
+  }
+  const auto out = fresh_dir("replay");
+  RunnerConfig c = base_config(out);
+  SourceConfig replay;
+  replay.id = "*";
+  replay.kind = "replay";
+  replay.uri = session_dir.string();
+  replay.realtime = false;
+  replay.worker.drop_policy = DropPolicy::block;
+  c.sources.push_back(replay);
+  const double start = monotonic_time_s();
+  const RunnerSummary summary = run_to_end(c);
+  EXPECT_LT(monotonic_time_s() - start, 10.0);
+  EXPECT_EQ(summary.frame_sets, 45);
+  EXPECT_EQ(summary.stream_frames.at("camera0/colour"), 45);
+  EXPECT_EQ(summary.stream_frames.at("kinect0/skeleton"), 45);
+  std::ifstream status_file(out / "status.json");
+  const json status = json::parse(status_file);
+  EXPECT_EQ(status["streams"]["camera0/colour"]["corrupt"], 1);
+}
+
+TEST(Runner, ReadsAVideoFileThroughVideoCapture) {
+  const auto dir = fresh_dir("video");
+  const auto file = (dir / "clip.avi").string();
+  {
+    cv::VideoWriter writer(file, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30, cv::Size(160, 120));
+    ASSERT_TRUE(writer.isOpened());
+    for (int i = 0; i < 30; ++i) writer.write(cv::Mat(120, 160, CV_8UC3, cv::Scalar(i * 8, 100, 200)));
+  }
+  RunnerConfig c = base_config(dir / "out");
+  SourceConfig video;
+  video.id = "camera0";
+  video.kind = "video";
+  video.uri = file;
+  video.realtime = false;
+  video.worker.drop_policy = DropPolicy::block;
+  c.sources.push_back(video);
+  c.modules = {"camera_selection"};
+  const RunnerSummary summary = run_to_end(c);
+  EXPECT_EQ(summary.stream_frames.at("camera0/colour"), 30);
+}
+
+TEST(Runner, ControlSocketPausesResumesSetsThresholdsAndShutsDown) {
+  const auto out = fresh_dir("control");
+  RunnerConfig c = base_config(out);
+  c.sources.push_back(synthetic("camera0", {"colour"}));
+  c.duration_s = 10;  // the shutdown command must end it well before
+  Runner runner(c);
+  runner.start();
+  std::atomic<bool> stop{false};
+  std::thread thread([&] { runner.run(stop); });
+  const std::string endpoint = runner.control_endpoint();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  auto ask = [&](const std::string& request) { return json::parse(control_request(endpoint, request, 2.0)); };
+  const auto status = ask(R"({"cmd":"status"})");
+  EXPECT_TRUE(status["ok"].get<bool>());
+  EXPECT_EQ(status["sources"]["camera0"]["state"], "running");
+  EXPECT_TRUE(ask(R"({"cmd":"stop"})")["paused"].get<bool>());
+  const auto paused_at = ask(R"({"cmd":"status"})")["messages"].get<std::int64_t>();
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EXPECT_EQ(ask(R"({"cmd":"status"})")["messages"].get<std::int64_t>(), paused_at);
+  EXPECT_FALSE(ask(R"({"cmd":"start"})")["paused"].get<bool>());
+  EXPECT_DOUBLE_EQ(
+      ask(R"({"cmd":"set_threshold","name":"sound_level","value":0.2})")["thresholds"]["sound_level"]
+          .get<double>(),
+      0.2);
+  EXPECT_FALSE(ask(R"({"cmd":"frobnicate"})")["ok"].get<bool>());
+  const double before = monotonic_time_s();
+  EXPECT_TRUE(ask(R"({"cmd":"shutdown"})")["ok"].get<bool>());
+  thread.join();
+  EXPECT_LT(monotonic_time_s() - before, 2.0);
+  runner.finish();
+  EXPECT_TRUE(fs::exists(out / "status.json"));
+}
+
+TEST(RunnerConfig, RejectsUnknownFieldsAndModulesNamingThem) {
+  try {
+    parse_runner_config(R"({"mode": "run", "sources": [], "colour": 1})", "x.json", "/tmp");
+    FAIL();
+  } catch (const rigsense::FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("colour"), std::string::npos);
+  }
+  try {
+    parse_runner_config(R"({"sources": [{"id": "c", "kind": "synthetic"}], "modules": ["telepathy"]})",
+                        "x.json", "/tmp");
+    FAIL();
+  } catch (const rigsense::FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("telepathy"), std::string::npos);
+  }
+  const auto c = parse_runner_config(
+      R"({"sources": [{"id": "s", "kind": "replay", "uri": "rel", "realtime": false}]})", "x.json", "/base");
+  EXPECT_EQ(c.sources[0].uri, "/base/rel");
+  EXPECT_EQ(c.sources[0].worker.drop_policy, DropPolicy::block);
+}
