@@ -131,3 +131,77 @@ def read_log(path: Union[str, Path]) -> List[dict]:
         raise ValueError(f"path: no such log {path}")
     with path.open() as lines:
         return [json.loads(line) for line in lines if line.strip()]
+
+
+def _time_per_category(t, head, up_axis: int = 1, zone_axis: int = 0, sit_below_m: Optional[float] = None):
+    """Seconds per zone (sign of ``zone_axis``) and per posture (head below/above ``sit_below_m`` on
+    ``up_axis``), thesis §VI.C; each sample counts its gap to the next (gaps over 1 s are dropped)."""
+    import numpy as np
+
+    dt = np.diff(t, append=t[-1])
+    dt[dt > 1.0] = 0.0
+    if sit_below_m is None:  # midway between the lowest and highest head seen
+        sit_below_m = float(np.nanmin(head[:, up_axis]) + np.nanmax(head[:, up_axis])) / 2
+    zones = {"left half": float(dt[head[:, zone_axis] < 0].sum()), "right half": float(dt[head[:, zone_axis] >= 0].sum())}
+    posture = {"sitting": float(dt[head[:, up_axis] < sit_below_m].sum()),
+               "standing": float(dt[head[:, up_axis] >= sit_below_m].sum())}
+    return zones, posture, sit_below_m
+
+
+def write_report(run_dir: Union[str, Path], session_dir: Union[None, str, Path] = None,
+                 scores: Optional[dict] = None) -> Path:
+    """Write ``report.md`` and its PNGs into ``run_dir`` from a runner's outputs.
+
+    Reads ``status.json`` (per-stream fps, drops, latency), ``trajectory.csv`` (head per frame, the
+    thesis's CSV log) and ``primitives.jsonl``; draws the thesis's pie charts (time per zone and per
+    posture, §VI.C, Fig. 24) and the trajectory plot (Fig. 25) with ``rigsense.plots``; includes the
+    scorer's table when ``scores`` (``rigsense.score`` JSON) is given. Returns the report's path.
+    """
+    import numpy as np
+
+    run_dir = Path(run_dir)
+    status_file = run_dir / "status.json"
+    if not status_file.exists():
+        raise ValueError(f"run_dir: no status.json in {run_dir} (did the runner finish?)")
+    status = json.loads(status_file.read_text())
+    lines = ["# rigsense-runner report", ""]
+    if session_dir:
+        lines += [f"Session: `{session_dir}`", ""]
+    lines += [f"Frame sets: {status.get('frame_sets')}, messages published: {status.get('messages')}, "
+              f"latency frame-in to publish: median {status['latency_ms'].get('median_all')} ms",
+              "", "| stream | frames read | dropped | corrupt | processed | fps end to end |", "|---|---|---|---|---|---|"]
+    for key, s in sorted(status.get("streams", {}).items()):
+        lines.append(f"| {key} | {s.get('frames', '')} | {s.get('dropped', '')} | {s.get('corrupt', '')} | "
+                     f"{s.get('processed', '')} | {s.get('processed_fps', 0):.1f} |")
+    log = read_log(run_dir / "primitives.jsonl") if (run_dir / "primitives.jsonl").exists() else []
+    if log:
+        lines += ["", "| topic | messages | valid |", "|---|---|---|"]
+        counts: Dict[str, List[int]] = {}
+        for m in log:
+            c = counts.setdefault(m["topic"], [0, 0])
+            c[0] += 1
+            c[1] += int(m["state"] == 1)
+        for topic in sorted(counts):
+            lines.append(f"| {topic} | {counts[topic][0]} | {counts[topic][1]} |")
+    if scores is not None:
+        lines += ["", "## Scorer (rigsense.score)", "", "| metric | value |", "|---|---|"]
+        for k, v in scores.items():
+            if not isinstance(v, (dict, list)):
+                lines.append(f"| {k} | {v} |")
+    trajectory = run_dir / "trajectory.csv"
+    rows = np.genfromtxt(trajectory, delimiter=",", skip_header=1, ndmin=2) if trajectory.exists() else np.empty((0, 7))
+    if rows.size and rows.shape[0] >= 2:
+        from . import plots
+
+        t, head = rows[:, 0], rows[:, 1:4]
+        plots.trajectory_scatter(head, horizontal=("x", "z"), colour_by=t - t[0], title="Head trajectory",
+                                 path=run_dir / "trajectory.png")
+        zones, posture, threshold = _time_per_category(t, head)
+        plots.time_pie(zones, title="Time per zone", path=run_dir / "pie_zones.png")
+        plots.time_pie(posture, title="Sitting / standing", path=run_dir / "pie_posture.png")
+        lines += ["", "## Trajectory and time per category (thesis §VI)", "",
+                  f"Zones split at x = 0; sitting when the head is below y = {threshold:.2f} m.", "",
+                  "![trajectory](trajectory.png) ![zones](pie_zones.png) ![posture](pie_posture.png)"]
+    report = run_dir / "report.md"
+    report.write_text("\n".join(lines) + "\n")
+    return report
