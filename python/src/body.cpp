@@ -21,7 +21,8 @@ using StatesArray = py::array_t<std::uint8_t, py::array::c_style | py::array::fo
 
 JointSet joint_set_of(const py::object& value) {
   if (py::isinstance<JointSet>(value)) return value.cast<JointSet>();
-  require(py::isinstance<py::str>(value), "joint_set", "must be a str ('kinect_v1', 'kinect_v2', 'upper_body')");
+  require(py::isinstance<py::str>(value), "joint_set",
+          "must be a str ('kinect_v1', 'kinect_v2', 'upper_body')");
   return joint_set_from_name(value.cast<std::string>());
 }
 
@@ -29,14 +30,14 @@ JointSet joint_set_of(const py::object& value) {
 std::vector<Skeleton> frames_from(const Array& joints, JointSet set, const std::optional<Array>& timestamps_s,
                                   const std::optional<StatesArray>& states, const char* argument = "joints") {
   const int n = joint_count(set);
-  require(joints.ndim() == 3 && joints.shape(2) == 3, argument, "must be a (T, J, 3) array, got ", joints.ndim(),
-          " dimensions");
-  require(joints.shape(1) == n, argument, "has ", joints.shape(1), " joints per frame but ", joint_set_name(set),
-          " has ", n);
+  require(joints.ndim() == 3 && joints.shape(2) == 3, argument, "must be a (T, J, 3) array, got ",
+          joints.ndim(), " dimensions");
+  require(joints.shape(1) == n, argument, "has ", joints.shape(1), " joints per frame but ",
+          joint_set_name(set), " has ", n);
   const py::ssize_t frames = joints.shape(0);
   if (timestamps_s) {
-    require(timestamps_s->ndim() == 1 && timestamps_s->shape(0) == frames, "timestamps_s", "must be (T,) with T = ",
-            frames);
+    require(timestamps_s->ndim() == 1 && timestamps_s->shape(0) == frames, "timestamps_s",
+            "must be (T,) with T = ", frames);
   }
   if (states) {
     require(states->ndim() == 2 && states->shape(0) == frames && states->shape(1) == n, "states",
@@ -64,8 +65,8 @@ std::vector<Skeleton> frames_from(const Array& joints, JointSet set, const std::
   return out;
 }
 
-Skeleton skeleton_from(const Array& joints, JointSet set, double timestamp_s, const std::optional<StatesArray>& states,
-                       const char* argument = "joints") {
+Skeleton skeleton_from(const Array& joints, JointSet set, double timestamp_s,
+                       const std::optional<StatesArray>& states, const char* argument = "joints") {
   require(joints.ndim() == 2 && joints.shape(1) == 3, argument, "must be a (J, 3) array");
   Array batch = Array(std::vector<py::ssize_t>{1, joints.shape(0), 3}, joints.data());
   std::optional<StatesArray> batch_states;
@@ -101,8 +102,8 @@ py::dict sequence_to_dict(const SkeletonSequence& sequence) {
   out["states"] = states;
   out["timestamps_s"] = timestamps;
   out["body_ids"] = body_ids;
-  out["frame_numbers"] = py::array_t<std::int64_t>(py::ssize_t(sequence.frame_numbers.size()),
-                                                   sequence.frame_numbers.data());
+  out["frame_numbers"] =
+      py::array_t<std::int64_t>(py::ssize_t(sequence.frame_numbers.size()), sequence.frame_numbers.data());
   out["duplicate_rows_dropped"] = sequence.duplicate_rows_dropped;
   out["out_of_order_rows_dropped"] = sequence.out_of_order_rows_dropped;
   out["non_finite_joints"] = sequence.non_finite_joints;
@@ -124,7 +125,8 @@ RigidTransformd transform_of(const py::handle& object, const char* argument) {
   require(bool(matrix) && matrix.ndim() == 2 && matrix.shape(0) == 4 && matrix.shape(1) == 4, argument,
           "every entry must be a RigidTransform or a 4x4 matrix");
   try {
-    return RigidTransformd::from_matrix(Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(matrix.data()));
+    return RigidTransformd::from_matrix(
+        Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(matrix.data()));
   } catch (const InvalidArgument& e) {
     throw InvalidArgument(std::string(argument) + ": " + e.what());
   }
@@ -136,8 +138,7 @@ void apply_kwargs(py::object& self, const py::kwargs& kwargs) {
   for (const auto& item : kwargs) {
     const std::string key = item.first.cast<std::string>();
     require(py::hasattr(self, key.c_str()) && key.rfind("_", 0) != 0 && key != "check", key.c_str(),
-            "unknown option for ",
-            std::string(py::str(self.get_type().attr("__name__"))));
+            "unknown option for ", std::string(py::str(self.get_type().attr("__name__"))));
     self.attr(key.c_str()) = item.second;
   }
   self.cast<Options&>().check();
@@ -147,11 +148,11 @@ template <typename Options>
 py::class_<Options> options_class(py::module_& m, const char* name, const char* doc) {
   py::class_<Options> cls(m, name, doc);
   cls.def(py::init([](const py::kwargs& kwargs) {
-            auto options = std::make_unique<Options>();
-            py::object self = py::cast(options.get(), py::return_value_policy::reference);
-            apply_kwargs<Options>(self, kwargs);
-            return options;
-          }))
+       auto options = std::make_unique<Options>();
+       py::object self = py::cast(options.get(), py::return_value_policy::reference);
+       apply_kwargs<Options>(self, kwargs);
+       return options;
+     }))
       .def("check", &Options::check, "Raises ValueError naming the first bad field.");
   return cls;
 }
@@ -168,7 +169,8 @@ py::dict fused_to_dict(const FusedSkeleton& f) {
   out["states"] = states;
   out["confidence"] = confidence;
   out["used_sensors"] = py::array_t<std::uint32_t>(py::ssize_t(f.used_sensors.size()), f.used_sensors.data());
-  out["rejected_sensors"] = py::array_t<std::uint32_t>(py::ssize_t(f.rejected_sensors.size()), f.rejected_sensors.data());
+  out["rejected_sensors"] =
+      py::array_t<std::uint32_t>(py::ssize_t(f.rejected_sensors.size()), f.rejected_sensors.data());
   out["source_body_ids"] = f.source_body_ids;
   out["substituted_joints"] = f.substituted_joints;
   out["rejected_joints"] = f.rejected_joints;
@@ -193,7 +195,8 @@ void register_body(py::module_& m) {
       .value("tracked", TrackingState::tracked);
 
   m.def(
-      "joint_names", [](const py::object& set) {
+      "joint_names",
+      [](const py::object& set) {
         const JointSet s = joint_set_of(set);
         std::vector<std::string> names;
         for (int j = 0; j < joint_count(s); ++j) names.push_back(joint_name(s, j));
@@ -205,15 +208,17 @@ void register_body(py::module_& m) {
       [](const Array& joints, const py::object& from_set, const py::object& to_set) {
         const JointSet from = joint_set_of(from_set), to = joint_set_of(to_set);
         const bool single = joints.ndim() == 2;
-        const Array batch = single ? Array(std::vector<py::ssize_t>{1, joints.shape(0), joints.shape(1)}, joints.data())
-                                   : joints;
+        const Array batch =
+            single ? Array(std::vector<py::ssize_t>{1, joints.shape(0), joints.shape(1)}, joints.data())
+                   : joints;
         const auto frames = frames_from(batch, from, std::nullopt, std::nullopt);
         const int n = joint_count(to);
         Array out(std::vector<py::ssize_t>{py::ssize_t(frames.size()), n, 3});
         for (std::size_t t = 0; t < frames.size(); ++t) {
           const Skeleton c = convert(frames[t], to);
           for (int j = 0; j < n; ++j) {
-            for (int k = 0; k < 3; ++k) out.mutable_at(py::ssize_t(t), j, k) = c.usable(j) ? c.positions_m(j, k) : std::nan("");
+            for (int k = 0; k < 3; ++k)
+              out.mutable_at(py::ssize_t(t), j, k) = c.usable(j) ? c.positions_m(j, k) : std::nan("");
           }
         }
         if (single) return Array(out.attr("reshape")(n, 3));
@@ -224,7 +229,8 @@ void register_body(py::module_& m) {
       "ShoulderCenter, thumbs and hand tips from the hands).");
 
   m.def(
-      "load_utkinect", [](const std::string& path, double frame_rate_hz) {
+      "load_utkinect",
+      [](const std::string& path, double frame_rate_hz) {
         UtkinectOptions options;
         options.frame_rate_hz = frame_rate_hz;
         return sequence_to_dict(load_utkinect(path, options));
@@ -241,10 +247,11 @@ dict with joints (T, 20, 3), states (T, 20), timestamps_s (T,) = frame_no / fram
 frame_numbers (T,), duplicate_rows_dropped, out_of_order_rows_dropped, non_finite_joints.
 Raises rigsense.FileError for a missing or empty file or a malformed row (naming the line).
 )doc");
-  m.def("read_trajectory_log", [](const std::string& path) { return sequence_to_dict(read_trajectory_log(path)); },
-        py::arg("path"),
-        "Reads a trajectory log (docs/body.md); a cut-off last line is dropped and flagged "
-        "(truncated_last_line). Same dict as load_utkinect plus body_ids.");
+  m.def(
+      "read_trajectory_log",
+      [](const std::string& path) { return sequence_to_dict(read_trajectory_log(path)); }, py::arg("path"),
+      "Reads a trajectory log (docs/body.md); a cut-off last line is dropped and flagged "
+      "(truncated_last_line). Same dict as load_utkinect plus body_ids.");
   py::class_<TrajectoryLogWriter>(m, "TrajectoryLogWriter", R"doc(
 Writes the trajectory log incrementally: one flushed line per skeleton.
 
@@ -257,8 +264,8 @@ then x, y, z (metres, world frame) and state for every joint of the set (empty w
            py::arg("path"), py::arg("joint_set") = "kinect_v2")
       .def(
           "write",
-          [](TrajectoryLogWriter& w, const Array& joints, double timestamp_s, std::optional<StatesArray> states,
-             int body_id) {
+          [](TrajectoryLogWriter& w, const Array& joints, double timestamp_s,
+             std::optional<StatesArray> states, int body_id) {
             require(std::isfinite(timestamp_s), "timestamp_s", "must be finite, got ", timestamp_s);
             Skeleton s = skeleton_from(joints, w.joint_set(), timestamp_s, states);
             s.body_id = body_id;
@@ -275,8 +282,9 @@ then x, y, z (metres, world frame) and state for every joint of the set (empty w
       [](const Array& joints, const py::object& set) {
         const JointSet s = joint_set_of(set);
         const bool single = joints.ndim() == 2;
-        const Array batch = single ? Array(std::vector<py::ssize_t>{1, joints.shape(0), joints.shape(1)}, joints.data())
-                                   : joints;
+        const Array batch =
+            single ? Array(std::vector<py::ssize_t>{1, joints.shape(0), joints.shape(1)}, joints.data())
+                   : joints;
         const auto frames = frames_from(batch, s, std::nullopt, std::nullopt);
         Array out(std::vector<py::ssize_t>{py::ssize_t(frames.size()), 4});
         for (std::size_t t = 0; t < frames.size(); ++t) {
@@ -336,7 +344,8 @@ joints (T, J, 3) -> (T, 4), or (J, 3) -> (4,).
         }
         py::dict out;
         py::array_t<bool> waving(py::ssize_t(result.waving.size()));
-        for (std::size_t i = 0; i < result.waving.size(); ++i) waving.mutable_at(py::ssize_t(i)) = result.waving[i] != 0;
+        for (std::size_t i = 0; i < result.waving.size(); ++i)
+          waving.mutable_at(py::ssize_t(i)) = result.waving[i] != 0;
         out["waving"] = waving;
         out["frames_without_hands"] = result.frames_without_hands;
         out["out_of_order_frames"] = result.out_of_order_frames;
@@ -344,8 +353,10 @@ joints (T, J, 3) -> (T, 4), or (J, 3) -> (4,).
         return out;
       },
       py::arg("joints"), py::arg("timestamps_s"), py::arg("joint_set") = "kinect_v1",
-      py::arg("options") = WaveOptions{}, "Whole-sequence waving (wave.hpp); dict with waving (T,) bool and counts.");
-  py::class_<WaveDetector>(m, "WaveDetector", "Causal waving detector for a live stream (identifyTrajectory, F20).")
+      py::arg("options") = WaveOptions{},
+      "Whole-sequence waving (wave.hpp); dict with waving (T,) bool and counts.");
+  py::class_<WaveDetector>(m, "WaveDetector",
+                           "Causal waving detector for a live stream (identifyTrajectory, F20).")
       .def(py::init([](const py::object& set, const WaveOptions& options) {
              (void)joint_set_of(set);
              return std::make_unique<WaveDetector>(options);
@@ -364,7 +375,8 @@ joints (T, J, 3) -> (T, 4), or (J, 3) -> (4,).
       .def("reset", &WaveDetector::reset);
 
   // --- posture --------------------------------------------------------------------------------------
-  options_class<PostureOptions>(m, "PostureOptions", "Options of the sitting/standing classifier (docs/body.md).")
+  options_class<PostureOptions>(m, "PostureOptions",
+                                "Options of the sitting/standing classifier (docs/body.md).")
       .def_readwrite("sitting_below", &PostureOptions::sitting_below)
       .def_readwrite("standing_above", &PostureOptions::standing_above)
       .def_readwrite("head_ratio_mid", &PostureOptions::head_ratio_mid)
@@ -392,7 +404,8 @@ joints (T, J, 3) -> (T, 4), or (J, 3) -> (4,).
           "The floor's coordinate along `up` (None: fitted to the feet).");
   m.def(
       "classify_postures",
-      [](const Array& joints, const Array& timestamps_s, const py::object& set, const PostureOptions& options) {
+      [](const Array& joints, const Array& timestamps_s, const py::object& set,
+         const PostureOptions& options) {
         const auto frames = frames_from(joints, joint_set_of(set), timestamps_s, std::nullopt);
         PostureResult result;
         {
@@ -401,7 +414,8 @@ joints (T, J, 3) -> (T, 4), or (J, 3) -> (4,).
         }
         py::dict out;
         py::array_t<std::int8_t> codes(py::ssize_t(result.postures.size()));
-        for (std::size_t i = 0; i < result.postures.size(); ++i) codes.mutable_at(py::ssize_t(i)) = std::int8_t(result.postures[i]);
+        for (std::size_t i = 0; i < result.postures.size(); ++i)
+          codes.mutable_at(py::ssize_t(i)) = std::int8_t(result.postures[i]);
         out["codes"] = codes;
         out["scores"] = py::array_t<double>(py::ssize_t(result.scores.size()), result.scores.data());
         out["floor_normal"] = result.floor ? py::cast(result.floor->normal) : py::none();
@@ -413,7 +427,8 @@ joints (T, J, 3) -> (T, 4), or (J, 3) -> (4,).
       },
       py::arg("joints"), py::arg("timestamps_s"), py::arg("joint_set") = "kinect_v1",
       py::arg("options") = PostureOptions{},
-      "Whole-sequence posture (posture.hpp): codes 0 unknown, 1 sitting, 2 standing, the scores, the floor used.");
+      "Whole-sequence posture (posture.hpp): codes 0 unknown, 1 sitting, 2 standing, the scores, the floor "
+      "used.");
   m.def(
       "fit_floor",
       [](const Array& joints, const py::object& set) -> py::object {
@@ -434,11 +449,13 @@ joints (T, J, 3) -> (T, 4), or (J, 3) -> (4,).
           "push",
           [](PostureClassifier& c, const Array& joints, double timestamp_s, const py::object& set) {
             require(std::isfinite(timestamp_s), "timestamp_s", "must be finite, got ", timestamp_s);
-            return std::string(posture_name(c.push(skeleton_from(joints, joint_set_of(set), timestamp_s, std::nullopt))));
+            return std::string(
+                posture_name(c.push(skeleton_from(joints, joint_set_of(set), timestamp_s, std::nullopt))));
           },
           py::arg("joints"), py::arg("timestamp_s"), py::arg("joint_set") = "kinect_v1",
           "Feeds (J, 3) joints; returns 'sitting', 'standing' or 'unknown'.")
-      .def_property_readonly("posture", [](const PostureClassifier& c) { return std::string(posture_name(c.posture())); })
+      .def_property_readonly(
+          "posture", [](const PostureClassifier& c) { return std::string(posture_name(c.posture())); })
       .def_property_readonly("out_of_order_frames", &PostureClassifier::out_of_order_frames);
 
   // --- fusion ---------------------------------------------------------------------------------------
@@ -451,11 +468,12 @@ joints (T, J, 3) -> (T, 4), or (J, 3) -> (4,).
       .def_readwrite("max_interpolation_gap_s", &FusionOptions::max_interpolation_gap_s);
   m.def(
       "fuse_instant",
-      [](const py::list& bodies_per_sensor, const py::list& states_per_sensor, const py::sequence& world_from_sensor,
-         const py::object& set, const FusionOptions& options) {
+      [](const py::list& bodies_per_sensor, const py::list& states_per_sensor,
+         const py::sequence& world_from_sensor, const py::object& set, const FusionOptions& options) {
         const JointSet s = joint_set_of(set);
         const SkeletonFuser fuser(transforms_of(world_from_sensor), options);
-        require(py::len(bodies_per_sensor) == std::size_t(fuser.sensor_count()), "bodies", "needs one entry per sensor");
+        require(py::len(bodies_per_sensor) == std::size_t(fuser.sensor_count()), "bodies",
+                "needs one entry per sensor");
         std::vector<std::vector<Skeleton>> bodies;
         for (std::size_t k = 0; k < py::len(bodies_per_sensor); ++k) {
           const Array joints = Array::ensure(bodies_per_sensor[k]);
@@ -463,7 +481,8 @@ joints (T, J, 3) -> (T, 4), or (J, 3) -> (4,).
           std::optional<StatesArray> states;
           if (!states_per_sensor[k].is_none()) states = StatesArray::ensure(states_per_sensor[k]);
           auto frames = frames_from(joints, s, std::nullopt, states, "bodies");
-          for (std::size_t b = 0; b < frames.size(); ++b) frames[b].body_id = int(b), frames[b].timestamp_s = 0;
+          for (std::size_t b = 0; b < frames.size(); ++b)
+            frames[b].body_id = int(b), frames[b].timestamp_s = 0;
           bodies.push_back(std::move(frames));
         }
         py::list out;
@@ -474,11 +493,12 @@ joints (T, J, 3) -> (T, 4), or (J, 3) -> (4,).
       py::arg("options") = FusionOptions{}, "One instant (use rigsense.body.fuse).");
   m.def(
       "fuse_streams",
-      [](const py::list& streams, const py::sequence& world_from_sensor, const Array& times_s, const py::object& set,
-         const FusionOptions& options) {
+      [](const py::list& streams, const py::sequence& world_from_sensor, const Array& times_s,
+         const py::object& set, const FusionOptions& options) {
         const JointSet s = joint_set_of(set);
         const SkeletonFuser fuser(transforms_of(world_from_sensor), options);
-        require(py::len(streams) == std::size_t(fuser.sensor_count()), "streams", "needs one entry per sensor");
+        require(py::len(streams) == std::size_t(fuser.sensor_count()), "streams",
+                "needs one entry per sensor");
         require(times_s.ndim() == 1, "times_s", "must be (N,)");
         std::vector<SkeletonStream> sensor_streams(py::len(streams));
         py::list dropped;
@@ -487,9 +507,10 @@ joints (T, J, 3) -> (T, 4), or (J, 3) -> (4,).
           require(stream.contains("joints") && stream.contains("timestamps_s"), "streams",
                   "entries need 'joints' (T, J, 3) and 'timestamps_s' (T,)");
           std::optional<StatesArray> states;
-          if (stream.contains("states") && !stream["states"].is_none()) states = StatesArray::ensure(stream["states"]);
-          const auto frames = frames_from(Array::ensure(stream["joints"]), s, Array::ensure(stream["timestamps_s"]),
-                                          states, "streams");
+          if (stream.contains("states") && !stream["states"].is_none())
+            states = StatesArray::ensure(stream["states"]);
+          const auto frames = frames_from(Array::ensure(stream["joints"]), s,
+                                          Array::ensure(stream["timestamps_s"]), states, "streams");
           for (const Skeleton& f : frames) sensor_streams[k].push(SensorFrame{f.timestamp_s, {f}});
           dropped.append(sensor_streams[k].out_of_order_dropped());
         }
@@ -502,14 +523,16 @@ joints (T, J, 3) -> (T, 4), or (J, 3) -> (4,).
         const int n = joint_count(s);
         const auto count = py::ssize_t(times.size());
         Array joints(std::vector<py::ssize_t>{count, n, 3});
-        py::array_t<std::uint32_t> used(std::vector<py::ssize_t>{count, n}), rejected(std::vector<py::ssize_t>{count, n});
+        py::array_t<std::uint32_t> used(std::vector<py::ssize_t>{count, n}),
+            rejected(std::vector<py::ssize_t>{count, n});
         py::array_t<std::int32_t> persons(count);
         for (py::ssize_t t = 0; t < count; ++t) {
           const auto& instant = fused[std::size_t(t)];
           persons.mutable_at(t) = std::int32_t(instant.size());
           for (int j = 0; j < n; ++j) {
             const bool have = !instant.empty() && instant[0].skeleton.usable(j);
-            for (int k = 0; k < 3; ++k) joints.mutable_at(t, j, k) = have ? instant[0].skeleton.positions_m(j, k) : std::nan("");
+            for (int k = 0; k < 3; ++k)
+              joints.mutable_at(t, j, k) = have ? instant[0].skeleton.positions_m(j, k) : std::nan("");
             used.mutable_at(t, j) = instant.empty() ? 0 : instant[0].used_sensors[std::size_t(j)];
             rejected.mutable_at(t, j) = instant.empty() ? 0 : instant[0].rejected_sensors[std::size_t(j)];
           }
@@ -530,20 +553,24 @@ joints (T, J, 3) -> (T, 4), or (J, 3) -> (4,).
       .def(py::init<const Eigen::Vector3d&>(), py::arg("up") = Eigen::Vector3d::UnitY())
       .def(
           "add",
-          [](ZoneMap& map, const std::string& name, const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>>& polygon) {
+          [](ZoneMap& map, const std::string& name,
+             const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>>& polygon) {
             Zone zone{name, {}};
-            for (Eigen::Index i = 0; i < polygon.rows(); ++i) zone.polygon_uv_m.push_back(polygon.row(i).transpose());
+            for (Eigen::Index i = 0; i < polygon.rows(); ++i)
+              zone.polygon_uv_m.push_back(polygon.row(i).transpose());
             map.add(zone);
           },
           py::arg("name"), py::arg("polygon"), "Adds a zone: (N, 2) vertices in floor coordinates (metres).")
-      .def_static("split_between", &ZoneMap::split_between, py::arg("name_a"), py::arg("sensor_a"), py::arg("name_b"),
-                  py::arg("sensor_b"), py::arg("up") = Eigen::Vector3d::UnitY(), py::arg("extent_m") = 100.0,
+      .def_static("split_between", &ZoneMap::split_between, py::arg("name_a"), py::arg("sensor_a"),
+                  py::arg("name_b"), py::arg("sensor_b"), py::arg("up") = Eigen::Vector3d::UnitY(),
+                  py::arg("extent_m") = 100.0,
                   "The thesis's split at the midpoint between two sensor positions (world frame).")
       .def(
           "zone_names",
           [](const ZoneMap& map, const Eigen::Ref<const Positions>& points, const std::string& outside) {
             std::vector<std::string> out;
-            for (Eigen::Index i = 0; i < points.rows(); ++i) out.push_back(map.zone_name(points.row(i).transpose(), outside));
+            for (Eigen::Index i = 0; i < points.rows(); ++i)
+              out.push_back(map.zone_name(points.row(i).transpose(), outside));
             return out;
           },
           py::arg("points"), py::arg("outside") = "outside", "Zone name of each (N, 3) world point.")
