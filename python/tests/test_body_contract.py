@@ -123,3 +123,13 @@ def test_options_reject_unknown_keys_and_bad_values():
     with pytest.raises(ValueError, match="max_leg_s"):
         body.WaveOptions(max_leg_s=-1)
     assert body.WaveOptions(min_legs=4).min_legs == 4
+
+
+def test_the_other_joint_sets_give_the_same_answers():
+    seq = _episode(4, 2)
+    v2 = body.convert_joints(seq["joints"], "kinect_v1", "kinect_v2")
+    upper = body.convert_joints(seq["joints"], "kinect_v1", "upper_body")
+    assert np.array_equal(body.posture(v2, joint_set="kinect_v2"), body.posture(seq["joints"]))
+    waving = body.is_waving(seq["joints"])
+    assert np.array_equal(body.is_waving(v2, joint_set="kinect_v2"), waving)
+    assert np.array_equal(body.is_waving(upper, joint_set="upper_body"), waving)
