@@ -177,3 +177,23 @@ TEST(Fusion, StreamsRejectClocksGoingBackwardsAndInterpolate) {
   EXPECT_THROW(bad.check(), rigsense::InvalidArgument);
   EXPECT_THROW(SkeletonFuser({}), rigsense::InvalidArgument);
 }
+
+TEST(Fusion, SensorPosesComeFromTheRigFile) {
+  rigsense::geometry::Rig rig;
+  rigsense::geometry::SensorCalibration k0, k1;
+  k0.id = "kinect0", k0.kind = "kinect_v2";
+  k1.id = "kinect1", k1.kind = "kinect_v2";
+  k1.world_from_sensor = RigidTransformd::from_axis_angle({0, M_PI, 0}, {-2.26, 0, 4.0});  // facing kinect0
+  rig.sensors = {k0, k1};
+  const SkeletonFuser fuser = SkeletonFuser::from_rig(rig, {"kinect1", "kinect0"});
+  ASSERT_EQ(fuser.sensor_count(), 2);
+  Skeleton in_world(JointSet::kinect_v2, 0, 1);
+  for (int j = 0; j < in_world.size(); ++j) in_world.set(j, Eigen::Vector3d(-1.0, 0.05 * j - 0.5, 2.0));
+  Skeleton seen_by_k1 = in_world;
+  seen_by_k1.positions_m = k1.world_from_sensor.inverse().apply(in_world.positions_m);
+  const auto fused = fuser.fuse({{seen_by_k1}, {in_world}});
+  ASSERT_EQ(fused.size(), 1u);
+  EXPECT_LT((fused[0].skeleton.positions_m - in_world.positions_m).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_EQ(fused[0].used_sensors[3], 0b11u);
+  EXPECT_THROW(SkeletonFuser::from_rig(rig, {"kinect7"}), rigsense::InvalidArgument);
+}
