@@ -133,3 +133,10 @@ def test_the_other_joint_sets_give_the_same_answers():
     waving = body.is_waving(seq["joints"])
     assert np.array_equal(body.is_waving(v2, joint_set="kinect_v2"), waving)
     assert np.array_equal(body.is_waving(upper, joint_set="upper_body"), waving)
+
+
+def test_frames_without_joints_are_unknown_not_guessed():
+    lost = np.full((30, 20, 3), np.nan)
+    assert np.all(body.posture(lost) == "unknown")
+    assert not body.is_waving(lost).any()
+    assert body.posture(np.zeros((0, 20, 3))).shape == (0,)
