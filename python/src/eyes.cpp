@@ -9,6 +9,10 @@
 #include "numpy_views.hpp"
 #include "rigsense/face/eye_centre.hpp"
 #include "rigsense/face/eye_region.hpp"
+#include "rigsense/face/gaze_angles.hpp"
+#include "rigsense/face/gaze_calibration.hpp"
+#include "rigsense/face/gaze_ray.hpp"
+#include "rigsense/face/mutual_gaze.hpp"
 
 namespace rigsense::python {
 namespace {
@@ -144,6 +148,44 @@ Both eye regions from a face box (x, y, w, h) by anthropometric ratios: (image-l
 )doc");
 
   m.def(
+      "eye_centres_in_face",
+      [](const py::array& gray, const py::sequence& face_box, const std::string& method,
+         const py::object& options, const std::optional<std::string>& eye_cascade_path) {
+        require(gray.ndim() == 2, "gray", "must be a 2-D uint8 array, got ", gray.ndim(), " dimensions");
+        std::optional<EyeCascadeRegions> cascade;
+        if (eye_cascade_path) cascade.emplace(*eye_cascade_path);
+        const cv::Mat image = mat_view(gray, "gray", {CV_8U}, {1});
+        const cv::Rect box = region_from(face_box);
+        const EyeCentreMethod kind = eye_centre_method_from_name(method);
+        ImprovedIdoOptions ido;
+        DaugmanOptions daugman;
+        TimmBarthOptions gradient;
+        if (kind == EyeCentreMethod::improved_ido) ido = options_from<ImprovedIdoOptions>(options, "options");
+        if (kind == EyeCentreMethod::daugman) daugman = options_from<DaugmanOptions>(options, "options");
+        if (kind == EyeCentreMethod::gradient) gradient = options_from<TimmBarthOptions>(options, "options");
+        std::pair<EyeCentreResult, EyeCentreResult> found;
+        {
+          py::gil_scoped_release release;
+          found = locate_eyes_in_face_box(image, box, kind, {}, ido, daugman, gradient,
+                                          cascade ? &*cascade : nullptr);
+        }
+        return py::make_tuple(result_tuple(found.first), result_tuple(found.second));
+      },
+      py::arg("gray"), py::arg("face_box"), py::arg("method") = "ido", py::arg("options") = py::none(),
+      py::arg("eye_cascade_path") = py::none(), R"doc(
+Both eye centres from a face box alone (no landmarks).
+
+Eye regions by the anthropometric ratios of ``eye_regions_from_face_box`` (measured for OpenCV's
+``haarcascade_frontalface_default``), or, with ``eye_cascade_path`` (e.g.
+``/usr/share/opencv4/haarcascades/haarcascade_eye.xml``), around the eye cascade's detections
+where it finds one; radii from the corner distance the box implies.
+
+Returns
+-------
+((x, y, radius, confidence), (x, y, radius, confidence)) : the image's left eye, then its right.
+)doc");
+
+  m.def(
       "eye_centre",
       [](const py::array& gray, const py::sequence& region, const std::string& method,
          const py::object& options) {
@@ -186,6 +228,226 @@ Returns
 )doc");
 }
 
+Eigen::Vector3d vector3_from(const py::object& object, const char* argument) {
+  const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(object);
+  require(bool(a) && a.size() == 3, argument, "must be 3 numbers");
+  const Eigen::Vector3d v(a.data()[0], a.data()[1], a.data()[2]);
+  require(v.allFinite(), argument, "must be finite");
+  return v;
+}
+
+/// A 3x3 rotation from None (identity), a (3, 3) array, a (4, 4) matrix or a RigidTransform.
+Eigen::Matrix3d rotation_from(const py::object& object, const char* argument) {
+  if (object.is_none()) return Eigen::Matrix3d::Identity();
+  py::object source = py::hasattr(object, "matrix") ? object.attr("matrix") : object;
+  const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(source);
+  require(bool(a) && a.ndim() == 2 &&
+              ((a.shape(0) == 3 && a.shape(1) == 3) || (a.shape(0) == 4 && a.shape(1) == 4)),
+          argument, "must be a (3, 3) rotation, a (4, 4) transform or a RigidTransform");
+  const int n = int(a.shape(1));
+  Eigen::Matrix3d R;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) R(r, c) = a.data()[r * n + c];
+  require(
+      R.allFinite() && (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() < 1e-6 && R.determinant() > 0,
+      argument, "must hold an orthonormal rotation with determinant +1");
+  return R;
+}
+
+geometry::RigidTransform<double> transform_from(const py::object& object, const char* argument) {
+  if (object.is_none()) return {};
+  py::object source = py::hasattr(object, "matrix") ? object.attr("matrix") : object;
+  const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(source);
+  require(bool(a) && a.ndim() == 2 && a.shape(0) == 4 && a.shape(1) == 4, argument,
+          "must be a (4, 4) transform or a RigidTransform");
+  try {
+    return geometry::RigidTransform<double>::from_matrix(
+        Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(a.data()));
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument(std::string(argument) + ": " + e.what());
+  }
+}
+
+Ray ray_from(const py::object& origin, const py::object& direction) {
+  Ray ray{vector3_from(origin, "origin"), vector3_from(direction, "direction")};
+  require(ray.direction_in_world.norm() > 0, "direction", "must not be zero");
+  ray.direction_in_world.normalize();
+  return ray;
+}
+
+void register_gaze(py::module_ m) {
+  m.def(
+      "pupil_displacement",
+      [](const py::sequence& pupil_xy, const py::sequence& corner_a_xy, const py::sequence& corner_b_xy,
+         double eye_height_px) {
+        const Eigen::Vector2d d = normalised_pupil_displacement(
+            point_from(pupil_xy, "pupil_xy"), point_from(corner_a_xy, "corner_a_xy"),
+            point_from(corner_b_xy, "corner_b_xy"), eye_height_px);
+        return py::make_tuple(d.x(), d.y());
+      },
+      py::arg("pupil_xy"), py::arg("corner_a_xy"), py::arg("corner_b_xy"), py::arg("eye_height_px") = 0.0,
+      R"doc(
+The pupil's offset from the corners' midpoint along the corner line / L and across it / H
+(eq 3-4's ``|p - c| cos(alpha) / L`` and ``|p - c| cos(beta) / H``; H = L when eye_height_px is 0).
+)doc");
+
+  m.def(
+      "gaze_angles",
+      [](const py::sequence& pupil_xy, const py::sequence& corner_a_xy, const py::sequence& corner_b_xy,
+         double gamma, double epsilon, double theta_bias, double phi_bias, double eye_height_px) {
+        const EyeAngles a =
+            gaze_angles(point_from(pupil_xy, "pupil_xy"), point_from(corner_a_xy, "corner_a_xy"),
+                        point_from(corner_b_xy, "corner_b_xy"),
+                        GazeAngleParameters{gamma, epsilon, theta_bias, phi_bias}, eye_height_px);
+        return py::make_tuple(a.theta_rad, a.phi_rad);
+      },
+      py::arg("pupil_xy"), py::arg("corner_a_xy"), py::arg("corner_b_xy"), py::arg("gamma") = 2.0,
+      py::arg("epsilon") = 2.0, py::arg("theta_bias") = 0.0, py::arg("phi_bias") = 0.0,
+      py::arg("eye_height_px") = 0.0, R"doc(
+Eye angles by report 001 eq 3-4: ``theta = atan(gamma |p-c| cos(alpha) / L)``,
+``phi = atan(epsilon |p-c| cos(beta) / H)``.
+
+Returns
+-------
+(theta_rad, phi_rad) : theta > 0 towards the image's +x along the corner line, phi > 0 down.
+)doc");
+
+  m.def(
+      "calibrate_gaze",
+      [](const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>>& displacements,
+         const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>>& true_angles_rad,
+         bool fit_biases) {
+        std::vector<Eigen::Vector2d> d;
+        std::vector<EyeAngles> t;
+        for (Eigen::Index i = 0; i < displacements.rows(); ++i)
+          d.emplace_back(displacements.row(i).transpose());
+        for (Eigen::Index i = 0; i < true_angles_rad.rows(); ++i)
+          t.push_back({true_angles_rad(i, 0), true_angles_rad(i, 1)});
+        GazeCalibrationOptions options;
+        options.fit_biases = fit_biases;
+        const GazeCalibrationResult r = calibrate_gaze(d, t, options);
+        py::dict out;
+        out["success"] = r.success;
+        out["gamma"] = r.parameters.gamma;
+        out["epsilon"] = r.parameters.epsilon;
+        out["theta_bias"] = r.parameters.theta_bias;
+        out["phi_bias"] = r.parameters.phi_bias;
+        out["rms_theta_rad"] = r.rms_theta_rad;
+        out["rms_phi_rad"] = r.rms_phi_rad;
+        return out;
+      },
+      py::arg("displacements"), py::arg("true_angles_rad"), py::arg("fit_biases") = false, R"doc(
+Least-squares gamma and epsilon of eq 3-4 from fixations on known targets:
+``tan(theta) = gamma u (+ theta_bias)``, ``tan(phi) = epsilon v (+ phi_bias)``.
+
+Parameters
+----------
+displacements : (N, 2) from ``pupil_displacement``
+true_angles_rad : (N, 2) the targets' (theta, phi) relative to the head
+)doc");
+
+  m.def(
+      "gaze_direction",
+      [](const py::sequence& angles_rad, const py::object& world_from_head) {
+        require(py::len(angles_rad) == 2, "angles_rad", "must be (theta, phi)");
+        const EyeAngles a{angles_rad[0].cast<double>(), angles_rad[1].cast<double>()};
+        return Eigen::Vector3d(gaze_direction_in_world(rotation_from(world_from_head, "world_from_head"), a));
+      },
+      py::arg("angles_rad"), py::arg("world_from_head") = py::none(), R"doc(
+The unit gaze direction: the head's rotation composed with the eye angles (head frame: z out of
+the face, y to the chin, x = y cross z). Without ``world_from_head``: in the head frame.
+)doc");
+
+  m.def(
+      "gaze_ray",
+      [](const Eigen::Matrix3d& K, const py::sequence& pupil_xy, double depth_m,
+         const py::object& world_from_cam, const py::object& world_from_head,
+         const py::sequence& angles_rad) -> py::object {
+        require(py::len(angles_rad) == 2, "angles_rad", "must be (theta, phi)");
+        geometry::Intrinsics<double> intrinsics;
+        try {
+          intrinsics = geometry::Intrinsics<double>::from_matrix(K);
+        } catch (const InvalidArgument& e) {
+          throw InvalidArgument(std::string("K: ") + e.what());
+        }
+        const auto ray = gaze_ray_in_world(
+            geometry::PinholeCamera<double>(intrinsics), transform_from(world_from_cam, "world_from_cam"),
+            point_from(pupil_xy, "pupil_xy"), depth_m, rotation_from(world_from_head, "world_from_head"),
+            {angles_rad[0].cast<double>(), angles_rad[1].cast<double>()});
+        if (!ray) return py::none();
+        return py::make_tuple(Eigen::Vector3d(ray->origin_in_world),
+                              Eigen::Vector3d(ray->direction_in_world));
+      },
+      py::arg("K"), py::arg("pupil_xy"), py::arg("depth_m"), py::arg("world_from_cam") = py::none(),
+      py::arg("world_from_head") = py::none(), py::arg("angles_rad") = py::make_tuple(0.0, 0.0), R"doc(
+The gaze ray in the world: origin = world_from_cam * (depth_m * K^-1 [u, v, 1]) (eq 5-2, 5-3),
+direction = world_from_head rotation * eye direction. None when the depth is missing (<= 0, NaN).
+
+Returns
+-------
+(origin (3,), direction (3,)) or None
+)doc");
+
+  m.def(
+      "intersect_plane",
+      [](const py::object& origin, const py::object& direction,
+         const Eigen::Ref<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>& plane_points) -> py::object {
+        const Plane plane = Plane::through(plane_points.row(0).transpose(), plane_points.row(1).transpose(),
+                                           plane_points.row(2).transpose());
+        const auto hit = intersect_plane(ray_from(origin, direction), plane);
+        if (!hit) return py::none();
+        return py::cast(Eigen::Vector3d(*hit));
+      },
+      py::arg("origin"), py::arg("direction"), py::arg("plane_points"), R"doc(
+Where a head or eye ray meets the plane through three points (F11/F12, e.g. the desk points):
+(3,) or None when the ray is parallel to it or the plane is behind.
+)doc");
+
+  m.def(
+      "angle_to_target_deg",
+      [](const py::object& origin, const py::object& direction, const py::object& target) {
+        return angle_to_target_rad(ray_from(origin, direction), vector3_from(target, "target")) * 180 / M_PI;
+      },
+      py::arg("origin"), py::arg("direction"), py::arg("target"),
+      "Angle (degrees) between the ray and the line from its origin to the target.");
+
+  m.def(
+      "mutual_gaze",
+      [](const py::object& origin, const py::object& direction, const py::object& robot_head,
+         double tolerance_deg) {
+        return is_mutual_gaze(ray_from(origin, direction), vector3_from(robot_head, "robot_head"),
+                              tolerance_deg);
+      },
+      py::arg("origin"), py::arg("direction"), py::arg("robot_head"), py::arg("tolerance_deg") = 10.0, R"doc(
+F1 checkMutualGaze for one frame: the angle between the gaze ray and the line from the eye to the
+robot's head is at most ``tolerance_deg``.
+)doc");
+
+  py::class_<MutualGazeTracker>(m, "MutualGazeTracker", R"doc(
+F1 over frames with hysteresis: on at or below enter_tolerance_deg, off only above
+exit_tolerance_deg, a change after frames_to_switch agreeing frames.
+)doc")
+      .def(py::init([](double enter_tolerance_deg, double exit_tolerance_deg, int frames_to_switch) {
+             return MutualGazeTracker(
+                 MutualGazeOptions{enter_tolerance_deg, exit_tolerance_deg, frames_to_switch});
+           }),
+           py::arg("enter_tolerance_deg") = 10.0, py::arg("exit_tolerance_deg") = 14.0,
+           py::arg("frames_to_switch") = 2)
+      .def(
+          "update",
+          [](MutualGazeTracker& tracker, const py::object& origin, const py::object& direction,
+             const py::object& robot_head) {
+            std::optional<Ray> gaze;
+            if (!origin.is_none() && !direction.is_none()) gaze = ray_from(origin, direction);
+            return tracker.update(gaze, vector3_from(robot_head, "robot_head"));
+          },
+          py::arg("origin"), py::arg("direction"), py::arg("robot_head"),
+          "Feeds one frame (origin/direction None: no gaze this frame); returns the state.")
+      .def_property_readonly("state", &MutualGazeTracker::state)
+      .def_property_readonly("last_angle_deg", &MutualGazeTracker::last_angle_deg)
+      .def("reset", &MutualGazeTracker::reset);
+}
+
 }  // namespace
 }  // namespace rigsense::python
 
@@ -194,4 +456,5 @@ PYBIND11_MODULE(_eyes, m) {
   m.doc() =
       "rigsense eyes compiled kernels: eye centres (improved IDO, Daugman, Timm-Barth), gaze, mutual gaze";
   rigsense::python::register_eye_centres(m);
+  rigsense::python::register_gaze(m);
 }

@@ -59,13 +59,19 @@ inline cv::Rect eye_region_from_corners(const cv::Point2d& outer_px, const cv::P
 }
 
 /// Where the eyes sit inside a face box, as fractions of the box (x of the region's centre from
-/// the box's left, y from its top, width and height of each region).
+/// the box's left, y from its top, width and height of each region). Defaults: the pupils of
+/// FG-NET relative to OpenCV's haarcascade_frontalface_default boxes (769 faces found in 790
+/// photographs; medians 0.295 / 0.696 across, 0.375 down; 1st-99th percentiles within the
+/// regions), so the same ratios hold for that detector only.
 struct EyeRegionFromFaceOptions {
-  double centre_x_left = 0.30;   ///< eye on the image's left (the subject's right eye)
-  double centre_x_right = 0.70;  ///< eye on the image's right
-  double centre_y = 0.40;
-  double width = 0.30;
-  double height = 0.20;
+  double centre_x_left = 0.295;   ///< eye on the image's left (the subject's right eye)
+  double centre_x_right = 0.696;  ///< eye on the image's right
+  double centre_y = 0.375;
+  double width = 0.16;
+  double height = 0.18;
+  /// The eye's corner distance L / face-box width (median 0.166, 5th-95th 0.137-0.200): sizes
+  /// the iris radii searched when no corners are known.
+  double corner_distance_per_face_width = 0.166;
 
   void check() const {
     for (auto [value, name] :
@@ -77,6 +83,8 @@ struct EyeRegionFromFaceOptions {
       require(std::isfinite(value) && value > 0 && value <= 1, name, "must be in (0, 1], got ", value);
     }
     require(centre_x_left < centre_x_right, "centre_x_left", "must be left of centre_x_right");
+    require(std::isfinite(corner_distance_per_face_width) && corner_distance_per_face_width > 0,
+            "corner_distance_per_face_width", "must be positive, got ", corner_distance_per_face_width);
   }
 };
 

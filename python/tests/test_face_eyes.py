@@ -1,0 +1,141 @@
+"""rigsense.face eye centres (improved IDO eq 3-3, Daugman eq 3-1/3-2, Timm-Barth 2011):
+the Python contract, a numpy oracle for the gradient objective, bad input, and FG-NET's true pupils."""
+import csv
+import math
+
+import numpy as np
+import pytest
+
+from conftest import data_path
+from rigsense import face
+
+
+def synthetic_eye(centre=(81.3, 58.6), iris_radius=12.0, size=(120, 160), seed=3):
+    """A bright elliptic eye opening on skin with a dark iris and pupil (4x supersampled), noise."""
+    h, w = size
+    s = 4
+    ys, xs = np.mgrid[0:h * s, 0:w * s]
+    u, v = (xs + 0.5) / s - 0.5, (ys + 0.5) / s - 0.5
+    image = np.full((h * s, w * s), 160.0)
+    opening = ((u - 80) / 30) ** 2 + ((v - 60) / 12) ** 2 <= 1
+    d = np.hypot(u - centre[0], v - centre[1])
+    image[opening] = 215
+    image[opening & (d <= iris_radius)] = 75
+    image[opening & (d <= 0.4 * iris_radius)] = 35
+    small = image.reshape(h, s, w, s).mean(axis=(1, 3))
+    rng = np.random.default_rng(seed)
+    return np.clip(small + rng.normal(0, 3, small.shape), 0, 255).astype(np.uint8)
+
+
+def test_region_from_corners_contract():
+    region = face.eye_region_from_corners((100.0, 200.0), (150.0, 200.0))
+    assert len(region) == 4 and all(isinstance(v, int) for v in region)
+    x, y, w, h = region
+    assert abs(x + w / 2 - 125) <= 1 and abs(y + h / 2 - 196) <= 1  # 0.08 L above the midpoint
+    assert abs(w - 35) <= 1 and abs(h - 22.5) <= 1
+    with pytest.raises(ValueError, match="inner_xy"):
+        face.eye_region_from_corners((10, 10), (10.2, 10))
+
+
+@pytest.mark.parametrize("method", ["ido", "daugman", "gradient"])
+def test_eye_centre_finds_synthetic_iris(method):
+    centre = (81.3, 58.6)
+    gray = synthetic_eye(centre)
+    region = face.eye_region_from_corners((50.0, 60.0), (110.0, 60.0))
+    x, y, radius, confidence = face.eye_centre(gray, region, method=method)
+    assert math.hypot(x - centre[0], y - centre[1]) < 1.5
+    assert 0 < confidence <= 1
+    if method != "gradient":
+        assert abs(radius - 12) < 2.0
+
+
+def timm_barth_numpy(patch, threshold_std=0.3):
+    """Independent numpy oracle of the gradient-means objective (native scale, no prior blur)."""
+    patch = patch.astype(np.float64)
+    gy, gx = np.gradient(patch)
+    mag = np.hypot(gx, gy)
+    keep = mag > mag.mean() + threshold_std * mag.std()
+    ys, xs = np.nonzero(keep)
+    ux, uy = gx[keep] / mag[keep], gy[keep] / mag[keep]
+    h, w = patch.shape
+    best, best_at = -1, None
+    weight = 255 - patch
+    for cy in range(h):
+        for cx in range(w):
+            dx, dy = xs - cx, ys - cy
+            n = np.hypot(dx, dy)
+            ok = n > 0
+            dot = (dx[ok] * ux[ok] + dy[ok] * uy[ok]) / n[ok]
+            value = np.sum(np.maximum(dot, 0) ** 2) / len(xs) * weight[cy, cx]
+            if value > best:
+                best, best_at = value, (cx, cy)
+    return best_at
+
+
+def test_gradient_method_matches_a_numpy_oracle():
+    gray = synthetic_eye((78.0, 57.0), iris_radius=9.0)
+    region = (60, 45, 36, 24)
+    options = face.TimmBarthOptions()
+    options.scaled_width_px = 0
+    options.gradient_margin_per_region_width = 0.0
+    options.weight_blur_sigma_px = 0.0
+    options.subpixel = False
+    x, y, _, _ = face.eye_centre(gray, region, method="gradient", options=options)
+    ox, oy = timm_barth_numpy(gray[45:69, 60:96])
+    assert (round(x) - 60, round(y) - 45) == (ox, oy)
+
+
+def test_bad_input_raises_or_gives_zero_confidence():
+    gray = np.full((80, 80), 128, np.uint8)
+    x, y, r, c = face.eye_centre(gray, (20, 20, 30, 20))
+    assert c == 0 and np.isfinite([x, y, r]).all()
+    for region in [(-30, -30, 20, 20), (70, 70, 40, 40), (10, 10, 1, 1)]:
+        assert np.isfinite(face.eye_centre(synthetic_eye(), region)[:3]).all()
+    with pytest.raises(ValueError, match="gray"):
+        face.eye_centre(np.zeros((10, 10, 3), np.uint8), (0, 0, 5, 5))
+    with pytest.raises(ValueError, match="gray"):
+        face.eye_centre(np.zeros((10, 10), np.float32), (0, 0, 5, 5))
+    with pytest.raises(ValueError, match="method"):
+        face.eye_centre(gray, (0, 0, 5, 5), method="hough")
+    with pytest.raises(ValueError, match="unknown option"):
+        face.eye_centre(gray, (0, 0, 5, 5), options={"centre_wieght": 1})
+    with pytest.raises(ValueError, match="region"):
+        face.eye_centre(gray, (0, 0, 5))
+    with pytest.raises(ValueError, match="centre_weight"):
+        face.eye_centre(gray, (0, 0, 5, 5), options={"centre_weight": -1.0})
+
+
+def test_options_dict_and_object_agree():
+    gray = synthetic_eye()
+    region = face.eye_region_from_corners((50.0, 60.0), (110.0, 60.0))
+    options = face.ImprovedIdoOptions()
+    options.convolution = face.ConvolutionMode.fft
+    a = face.eye_centre(gray, region, options=options)
+    b = face.eye_centre(gray, region, options={"convolution": face.ConvolutionMode.direct})
+    assert np.allclose(a, b, atol=1e-3)
+
+
+def test_fgnet_true_pupils_subset():
+    """Protocol (a) on every 10th photograph of the held-out subjects 034-066."""
+    fgnet = data_path("landmarks/fgnet")
+    import cv2
+
+    with open(fgnet / "eyes.csv") as f:
+        rows = [r for r in csv.DictReader(f) if int(r["image"][:3]) >= 34][::10]
+    hits, midpoint_hits = 0, 0
+    for row in rows:
+        gray = cv2.imread(str(fgnet / "images" / row["image"]), cv2.IMREAD_GRAYSCALE)
+        v = {k: float(x) for k, x in row.items() if k != "image"}
+        errors, midpoint_errors = [], []
+        for eye, outer, inner in (("A", "eyeA_outer", "eyeA_inner"), ("B", "eyeB_outer", "eyeB_inner")):
+            o, i = (v[outer + "_x"], v[outer + "_y"]), (v[inner + "_x"], v[inner + "_y"])
+            x, y, _, _ = face.eye_centre(gray, face.eye_region_from_corners(o, i))
+            p = (v["pupil" + eye + "_x"], v["pupil" + eye + "_y"])
+            errors.append(math.hypot(x - p[0], y - p[1]))
+            midpoint_errors.append(math.hypot((o[0] + i[0]) / 2 - p[0], (o[1] + i[1]) / 2 - p[1]))
+        iod = math.hypot(v["pupilA_x"] - v["pupilB_x"], v["pupilA_y"] - v["pupilB_y"])
+        hits += max(errors) / iod <= 0.05
+        midpoint_hits += max(midpoint_errors) / iod <= 0.05
+    assert len(rows) >= 30
+    assert hits / len(rows) >= 0.75, f"{hits} of {len(rows)}"
+    assert hits > midpoint_hits
