@@ -208,23 +208,18 @@ PointsResult get_faces(const WorldSnapshot& s) {
 }
 
 PointResult get_grip_location(const WorldSnapshot& s, int object_id, const PrimitiveOptions& o) {
+  // Heights are taken relative to the lowest position in the object's own history (its rest on
+  // the table), not to the table plane: trackers report different points of an object (its centre,
+  // the centre of its top face), and the rest height absorbs that difference.
   const Eigen::Vector3d up = o.up_in_world.normalized();
-  const auto plane = table_plane(s, o);
   PointResult best;
   for (const auto& h : s.object_histories) {
     if ((object_id >= 0 && h.id != object_id) || h.samples.empty()) continue;
-    // Without a table plane the lowest height seen is taken as the table top.
-    double table_height = std::numeric_limits<double>::infinity();
-    if (!plane) {
-      for (const auto& x : h.samples) table_height = std::min(table_height, x.position_in_world.dot(up));
-    }
-    auto height = [&](const Eigen::Vector3d& x) {
-      return plane ? plane->signed_distance(x) : x.dot(up) - table_height;
-    };
+    double rest_height = std::numeric_limits<double>::infinity();
+    for (const auto& x : h.samples) rest_height = std::min(rest_height, x.position_in_world.dot(up));
+    auto lifted = [&](const Eigen::Vector3d& x) { return x.dot(up) - rest_height > o.lift_threshold_m; };
     for (std::size_t i = h.samples.size(); i-- > 1;) {
-      const bool lifted = height(h.samples[i].position_in_world) > o.lift_threshold_m;
-      const bool before_on_table = height(h.samples[i - 1].position_in_world) <= o.lift_threshold_m;
-      if (lifted && before_on_table) {
+      if (lifted(h.samples[i].position_in_world) && !lifted(h.samples[i - 1].position_in_world)) {
         if (!best.success || h.samples[i - 1].timestamp_s > best.timestamp_s) {
           best = {true, h.samples[i - 1].timestamp_s, h.samples[i - 1].position_in_world};
         }

@@ -184,7 +184,8 @@ PairResult get_eyes(const WorldSnapshot& s);
 /// F7 getFaces (V6).
 PointsResult get_faces(const WorldSnapshot& s);
 /// F8 getGripLocation (V21, V22, V26): where the object was when it was last picked up (its last
-/// on-table position before it rose above the table by lift_threshold_m). Any object if id < 0.
+/// resting position before it rose more than lift_threshold_m above its lowest position in the
+/// history). Any object if id < 0.
 PointResult get_grip_location(const WorldSnapshot& s, int object_id = -1, const PrimitiveOptions& o = {});
 /// F9 getHands (V20 hand joints; V12 when no skeleton).
 PairResult get_hands(const WorldSnapshot& s);

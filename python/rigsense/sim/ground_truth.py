@@ -41,7 +41,10 @@ def rows(truth: WorldTruth) -> Dict[str, Tuple[List[str], List[float]]]:
     if forward[1] < -1e-6:
         s = (scenario.TABLE_Y - truth.head_centre[1]) / forward[1]
         head_on_table, head_on_table_valid = list(truth.head_centre + s * forward), 1.0
-    left_toy, right_toy = truth.toys[0], truth.toys[1]
+    # Object locations are the centres of the toys' top faces: what the top Kinect's blob + depth
+    # measures (report 001 §3.3), and what a tracker of it can be scored against.
+    top = np.array([0.0, scenario.TOY_SIZE_M / 2, 0.0])
+    left_toy, right_toy = truth.toys[0] + top, truth.toys[1] + top
     out = {
         "selectedCamera": (["camera_id", "state", "frontal_angle_camera0_deg", "frontal_angle_camera1_deg",
                             "frontal_angle_camera2_deg"], [selected, 1.0] + angles),
@@ -67,7 +70,7 @@ def rows(truth: WorldTruth) -> Dict[str, Tuple[List[str], List[float]]]:
                        list(left_toy) + [1.0] + list(right_toy) + [1.0]),
         "getObjectTableDistance": (["o1_m", "o2_m"],
                                    [left_toy[1] - scenario.TABLE_Y, right_toy[1] - scenario.TABLE_Y]),
-        "getGripLocation": (XYZ + ["valid"], (list(truth.grip_location) + [1.0]) if truth.grip_location is not None
+        "getGripLocation": (XYZ + ["valid"], (list(truth.grip_location + top) + [1.0]) if truth.grip_location is not None
                             else [np.nan] * 3 + [0.0]),
         "getSoundDirection": (["horizontal_deg", "vertical_deg", "valid"],
                               (list(truth.sound) + [1.0]) if truth.sound else [np.nan, np.nan, 0.0]),

@@ -164,13 +164,13 @@ TEST(Primitives, GripLocationIsTheLastOnTablePositionBeforeTheLift) {
   for (int i = 0; i < 30; ++i) {
     const double t = 0.1 * i;
     double lift = 0;
-    if (i >= 10 && i < 20) lift = 0.02 * (i - 9);  // picked up at t = 1.0, 2 cm per frame
+    if (i >= 10 && i < 20) lift = 0.04 * (i - 9);  // picked up at t = 1.0, 4 cm per frame
     world.set_objects(t, {{1, {-0.15, -0.27 + lift, 0.45 + 0.5 * lift}}, {2, {0.15, -0.27, 0.45}}});
   }
   const auto grip = get_grip_location(*world.snapshot());
   ASSERT_TRUE(grip.success);
-  // Heights above the table: 0.03 + lift; the first sample above 3 cm is i = 10 (lift 0.02 -> 5 cm)
-  // so the grip is the sample at i = 9, on the table.
+  // Heights above the rest: the first sample more than 3 cm up is i = 10 (4 cm), so the grip is the
+  // sample at i = 9, still at rest.
   EXPECT_NEAR(grip.timestamp_s, 0.9, 1e-12);
   EXPECT_NEAR((grip.value - Eigen::Vector3d(-0.15, -0.27, 0.45)).norm(), 0, 1e-12);
   EXPECT_FALSE(get_grip_location(*world.snapshot(), 2).success);  // never lifted
