@@ -149,6 +149,32 @@ seed : int
       py::arg("gamma") = 0.0, "Accuracy with each sample predicted by a model trained on the other folds.");
 
   m.def(
+      "svm_grid_search",
+      [](const py::array& X, const py::array& y, const py::array& folds, const std::vector<double>& Cs,
+         const std::vector<double>& gammas, const std::string& kernel) {
+        SvmOptions options;
+        options.kernel = face::svm_kernel_from_name(kernel, "kernel");
+        const cv::Mat features = feature_view(X, "X");
+        const std::vector<int> labels = labels_from(y, "y"), fold_of = labels_from(folds, "folds");
+        face::SvmGridSearchResult result;
+        {
+          py::gil_scoped_release release;
+          result = face::svm_grid_search(options, features, labels, fold_of, Cs, gammas);
+        }
+        py::list cells;
+        for (const auto& cell : result.cells) cells.append(py::make_tuple(cell.C, cell.gamma, cell.accuracy));
+        py::dict out;
+        out["C"] = result.best_C;
+        out["gamma"] = result.best_gamma;
+        out["accuracy"] = result.best_accuracy;
+        out["cells"] = cells;
+        return out;
+      },
+      py::arg("X"), py::arg("y"), py::arg("folds"), py::arg("Cs"),
+      py::arg("gammas") = std::vector<double>{0.0}, py::arg("kernel") = "linear",
+      "Cross-validated grid search over C x gamma: dict(C, gamma, accuracy, cells=[(C, gamma, accuracy)]).");
+
+  m.def(
       "stratified_folds",
       [](const py::array& y, int k, uint32_t seed) {
         return labels_to_numpy(face::stratified_folds(labels_from(y, "y"), k, seed));

@@ -87,3 +87,16 @@ def test_knn_matches_brute_force_chi2():
     np.testing.assert_array_equal(knn.predict(Q), y[d.argmin(axis=1)])
     p = face.KnnClassifier(k=5).fit(X, y).predict_proba(Q)
     np.testing.assert_allclose(p.sum(axis=1), 1.0)
+
+
+def test_grid_search_and_cross_validation_are_deterministic():
+    X, y = blobs(8)
+    X = (X + 0.5 * np.random.default_rng(9).standard_normal(X.shape)).astype(np.float32)
+    folds = face.stratified_folds(y, 5, 1)
+    np.testing.assert_array_equal(folds, face.stratified_folds(y, 5, 1))
+    assert np.bincount(folds).tolist() == [15] * 5
+    result = face.svm_grid_search(X, y, folds, Cs=[0.001, 1.0, 100.0], gammas=[0.05, 0.5], kernel="rbf")
+    assert len(result["cells"]) == 6
+    assert result["accuracy"] == max(cell[2] for cell in result["cells"])
+    best = face.svm_cross_validation_accuracy(X, y, folds, kernel="rbf", C=result["C"], gamma=result["gamma"])
+    assert best == result["accuracy"]

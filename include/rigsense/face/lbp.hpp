@@ -26,6 +26,7 @@
 // ties included.
 #include <opencv2/core.hpp>
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 
@@ -52,8 +53,11 @@ struct LbpOptions {
   }
   /// P of the operator actually applied (8 for basic).
   int effective_neighbours() const { return method == LbpMethod::basic ? 8 : neighbours; }
-  /// Half-size of the neighbourhood in whole pixels (1 for basic, ceil(R) otherwise).
-  int reach_px() const { return method == LbpMethod::basic ? 1 : int(std::ceil(radius_px - 1e-9)); }
+  /// Half-size of the neighbourhood in whole pixels: 1 for basic, else ceil of R rounded to 5
+  /// decimals like the sample offsets (|round5(R sin)| <= round5(R)), so no sample reaches further.
+  int reach_px() const {
+    return method == LbpMethod::basic ? 1 : int(std::ceil(std::nearbyint(radius_px * 1e5) / 1e5));
+  }
 };
 
 /// Number of distinct codes (histogram bins) of `options`: 256, 2^P, P(P-1)+3 or P+2.
