@@ -109,7 +109,7 @@ class KeywordRecognizer:
         A file in the format of docs/audio.md (``[ID:] phrase [/threshold/]`` per line, or a JSGF
         grammar starting with ``#JSGF``), a list of phrases, or ``{speech_id: phrase}``.
     threshold : float
-        Keyword-spotting threshold for phrases without their own (1e-15 by default; the reference kws.c uses 1e-20).
+        Keyword-spotting threshold for phrases without their own (1e-10 by default; the reference kws.c uses 1e-20).
     model_dir : str
         pocketsphinx model folder (default: Debian's /usr/share/pocketsphinx/model/en-us).
 
@@ -121,7 +121,7 @@ class KeywordRecognizer:
         A word that is not in the pronouncing dictionary (named in the message).
     """
 
-    def __init__(self, dictionary: Dictionary, threshold: float = 1e-15, model_dir: str = ""):
+    def __init__(self, dictionary: Dictionary, threshold: float = 1e-10, model_dir: str = ""):
         if isinstance(dictionary, (str, os.PathLike)):
             self._core = _KeywordRecognizerCore(os.fspath(dictionary), model_dir, threshold)
             return

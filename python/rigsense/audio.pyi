@@ -120,7 +120,7 @@ class SoundSideTracker:
 
 class KeywordRecognizer:
     def __init__(
-        self, dictionary: Union[str, os.PathLike, Iterable[str], Mapping[str, str]], threshold: float = 1e-15, model_dir: str = ""
+        self, dictionary: Union[str, os.PathLike, Iterable[str], Mapping[str, str]], threshold: float = 1e-10, model_dir: str = ""
     ) -> None: ...
     @property
     def phrases(self) -> List[Tuple[str, str, float]]: ...

@@ -348,7 +348,7 @@ with time constant ``history_s`` (0: each estimate stands alone).)doc")
              py::gil_scoped_release release;
              return std::make_unique<KeywordRecognizer>(dictionary_path, o);
            }),
-           py::arg("dictionary_path"), py::arg("model_dir") = "", py::arg("threshold") = 1e-15)
+           py::arg("dictionary_path"), py::arg("model_dir") = "", py::arg("threshold") = 1e-10)
       .def(
           "recognize",
           [](KeywordRecognizer& self, const py::object& samples, double fs) {

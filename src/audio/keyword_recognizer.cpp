@@ -137,11 +137,13 @@ std::vector<KeywordHit> KeywordRecognizer::recognize(const float* samples, size_
   require(sample_rate_hz == impl_->options.sample_rate_hz, "sample_rate_hz", "must be the model's ",
           impl_->options.sample_rate_hz, " Hz, got ", sample_rate_hz, " (resample to 16 kHz mono first)");
   require(count == 0 || samples != nullptr, "samples", "is null");
-  std::vector<int16> pcm(count);
+  const size_t pad = size_t(std::lround(impl_->options.leading_silence_s * sample_rate_hz));
+  std::vector<int16> pcm(pad + count, 0);
   for (size_t i = 0; i < count; ++i) {
     require(std::isfinite(samples[i]), "samples", "contains a non-finite value at ", i);
-    pcm[i] = int16(std::lround(std::clamp(double(samples[i]) * 32768.0, -32768.0, 32767.0)));
+    pcm[pad + i] = int16(std::lround(std::clamp(double(samples[i]) * 32768.0, -32768.0, 32767.0)));
   }
+  const double pad_s = double(pad) / sample_rate_hz;
   ps_decoder_t* ps = impl_->decoder;
   constexpr double frames_per_s = 100.0;  // pocketsphinx's default -frate
   std::vector<KeywordHit> hits;
@@ -161,8 +163,8 @@ std::vector<KeywordHit> KeywordRecognizer::recognize(const float* samples, size_
       hit.phrase = text;
       const KeywordPhrase* known = impl_->find(text);
       hit.id = known ? known->id : text;
-      hit.start_s = double(start_frame) / frames_per_s;
-      hit.end_s = double(end_frame + 1) / frames_per_s;
+      hit.start_s = std::max(0.0, double(start_frame) / frames_per_s - pad_s);
+      hit.end_s = std::max(0.0, double(end_frame + 1) / frames_per_s - pad_s);
       // The same keyword can be reported twice around an utterance restart: keep one.
       if (!impl_->jsgf && !hits.empty() && hits.back().phrase == text && hit.start_s < hits.back().end_s)
         continue;
@@ -186,8 +188,8 @@ std::vector<KeywordHit> KeywordRecognizer::recognize(const float* samples, size_
     cmn_live_set(features->cmn_struct, impl_->initial_cepstral_mean.data());
   ps_start_utt(ps);
   constexpr size_t chunk = 512;
-  for (size_t done = 0; done < count; done += chunk) {
-    const size_t n = std::min(chunk, count - done);
+  for (size_t done = 0; done < pcm.size(); done += chunk) {
+    const size_t n = std::min(chunk, pcm.size() - done);
     ps_process_raw(ps, pcm.data() + done, n, FALSE, FALSE);
     if (impl_->jsgf) continue;
     int32 score = 0;

@@ -8,7 +8,7 @@
 // e.g. "greet: hello robot /1e-20/". ID is the phrase's speech_ID (the seed's); without one the
 // phrase itself is the id. The threshold is pocketsphinx's keyword-spotting threshold (larger
 // accepts less). ../shared/reference/keywords/kws.c uses 1e-20 with -kws_plp 1e-10; the default
-// here is 1e-15, measured to reject more sentences outside the dictionary (docs/audio.md).
+// here is 1e-10, measured to reject more sentences outside the dictionary (docs/audio.md).
 // A file starting with "#JSGF" is a JSGF grammar instead: the hypothesis of each utterance is
 // returned (the grammar forces a match, so it cannot reject sentences outside it: use the
 // keyword list for that).
@@ -25,11 +25,15 @@ namespace rigsense::audio {
 
 struct KeywordRecognizerOptions {
   std::string model_dir = "/usr/share/pocketsphinx/model/en-us";  ///< holds en-us/ and cmudict-en-us.dict
-  /// For phrases without /threshold/. 1e-15: on espeak-ng speech, 70 negative sentences gave 0
-  /// false alarms (1 at the reference's 1e-20) and every positive was found (docs/audio.md).
-  double default_threshold = 1e-15;
+  /// For phrases without /threshold/. 1e-10: on espeak-ng speech (5 dithers x 14 sentences
+  /// outside the dictionary) 1 false alarm against 11 at the reference's 1e-20, every positive
+  /// found (docs/audio.md).
+  double default_threshold = 1e-10;
   double phone_loop_probability = 1e-10;  ///< -kws_plp
   double sample_rate_hz = 16000.0;        ///< the acoustic model's rate: input must match
+  /// Silence put before the audio of each call (times stay relative to the audio): a phrase at
+  /// the very start was missed without it ("turn left. hello robot." gave only 'hello robot').
+  double leading_silence_s = 0.3;
 
   void check(const char* argument = "keyword_options") const {
     require(!model_dir.empty(), argument, "model_dir is empty");
@@ -37,13 +41,15 @@ struct KeywordRecognizerOptions {
             "default_threshold must be in (0, 1], got ", default_threshold);
     require(phone_loop_probability > 0 && phone_loop_probability <= 1, argument,
             "phone_loop_probability must be in (0, 1], got ", phone_loop_probability);
+    require(leading_silence_s >= 0 && leading_silence_s <= 5, argument,
+            "leading_silence_s must be in [0, 5], got ", leading_silence_s);
   }
 };
 
 struct KeywordPhrase {
   std::string id;
   std::string phrase;
-  double threshold = 1e-15;
+  double threshold = 1e-10;
 };
 
 struct KeywordHit {
@@ -54,7 +60,7 @@ struct KeywordHit {
 };
 
 /// Parses a keyword dictionary (the format above); throws FileError naming file and line.
-std::vector<KeywordPhrase> read_keyword_dictionary(const std::string& path, double default_threshold = 1e-15);
+std::vector<KeywordPhrase> read_keyword_dictionary(const std::string& path, double default_threshold = 1e-10);
 
 /// True when rigsense_core was built with pocketsphinx.
 bool keyword_recognition_available();

@@ -108,6 +108,8 @@ class SrpPhat {
     const int m = array_.channels();
     for (int i = 0; i < m; ++i)
       for (int j = i + 1; j < m; ++j) pairs_.push_back({i, j, array_.positions_m[i] - array_.positions_m[j]});
+    for (size_t p = 0; p < pairs_.size(); ++p)
+      if (pairs_[p].baseline_m.norm() > pairs_[widest_pair_].baseline_m.norm()) widest_pair_ = p;
     frame_ = cv::Mat(m, n, CV_32F);
     spectra_ = cv::Mat(m, n, CV_32F);
     unit_re_.assign(size_t(m) * bins_, 0.f);
@@ -389,11 +391,16 @@ class SrpPhat {
   }
 
   // Newton's method on P from grid point g (started at the parabola through its neighbours),
-  // each step bounded by the grid step and the search range. Returns (azimuth, P).
+  // each step bounded by the grid step. When it does not converge to an interior maximum (near
+  // end-fire the grid is coarse in delay and P is flat in theta), a golden-section search on the
+  // exact P over the azimuths within one sample of delay of g (widest pair) takes over.
+  // Returns (azimuth, P).
   std::pair<double, double> refine(const Sums& sums, const std::vector<double>& coarse, size_t g) const {
     const double step = options_.coarse_step_deg * M_PI / 180.0;
-    const double lo = std::max(options_.azimuth_min_deg * M_PI / 180.0, grid_rad_[g] - 4 * step);
-    const double hi = std::min(options_.azimuth_max_deg * M_PI / 180.0, grid_rad_[g] + 4 * step);
+    const double range_lo = options_.azimuth_min_deg * M_PI / 180.0,
+                 range_hi = options_.azimuth_max_deg * M_PI / 180.0;
+    const double lo = std::max(range_lo, grid_rad_[g] - 4 * step);
+    const double hi = std::min(range_hi, grid_rad_[g] + 4 * step);
     double azimuth = grid_rad_[g];
     if (g > 0 && g + 1 < coarse.size()) {
       const double curvature = coarse[g - 1] - 2 * coarse[g] + coarse[g + 1];
@@ -401,18 +408,42 @@ class SrpPhat {
         azimuth += step * std::clamp(0.5 * (coarse[g - 1] - coarse[g + 1]) / curvature, -0.5, 0.5);
     }
     Response r = response(sums, azimuth);
-    for (int iteration = 0; iteration < 12; ++iteration) {
-      double delta = r.second < 0 ? -r.first / r.second : (r.first > 0 ? step / 4 : -step / 4);
-      delta = std::clamp(delta, -step, step);
+    bool converged = false;
+    for (int iteration = 0; iteration < 12 && !converged; ++iteration) {
+      if (!(r.second < 0)) break;  // not concave here: leave it to the bracketed search
+      const double delta = std::clamp(-r.first / r.second, -step, step);
       const double next = std::clamp(azimuth + delta, lo, hi);
-      if (next == azimuth) break;
       const Response trial = response(sums, next);
-      if (trial.value < r.value && std::abs(next - azimuth) < 1e-6) break;  // converged to rounding
+      if (trial.value < r.value - 1e-9 * std::abs(r.value)) break;  // overshoot: bracketed search
+      converged = std::abs(next - azimuth) < 2e-6;                  // 1e-4 deg
       azimuth = next;
       r = trial;
-      if (std::abs(delta) < 2e-6) break;  // 1e-4 deg
     }
-    return {azimuth, r.value};
+    const bool interior = azimuth > lo + 1e-9 && azimuth < hi - 1e-9;
+    if (converged && r.second < 0 && (interior || azimuth <= range_lo + 1e-9 || azimuth >= range_hi - 1e-9))
+      return {azimuth, r.value};
+    // Bracket: grid azimuths whose widest-pair lag is within one sample of g's.
+    const size_t stride = pairs_.size(), widest = widest_pair_;
+    const double lag_g = grid_lag_[g * stride + widest];
+    size_t first = g, last = g;
+    while (first > 0 && std::abs(grid_lag_[(first - 1) * stride + widest] - lag_g) <= 1.0) --first;
+    while (last + 1 < grid_rad_.size() && std::abs(grid_lag_[(last + 1) * stride + widest] - lag_g) <= 1.0)
+      ++last;
+    double a = first > 0 ? grid_rad_[first - 1] : grid_rad_[first];
+    double b = last + 1 < grid_rad_.size() ? grid_rad_[last + 1] : grid_rad_[last];
+    const double ratio = 0.5 * (std::sqrt(5.0) - 1.0);
+    double x1 = b - ratio * (b - a), x2 = a + ratio * (b - a);
+    double f1 = response(sums, x1).value, f2 = response(sums, x2).value;
+    while (b - a > 2e-5) {  // about 1e-3 deg
+      if (f1 < f2) {
+        a = x1, x1 = x2, f1 = f2, x2 = a + ratio * (b - a), f2 = response(sums, x2).value;
+      } else {
+        b = x2, x2 = x1, f2 = f1, x1 = b - ratio * (b - a), f1 = response(sums, x1).value;
+      }
+    }
+    const double best = 0.5 * (a + b);
+    const double value = response(sums, best).value;
+    return value >= r.value ? std::pair{best, value} : std::pair{azimuth, r.value};
   }
 
   MicArray array_;
@@ -425,6 +456,7 @@ class SrpPhat {
   std::vector<float> power_, recent_power_, onset_mask_;
   std::vector<double> onset_re_, onset_im_, all_re_, all_im_;  ///< summed G per pair and bin
   std::vector<double> grid_rad_, grid_lag_;
+  size_t widest_pair_ = 0;
   int frames_ = 0, frames_seen_ = 0;
   double frames_weight_ = 0, onset_count_ = 0;  ///< counts, fractional after decay()
 };

@@ -131,6 +131,18 @@ TEST(SimulatedRoom, AnechoicEstimatesAreWithinAFewHundredthsWithTheNearFieldMode
   }
 }
 
+TEST(SimulatedRoom, NearEndFireTheBracketedSearchTakesOver) {
+  // Close to +-90 deg P is flat in azimuth and the whole-sample grid cannot tell 80 from 90 deg:
+  // Newton alone stalled at the range end (regression: 80 -> 87 deg).
+  const MicArray array = MicArray::kinect_v1();
+  for (double azimuth : {-80.0, -70.0, 80.0, 88.0}) {
+    const AudioClip clip = simulated(azimuth, 0.0, 30, 3, 0.5);
+    const DoaEstimate e = estimate_doa(clip.samples.data(), clip.frames(), 4, 16000, array);
+    ASSERT_TRUE(e.success);
+    EXPECT_NEAR(e.azimuth_deg, azimuth, 0.5);
+  }
+}
+
 TEST(SimulatedRoom, ConfidenceFallsAsConditionsGetWorse) {
   const MicArray array = MicArray::kinect_v1();
   SrpPhat srp(array);

@@ -29,7 +29,7 @@ class Keywords : public ::testing::Test {
     dictionary_ = folder_ / "commands.txt";
     std::ofstream(dictionary_) << "# speech_ID: phrase /threshold/\n"
                                   "greet: hello robot\n"
-                                  "left: turn left /1e-15/\n"
+                                  "left: turn left /1e-10/\n"
                                   "halt: stop right now\n";
   }
   void TearDown() override {
@@ -52,6 +52,12 @@ TEST_F(Keywords, DictionaryPhrasesFoundInOrderWithIdsAndTimes) {
   ASSERT_EQ(recognizer.phrases().size(), 3u);
   EXPECT_EQ(recognizer.phrases()[0].id, "greet");
   const AudioClip clip = speak("positive", "hello robot. please turn left. then stop right now.");
+  // A phrase right at the start of the audio too (the recogniser pads it with silence).
+  const AudioClip first = speak("first", "turn left. hello robot.");
+  const auto first_hits = recognizer.recognize(first.samples.data(), first.frames(), first.sample_rate_hz);
+  ASSERT_EQ(first_hits.size(), 2u);
+  EXPECT_EQ(first_hits[0].id, "left");
+  EXPECT_EQ(first_hits[1].id, "greet");
   const auto hits = recognizer.recognize(clip.samples.data(), clip.frames(), clip.sample_rate_hz);
   ASSERT_EQ(hits.size(), 3u);
   EXPECT_EQ(hits[0].phrase, "hello robot");
