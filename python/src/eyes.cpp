@@ -137,6 +137,24 @@ Returns
 )doc");
 
   m.def(
+      "eye_region_from_contour",
+      [](const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>>& contour_xy) {
+        std::vector<cv::Point2d> contour;
+        for (Eigen::Index i = 0; i < contour_xy.rows(); ++i)
+          contour.emplace_back(contour_xy(i, 0), contour_xy(i, 1));
+        const cv::Rect r = eye_region_from_contour(contour);
+        return py::make_tuple(py::make_tuple(r.x, r.y, r.width, r.height), eye_height_from_contour(contour));
+      },
+      py::arg("contour_xy"), R"doc(
+The region of one eye from a landmark detector's eye contour ((N, 2) pixels, its two farthest
+points taken as the corners), and the eye height H (extent across the corner line) for eq 3-4.
+
+Returns
+-------
+((x, y, w, h), eye_height_px)
+)doc");
+
+  m.def(
       "eye_regions_from_face_box",
       [](const py::sequence& face_box) {
         const auto [left, right] = eye_regions_from_face_box(region_from(face_box));

@@ -37,6 +37,13 @@ def test_region_from_corners_contract():
         face.eye_region_from_corners((10, 10), (10.2, 10))
 
 
+def test_region_from_contour_matches_its_corners():
+    contour = np.array([[100.0, 200], [124, 190], [150, 200], [126, 207]])
+    region, height = face.eye_region_from_contour(contour)
+    assert region == face.eye_region_from_corners((100.0, 200.0), (150.0, 200.0))
+    assert height == pytest.approx(17.0)
+
+
 @pytest.mark.parametrize("method", ["ido", "daugman", "gradient"])
 def test_eye_centre_finds_synthetic_iris(method):
     centre = (81.3, 58.6)

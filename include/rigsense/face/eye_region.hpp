@@ -12,6 +12,7 @@
 
 #include <cmath>
 #include <utility>
+#include <vector>
 
 #include "rigsense/core/errors.hpp"
 
@@ -56,6 +57,44 @@ inline cv::Rect eye_region_from_corners(const cv::Point2d& outer_px, const cv::P
   const double height = std::max(corner_distance_px * options.height_per_corner_distance, 3.0);
   return {int(std::lround(centre.x - 0.5 * width)), int(std::lround(centre.y - 0.5 * height)),
           int(std::lround(width)), int(std::lround(height))};
+}
+
+/// The corners of an eye contour (a landmark detector's points around one eye, any order): the
+/// two points farthest apart. Throws InvalidArgument for fewer than two points or non-finite ones.
+inline std::pair<cv::Point2d, cv::Point2d> eye_corners_from_contour(
+    const std::vector<cv::Point2d>& contour_px) {
+  require(contour_px.size() >= 2, "contour", "needs at least 2 points, got ", contour_px.size());
+  for (const cv::Point2d& p : contour_px)
+    require(std::isfinite(p.x) && std::isfinite(p.y), "contour", "must be finite");
+  std::pair<cv::Point2d, cv::Point2d> corners{contour_px[0], contour_px[1]};
+  double widest = -1;
+  for (size_t i = 0; i < contour_px.size(); ++i) {
+    for (size_t j = i + 1; j < contour_px.size(); ++j) {
+      const double d = cv::norm(contour_px[i] - contour_px[j]);
+      if (d > widest) widest = d, corners = {contour_px[i], contour_px[j]};
+    }
+  }
+  return corners;
+}
+
+/// The eye's height H for eq 3-4: the contour's extent across its corner line (0 when the
+/// contour has no lid points off that line).
+inline double eye_height_from_contour(const std::vector<cv::Point2d>& contour_px) {
+  const auto [a, b] = eye_corners_from_contour(contour_px);
+  const cv::Point2d along = (b - a) / std::max(1e-12, cv::norm(b - a));
+  double lo = 0, hi = 0;
+  for (const cv::Point2d& p : contour_px) {
+    const double across = (p - a).x * -along.y + (p - a).y * along.x;
+    lo = std::min(lo, across), hi = std::max(hi, across);
+  }
+  return hi - lo;
+}
+
+/// The region from a landmark detector's eye contour (its two farthest points are the corners).
+inline cv::Rect eye_region_from_contour(const std::vector<cv::Point2d>& contour_px,
+                                        const EyeRegionFromCornersOptions& options = {}) {
+  const auto [a, b] = eye_corners_from_contour(contour_px);
+  return eye_region_from_corners(a, b, options);
 }
 
 /// Where the eyes sit inside a face box, as fractions of the box (x of the region's centre from

@@ -35,6 +35,14 @@ TEST(EyeRegion, FromFaceBoxGivesTwoRegionsLeftThenRight) {
   EXPECT_TRUE(cv::Rect(50, 40, 200, 200).contains(left.tl()));
 }
 
+TEST(EyeRegion, FromAContourUsesItsFarthestPointsAsCorners) {
+  // FG-NET's order: outer corner, upper lid, inner corner, lower lid.
+  const std::vector<cv::Point2d> contour{{100, 200}, {124, 190}, {150, 200}, {126, 207}};
+  EXPECT_EQ(eye_region_from_contour(contour), eye_region_from_corners({100, 200}, {150, 200}));
+  EXPECT_NEAR(eye_height_from_contour(contour), 17, 1e-9);
+  EXPECT_THROW(eye_region_from_contour({{1, 1}}), InvalidArgument);
+}
+
 TEST(EyeRegion, RejectsBadArguments) {
   EXPECT_THROW(eye_region_from_corners({10, 10}, {10.5, 10}), InvalidArgument);
   EXPECT_THROW(eye_region_from_corners({NAN, 10}, {30, 10}), InvalidArgument);
