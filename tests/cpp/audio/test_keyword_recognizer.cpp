@@ -68,7 +68,9 @@ TEST_F(Keywords, DictionaryPhrasesFoundInOrderWithIdsAndTimes) {
     EXPECT_LT(hits[i].start_s, hits[i].end_s);
     EXPECT_GE(hits[i].start_s, 0.0);
     EXPECT_LE(hits[i].end_s, clip.duration_s() + 0.05);
-    if (i > 0) EXPECT_GE(hits[i].start_s, hits[i - 1].end_s - 0.05);
+    if (i > 0) {
+      EXPECT_GE(hits[i].start_s, hits[i - 1].end_s - 0.05);
+    }
   }
   // A second call on the same recogniser gives the same times (they count from its own audio).
   const auto again = recognizer.recognize(clip.samples.data(), clip.frames(), clip.sample_rate_hz);
@@ -117,6 +119,25 @@ TEST(KeywordDictionary, ParsesIdsThresholdsAndComments) {
   EXPECT_EQ(phrases[1].id, "S7");
   EXPECT_EQ(phrases[1].phrase, "good morning");
   EXPECT_DOUBLE_EQ(phrases[1].threshold, 1e-20);
+}
+
+}  // namespace
+}  // namespace rigsense::audio
+
+namespace rigsense::audio {
+namespace {
+
+TEST_F(Keywords, JsgfGrammarGivesTheUtteranceHypothesis) {
+  const fs::path grammar = folder_ / "commands.gram";
+  std::ofstream(grammar) << "#JSGF V1.0;\ngrammar commands;\n"
+                            "public <cmd> = [please] ( hello robot | turn left | turn right | stop now );\n";
+  KeywordRecognizer recognizer(grammar.string());
+  EXPECT_EQ(recognizer.mode(), "jsgf");
+  const AudioClip clip = speak("grammar", "please turn right");
+  const auto hits = recognizer.recognize(clip.samples.data(), clip.frames(), clip.sample_rate_hz);
+  ASSERT_EQ(hits.size(), 1u);
+  EXPECT_EQ(hits[0].phrase, "please turn right");
+  EXPECT_LT(hits[0].start_s, hits[0].end_s);
 }
 
 }  // namespace
