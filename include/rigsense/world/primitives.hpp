@@ -158,10 +158,10 @@ struct PrimitiveOptions {
   double mutual_gaze_max_angle_rad = 10.0 * 3.14159265358979323846 / 180.0;   ///< F1
   double sound_threshold_db = -50;                                            ///< F16 default threshold
   double sound_middle_half_width_rad = 5.0 * 3.14159265358979323846 / 180.0;  ///< F16 side band
-  double lift_threshold_m = 0.03;         ///< F8: above the table by more than this = picked up
+  double lift_threshold_m = 0.03;         ///< F8: this far above its rest height = picked up
   double identify_max_distance_m = 0.10;  ///< F19: nearest object within this distance
   double waving_window_s = 2.0;           ///< F20: how much skeleton history is looked at
-  double waving_min_amplitude_m = 0.08;   ///< F20: peak-to-peak sideways hand motion
+  double waving_min_amplitude_m = 0.15;   ///< F20: peak-to-peak sideways hand motion
   int waving_min_reversals = 2;           ///< F20: sideways direction changes within the window
   /// Throws InvalidArgument naming the field.
   void check() const;
