@@ -9,6 +9,7 @@
 #include "data_path.hpp"
 #include "fgnet_eyes.hpp"
 #include "rigsense/face/detail/eye_synthetic.hpp"
+#include "rigsense/face/eye_centre.hpp"
 #include "rigsense/face/eye_region.hpp"
 #include "rigsense/face/ido.hpp"
 
@@ -157,6 +158,51 @@ TEST(ImprovedIdo, BadInputGivesLowConfidenceNeverNaN) {
   ImprovedIdoOptions bad;
   bad.centre_weight = -1;
   EXPECT_THROW(bad.check(), InvalidArgument);
+}
+
+// A face box with two synthetic eyes where eye_regions_from_face_box expects them.
+cv::Mat synthetic_face(const cv::Rect& face_box, cv::Point2d& left_iris, cv::Point2d& right_iris) {
+  cv::Mat image(300, 300, CV_8U, cv::Scalar(160));
+  const EyeRegionFromFaceOptions face;
+  const double L = face.corner_distance_per_face_width * face_box.width;
+  int seed = 0;
+  for (double share : {face.centre_x_left, face.centre_x_right}) {
+    detail::SyntheticEye eye;
+    eye.image_size = {80, 60};
+    eye.opening_centre_px = {40, 30};
+    eye.corner_distance_px = L;
+    eye.opening_height_px = 0.4 * L;
+    eye.iris_radius_px = 0.23 * L;
+    eye.iris_centre_px = {40 + 0.06 * L * (seed == 0 ? 1 : -1), 30};
+    eye.seed = ++seed;
+    const cv::Point2d where(face_box.x + share * face_box.width,
+                            face_box.y + face.centre_y * face_box.height);
+    const cv::Point corner(int(std::lround(where.x)) - 40, int(std::lround(where.y)) - 30);
+    eye.render().copyTo(image(cv::Rect(corner, eye.image_size)));
+    (seed == 1 ? left_iris : right_iris) = cv::Point2d(corner) + eye.iris_centre_px;
+  }
+  return image;
+}
+
+TEST(ImprovedIdo, BothEyesFromAFaceBoxAlone) {
+  const cv::Rect face_box(50, 50, 200, 200);
+  cv::Point2d left, right;
+  const cv::Mat gray = synthetic_face(face_box, left, right);
+  for (EyeCentreMethod method : {EyeCentreMethod::improved_ido, EyeCentreMethod::gradient}) {
+    const auto [a, b] = locate_eyes_in_face_box(gray, face_box, method);
+    ASSERT_TRUE(a.success && b.success);
+    EXPECT_LT(cv::norm(a.centre_px - left), 1.5);
+    EXPECT_LT(cv::norm(b.centre_px - right), 1.5);
+  }
+  EXPECT_THROW(EyeCascadeRegions("/nonexistent/eye.xml"), FileError);
+  const std::string cascade_path = "/usr/share/opencv4/haarcascades/haarcascade_eye.xml";
+  if (std::filesystem::exists(cascade_path)) {
+    EyeCascadeRegions cascade(cascade_path);
+    const auto [a, b] =
+        locate_eyes_in_face_box(gray, face_box, EyeCentreMethod::improved_ido, {}, {}, {}, {}, &cascade);
+    EXPECT_TRUE(std::isfinite(a.centre_px.x) && std::isfinite(b.centre_px.y));
+    EXPECT_LT(cv::norm(a.centre_px - left), 3.0) << "synthetic eyes may or may not fire the cascade";
+  }
 }
 
 TEST(ImprovedIdo, FgnetTruePupilsWithRegionsFromTrueCorners) {
