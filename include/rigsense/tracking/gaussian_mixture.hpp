@@ -12,7 +12,8 @@
 //
 // The merge is not all-pairs: components are sorted by their first state coordinate once, and
 // each merge only tests the candidates inside the slab |x_i - x_j| <= sqrt(U P_00) (a Mahalanobis
-// ball of radius U never reaches further along one axis), found by binary search. Typical cost
+// ball of radius U never reaches further along one axis), found by binary search; the same bound
+// on the second coordinate is tested before the full quadratic form. Typical cost
 // O(n log n + n k), k the components in a slab.
 #include <Eigen/Core>
 #include <Eigen/LU>
@@ -90,14 +91,17 @@ ComponentList<N, Scalar> merge_components(const ComponentList<N, Scalar>& in, Sc
   for (int r = 0; r < n; ++r) sorted_x[r] = in[by_x[r]].mean(0);
 
   std::vector<Covariance, Eigen::aligned_allocator<Covariance>> inverses;
-  Scalar widest_variance = 0;  // paper style: the slab must cover every candidate's own P_i
+  // paper style: the slab (and the second-axis test) must cover every candidate's own P_i
+  Scalar widest_variance = 0, widest_variance_1 = 0;
   if (style == MergeStyle::paper) {
     inverses.resize(n);
     for (int i = 0; i < n; ++i) {
       inverses[i] = in[i].cov.inverse();
       widest_variance = std::max(widest_variance, in[i].cov(0, 0));
+      widest_variance_1 = std::max(widest_variance_1, in[i].cov(N > 1 ? 1 : 0, N > 1 ? 1 : 0));
     }
   }
+  constexpr int second = N > 1 ? 1 : 0;
   std::vector<char> used(n, 0);
   std::vector<int> members;
   for (const int j : by_weight) {
@@ -107,13 +111,16 @@ ComponentList<N, Scalar> merge_components(const ComponentList<N, Scalar>& in, Sc
         style == MergeStyle::toolbox ? Covariance(heaviest.cov.inverse()) : Covariance::Zero();
     const Scalar reach =
         std::sqrt(threshold * (style == MergeStyle::toolbox ? heaviest.cov(0, 0) : widest_variance));
-    const Scalar x = heaviest.mean(0);
+    // the same bound on the second axis: a cheap test before the full quadratic form
+    const Scalar reach_1 = std::sqrt(
+        threshold * (style == MergeStyle::toolbox ? heaviest.cov(second, second) : widest_variance_1));
+    const Scalar x = heaviest.mean(0), y = heaviest.mean(second);
     const auto first = std::lower_bound(sorted_x.begin(), sorted_x.end(), x - reach) - sorted_x.begin();
     const auto last = std::upper_bound(sorted_x.begin(), sorted_x.end(), x + reach) - sorted_x.begin();
     members.clear();
     for (auto r = first; r < last; ++r) {
       const int i = by_x[r];
-      if (used[i]) continue;
+      if (used[i] || std::abs(in[i].mean(second) - y) > reach_1) continue;
       const State d = in[i].mean - heaviest.mean;
       const Scalar d2 = style == MergeStyle::toolbox ? d.dot(heaviest_inverse * d) : d.dot(inverses[i] * d);
       if (d2 <= threshold || i == j) members.push_back(i);

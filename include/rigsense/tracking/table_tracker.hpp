@@ -23,7 +23,7 @@ struct TableTrackerOptions {
   int plane_stride_px = 4;  ///< table pixels sampled for the plane fit
 
   /// Toys at rest in a 30 fps image: dt = 1 frame, small accelerations (px/frame^2), detections
-  /// every frame, births at unexplained blobs, tracks confirmed after 2 frames and kept 2 frames
+  /// every frame, births at unexplained blobs, tracks confirmed after 2 frames and kept 1 frame
   /// through a missed detection. Under a hand p_D is 0 (TableObjectTracker::process), so a toy a
   /// hand passes over keeps its weight and its id however long the hand stays.
   static GmPhdOptions default_filter() {
@@ -39,7 +39,7 @@ struct TableTrackerOptions {
     o.labelled = true;
     o.tracks.confirm_frames = 2;
     o.tracks.split_confirm_frames = 3;
-    o.tracks.max_coast_frames = 2;
+    o.tracks.max_coast_frames = 1;
     o.measurement_birth = true;
     o.birth_weight = 0.2;
     o.birth_sigma_position = 3.0;
