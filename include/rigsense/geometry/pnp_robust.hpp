@@ -1,0 +1,55 @@
+#pragma once
+// Robust PnP: LO-MSAC over P3P minimal samples with an adaptive number of hypotheses, then the
+// refit and 6-DoF refinement on the inliers (Fischler & Bolles 1981; Torr & Zisserman 2000
+// MSAC; Chum, Matas, Kittler 2003 LO-RANSAC).
+//   score(pose) = sum_i min(e_i^2, tau^2),  e_i the pixel reprojection error (MSAC)
+//   hypotheses needed k = log(1 - confidence) / log(1 - w^3),  w = best inlier ratio so far
+//   each new best is locally optimised: EPnP on its inliers, then a few LM steps, rescored
+//   the final pose: LM on the inliers, inliers recomputed, LM again (the set can only settle).
+// Unlike EPnP with resampling (pnp_resampled.hpp) a sample needs only 3 clean pairs: at 50 %
+// outliers one in 8 samples is clean, so ~55 hypotheses give 99.9 % confidence.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "rigsense/geometry/epnp.hpp"
+#include "rigsense/geometry/p3p.hpp"
+#include "rigsense/geometry/pnp_refine.hpp"
+
+namespace rigsense::geometry {
+
+struct RobustPnPOptions {
+  double threshold_px = 8.0;   ///< MSAC inlier threshold tau
+  double confidence = 0.9999;  ///< of having drawn one all-inlier sample
+  int min_iterations = 10;
+  int max_iterations = 10000;
+  int min_inliers = 6;  ///< fewer inliers: success = false
+  uint64_t seed = 0;
+  bool local_optimisation = true;       ///< LO step on each new best hypothesis
+  int local_refinement_iterations = 5;  ///< LM steps inside the LO step
+  PoseRefinementOptions refinement;     ///< the final refinement on the inliers
+
+  void check() const {
+    require(std::isfinite(threshold_px) && threshold_px > 0, "threshold_px", "must be positive, got ",
+            threshold_px);
+    require(confidence > 0 && confidence < 1, "confidence", "must be in (0, 1), got ", confidence);
+    require(min_iterations >= 0 && max_iterations >= 1 && min_iterations <= max_iterations, "max_iterations",
+            "needs 0 <= min_iterations <= max_iterations and max_iterations >= 1, got ", min_iterations,
+            " and ", max_iterations);
+    require(min_inliers >= 4, "min_inliers", "must be at least 4, got ", min_inliers);
+    require(local_refinement_iterations >= 0, "local_refinement_iterations", "must not be negative, got ",
+            local_refinement_iterations);
+    refinement.check();
+  }
+};
+
+template <typename Scalar>
+PoseResult<Scalar> solve_pnp_robust(const PointsRef<Scalar>& points_world, const PixelsRef<Scalar>& pixels,
+                                    const Intrinsics<Scalar>& intrinsics,
+                                    const RobustPnPOptions& options = {});
+
+}  // namespace rigsense::geometry
+
+#include "rigsense/geometry/detail/pnp_robust_impl.hpp"
