@@ -12,6 +12,7 @@
 #include "rigsense/face/gaze_calibration.hpp"
 #include "rigsense/face/gaze_ray.hpp"
 #include "rigsense/face/ido.hpp"
+#include "rigsense/face/mutual_gaze.hpp"
 
 namespace rigsense::face {
 namespace {
@@ -125,12 +126,27 @@ TEST(Gaze, SyntheticEyesMedianErrorBelowFiveDegrees) {
   std::mt19937 rng(2024);
   std::uniform_real_distribution<double> horizontal(-25, 25), vertical(-12, 12);
   std::vector<double> errors_deg;
+  // Mutual gaze through the same chain: a robot head 2, 6, 14 or 20 deg off the true gaze (at
+  // 1.5 m, random side), decided with a 10 deg tolerance from the estimated gaze.
+  std::uniform_real_distribution<double> roll(0, 2 * M_PI);
+  int decisions = 0, correct = 0;
   for (int i = 0; i < 30; ++i) {
     const EyeAngles truth{horizontal(rng) * kDeg, vertical(rng) * kDeg};
     const EyeAngles estimate = eye_angles_from_displacement(displacement_of(truth, 1000 + i), fit.parameters);
     const double c = gaze_direction_in_head(truth).dot(gaze_direction_in_head(estimate));
     errors_deg.push_back(std::acos(std::clamp(c, -1.0, 1.0)) / kDeg);
+    const Eigen::Vector3d true_direction = gaze_direction_in_head(truth);
+    for (double off_deg : {2.0, 6.0, 14.0, 20.0}) {
+      const Eigen::Vector3d side =
+          Eigen::AngleAxisd(roll(rng), true_direction) * true_direction.unitOrthogonal();
+      const Eigen::Vector3d robot = 1.5 * (Eigen::AngleAxisd(off_deg * kDeg, side) * true_direction);
+      const Ray estimated{Eigen::Vector3d::Zero(), gaze_direction_in_head(estimate)};
+      ++decisions;
+      correct += is_mutual_gaze(estimated, robot, 10.0) == (off_deg < 10);
+    }
   }
+  RecordProperty("mutual_gaze_correct_share", std::to_string(double(correct) / decisions));
+  EXPECT_GE(double(correct) / decisions, 0.95);
   std::nth_element(errors_deg.begin(), errors_deg.begin() + errors_deg.size() / 2, errors_deg.end());
   const double median = errors_deg[errors_deg.size() / 2];
   RecordProperty("median_gaze_error_deg", std::to_string(median));
