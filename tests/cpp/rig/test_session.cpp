@@ -6,6 +6,7 @@
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
+#include <unistd.h>
 
 #include "rigsense/rig/session.hpp"
 #include "rigsense/rig/session_wav.hpp"
