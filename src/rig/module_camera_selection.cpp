@@ -141,7 +141,7 @@ class CameraSelectionModule final : public Module {
     for (const auto& [id, colour] : job.images) {
       cv::Mat grey, small;
       cv::cvtColor(colour, grey, cv::COLOR_BGR2GRAY);
-      const double scale = colour.cols > 400 ? 0.5 : 1.0;
+      const double scale = colour.cols > 800 ? 0.5 : 1.0;  // VGA at full size: half misses 80 px faces
       cv::resize(grey, small, cv::Size(), scale, scale, cv::INTER_AREA);
       cv::equalizeHist(small, small);
       std::vector<cv::Rect> boxes;

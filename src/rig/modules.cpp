@@ -6,6 +6,7 @@ namespace rigsense::rig {
 
 std::unique_ptr<Module> make_skeleton_module();
 std::unique_ptr<Module> make_camera_selection_module();
+std::unique_ptr<Module> make_sound_module();
 
 std::vector<std::pair<std::string, std::string>> known_modules() {
   return {
@@ -16,12 +17,16 @@ std::vector<std::pair<std::string, std::string>> known_modules() {
        "Kinect skeletons to the world frame, fused across sensors (body kernels): F2 getArmAngle, F3 "
        "getBody, "
        "F4 getBodyPose, F9 getHands, F20 identifyTrajectory (waving), F24 trackHand"},
+      {"sound",
+       "the front Kinect's 4 microphones through streaming SRP-PHAT (audio kernels): F16 getSoundDirection, "
+       "gated by the sound_level threshold"},
   };
 }
 
 std::unique_ptr<Module> make_module(const std::string& name) {
   if (name == "camera_selection") return make_camera_selection_module();
   if (name == "skeleton") return make_skeleton_module();
+  if (name == "sound") return make_sound_module();
   std::string known;
   for (const auto& [n, what] : known_modules()) known += (known.empty() ? "" : ", ") + n;
   throw InvalidArgument("modules: unknown module '" + name + "' (known: " + known + ")");

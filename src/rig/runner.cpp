@@ -401,7 +401,11 @@ struct Runner::Impl {
       seen = wake_count.load();
       const double now = monotonic_time_s();
       for (auto& w : workers) {
-        while (auto frame = w->queue().pop()) {
+        // Backpressure: a sensor far ahead of the lead waits in its own queue (under `block`,
+        // its thread waits too) instead of overflowing the matcher.
+        while (matcher->buffered(w->id()) + 4 < matcher->max_buffered()) {
+          auto frame = w->queue().pop();
+          if (!frame) break;
           if (recorder && !frame->corrupt) {
             for (const auto& s : sources) {
               if (s.id == frame->sensor_id && s.kind != "replay") recorder->add(*frame);

@@ -64,9 +64,9 @@ SourceConfig source_from(const json& j, const std::string& where, const std::str
   s.corrupt_every = j.value("corrupt_every", std::int64_t(0));
   s.clock_offset_s = j.value("clock_offset_s", 0.0);
   s.worker.queue_capacity = j.value("queue", s.worker.queue_capacity);
-  // Replay flat out must not lose a recorded frame; live sensors keep the freshest.
-  const std::string policy =
-      j.value("drop_policy", (s.kind == "replay" && !s.realtime) ? "block" : "drop_oldest");
+  // A replay never drops a recorded frame (if the pipeline falls behind, the replay slows);
+  // live sensors keep the freshest.
+  const std::string policy = j.value("drop_policy", s.kind == "replay" ? "block" : "drop_oldest");
   s.worker.drop_policy = drop_policy_from(policy, where);
   s.worker.reconnect_initial_s = j.value("reconnect_initial_s", s.worker.reconnect_initial_s);
   s.worker.reconnect_max_s = j.value("reconnect_max_s", s.worker.reconnect_max_s);
@@ -215,9 +215,9 @@ std::string runner_config_help() {
                     replay    {id: "*" (every sensor) or a sensor id, uri: "session/", realtime: true|false, speed}
                     synthetic {fps, width, height, seed, streams, duration_s, fail_after_frames, corrupt_every}
                   common: queue (capacity, default 4), drop_policy (drop_oldest | drop_newest | block;
-                  default drop_oldest, block for replay with realtime false), reconnect_initial_s,
+                  default drop_oldest, block for replay), reconnect_initial_s,
                   reconnect_max_s, max_reconnects (-1 = forever)
-  modules         ["camera_selection", "skeleton"] (see MODULES)
+  modules         ["camera_selection", "skeleton", "sound"] (the default; see MODULES)
   detection_every detection stage every N frame sets (default 10) or when tracking confidence
   tracking_confidence_min  drops below this (default 0.5); tracking stage in between
   match_tolerance_s  streams matched by capture time within this (default 0.02)

@@ -1,5 +1,6 @@
 #include "rigsense/rig/stream_matcher.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace rigsense::rig {
@@ -58,6 +59,14 @@ std::string StreamMatcher::lead() const {
   return {};
 }
 
+std::size_t StreamMatcher::buffered(const std::string& sensor) const {
+  std::size_t most = 0;
+  for (const auto& s : streams_) {
+    if (s.key.compare(0, sensor.size() + 1, sensor + "/") == 0) most = std::max(most, s.frames.size());
+  }
+  return most;
+}
+
 std::vector<FrameSet> StreamMatcher::pop_ready(double now_monotonic_s) { return pop(now_monotonic_s, true); }
 std::vector<FrameSet> StreamMatcher::flush() { return pop(0, false); }
 
@@ -69,6 +78,15 @@ std::vector<FrameSet> StreamMatcher::pop(double now_monotonic_s, bool wait) {
     if (!lead_stream || lead_stream->frames.empty()) break;
     const Buffered& lead_frame = lead_stream->frames.front();
     const double t = lead_frame.frame.capture_time_s;
+    // Frames too old to match this or any later lead frame go first, so a full buffer always
+    // holds frames at or after t - tolerance (and the runner's backpressure cannot deadlock).
+    for (auto& s : streams_) {
+      if (&s == lead_stream) continue;
+      while (!s.frames.empty() && s.frames.front().frame.capture_time_s < t - options_.tolerance_s) {
+        s.frames.pop_front();
+        ++unmatched_;
+      }
+    }
     if (wait) {
       bool waiting = false;
       for (const auto& s : streams_) {

@@ -44,6 +44,10 @@ class StreamMatcher {
   /// Every set that can still be formed, without waiting (at the end of a replay).
   std::vector<FrameSet> flush();
   std::string lead() const;
+  /// Frames buffered in the fullest stream of `sensor`: the runner stops taking that sensor's
+  /// frames while it is near max_buffered, so a source's `block` policy reaches the source.
+  std::size_t buffered(const std::string& sensor) const;
+  std::size_t max_buffered() const { return options_.max_buffered; }
   std::size_t unmatched() const { return unmatched_; }
 
  private:

@@ -113,6 +113,7 @@ int main(int argc, char** argv) {
       s.id = "*";
       s.kind = "replay";
       s.uri = replay;
+      s.worker.drop_policy = DropPolicy::block;  // a replay never drops a recorded frame
       config.sources.push_back(s);
     }
     for (auto& s : config.sources) {

@@ -1,0 +1,60 @@
+// Module 3 of report 001 Fig. 2.1 (sound direction) as wired: the front Kinect's four microphones
+// through the audio kernels' streaming SRP-PHAT (include/rigsense/audio/streaming_doa.hpp, Kinect v1
+// array geometry), one estimate per ~0.25 s with 0.1 s of cross-spectral memory. F16
+// getSoundDirection = [horizontal_deg, vertical_deg] as seen from the Kinect (the seed's frame for
+// it); the Kinect's linear array gives no elevation, so vertical is 0. State 1 only when the
+// estimate succeeded and the loudest frame is above the "sound_level" threshold (linear RMS re
+// full scale, settable over the control socket: the seed's /threshold:i port).
+#include <cmath>
+
+#include "rigsense/audio/streaming_doa.hpp"
+#include "rigsense/rig/module.hpp"
+
+namespace rigsense::rig {
+namespace {
+
+class SoundModule final : public Module {
+ public:
+  std::string name() const override { return "sound"; }
+
+  void process(const FrameSet& set, bool, ModuleContext& context) override {
+    for (const auto& [key, frame] : set.frames) {
+      if (frame.stream != StreamKind::audio || frame.corrupt || frame.audio.empty()) continue;
+      if (frame.audio.cols != 4 || frame.audio_rate_hz != 16000) continue;  // the Kinect v1 array only
+      if (sensor_.empty()) sensor_ = frame.sensor_id;  // the first Kinect with audio: the front one
+      if (frame.sensor_id != sensor_) continue;
+      if (!doa_) {
+        const auto array = audio::MicArray::kinect_v1();
+        audio::DoaOptions options;
+        const int hop = options.srp.hop_length;
+        doa_ =
+            std::make_unique<audio::StreamingDoa>(array, options, std::max(1, int(0.25 * 16000 / hop)), 0.1);
+      }
+      const cv::Mat samples = frame.audio.isContinuous() ? frame.audio : frame.audio.clone();
+      for (const auto& estimate : doa_->push(samples.ptr<float>(), std::size_t(samples.rows)))
+        last_ = estimate;
+      const double level =
+          context.thresholds.count("sound_level") ? context.thresholds.at("sound_level") : 0.01;
+      const double level_dbfs = 20 * std::log10(std::max(level, 1e-12));
+      BoardEntry entry;
+      entry.timestamp_s = set.timestamp_s;
+      entry.sensors = {sensor_};
+      entry.vector = {last_.azimuth_deg, 0.0};
+      entry.valid = last_.success && last_.rms_dbfs >= level_dbfs;
+      if (!entry.valid)
+        entry.note = last_.success ? "below the sound_level threshold" : "no direction (silence)";
+      context.board.write("getSoundDirection", entry);
+    }
+  }
+
+ private:
+  std::string sensor_;
+  std::unique_ptr<audio::StreamingDoa> doa_;
+  audio::DoaEstimate last_;
+};
+
+}  // namespace
+
+std::unique_ptr<Module> make_sound_module() { return std::make_unique<SoundModule>(); }
+
+}  // namespace rigsense::rig
