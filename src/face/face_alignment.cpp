@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <vector>
 
 namespace rigsense::face {
@@ -42,10 +43,13 @@ struct FaceAligner::Cascades {
 FaceAligner::FaceAligner(const FaceAlignmentOptions& options)
     : options_(options), cascades_(std::make_unique<Cascades>()) {
   options_.check();
-  if (!cascades_->face.load(options_.face_cascade_path)) {
+  // Checked first: OpenCV logs to stderr when asked to open a missing file; the library never prints.
+  if (!std::filesystem::is_regular_file(options_.face_cascade_path) ||
+      !cascades_->face.load(options_.face_cascade_path)) {
     throw FileError(options_.face_cascade_path + ": cannot load the face cascade (install opencv-data)");
   }
-  if (options_.crop == FaceCrop::eyes && !cascades_->eye.load(options_.eye_cascade_path)) {
+  if (options_.crop == FaceCrop::eyes && (!std::filesystem::is_regular_file(options_.eye_cascade_path) ||
+                                          !cascades_->eye.load(options_.eye_cascade_path))) {
     throw FileError(options_.eye_cascade_path + ": cannot load the eye cascade (install opencv-data)");
   }
 }
