@@ -1,8 +1,302 @@
-// rigsense._face_frontend: bindings (filled in by its module's issue).
+// rigsense._face_frontend: face detection, head pose, camera scoring and selection (issue 4).
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include <memory>
+#include <mutex>
+
 #include "module_common.hpp"
 #include "numpy_views.hpp"
+#include "rigsense/face/camera_selector.hpp"
+#include "rigsense/face/face_detector.hpp"
+#include "rigsense/face/head_pose.hpp"
+
+namespace rigsense::python {
+namespace {
+namespace py = pybind11;
+using namespace rigsense::face;
+using LandmarksRef = Eigen::Ref<const Landmarks>;
+
+geometry::Intrinsics<double> intrinsics_from(const Eigen::Matrix3d& K, const char* argument) {
+  try {
+    return geometry::Intrinsics<double>::from_matrix(K);
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument(std::string(argument) + ": " + e.what());
+  }
+}
+
+Landmarks landmarks_from(const py::object& object, const char* argument) {
+  const auto array = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(object);
+  require(bool(array) && array.ndim() == 2 && array.shape(1) == 2, argument,
+          "must be an (N, 2) array of pixels");
+  return Eigen::Map<const Landmarks>(array.data(), array.shape(0), 2);
+}
+
+py::tuple pose_tuple(const HeadPoseResult& r) {
+  return py::make_tuple(r.success, r.yaw_rad, r.pitch_rad, r.roll_rad);
+}
+
+void register_detection(py::module_ m) {
+  py::class_<FaceDetectorOptions>(m, "FaceDetectorOptions", "Options of detect_faces / FaceDetector.")
+      .def(py::init<>())
+      .def_readwrite("cascade", &FaceDetectorOptions::cascade,
+                     "file name in the opencv-data folders, or a path")
+      .def_readwrite("scale_factor", &FaceDetectorOptions::scale_factor)
+      .def_readwrite("min_neighbors", &FaceDetectorOptions::min_neighbors)
+      .def_readwrite("min_size_px", &FaceDetectorOptions::min_size_px)
+      .def_readwrite("max_size_px", &FaceDetectorOptions::max_size_px)
+      .def_readwrite("equalize_histogram", &FaceDetectorOptions::equalize_histogram)
+      .def_readwrite("max_faces", &FaceDetectorOptions::max_faces)
+      .def_readwrite("confidence_offset", &FaceDetectorOptions::confidence_offset)
+      .def_readwrite("confidence_scale", &FaceDetectorOptions::confidence_scale)
+      .def("check", &FaceDetectorOptions::check);
+
+  py::class_<FaceDetector>(m, "FaceDetector", R"doc(
+Viola-Jones boosted cascade (report 001 ref [1]) with the score of its final stage.
+
+Not thread-safe; one detector per thread.
+)doc")
+      .def(py::init<const FaceDetectorOptions&>(), py::arg("options") = FaceDetectorOptions())
+      .def_property_readonly("cascade_path", &FaceDetector::cascade_path)
+      .def(
+          "detect",
+          [](FaceDetector& self, const py::array& image) {
+            const cv::Mat view = mat_view(image, "image", {CV_8U}, {1, 3, 4});
+            std::vector<FaceDetection> faces;
+            {
+              py::gil_scoped_release release;
+              faces = self.detect(view);
+            }
+            py::list out;
+            for (const auto& f : faces)
+              out.append(py::make_tuple(f.box.x, f.box.y, f.box.width, f.box.height, f.score));
+            return out;
+          },
+          py::arg("image"), "List of (x, y, w, h, score), best score first.");
+
+  m.def(
+      "detect_faces",
+      [](const py::array& image, const std::optional<FaceDetectorOptions>& options) {
+        // One default detector per process (loading a cascade costs ~50 ms); guarded because
+        // detectMultiScale is not re-entrant.
+        static std::mutex mutex;
+        static std::unique_ptr<FaceDetector> default_detector;
+        const cv::Mat view = mat_view(image, "image", {CV_8U}, {1, 3, 4});
+        std::vector<FaceDetection> faces;
+        {
+          py::gil_scoped_release release;
+          if (options) {
+            FaceDetector detector(*options);
+            faces = detector.detect(view);
+          } else {
+            std::lock_guard<std::mutex> lock(mutex);
+            if (!default_detector) default_detector = std::make_unique<FaceDetector>();
+            faces = default_detector->detect(view);
+          }
+        }
+        py::list out;
+        for (const auto& f : faces)
+          out.append(py::make_tuple(f.box.x, f.box.y, f.box.width, f.box.height, f.score));
+        return out;
+      },
+      py::arg("image"), py::arg("options") = py::none(), R"doc(
+Faces in a grey (H, W) or BGR (H, W, 3) uint8 image.
+
+Viola-Jones cascade (report 001 §3.1, ref [1]); the score is the cascade's final-stage level
+weight (``detectMultiScale(..., outputRejectLevels=True)``).
+
+Returns
+-------
+list of (x, y, w, h, score), best score first; empty when no face (or the image is smaller
+than ``min_size_px``).
+
+Raises
+------
+ValueError
+    ``image`` empty, not uint8, or with 2 / 5+ channels.
+rigsense.FileError
+    the cascade file is missing or invalid.
+)doc");
+}
+
+void register_pose(py::module_ m) {
+  py::enum_<HeadPoseMethod>(m, "HeadPoseMethod")
+      .value("posit_refined", HeadPoseMethod::posit_refined)
+      .value("epnp_refined", HeadPoseMethod::epnp_refined)
+      .value("posit", HeadPoseMethod::posit);
+
+  py::class_<HeadPoseResult>(m, "HeadPoseResult")
+      .def_readonly("success", &HeadPoseResult::success)
+      .def_readonly("yaw_rad", &HeadPoseResult::yaw_rad)
+      .def_readonly("pitch_rad", &HeadPoseResult::pitch_rad)
+      .def_readonly("roll_rad", &HeadPoseResult::roll_rad)
+      .def_readonly("rms_residual_px", &HeadPoseResult::rms_residual_px)
+      .def_readonly("rms_residual_per_iod", &HeadPoseResult::rms_residual_per_iod)
+      .def_readonly("message", &HeadPoseResult::message)
+      .def_property_readonly(
+          "R", [](const HeadPoseResult& r) { return Eigen::Matrix3d(r.pose.R()); }, "cam_from_head rotation")
+      .def_property_readonly(
+          "t_m", [](const HeadPoseResult& r) { return Eigen::Vector3d(r.pose.t()); },
+          "cam_from_head translation, metres")
+      .def("__repr__", [](const HeadPoseResult& r) {
+        return "HeadPoseResult(success=" + std::string(r.success ? "True" : "False") +
+               ", yaw_deg=" + std::to_string(r.yaw_rad * 180 / M_PI) +
+               ", pitch_deg=" + std::to_string(r.pitch_rad * 180 / M_PI) +
+               ", roll_deg=" + std::to_string(r.roll_rad * 180 / M_PI) + ")";
+      });
+
+  m.def(
+      "face_model_points",
+      []() {
+        const auto model = FaceModel3D::fgnet_generic();
+        return py::make_tuple(model.landmark_indices, Eigen::MatrixX3d(model.points_in_head_m));
+      },
+      "(FG-NET landmark indices, (11, 3) model points in metres, head frame) of the generic face model.");
+
+  m.def(
+      "head_pose",
+      [](const py::object& landmarks, const Eigen::Matrix3d& K, HeadPoseMethod method) {
+        const Landmarks points = landmarks_from(landmarks, "landmarks");
+        const auto intrinsics = intrinsics_from(K, "K");
+        HeadPoseOptions options;
+        options.method = method;
+        return head_pose(points, intrinsics, FaceModel3D::fgnet_generic(), options);
+      },
+      py::arg("landmarks"), py::arg("K"), py::arg("method") = HeadPoseMethod::posit_refined, R"doc(
+Head pose from landmarks and the generic 3-D face model (face_model_3d.hpp).
+
+POSIT (DeMenthon and Davis 1995) or EPnP, then Levenberg-Marquardt on the reprojection error.
+Angles: R_cam_from_head = Rz(roll) Ry(yaw) Rx(pitch); yaw = asin(-R[2,0]),
+pitch = atan2(R[2,1], R[2,2]), roll = atan2(R[1,0], R[0,0]); all 0 for a face looking into the
+camera, yaw > 0 turns the nose to the image's left, pitch > 0 tilts the head down.
+
+Parameters
+----------
+landmarks : (68, 2) FG-NET landmarks or (11, 2) in the model's order, pixels
+K : (3, 3) camera matrix
+
+Returns
+-------
+HeadPoseResult (success, yaw_rad, pitch_rad, roll_rad, rms_residual_px, R, t_m)
+)doc");
+  m.def(
+      "euler_from_rotation",
+      [](const Eigen::Matrix3d& R) {
+        const auto a = euler_from_rotation(R);
+        return py::make_tuple(a.yaw_rad, a.pitch_rad, a.roll_rad);
+      },
+      py::arg("R"), "(yaw, pitch, roll) in radians of R = Rz(roll) Ry(yaw) Rx(pitch).");
+  m.def("rotation_from_euler", &rotation_from_euler, py::arg("yaw_rad"), py::arg("pitch_rad"),
+        py::arg("roll_rad"));
+}
+
+void register_selection(py::module_ m) {
+  py::class_<CameraSelectorOptions>(m, "CameraSelectorOptions")
+      .def(py::init<>())
+      .def_readwrite("switch_margin", &CameraSelectorOptions::switch_margin)
+      .def_readwrite("switch_frames", &CameraSelectorOptions::switch_frames)
+      .def_property(
+          "w_detection", [](const CameraSelectorOptions& o) { return o.score.w_detection; },
+          [](CameraSelectorOptions& o, double v) { o.score.w_detection = v; })
+      .def_property(
+          "w_yaw", [](const CameraSelectorOptions& o) { return o.score.w_yaw; },
+          [](CameraSelectorOptions& o, double v) { o.score.w_yaw = v; })
+      .def_property(
+          "w_shape", [](const CameraSelectorOptions& o) { return o.score.w_shape; },
+          [](CameraSelectorOptions& o, double v) { o.score.w_shape = v; })
+      .def_property(
+          "shape_sigma", [](const CameraSelectorOptions& o) { return o.score.shape_sigma; },
+          [](CameraSelectorOptions& o, double v) { o.score.shape_sigma = v; })
+      .def("check", &CameraSelectorOptions::check);
+
+  py::class_<CameraSelection>(m, "CameraSelection")
+      .def_readonly("id", &CameraSelection::id)
+      .def_readonly("state", &CameraSelection::state)
+      .def_readonly("score", &CameraSelection::score)
+      .def_readonly("switched", &CameraSelection::switched)
+      .def_property_readonly("scores",
+                             [](const CameraSelection& s) {
+                               std::map<int, double> out;
+                               for (const auto& [id, c] : s.scores) out[id] = c.score;
+                               return out;
+                             })
+      .def_property_readonly("yaws_rad",
+                             [](const CameraSelection& s) {
+                               std::map<int, double> out;
+                               for (const auto& [id, c] : s.scores)
+                                 if (c.face) out[id] = c.head_pose.yaw_rad;
+                               return out;
+                             })
+      .def(
+          "as_list",
+          [](const CameraSelection& s) {
+            return std::vector<int>{s.id, s.state};
+          },
+          "[id, state] as the seed's /cameraSelection/cameraID:o port");
+
+  py::class_<CameraSelector>(m, "CameraSelector", R"doc(
+Best camera by face confidence score with hysteresis (report 001 §5.1.1).
+
+score = detection^w_detection * max(cos yaw, 0)^w_yaw * exp(-(r/shape_sigma)^2)^w_shape, r the
+rms residual of a similarity fit onto the frontal template per pupil distance.
+
+Parameters
+----------
+cameras : dict {camera_id: (3, 3) K}
+options : CameraSelectorOptions
+)doc")
+      .def(py::init([](const std::map<int, Eigen::Matrix3d>& cameras,
+                       const std::optional<CameraSelectorOptions>& options) {
+             std::map<int, geometry::Intrinsics<double>> intrinsics;
+             for (const auto& [id, K] : cameras) intrinsics[id] = intrinsics_from(K, "cameras");
+             return CameraSelector(intrinsics, options.value_or(CameraSelectorOptions()));
+           }),
+           py::arg("cameras"), py::arg("options") = py::none())
+      .def(
+          "update",
+          [](CameraSelector& self, const py::dict& views) {
+            std::map<int, CameraObservation> observations;
+            for (const auto& [key, value] : views) {
+              const int id = key.cast<int>();
+              CameraObservation obs;
+              if (!value.is_none()) {
+                if (py::isinstance<py::tuple>(value)) {
+                  const auto pair = value.cast<py::tuple>();
+                  require(pair.size() == 2, "views",
+                          "a tuple value must be (landmarks, detection_confidence)");
+                  obs.landmarks = landmarks_from(pair[0], "views");
+                  obs.detection_confidence = pair[1].cast<double>();
+                } else {
+                  obs.landmarks = landmarks_from(py::reinterpret_borrow<py::object>(value), "views");
+                }
+              }
+              observations[id] = obs;
+            }
+            return self.update(observations);
+          },
+          py::arg("views"), R"doc(
+Scores one frame set and updates the selection.
+
+Parameters
+----------
+views : dict {camera_id: landmarks (N, 2) | (landmarks, detection_confidence) | None}
+    None or a missing camera means no face in that view. Images are not accepted yet (no
+    landmark detector in this module yet): detect and fit landmarks first.
+
+Returns
+-------
+CameraSelection with id, state ([id, state] via as_list(); state 0 when no camera sees a face).
+)doc")
+      .def("reset", &CameraSelector::reset);
+}
+
+}  // namespace
+}  // namespace rigsense::python
 
 PYBIND11_MODULE(_face_frontend, m) {
   rigsense::python::register_common(m);
-  m.doc() = "rigsense face_frontend compiled kernels";
+  m.doc() = "rigsense face front end: detection, head pose, camera scoring and selection";
+  rigsense::python::register_detection(m);
+  rigsense::python::register_pose(m);
+  rigsense::python::register_selection(m);
 }

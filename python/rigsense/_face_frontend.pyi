@@ -1,0 +1,83 @@
+"""Stubs of rigsense._face_frontend (issue 4): detection, head pose, camera scoring/selection."""
+from typing import Dict, List, Optional, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+class FaceDetectorOptions:
+    cascade: str
+    scale_factor: float
+    min_neighbors: int
+    min_size_px: int
+    max_size_px: int
+    equalize_histogram: bool
+    max_faces: int
+    confidence_offset: float
+    confidence_scale: float
+    def __init__(self) -> None: ...
+    def check(self) -> None: ...
+
+class FaceDetector:
+    def __init__(self, options: FaceDetectorOptions = ...) -> None: ...
+    @property
+    def cascade_path(self) -> str: ...
+    def detect(self, image: npt.NDArray[np.uint8]) -> List[Tuple[int, int, int, int, float]]: ...
+
+def detect_faces(
+    image: npt.NDArray[np.uint8], options: Optional[FaceDetectorOptions] = None
+) -> List[Tuple[int, int, int, int, float]]: ...
+
+class HeadPoseMethod:
+    posit_refined: "HeadPoseMethod"
+    epnp_refined: "HeadPoseMethod"
+    posit: "HeadPoseMethod"
+
+class HeadPoseResult:
+    success: bool
+    yaw_rad: float
+    pitch_rad: float
+    roll_rad: float
+    rms_residual_px: float
+    rms_residual_per_iod: float
+    message: str
+    @property
+    def R(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def t_m(self) -> npt.NDArray[np.float64]: ...
+
+def face_model_points() -> Tuple[List[int], npt.NDArray[np.float64]]: ...
+def head_pose(
+    landmarks: npt.ArrayLike, K: npt.ArrayLike, method: HeadPoseMethod = ...
+) -> HeadPoseResult: ...
+def euler_from_rotation(R: npt.ArrayLike) -> Tuple[float, float, float]: ...
+def rotation_from_euler(yaw_rad: float, pitch_rad: float, roll_rad: float) -> npt.NDArray[np.float64]: ...
+
+class CameraSelectorOptions:
+    switch_margin: float
+    switch_frames: int
+    w_detection: float
+    w_yaw: float
+    w_shape: float
+    shape_sigma: float
+    def __init__(self) -> None: ...
+    def check(self) -> None: ...
+
+class CameraSelection:
+    id: int
+    state: int
+    score: float
+    switched: bool
+    @property
+    def scores(self) -> Dict[int, float]: ...
+    @property
+    def yaws_rad(self) -> Dict[int, float]: ...
+    def as_list(self) -> List[int]: ...
+
+class CameraSelector:
+    def __init__(
+        self, cameras: Dict[int, npt.ArrayLike], options: Optional[CameraSelectorOptions] = None
+    ) -> None: ...
+    def update(
+        self, views: Dict[int, Union[None, npt.ArrayLike, Tuple[npt.ArrayLike, float]]]
+    ) -> CameraSelection: ...
+    def reset(self) -> None: ...
