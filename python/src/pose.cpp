@@ -1,8 +1,416 @@
-// rigsense._pose: bindings (filled in by its module's issue).
+// rigsense._pose: camera pose from 2D-3D pairs (include/rigsense/geometry/{epnp,pnp_refine,
+// pnp_resampled,pnp_robust,posit,p3p}.hpp) and rig calibration (rig_calibration.hpp).
+// Arrays come in as numpy float64 (N, 3) / (N, 2) / (3, 3); anything else raises ValueError
+// naming the argument. RigidTransform is rigsense._geometry's type.
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include <optional>
+#include <sstream>
+
 #include "module_common.hpp"
 #include "numpy_views.hpp"
+#include "rigsense/geometry/epnp.hpp"
+#include "rigsense/geometry/p3p.hpp"
+#include "rigsense/geometry/pnp_refine.hpp"
+#include "rigsense/geometry/pnp_resampled.hpp"
+#include "rigsense/geometry/pnp_robust.hpp"
+#include "rigsense/geometry/pnp_synthetic.hpp"
+#include "rigsense/geometry/posit.hpp"
+#include "rigsense/geometry/rig_calibration.hpp"
+
+namespace rigsense::python {
+namespace {
+namespace py = pybind11;
+using namespace rigsense::geometry;
+using Transform = RigidTransform<double>;
+using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+/// A C-contiguous float64 (N, cols) array (converted if needed), viewed row-major without copy.
+template <int Cols>
+struct RowsArgument {
+  using View = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Cols, Eigen::RowMajor>>;
+  DoubleArray array;
+
+  RowsArgument(const py::object& object, const char* name) {
+    if (!object.is_none()) array = DoubleArray::ensure(object);
+    require(bool(array), name, "must be a numeric array of shape (N, ", Cols, ")");
+    std::string shape;
+    for (py::ssize_t d = 0; d < array.ndim(); ++d) shape += (d ? ", " : "") + std::to_string(array.shape(d));
+    require(array.ndim() == 2 && array.shape(1) == Cols, name, "must have shape (N, ", Cols, "), got (",
+            shape, ")");
+  }
+  View rows() const { return View(array.data(), array.shape(0), Cols); }
+};
+
+Intrinsics<double> intrinsics_argument(const py::object& object, const char* name = "K") {
+  const DoubleArray array = object.is_none() ? DoubleArray() : DoubleArray::ensure(object);
+  require(bool(array) && array.ndim() == 2 && array.shape(0) == 3 && array.shape(1) == 3, name,
+          "must be a (3, 3) camera matrix");
+  const Eigen::Matrix3d K = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(array.data());
+  try {
+    return Intrinsics<double>::from_matrix(K);
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument(std::string(name) + ": " + e.what());
+  }
+}
+
+RobustLoss loss_from(const std::string& name) {
+  if (name == "squared") return RobustLoss::squared;
+  if (name == "huber") return RobustLoss::huber;
+  if (name == "cauchy") return RobustLoss::cauchy;
+  throw InvalidArgument("loss: must be 'squared', 'huber' or 'cauchy', got '" + name + "'");
+}
+
+std::string format_pose(const Pose<double>& pose) {
+  std::ostringstream out;
+  const Eigen::IOFormat f(6, 0, ", ", "; ", "", "", "[", "]");
+  out << "Pose(cam_from_world: R=" << pose.R().format(f) << ", t=" << pose.t().transpose().format(f) << ")";
+  return out.str();
+}
+
+void register_pose(py::module_ m) {
+  py::class_<Pose<double>>(m, "Pose", R"doc(
+A camera pose, ``cam_from_world``: ``x_cam = R x_world + t`` (OpenCV's solvePnP direction).
+
+Report 001 eq 5-3 ``P = R P' + t`` is the inverse, ``world_from_cam``.
+)doc")
+      .def(py::init([](const Transform& cam_from_world) { return Pose<double>{cam_from_world}; }),
+           py::arg("cam_from_world"))
+      .def_property_readonly("R", &Pose<double>::R, "(3, 3) rotation of cam_from_world")
+      .def_property_readonly("t", &Pose<double>::t, "(3,) translation of cam_from_world, metres")
+      .def_readonly("cam_from_world", &Pose<double>::cam_from_world)
+      .def_property_readonly("world_from_cam", &Pose<double>::world_from_cam)
+      .def_property_readonly("centre_in_world", &Pose<double>::centre_in_world, "camera centre -R^T t")
+      .def("__repr__", &format_pose);
+
+  py::class_<PoseResult<double>>(m, "PoseResult", R"doc(
+What every pose estimator returns. ``success`` False (see ``message``) means: do not use ``pose``.
+
+``inlier_mask`` (N,) bool, ``reprojection_errors_px`` (N,) float64 (inf behind the camera),
+``iterations`` (loops / hypotheses / LM steps / POSIT rounds), ``num_inliers``,
+``rms_inlier_error_px``.
+)doc")
+      .def_readonly("success", &PoseResult<double>::success)
+      .def_readonly("pose", &PoseResult<double>::pose)
+      .def_readonly("inlier_mask", &PoseResult<double>::inlier_mask)
+      .def_readonly("reprojection_errors_px", &PoseResult<double>::reprojection_errors_px)
+      .def_readonly("num_inliers", &PoseResult<double>::num_inliers)
+      .def_readonly("iterations", &PoseResult<double>::iterations)
+      .def_readonly("rms_inlier_error_px", &PoseResult<double>::rms_inlier_error_px)
+      .def_readonly("message", &PoseResult<double>::message)
+      .def("__bool__", [](const PoseResult<double>& r) { return r.success; })
+      .def("__repr__", [](const PoseResult<double>& r) {
+        std::ostringstream out;
+        out << "PoseResult(success=" << (r.success ? "True" : "False") << ", inliers=" << r.num_inliers << "/"
+            << r.inlier_mask.size() << ", iterations=" << r.iterations << ", " << format_pose(r.pose);
+        if (!r.message.empty()) out << ", message='" << r.message << "'";
+        out << ")";
+        return out.str();
+      });
+
+  py::class_<RobustPnPOptions>(m, "RobustPnPOptions", R"doc(
+Options of solve_pnp_robust (LO-MSAC over P3P samples). Fields: threshold_px (8), confidence
+(0.9999), min_iterations (10), max_iterations (10000), min_inliers (6), seed (0),
+local_optimisation (True), local_refinement_iterations (5), refinement_max_iterations (50).
+)doc")
+      .def(py::init<>())
+      .def_readwrite("threshold_px", &RobustPnPOptions::threshold_px)
+      .def_readwrite("confidence", &RobustPnPOptions::confidence)
+      .def_readwrite("min_iterations", &RobustPnPOptions::min_iterations)
+      .def_readwrite("max_iterations", &RobustPnPOptions::max_iterations)
+      .def_readwrite("min_inliers", &RobustPnPOptions::min_inliers)
+      .def_readwrite("seed", &RobustPnPOptions::seed)
+      .def_readwrite("local_optimisation", &RobustPnPOptions::local_optimisation)
+      .def_readwrite("local_refinement_iterations", &RobustPnPOptions::local_refinement_iterations)
+      .def_property(
+          "refinement_max_iterations", [](const RobustPnPOptions& o) { return o.refinement.max_iterations; },
+          [](RobustPnPOptions& o, int value) { o.refinement.max_iterations = value; })
+      .def("check", &RobustPnPOptions::check, "Raises ValueError naming the bad field.");
+
+  m.def(
+      "epnp",
+      [](const py::object& points_world, const py::object& pixels, const py::object& K, bool gauss_newton) {
+        const RowsArgument<3> points(points_world, "points_world");
+        const RowsArgument<2> image(pixels, "pixels");
+        const Intrinsics<double> intrinsics = intrinsics_argument(K);
+        EPnPOptions options;
+        options.gauss_newton = gauss_newton;
+        PoseResult<double> result;
+        {
+          py::gil_scoped_release release;
+          result = epnp<double>(points.rows(), image.rows(), intrinsics, options);
+        }
+        require(result.success, "points_world", result.message);
+        return result.pose;
+      },
+      py::arg("points_world"), py::arg("pixels"), py::arg("K"), py::arg("gauss_newton") = true, R"doc(
+EPnP (Lepetit, Moreno-Noguer, Fua 2009): cam_from_world from n >= 4 pairs, non-planar or planar.
+
+Each point is X_i = sum_j alpha_ij c_j (4 control points, 3 when planar); the camera-frame
+control points are sum_k beta_k v_k over the null space of M^T M (eqs 7-8), the betas fixed by
+the control-point distances (eqs 9-13) for N = 1..4 and polished by Gauss-Newton (§3.4).
+
+Parameters
+----------
+points_world : (N, 3) float64, metres
+pixels : (N, 2) float64, undistorted pixels (u, v)
+K : (3, 3) camera matrix
+gauss_newton : polish the betas (default True)
+
+Returns
+-------
+Pose. Raises ValueError for bad shapes, NaN, fewer than 4 pairs, collinear or coincident
+points, or when no pose puts every point in front of the camera.
+)doc");
+
+  m.def(
+      "refine_pose",
+      [](const Pose<double>& initial, const py::object& points_world, const py::object& pixels,
+         const py::object& K, const std::string& loss, double loss_scale_px, int max_iterations,
+         std::optional<PnPMask> mask) {
+        const RowsArgument<3> points(points_world, "points_world");
+        const RowsArgument<2> image(pixels, "pixels");
+        const Intrinsics<double> intrinsics = intrinsics_argument(K);
+        PoseRefinementOptions options;
+        options.loss = loss_from(loss);
+        options.loss_scale_px = loss_scale_px;
+        options.max_iterations = max_iterations;
+        py::gil_scoped_release release;
+        return refine_pose<double>(initial, points.rows(), image.rows(), intrinsics, options,
+                                   mask.value_or(PnPMask()));
+      },
+      py::arg("pose"), py::arg("points_world"), py::arg("pixels"), py::arg("K"), py::arg("loss") = "squared",
+      py::arg("loss_scale_px") = 2.0, py::arg("max_iterations") = 50, py::arg("mask") = py::none(), R"doc(
+Levenberg-Marquardt on the pixel reprojection error, min sum_i rho(|pi(K(R X_i + t)) - u_i|):
+the maximum-likelihood pose under Gaussian pixel noise (what OpenCV's ITERATIVE minimises).
+
+Parameters
+----------
+pose : the starting Pose (e.g. from epnp or posit)
+loss : 'squared', 'huber' or 'cauchy' (scale loss_scale_px)
+mask : optional (N,) bool, the pairs to use
+
+Returns
+-------
+PoseResult (iterations = LM steps).
+)doc");
+
+  m.def(
+      "solve_pnp_resampled",
+      [](const py::object& points_world, const py::object& pixels, const py::object& K, double threshold_px,
+         uint64_t seed, double max_outlier_fraction, double subset_fraction, int max_loops) {
+        const RowsArgument<3> points(points_world, "points_world");
+        const RowsArgument<2> image(pixels, "pixels");
+        const Intrinsics<double> intrinsics = intrinsics_argument(K);
+        ResampledPnPOptions options;
+        options.threshold_px = threshold_px;
+        options.seed = seed;
+        options.max_outlier_fraction = max_outlier_fraction;
+        options.subset_fraction = subset_fraction;
+        options.max_loops = max_loops;
+        py::gil_scoped_release release;
+        return solve_pnp_resampled<double>(points.rows(), image.rows(), intrinsics, options);
+      },
+      py::arg("points_world"), py::arg("pixels"), py::arg("K"), py::arg("threshold_px") = 8.0,
+      py::arg("seed") = 0, py::arg("max_outlier_fraction") = 0.4, py::arg("subset_fraction") = 0.6,
+      py::arg("max_loops") = 100, R"doc(
+EPnP with resampling as reports 001 §5.2.1 / 000 §2.2.2 describe it: EPnP on all pairs, count
+pairs reprojecting worse than threshold_px; while they exceed max_outlier_fraction (40 %) of
+all pairs, EPnP again on a random subset_fraction (60 %) of them, up to max_loops.
+
+It almost never finds a clean subset at 30-50 % outliers (docs/pose.md has the measured
+rates); use solve_pnp_robust. success is False when the loop limit ended it.
+
+Returns
+-------
+PoseResult (iterations = loops).
+)doc");
+
+  m.def(
+      "solve_pnp_robust",
+      [](const py::object& points_world, const py::object& pixels, const py::object& K,
+         std::optional<double> threshold_px, std::optional<uint64_t> seed,
+         std::optional<RobustPnPOptions> options) {
+        const RowsArgument<3> points(points_world, "points_world");
+        const RowsArgument<2> image(pixels, "pixels");
+        const Intrinsics<double> intrinsics = intrinsics_argument(K);
+        RobustPnPOptions chosen = options.value_or(RobustPnPOptions{});
+        if (threshold_px) chosen.threshold_px = *threshold_px;
+        if (seed) chosen.seed = *seed;
+        py::gil_scoped_release release;
+        return solve_pnp_robust<double>(points.rows(), image.rows(), intrinsics, chosen);
+      },
+      py::arg("points_world"), py::arg("pixels"), py::arg("K"), py::arg("threshold_px") = py::none(),
+      py::arg("seed") = py::none(), py::arg("options") = py::none(), R"doc(
+Robust PnP: LO-MSAC over P3P minimal samples, score sum_i min(e_i^2, tau^2), adaptive
+hypothesis count k = log(1 - confidence) / log(1 - w^3), local optimisation (EPnP + LM on the
+inliers) of each new best, then LM refinement on the final inliers. Seeded.
+
+Parameters
+----------
+threshold_px : inlier threshold tau (default 8; overrides options.threshold_px when given)
+seed : random seed (default 0; overrides options.seed when given)
+options : RobustPnPOptions
+
+Returns
+-------
+PoseResult with pose, inlier_mask (N,) bool, iterations (hypotheses drawn), success.
+)doc");
+
+  m.def(
+      "posit",
+      [](const py::object& points_model, const py::object& pixels, const py::object& K, int max_iterations,
+         double epsilon_tolerance, int reference_index) {
+        const RowsArgument<3> points(points_model, "points_model");
+        const RowsArgument<2> image(pixels, "pixels");
+        const Intrinsics<double> intrinsics = intrinsics_argument(K);
+        PositOptions options;
+        options.max_iterations = max_iterations;
+        options.epsilon_tolerance = epsilon_tolerance;
+        options.reference_index = reference_index;
+        py::gil_scoped_release release;
+        return posit<double>(points.rows(), image.rows(), intrinsics, options);
+      },
+      py::arg("points_model"), py::arg("pixels"), py::arg("K"), py::arg("max_iterations") = 100,
+      py::arg("epsilon_tolerance") = 1e-8, py::arg("reference_index") = 0, R"doc(
+POSIT (DeMenthon and Davis 1995) for head pose from landmarks and a 3-D face model
+(report 001 §3.1). With B = pinv([M_i - M_0]) iterate I = B(x_i(1+eps_i) - x_0),
+J = B(y_i(1+eps_i) - y_0), k = i x j, Z_0 = 1/sqrt(|I||J|), eps_i = (M_i - M_0).k / Z_0.
+
+Parameters
+----------
+points_model : (N, 3) non-coplanar model points, N >= 4 (metres)
+pixels : (N, 2) their pixels
+K : (3, 3)
+
+Returns
+-------
+PoseResult (cam_from_model; iterations = POSIT rounds). Refine with refine_pose for the ML pose.
+)doc");
+
+  m.def(
+      "p3p",
+      [](const Eigen::Matrix3d& points_world, const Eigen::Matrix3d& bearings) {
+        std::array<Eigen::Vector3d, 3> X, f;
+        for (int i = 0; i < 3; ++i) {
+          X[i] = points_world.row(i).transpose();
+          f[i] = bearings.row(i).transpose();
+        }
+        std::array<Transform, 4> poses;
+        const int count = p3p<double>(X, f, poses);
+        return std::vector<Transform>(poses.begin(), poses.begin() + count);
+      },
+      py::arg("points_world"), py::arg("bearings"),
+      "Up to four cam_from_world poses from 3 points (3, 3) and their bearing rays (3, 3) (Grunert).");
+
+  m.def(
+      "calibrate_rig",
+      [](const Rig& rig, const py::array& depth, const py::object& pairs, const std::string& kinect_id,
+         const std::string& method, double threshold_px, uint64_t seed, int depth_window_px) {
+        std::vector<MarkedPair> marked;
+        if (py::isinstance<py::str>(pairs)) {
+          marked = load_marked_pairs(pairs.cast<std::string>());
+        } else {
+          for (const py::handle row : pairs) {
+            const auto fields = row.cast<py::sequence>();
+            require(fields.size() == 5, "pairs",
+                    "rows must be (camera_id, camera_u, camera_v, kinect_u, kinect_v)");
+            marked.push_back({fields[0].cast<std::string>(),
+                              {fields[1].cast<double>(), fields[2].cast<double>()},
+                              {fields[3].cast<double>(), fields[4].cast<double>()}});
+          }
+        }
+        const cv::Mat depth_view = mat_view(depth, "depth", {CV_16U, CV_32F}, {1});
+        RigCalibrationOptions options;
+        options.kinect_id = kinect_id;
+        if (method == "robust")
+          options.method = PoseMethod::robust;
+        else if (method == "resampled")
+          options.method = PoseMethod::resampled;
+        else if (method == "epnp")
+          options.method = PoseMethod::epnp;
+        else
+          throw InvalidArgument("method: must be 'robust', 'resampled' or 'epnp', got '" + method + "'");
+        options.robust.threshold_px = options.resampled.threshold_px = threshold_px;
+        options.robust.seed = options.resampled.seed = seed;
+        options.depth_window_px = depth_window_px;
+        RigCalibrationResult result;
+        {
+          py::gil_scoped_release release;
+          result = calibrate_rig(rig, depth_view, marked, options);
+        }
+        py::list cameras;
+        for (const CameraCalibration& camera : result.cameras) {
+          py::dict entry;
+          entry["camera_id"] = camera.camera_id;
+          entry["success"] = camera.success;
+          entry["message"] = camera.message;
+          entry["estimate"] = camera.estimate;
+          entry["kinect_from_cam"] = camera.kinect_from_cam;
+          Eigen::VectorXd errors(camera.pairs.size());
+          PnPMask inliers(camera.pairs.size()), has_depth(camera.pairs.size());
+          for (size_t k = 0; k < camera.pairs.size(); ++k) {
+            errors(k) = camera.pairs[k].reprojection_error_px;
+            inliers(k) = camera.pairs[k].inlier;
+            has_depth(k) = camera.pairs[k].has_depth;
+          }
+          entry["reprojection_errors_px"] = errors;
+          entry["inlier_mask"] = inliers;
+          entry["has_depth"] = has_depth;
+          cameras.append(entry);
+        }
+        return py::make_tuple(result.rig, cameras, pair_report_csv(result));
+      },
+      py::arg("rig"), py::arg("depth"), py::arg("pairs"), py::arg("kinect_id") = "kinect0",
+      py::arg("method") = "robust", py::arg("threshold_px") = 8.0, py::arg("seed") = 0,
+      py::arg("depth_window_px") = 2, R"doc(
+Every camera's pose relative to the Kinect from marked pairs (report 001 §5.2): Kinect depth ->
+colour grid, marked Kinect pixels back-projected (eq 5-2), camera pose by robust PnP (or the
+reports' 'resampled' EPnP, or plain 'epnp'); the camera's world_from_sensor becomes world_from_cam.
+
+Parameters
+----------
+rig : Rig (load_rig); its intrinsics of the cameras and the Kinect are used
+depth : (H, W) uint16 raw or float32 metres, the Kinect depth (its depth grid if the rig has a
+    depth camera, else already registered to colour)
+pairs : path of the CSV (camera_id,camera_u,camera_v,kinect_u,kinect_v) or a list of such rows
+
+Returns
+-------
+(rig, cameras, report_csv): the updated Rig (save with save_rig), one dict per camera
+(camera_id, success, message, estimate, kinect_from_cam, reprojection_errors_px, inlier_mask,
+has_depth), and the per-pair CSV text.
+)doc");
+
+  m.def(
+      "synthetic_pnp",
+      [](int num_points, double noise_sigma_px, double outlier_fraction, bool planar, uint64_t seed) {
+        SyntheticPnPOptions options;
+        options.num_points = num_points;
+        options.noise_sigma_px = noise_sigma_px;
+        options.outlier_fraction = outlier_fraction;
+        options.planar = planar;
+        const SyntheticPnP problem = make_synthetic_pnp(options, seed);
+        py::dict out;
+        out["points_world"] = problem.points_world;
+        out["pixels"] = problem.pixels;
+        out["K"] = problem.intrinsics.matrix();
+        out["cam_from_world"] = problem.cam_from_world;
+        out["is_outlier"] = problem.is_outlier;
+        return out;
+      },
+      py::arg("num_points") = 20, py::arg("noise_sigma_px") = 0.0, py::arg("outlier_fraction") = 0.0,
+      py::arg("planar") = false, py::arg("seed") = 0,
+      "The standard synthetic PnP protocol (f = 800, 640x480, points in [-2,2]^2 x [4,8] m): a dict with "
+      "points_world, pixels, K, cam_from_world, is_outlier.");
+}
+
+}  // namespace
+}  // namespace rigsense::python
 
 PYBIND11_MODULE(_pose, m) {
   rigsense::python::register_common(m);
-  m.doc() = "rigsense pose compiled kernels";
+  m.doc() = "rigsense pose compiled kernels (use rigsense.geometry)";
+  rigsense::python::register_pose(m);
 }

@@ -1,0 +1,64 @@
+"""Type stubs of rigsense._pose (re-exported by rigsense.geometry). See docs/pose.md."""
+from typing import Any, Dict, List, Optional
+
+import numpy as np
+import numpy.typing as npt
+
+from ._geometry import RigidTransform
+
+FloatArray = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
+
+class Pose:
+    """cam_from_world: x_cam = R x_world + t."""
+    def __init__(self, cam_from_world: RigidTransform) -> None: ...
+    @property
+    def R(self) -> FloatArray: ...
+    @property
+    def t(self) -> FloatArray: ...
+    @property
+    def cam_from_world(self) -> RigidTransform: ...
+    @property
+    def world_from_cam(self) -> RigidTransform: ...
+    @property
+    def centre_in_world(self) -> FloatArray: ...
+
+class PoseResult:
+    success: bool
+    pose: Pose
+    inlier_mask: BoolArray
+    reprojection_errors_px: FloatArray
+    num_inliers: int
+    iterations: int
+    rms_inlier_error_px: float
+    message: str
+    def __bool__(self) -> bool: ...
+
+class RobustPnPOptions:
+    threshold_px: float
+    confidence: float
+    min_iterations: int
+    max_iterations: int
+    min_inliers: int
+    seed: int
+    local_optimisation: bool
+    local_refinement_iterations: int
+    refinement_max_iterations: int
+    def __init__(self) -> None: ...
+    def check(self) -> None: ...
+
+def epnp(points_world: npt.ArrayLike, pixels: npt.ArrayLike, K: npt.ArrayLike, gauss_newton: bool = ...) -> Pose: ...
+def refine_pose(pose: Pose, points_world: npt.ArrayLike, pixels: npt.ArrayLike, K: npt.ArrayLike,
+                loss: str = ..., loss_scale_px: float = ..., max_iterations: int = ...,
+                mask: Optional[npt.ArrayLike] = ...) -> PoseResult: ...
+def solve_pnp_resampled(points_world: npt.ArrayLike, pixels: npt.ArrayLike, K: npt.ArrayLike,
+                        threshold_px: float = ..., seed: int = ..., max_outlier_fraction: float = ...,
+                        subset_fraction: float = ..., max_loops: int = ...) -> PoseResult: ...
+def solve_pnp_robust(points_world: npt.ArrayLike, pixels: npt.ArrayLike, K: npt.ArrayLike,
+                     threshold_px: Optional[float] = ..., seed: Optional[int] = ...,
+                     options: Optional[RobustPnPOptions] = ...) -> PoseResult: ...
+def posit(points_model: npt.ArrayLike, pixels: npt.ArrayLike, K: npt.ArrayLike, max_iterations: int = ...,
+          epsilon_tolerance: float = ..., reference_index: int = ...) -> PoseResult: ...
+def p3p(points_world: npt.ArrayLike, bearings: npt.ArrayLike) -> List[RigidTransform]: ...
+def synthetic_pnp(num_points: int = ..., noise_sigma_px: float = ..., outlier_fraction: float = ...,
+                  planar: bool = ..., seed: int = ...) -> Dict[str, Any]: ...
