@@ -7,7 +7,7 @@
 //             similarity (s, Q, b) from the landmarks u_i onto the frontal template f_i; Umeyama 1991)
 //   shape   = exp(-(r / shape_sigma)^2)
 //   frontal = max(cos(yaw), 0)                                         (yaw from head_pose.hpp)
-//   score   = detection^w_detection * frontal^w_yaw * shape^w_shape    in [0, 1].
+//   score   = detection^w_detection * frontal^w_yaw * shape^w_shape    in [0, 1] (0.5, 1, 0.05).
 // The frontal template is the model's (x, y): the face model seen straight on, orthographically.
 // A weighted geometric mean: any factor at 0 (no face, face turned away) makes the score 0.
 #include <Eigen/Dense>
@@ -21,7 +21,7 @@ namespace rigsense::face {
 struct CameraScoreOptions {
   double w_detection = 0.5;
   double w_yaw = 1.0;
-  double w_shape = 0.25;
+  double w_shape = 0.05;      // small: the shape residual also grows with pitch, which |yaw| ignores
   double shape_sigma = 0.15;  ///< residual per pupil distance at which shape = 1/e
   HeadPoseOptions head_pose{};
   void check() const {
