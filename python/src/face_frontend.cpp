@@ -32,10 +32,6 @@ Landmarks landmarks_from(const py::object& object, const char* argument) {
   return Eigen::Map<const Landmarks>(array.data(), array.shape(0), 2);
 }
 
-py::tuple pose_tuple(const HeadPoseResult& r) {
-  return py::make_tuple(r.success, r.yaw_rad, r.pitch_rad, r.roll_rad);
-}
-
 void register_detection(py::module_ m) {
   py::class_<FaceDetectorOptions>(m, "FaceDetectorOptions", "Options of detect_faces / FaceDetector.")
       .def(py::init<>())
