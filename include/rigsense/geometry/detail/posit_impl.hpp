@@ -46,7 +46,7 @@ PoseResult<Scalar> posit(const PointsRef<Scalar>& points_model, const PixelsRef<
   const Eigen::Matrix<Scalar, 3, Eigen::Dynamic> B = AtA.ldlt().solve(A.transpose());  // object matrix
 
   VectorX eps = VectorX::Zero(n - 1);
-  Vector3 i_row, j_row, k_row;
+  Vector3 i_row = Vector3::Zero(), j_row = Vector3::Zero(), k_row = Vector3::Zero();
   Scalar Z0 = 0;
   bool converged = false;
   for (int iteration = 1; iteration <= options.max_iterations; ++iteration) {
