@@ -1,0 +1,32 @@
+#pragma once
+// The FG-NET images + .pts of a subject range, with the face detector's box on each.
+#include <opencv2/core.hpp>
+
+#include <string>
+#include <vector>
+
+#include "rigsense/face/face_detector.hpp"
+#include "rigsense/face/landmarks.hpp"
+
+namespace rigsense::apps {
+
+struct LabelledImage {
+  std::string name;  ///< file stem, e.g. 001A02
+  cv::Mat grey;      ///< CV_8UC1
+  face::Landmarks truth;
+  bool detected = false;       ///< the detector found a face
+  cv::Rect box;                ///< its best-scoring face (when detected): what evaluation uses
+  bool has_pupil_box = false;  ///< some detected face holds both true pupils
+  cv::Rect pupil_box;          ///< the best-scoring such face: what training uses
+};
+
+/// "001-050" or "7" -> [first, last]; throws InvalidArgument otherwise.
+std::pair<int, int> parse_subject_range(const std::string& text);
+
+/// Images `images_dir`/SSS*.jpg (SSS in range) with points `points_dir`/<stem>.pts, sorted by name,
+/// each run through `detector`. Every `stride`-th image only (1: all).
+std::vector<LabelledImage> load_fgnet(const std::string& images_dir, const std::string& points_dir,
+                                      std::pair<int, int> subjects, face::FaceDetector& detector,
+                                      int stride = 1);
+
+}  // namespace rigsense::apps

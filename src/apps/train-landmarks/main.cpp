@@ -1,0 +1,151 @@
+// rigsense-train-landmarks: learns an SDM landmark model (landmark_detector.hpp) from FG-NET style
+// images + 68-point .pts files, or evaluates one (--evaluate) against the mean-shape baseline.
+//
+//   rigsense-train-landmarks --subjects 001-050 --out models/landmarks/sdm_fgnet.rsm
+//       [--data DIR (images/ and points/ under it; default <data>/landmarks/fgnet)]
+//       [--cells 8,7,6,5] [--dims 24] [--ridge 0.02] [--perturbations 10] [--seed 4]
+//   rigsense-train-landmarks --evaluate --model M.rsm --subjects 051-066 [--per-image out.csv]
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "evaluate.hpp"
+#include "fgnet_set.hpp"
+#include "rigsense/face/landmark_detector.hpp"
+
+namespace {
+using namespace rigsense;
+
+void usage() {
+  std::fprintf(
+      stderr,
+      "usage: rigsense-train-landmarks --subjects 001-050 --out MODEL [--data DIR] [--cells 8,7,6,5]\n"
+      "           [--dims 24] [--ridge 0.02] [--perturbations 10] [--seed 4] [--stride 1]\n"
+      "       rigsense-train-landmarks --evaluate --model MODEL --subjects 051-066 [--data DIR]\n"
+      "           [--per-image OUT.csv]\n"
+      "DIR holds images/*.jpg and points/*.pts (default: the FG-NET set under the data folder)\n");
+}
+
+std::vector<int> parse_ints(const std::string& text) {
+  std::vector<int> out;
+  size_t start = 0;
+  while (start <= text.size()) {
+    const size_t comma = text.find(',', start);
+    out.push_back(std::atoi(text.substr(start, comma - start).c_str()));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+std::string command_line(int argc, char** argv) {
+  std::string text = "rigsense-train-landmarks";
+  for (int i = 1; i < argc; ++i) text += std::string(" ") + argv[i];
+  return text;
+}
+
+int train(const std::vector<apps::LabelledImage>& images, const face::SdmTrainingOptions& options,
+          const std::string& out_path, const std::string& provenance) {
+  std::vector<face::SdmTrainingSample> samples;
+  for (const auto& image : images) {
+    if (image.has_pupil_box) samples.push_back({image.grey, image.truth, image.pupil_box});
+  }
+  std::printf(
+      "training on %zu of %zu images (the others: no detected face holding both pupils), %d "
+      "initialisations each\n",
+      samples.size(), images.size(), options.perturbations);
+  const auto start = std::chrono::steady_clock::now();
+  face::SdmTrainingReport report;
+  face::SdmModel model = face::train_sdm(samples, options, &report);
+  model.provenance = provenance;
+  std::printf("trained %zu stages in %.1f s; mean training NME per stage:", model.stages.size(),
+              seconds_since(start));
+  for (double nme : report.mean_nme) std::printf(" %.4f", nme);
+  std::printf("\n");
+  face::SdmLandmarkDetector(model).save(out_path);
+  std::printf("wrote %s\n", out_path.c_str());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string data_dir = std::string(RIGSENSE_DEFAULT_DATA_DIR) + "/landmarks/fgnet";
+  if (const char* env = std::getenv("RIGSENSE_DATA"); env && *env)
+    data_dir = std::string(env) + "/landmarks/fgnet";
+  std::string subjects = "001-050", out_path, model_path, per_image_path;
+  bool evaluate = false;
+  int stride = 1;
+  face::SdmTrainingOptions options;
+  for (int i = 1; i < argc; ++i) {
+    const std::string flag = argv[i];
+    if (flag == "-h" || flag == "--help") {
+      usage();
+      return 0;
+    }
+    if (flag == "--evaluate") {
+      evaluate = true;
+      continue;
+    }
+    if (i + 1 >= argc) {
+      std::fprintf(stderr, "rigsense-train-landmarks: %s needs a value\n", flag.c_str());
+      usage();
+      return 2;
+    }
+    const std::string value = argv[++i];
+    if (flag == "--data")
+      data_dir = value;
+    else if (flag == "--subjects")
+      subjects = value;
+    else if (flag == "--out")
+      out_path = value;
+    else if (flag == "--model")
+      model_path = value;
+    else if (flag == "--per-image")
+      per_image_path = value;
+    else if (flag == "--cells")
+      options.cell_px = parse_ints(value);
+    else if (flag == "--dims")
+      options.descriptor_dims = std::atoi(value.c_str());
+    else if (flag == "--ridge")
+      options.ridge = std::atof(value.c_str());
+    else if (flag == "--perturbations")
+      options.perturbations = std::atoi(value.c_str());
+    else if (flag == "--seed")
+      options.seed = unsigned(std::atol(value.c_str()));
+    else if (flag == "--stride")
+      stride = std::atoi(value.c_str());
+    else {
+      std::fprintf(stderr, "rigsense-train-landmarks: unknown flag %s\n", flag.c_str());
+      usage();
+      return 2;
+    }
+  }
+  try {
+    if (evaluate ? model_path.empty() : out_path.empty()) {
+      usage();
+      return 2;
+    }
+    const auto start = std::chrono::steady_clock::now();
+    face::FaceDetector detector;
+    const auto images = apps::load_fgnet(data_dir + "/images", data_dir + "/points",
+                                         apps::parse_subject_range(subjects), detector, stride);
+    std::printf("loaded %zu images of subjects %s from %s in %.1f s\n", images.size(), subjects.c_str(),
+                data_dir.c_str(), seconds_since(start));
+    if (evaluate) {
+      const auto detector_model = face::SdmLandmarkDetector::load(model_path);
+      return apps::evaluate_landmarks(images, detector_model, per_image_path);
+    }
+    return train(
+        images, options, out_path,
+        "SDM trained on FG-NET subjects " + subjects + " (" + data_dir + "); " + command_line(argc, argv));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "rigsense-train-landmarks: %s\n", e.what());
+    return 1;
+  }
+}
