@@ -1,5 +1,5 @@
-"""Stubs of rigsense._face_frontend (issue 4): detection, head pose, camera scoring/selection."""
-from typing import Dict, List, Optional, Tuple, Union
+"""Stubs of rigsense._face_frontend (issue 4): detection, landmarks, head pose, camera scoring/selection."""
+from typing import Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -26,6 +26,25 @@ class FaceDetector:
 def detect_faces(
     image: npt.NDArray[np.uint8], options: Optional[FaceDetectorOptions] = None
 ) -> List[Tuple[int, int, int, int, float]]: ...
+
+Box = Sequence[float]  # (x, y, w, h) pixels
+
+class LandmarkDetector:
+    """68 FG-NET landmarks from an image and a face box (SDM, or a wrapped callable)."""
+    @staticmethod
+    def default() -> "LandmarkDetector": ...
+    @staticmethod
+    def load(path: str) -> "LandmarkDetector": ...
+    @staticmethod
+    def from_function(
+        function: Callable[[npt.NDArray[np.uint8], Tuple[int, int, int, int]], npt.ArrayLike]
+    ) -> "LandmarkDetector": ...
+    @property
+    def path(self) -> str: ...
+    @property
+    def num_stages(self) -> int: ...
+    def fit(self, image: npt.NDArray[np.uint8], box: Box) -> npt.NDArray[np.float64]: ...
+    def initial_shape(self, box: Box) -> npt.NDArray[np.float64]: ...
 
 class HeadPoseMethod:
     posit_refined: "HeadPoseMethod"

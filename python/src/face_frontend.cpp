@@ -2,6 +2,8 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include <cstdlib>
+#include <filesystem>
 #include <memory>
 #include <mutex>
 
@@ -10,6 +12,7 @@
 #include "rigsense/face/camera_selector.hpp"
 #include "rigsense/face/face_detector.hpp"
 #include "rigsense/face/head_pose.hpp"
+#include "rigsense/face/landmark_detector.hpp"
 
 namespace rigsense::python {
 namespace {
@@ -113,6 +116,112 @@ ValueError
 rigsense.FileError
     the cascade file is missing or invalid.
 )doc");
+}
+
+/// Python's LandmarkDetector: the committed SDM model, a loaded one, or a wrapped callable.
+struct PyLandmarkDetector {
+  std::shared_ptr<const LandmarkDetector> impl;
+  std::shared_ptr<const SdmLandmarkDetector> sdm;  // null for a wrapped callable
+  std::string path;
+};
+
+PyLandmarkDetector load_sdm(const std::string& path) {
+  auto sdm = std::make_shared<const SdmLandmarkDetector>(SdmLandmarkDetector::load(path));
+  return {sdm, sdm, path};
+}
+
+/// $RIGSENSE_LANDMARK_MODEL, else the model installed beside the package
+/// (rigsense/models/landmarks/), else the source tree's models/landmarks/ (C++ default).
+std::string default_model_path() {
+  namespace fs = std::filesystem;
+  const char* env = std::getenv("RIGSENSE_LANDMARK_MODEL");
+  if (!(env && *env)) {
+    const auto package = py::module_::import("rigsense").attr("__file__").cast<std::string>();
+    const fs::path beside = fs::path(package).parent_path() / "models" / "landmarks" / "sdm_fgnet.rsm";
+    if (fs::is_regular_file(beside)) return beside.string();
+  }
+  return default_landmark_model_path();
+}
+
+cv::Rect box_from(const py::sequence& box) {
+  require(py::len(box) == 4, "box", "must be (x, y, w, h), got ", py::len(box), " values");
+  const double x = box[0].cast<double>(), y = box[1].cast<double>();
+  const double w = box[2].cast<double>(), h = box[3].cast<double>();
+  require(std::isfinite(x) && std::isfinite(y) && std::isfinite(w) && std::isfinite(h), "box",
+          "must be finite");
+  require(w >= 1 && h >= 1, "box", "is empty (w = ", w, ", h = ", h, ")");
+  return cv::Rect(int(std::lround(x)), int(std::lround(y)), int(std::lround(w)), int(std::lround(h)));
+}
+
+void register_landmarks(py::module_ m) {
+  py::class_<PyLandmarkDetector>(m, "LandmarkDetector", R"doc(
+68 facial landmarks (FG-NET order, landmarks.hpp) from an image and a face box.
+
+SDM (Xiong and De la Torre, CVPR 2013; report 001 ref [3]): x_{k+1} = x_k + R_k phi(x_k) + b_k
+from the mean shape in the box, phi = SIFT-like descriptors at the current points in a
+similarity-normalised frame. ``default()`` loads the committed model (FG-NET subjects 001-050);
+``from_function`` plugs in landmarks from elsewhere. Thread-safe: fit keeps no state.
+)doc")
+      .def_static(
+          "default", [] { return load_sdm(default_model_path()); },
+          "The committed model: $RIGSENSE_LANDMARK_MODEL, else models/landmarks/sdm_fgnet.rsm.")
+      .def_static("load", &load_sdm, py::arg("path"),
+                  "Reads an SDM model file; rigsense.FileError naming the file when it cannot.")
+      .def_static(
+          "from_function",
+          [](py::function function) {
+            auto held = std::make_shared<py::function>(std::move(function));
+            auto impl = std::make_shared<const FunctionLandmarkDetector>([held](const cv::Mat& image,
+                                                                                const cv::Rect& box) {
+              py::gil_scoped_acquire acquire;
+              const py::array view(py::dtype::of<uint8_t>(),
+                                   image.channels() == 1
+                                       ? std::vector<py::ssize_t>{image.rows, image.cols}
+                                       : std::vector<py::ssize_t>{image.rows, image.cols, image.channels()},
+                                   image.data);
+              return landmarks_from((*held)(view, py::make_tuple(box.x, box.y, box.width, box.height)),
+                                    "function result");
+            });
+            return PyLandmarkDetector{impl, nullptr, ""};
+          },
+          py::arg("function"), "Wraps function(image, (x, y, w, h)) -> (68, 2) landmarks (e.g. a Facemark).")
+      .def_property_readonly("path", [](const PyLandmarkDetector& d) { return d.path; })
+      .def_property_readonly(
+          "num_stages",
+          [](const PyLandmarkDetector& d) { return d.sdm ? int(d.sdm->model().stages.size()) : 0; })
+      .def(
+          "fit",
+          [](const PyLandmarkDetector& self, const py::array& image, const py::sequence& box) {
+            const cv::Mat view = mat_view(image, "image", {CV_8U}, {1, 3, 4});
+            const cv::Rect rect = box_from(box);
+            if (!self.sdm) return Eigen::MatrixX2d(self.impl->fit(view, rect));
+            py::gil_scoped_release release;
+            return Eigen::MatrixX2d(self.sdm->fit(view, rect));
+          },
+          py::arg("image"), py::arg("box"), R"doc(
+Landmarks of the face in ``box``.
+
+Parameters
+----------
+image : (H, W) grey or (H, W, 3) BGR uint8
+box : (x, y, w, h) pixels, e.g. from detect_faces
+
+Returns
+-------
+(68, 2) float64 array of (u, v) pixels in FG-NET order (31 and 36 the pupils).
+
+Raises
+------
+ValueError
+    empty image, wrong dtype, or an empty box.
+)doc")
+      .def(
+          "initial_shape",
+          [](const PyLandmarkDetector& self, const py::sequence& box) {
+            require(bool(self.sdm), "initial_shape", "needs an SDM model (not a wrapped function)");
+            return Eigen::MatrixX2d(self.sdm->initial_shape(box_from(box)));
+          },
+          py::arg("box"), "The mean shape placed in the box (SDM's start, and the evaluation's baseline).");
 }
 
 void register_pose(py::module_ m) {
@@ -291,8 +400,9 @@ CameraSelection with id, state ([id, state] via as_list(); state 0 when no camer
 
 PYBIND11_MODULE(_face_frontend, m) {
   rigsense::python::register_common(m);
-  m.doc() = "rigsense face front end: detection, head pose, camera scoring and selection";
+  m.doc() = "rigsense face front end: detection, landmarks, head pose, camera scoring and selection";
   rigsense::python::register_detection(m);
+  rigsense::python::register_landmarks(m);
   rigsense::python::register_pose(m);
   rigsense::python::register_selection(m);
 }
