@@ -4,6 +4,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <opencv2/core.hpp>
 #include <random>
 
 #include "rigsense/face/landmark_detector.hpp"
@@ -45,6 +46,40 @@ Landmarks procrustes_mean(const std::vector<SdmTrainingSample>& samples, double 
   const double angle = -std::atan2(d.y(), d.x());
   const sdm::Similarity upright{std::cos(angle), std::sin(angle), 0, 0};
   return upright.apply(mean);
+}
+
+/// The FG-NET point that each point becomes in a left-right mirrored face: the nearest point of
+/// the mirrored (upright, symmetric-ish) mean shape. Checked to be an involution that swaps the
+/// pupils and keeps the chin, else InvalidArgument (the layout is then not the FG-NET one).
+std::vector<int> mirror_permutation(const Landmarks& upright_mean) {
+  const int n = int(upright_mean.rows());
+  const double axis = 0.5 * (upright_mean(fgnet::pupil_a, 0) + upright_mean(fgnet::pupil_b, 0));
+  std::vector<int> out(n);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::RowVector2d mirrored(2 * axis - upright_mean(i, 0), upright_mean(i, 1));
+    Eigen::Index nearest = 0;
+    (upright_mean.rowwise() - mirrored).rowwise().squaredNorm().minCoeff(&nearest);
+    out[i] = int(nearest);
+  }
+  bool ok = out[fgnet::pupil_a] == fgnet::pupil_b && out[fgnet::chin] == fgnet::chin &&
+            out[fgnet::outer_corner_a] == fgnet::outer_corner_b;
+  for (int i = 0; i < n; ++i) ok = ok && out[out[i]] == i;
+  require(ok, "mirror",
+          "the mean shape gives no consistent left-right point pairing; train with mirror = false");
+  return out;
+}
+
+SdmTrainingSample mirrored(const SdmTrainingSample& s, const std::vector<int>& permutation) {
+  SdmTrainingSample out;
+  cv::flip(s.grey, out.grey, 1);
+  const double width = s.grey.cols - 1;  // pixel centres: x -> (W - 1) - x
+  out.truth.resize(s.truth.rows(), 2);
+  for (Eigen::Index i = 0; i < s.truth.rows(); ++i) {
+    out.truth(permutation[i], 0) = width - s.truth(i, 0);
+    out.truth(permutation[i], 1) = s.truth(i, 1);
+  }
+  out.box = cv::Rect(s.grey.cols - s.box.x - s.box.width, s.box.y, s.box.width, s.box.height);
+  return out;
 }
 
 struct Initialisation {
@@ -104,16 +139,25 @@ void descriptor_pca(const std::vector<float>& raw, size_t rows, int dims, SdmSta
 }
 }  // namespace
 
-SdmModel train_sdm(const std::vector<SdmTrainingSample>& samples, const SdmTrainingOptions& options,
+SdmModel train_sdm(const std::vector<SdmTrainingSample>& given, const SdmTrainingOptions& options,
                    SdmTrainingReport* report) {
   options.check();
-  require(!samples.empty(), "samples", "is empty");
+  require(!given.empty(), "samples", "is empty");
   const int n = fgnet::num_points;
-  for (const auto& s : samples) {
+  for (const auto& s : given) {
     require(!s.grey.empty() && s.grey.type() == CV_8UC1, "samples", "images must be non-empty CV_8UC1");
     require(s.truth.rows() == n && s.truth.allFinite(), "samples", "shapes must be finite (68, 2)");
     require(s.box.width > 0 && s.box.height > 0, "samples", "boxes must not be empty");
   }
+
+  std::vector<SdmTrainingSample> flipped;
+  if (options.mirror) {
+    const std::vector<int> permutation = mirror_permutation(procrustes_mean(given, options.reference_iod_px));
+    flipped = given;
+    for (auto& s : flipped) s = mirrored(s, permutation);
+    flipped.insert(flipped.begin(), given.begin(), given.end());
+  }
+  const std::vector<SdmTrainingSample>& samples = options.mirror ? flipped : given;
 
   SdmModel model;
   // Reference frame: the Procrustes mean, centred in a canvas with room for the largest patch.

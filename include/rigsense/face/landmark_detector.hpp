@@ -106,14 +106,15 @@ struct SdmTrainingSample {
 };
 
 struct SdmTrainingOptions {
-  std::vector<int> cell_px = {8, 7, 6, 5};  ///< one entry per stage (coarse to fine)
-  int descriptor_dims = 24;                 ///< PCA dimensions kept per point descriptor
-  double ridge = 0.02;                      ///< lambda as a fraction of trace(X^T X) / D
-  int perturbations = 10;                   ///< initialisations per image (the first unperturbed)
-  double scale_sigma = 0.07;                ///< box jitter: relative scale
-  double shift_sigma = 0.05;                ///< box jitter: translation / box side
-  double rotation_sigma_rad = 0.08;         ///< jitter: in-plane rotation about the box centre
-  double reference_iod_px = 40;             ///< pupil distance of the mean shape in the reference frame
+  std::vector<int> cell_px = {8, 7, 6, 5, 4};  ///< one entry per stage (coarse to fine)
+  int descriptor_dims = 24;                    ///< PCA dimensions kept per point descriptor
+  double ridge = 3.0;                          ///< lambda as a fraction of trace(X^T X) / D
+  int perturbations = 10;                      ///< initialisations per image (the first unperturbed)
+  bool mirror = true;                          ///< also train on every image flipped left-right
+  double scale_sigma = 0.07;                   ///< box jitter: relative scale
+  double shift_sigma = 0.05;                   ///< box jitter: translation / box side
+  double rotation_sigma_rad = 0.08;            ///< jitter: in-plane rotation about the box centre
+  double reference_iod_px = 40;                ///< pupil distance of the mean shape in the reference frame
   unsigned seed = 4;
   void check() const;
 };

@@ -83,8 +83,12 @@ int evaluate_landmarks(const std::vector<LabelledImage>& images, const face::Sdm
     }
   }
   const int found = int(images.size()) - misses;
-  std::printf("%zu test images, face found on %d (%.1f %%); no face counts as NME = pupil e = infinity\n",
-              images.size(), found, 100.0 * found / double(images.size()));
+  const int by_fallback =
+      int(std::count_if(images.begin(), images.end(), [](const LabelledImage& i) { return i.detector > 0; }));
+  std::printf(
+      "%zu test images, face found on %d (%.1f %%; %d by the fallback cascade); no face counts as NME = "
+      "pupil e = infinity\n",
+      images.size(), found, 100.0 * found / double(images.size()), by_fallback);
   std::printf(
       "| method | median NME | mean NME (faces found) | NME <= 0.05 | NME <= 0.10 | failure (no face or "
       "NME > 0.10) | pupil e <= 0.10 |\n|---|---|---|---|---|---|---|\n");

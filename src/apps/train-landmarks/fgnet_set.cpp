@@ -21,8 +21,8 @@ std::pair<int, int> parse_subject_range(const std::string& text) {
 }
 
 std::vector<LabelledImage> load_fgnet(const std::string& images_dir, const std::string& points_dir,
-                                      std::pair<int, int> subjects, face::FaceDetector& detector,
-                                      int stride) {
+                                      std::pair<int, int> subjects,
+                                      std::vector<face::FaceDetector>& detectors, int stride) {
   namespace fs = std::filesystem;
   if (!fs::is_directory(images_dir)) throw FileError(images_dir + ": not a folder of images");
   std::vector<fs::path> files;
@@ -41,10 +41,14 @@ std::vector<LabelledImage> load_fgnet(const std::string& images_dir, const std::
     if (image.empty()) throw FileError(files[i].string() + ": cannot decode");
     item.grey = image;
     item.truth = face::read_pts((fs::path(points_dir) / (item.name + ".pts")).string());
-    const auto faces = detector.detect(image);
-    if (!faces.empty()) {
-      item.detected = true;
-      item.box = faces.front().box;
+    std::vector<face::FaceDetection> faces;
+    for (size_t d = 0; d < detectors.size() && faces.empty(); ++d) {
+      faces = detectors[d].detect(image);
+      if (!faces.empty()) {
+        item.detected = true;
+        item.detector = int(d);
+        item.box = faces.front().box;
+      }
     }
     for (const auto& face : faces) {
       const auto inside = [&](int point) {

@@ -14,7 +14,8 @@ struct LabelledImage {
   std::string name;  ///< file stem, e.g. 001A02
   cv::Mat grey;      ///< CV_8UC1
   face::Landmarks truth;
-  bool detected = false;       ///< the detector found a face
+  bool detected = false;       ///< a detector of the chain found a face
+  int detector = -1;           ///< which one (index into the chain)
   cv::Rect box;                ///< its best-scoring face (when detected): what evaluation uses
   bool has_pupil_box = false;  ///< some detected face holds both true pupils
   cv::Rect pupil_box;          ///< the best-scoring such face: what training uses
@@ -24,9 +25,10 @@ struct LabelledImage {
 std::pair<int, int> parse_subject_range(const std::string& text);
 
 /// Images `images_dir`/SSS*.jpg (SSS in range) with points `points_dir`/<stem>.pts, sorted by name,
-/// each run through `detector`. Every `stride`-th image only (1: all).
+/// each run through `detectors` in turn until one finds a face (a fallback chain). Every
+/// `stride`-th image only (1: all).
 std::vector<LabelledImage> load_fgnet(const std::string& images_dir, const std::string& points_dir,
-                                      std::pair<int, int> subjects, face::FaceDetector& detector,
-                                      int stride = 1);
+                                      std::pair<int, int> subjects,
+                                      std::vector<face::FaceDetector>& detectors, int stride = 1);
 
 }  // namespace rigsense::apps

@@ -3,8 +3,9 @@
 //
 //   rigsense-train-landmarks --subjects 001-050 --out models/landmarks/sdm_fgnet.rsm
 //       [--data DIR (images/ and points/ under it; default <data>/landmarks/fgnet)]
-//       [--cells 8,7,6,5] [--dims 24] [--ridge 0.02] [--perturbations 10] [--seed 4]
+//       [--cells 8,7,6,5,4] [--dims 24] [--ridge 3] [--perturbations 10] [--seed 4] [--mirror 1|0]
 //   rigsense-train-landmarks --evaluate --model M.rsm --subjects 051-066 [--per-image out.csv]
+//       [--fallback-cascade 1|0 (frontalface_default when alt2 finds no face; default 1)]
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -20,8 +21,9 @@ using namespace rigsense;
 void usage() {
   std::fprintf(
       stderr,
-      "usage: rigsense-train-landmarks --subjects 001-050 --out MODEL [--data DIR] [--cells 8,7,6,5]\n"
-      "           [--dims 24] [--ridge 0.02] [--perturbations 10] [--seed 4] [--stride 1]\n"
+      "usage: rigsense-train-landmarks --subjects 001-050 --out MODEL [--data DIR] [--cells 8,7,6,5,4]\n"
+      "           [--dims 24] [--ridge 3] [--perturbations 10] [--seed 4] [--stride 1]\n"
+      "           [--mirror 1|0]\n"
       "       rigsense-train-landmarks --evaluate --model MODEL --subjects 051-066 [--data DIR]\n"
       "           [--per-image OUT.csv]\n"
       "DIR holds images/*.jpg and points/*.pts (default: the FG-NET set under the data folder)\n");
@@ -56,9 +58,9 @@ int train(const std::vector<apps::LabelledImage>& images, const face::SdmTrainin
     if (image.has_pupil_box) samples.push_back({image.grey, image.truth, image.pupil_box});
   }
   std::printf(
-      "training on %zu of %zu images (the others: no detected face holding both pupils), %d "
+      "training on %zu of %zu images (the others: no detected face holding both pupils)%s, %d "
       "initialisations each\n",
-      samples.size(), images.size(), options.perturbations);
+      samples.size(), images.size(), options.mirror ? " and their mirror images" : "", options.perturbations);
   const auto start = std::chrono::steady_clock::now();
   face::SdmTrainingReport report;
   face::SdmModel model = face::train_sdm(samples, options, &report);
@@ -79,7 +81,7 @@ int main(int argc, char** argv) {
   if (const char* env = std::getenv("RIGSENSE_DATA"); env && *env)
     data_dir = std::string(env) + "/landmarks/fgnet";
   std::string subjects = "001-050", out_path, model_path, per_image_path;
-  bool evaluate = false;
+  bool evaluate = false, fallback = true;
   int stride = 1;
   face::SdmTrainingOptions options;
   for (int i = 1; i < argc; ++i) {
@@ -118,6 +120,10 @@ int main(int argc, char** argv) {
       options.perturbations = std::atoi(value.c_str());
     else if (flag == "--seed")
       options.seed = unsigned(std::atol(value.c_str()));
+    else if (flag == "--fallback-cascade")
+      fallback = value != "0";
+    else if (flag == "--mirror")
+      options.mirror = value != "0";
     else if (flag == "--stride")
       stride = std::atoi(value.c_str());
     else {
@@ -132,9 +138,17 @@ int main(int argc, char** argv) {
       return 2;
     }
     const auto start = std::chrono::steady_clock::now();
-    face::FaceDetector detector;
+    // The face detector's default cascade (frontalface_alt2), then, when it finds no face,
+    // frontalface_default: its boxes match alt2's (width ratio 0.98 +- 0.04 on subjects 001-050),
+    // so the same mean shape in the box initialises SDM.
+    std::vector<face::FaceDetector> detectors(1);
+    if (fallback) {
+      face::FaceDetectorOptions second;
+      second.cascade = "haarcascade_frontalface_default.xml";
+      detectors.emplace_back(second);
+    }
     const auto images = apps::load_fgnet(data_dir + "/images", data_dir + "/points",
-                                         apps::parse_subject_range(subjects), detector, stride);
+                                         apps::parse_subject_range(subjects), detectors, stride);
     std::printf("loaded %zu images of subjects %s from %s in %.1f s\n", images.size(), subjects.c_str(),
                 data_dir.c_str(), seconds_since(start));
     if (evaluate) {
