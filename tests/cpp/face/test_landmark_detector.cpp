@@ -87,6 +87,8 @@ TEST(SdmLandmarkDetector, TinyTrainingBeatsTheMeanShapeOnHeldOutSubjects) {
   }
   baseline /= double(held_out.size());
   fitted /= double(held_out.size());
+  RecordProperty("mean_nme_sdm", std::to_string(fitted));
+  RecordProperty("mean_nme_mean_shape", std::to_string(baseline));
   EXPECT_LT(fitted, 0.8 * baseline) << "mean NME: SDM " << fitted << ", mean shape " << baseline;
   EXPECT_LT(fitted, 0.10);
 }
@@ -212,7 +214,8 @@ TEST(SdmLandmarkDetector, CommittedModelFitsTestSubjects) {
   }
   baseline /= double(samples.size());
   fitted /= double(samples.size());
-  // Measured with the committed model: mean NME ~0.05 on these boxes (docs/face-frontend.md).
+  RecordProperty("mean_nme_sdm", std::to_string(fitted));
+  RecordProperty("mean_nme_mean_shape", std::to_string(baseline));
   EXPECT_LT(fitted, 0.08) << "mean shape " << baseline;
   EXPECT_LT(fitted, baseline);
 }
