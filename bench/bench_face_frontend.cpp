@@ -1,10 +1,10 @@
 // Face front end speed (issue 4): SDM landmark fitting per face, and face detection on 640x480
 // and 1280x960 frames.
-//  - SDM fit (the committed model: 4 stages x 68 points) vs OpenCV's cv::HOGDescriptor computing
-//    the same number of local descriptors (4 x 68, 32x32 px windows: 3x3 blocks of 2x2 cells x 9
-//    bins, the classic Dalal-Triggs layout) on the same reference-frame canvas. OpenCV's trained
-//    landmark models (FacemarkLBF / Kazemi) need a model download, so the peer is the feature cost
-//    SDM's regression is built on: a ratio near 1 says fitting costs about its HOG features.
+//  - SDM fit (the committed model: 5 stages x 68 points) vs OpenCV's cv::HOGDescriptor computing
+//    the same number of local descriptors (stages x 68 = 5 x 68, 32x32 px windows: 3x3 blocks of 2x2 cells x
+//    9 bins, the classic Dalal-Triggs layout) on the same reference-frame canvas. OpenCV's trained landmark
+//    models (FacemarkLBF / Kazemi) need a model download, so the peer is the feature cost SDM's regression is
+//    built on: a ratio near 1 says fitting costs about its HOG features.
 //  - rigsense::face::FaceDetector (level weights, equalised grey) vs a raw cv::CascadeClassifier
 //    detectMultiScale with the same cascade and settings (the score costs the difference).
 // OpenCV runs single-threaded (cv::setNumThreads(1)): times are one core's.
@@ -132,7 +132,7 @@ int main(int argc, char** argv) {
   return rigsense::bench::run_with_ratios(
       argc, argv,
       {{"BM_SdmFit", "BM_OpenCvHogSameDescriptors", 0,
-        "SDM fit vs cv::HOGDescriptor on as many 32x32 windows (4 x 68)"},
+        "SDM fit vs cv::HOGDescriptor on as many 32x32 windows (stages x 68)"},
        {"BM_FaceDetector/640", "BM_RawCascade/640", 0, "FaceDetector (with scores) vs raw cascade, 640x480"},
        {"BM_FaceDetector/1280", "BM_RawCascade/1280", 0,
         "FaceDetector (with scores) vs raw cascade, 1280x960"}});
