@@ -4,8 +4,9 @@
 #   rigsense_<module>  src/<module>/*.cpp, linking rigsense_base and the modules it names in
 #                      RIGSENSE_MODULE_DEPENDS_<module> below
 #   rigsense::core     an umbrella over all of them (what apps and installed consumers link)
-# Private C libraries (libsvm, FLANN, ZeroMQ, pocketsphinx, ...) link by path; the definitions
-# RIGSENSE_HAVE_<NAME> are visible to every module's sources.
+# Private C libraries (libsvm, FLANN, ZeroMQ, pocketsphinx, ...) link by path to the module that
+# uses them (cmake/RigsenseDependencies.cmake); the definitions RIGSENSE_HAVE_<NAME> are visible
+# to every module's sources.
 
 # Modules whose compiled code uses another module's compiled code say so here.
 set(RIGSENSE_MODULE_DEPENDS_world "")
@@ -28,8 +29,9 @@ function(rigsense_add_module_library module)
       target_link_libraries(${target} PUBLIC rigsense_${dependency})
     endif()
   endforeach()
-  target_link_libraries(${target} PRIVATE nlohmann_json::nlohmann_json ${RIGSENSE_CORE_PRIVATE_LIBS})
-  target_include_directories(${target} PRIVATE ${RIGSENSE_CORE_PRIVATE_INCLUDES})
+  target_link_libraries(${target} PRIVATE nlohmann_json::nlohmann_json Threads::Threads
+                                           ${RIGSENSE_MODULE_LIBS_${module}})
+  target_include_directories(${target} PRIVATE ${RIGSENSE_MODULE_INCLUDES_${module}})
   target_compile_definitions(${target} PRIVATE ${RIGSENSE_CORE_DEFINITIONS})
   target_compile_options(${target} PRIVATE -Wall -Wextra)
   set_property(GLOBAL APPEND PROPERTY RIGSENSE_MODULE_LIBRARIES ${target})

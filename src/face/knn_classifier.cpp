@@ -9,6 +9,7 @@
 #include <map>
 #include <sstream>
 
+#include "feature_rows.hpp"
 #include "model_file.hpp"
 
 namespace rigsense::face {
@@ -61,26 +62,6 @@ struct KnnClassifier::Index {
   }
 };
 
-namespace {
-cv::Mat float_rows(const cv::Mat& features, const char* argument, int expected_cols, bool non_negative) {
-  require(!features.empty(), argument, "is empty");
-  require(features.channels() == 1 && (features.depth() == CV_32F || features.depth() == CV_64F), argument,
-          "must be a single-channel float32 or float64 matrix");
-  require(expected_cols < 0 || features.cols == expected_cols, argument, "has ", features.cols,
-          " columns, the model was trained on ", expected_cols);
-  cv::Mat out;
-  features.convertTo(out, CV_32F);
-  out = out.isContinuous() ? out : out.clone();
-  require(cv::checkRange(out), argument, "must be finite");
-  if (non_negative) {
-    double lowest = 0;
-    cv::minMaxLoc(out, &lowest);
-    require(lowest >= 0, argument, "must be >= 0 for the chi2 distance, got ", lowest);
-  }
-  return out;
-}
-}  // namespace
-
 KnnClassifier::KnnClassifier(const KnnOptions& options) : options_(options) { options_.check(); }
 KnnClassifier::~KnnClassifier() = default;
 KnnClassifier::KnnClassifier(KnnClassifier&&) noexcept = default;
@@ -95,7 +76,8 @@ const std::vector<int>& KnnClassifier::classes() const {
 
 void KnnClassifier::train(const cv::Mat& features, const std::vector<int>& labels) {
   auto index = std::make_unique<Index>();
-  index->gallery = float_rows(features, "features", -1, options_.distance == KnnDistance::chi2);
+  index->gallery = detail::float_feature_rows(
+      features, "features", -1, options_.distance == KnnDistance::chi2 ? "the chi2 distance" : nullptr);
   require(int(labels.size()) == index->gallery.rows, "labels", "has ", labels.size(), " entries for ",
           index->gallery.rows, " feature rows");
   require(options_.k <= index->gallery.rows, "k", "is ", options_.k, " but the gallery has only ",
@@ -115,7 +97,8 @@ void KnnClassifier::train(const cv::Mat& features, const std::vector<int>& label
 void KnnClassifier::neighbours(const cv::Mat& features, cv::Mat& indices, cv::Mat& distances) const {
   require(trained(), "classifier", "is not trained");
   const cv::Mat queries =
-      float_rows(features, "features", index_->gallery.cols, options_.distance == KnnDistance::chi2);
+      detail::float_feature_rows(features, "features", index_->gallery.cols,
+                                 options_.distance == KnnDistance::chi2 ? "the chi2 distance" : nullptr);
   index_->search(queries, options_.k, options_.checks, indices, distances);
 }
 

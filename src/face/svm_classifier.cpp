@@ -16,6 +16,7 @@
 #include <mutex>
 #include <sstream>
 
+#include "feature_rows.hpp"
 #include "model_file.hpp"
 #include "rigsense/face/cross_validation.hpp"
 #include "rigsense/face/histogram_distance.hpp"
@@ -54,25 +55,6 @@ void silence_libsvm() {
 Eigen::Map<const RowMatrixF> as_eigen(const cv::Mat& m) {
   RIGSENSE_ASSERT(m.type() == CV_32F && m.isContinuous());
   return Eigen::Map<const RowMatrixF>(m.ptr<float>(), m.rows, m.cols);
-}
-
-/// N x D CV_32F continuous copy; throws naming `argument` for bad shape, type or values.
-cv::Mat float_features(const cv::Mat& features, const char* argument, int expected_cols, bool non_negative) {
-  require(!features.empty(), argument, "is empty");
-  require(features.channels() == 1 && (features.depth() == CV_32F || features.depth() == CV_64F), argument,
-          "must be a single-channel float32 or float64 matrix");
-  require(expected_cols < 0 || features.cols == expected_cols, argument, "has ", features.cols,
-          " columns, the model was trained on ", expected_cols);
-  cv::Mat out;
-  features.convertTo(out, CV_32F);
-  out = out.isContinuous() ? out : out.clone();
-  require(cv::checkRange(out), argument, "must be finite");
-  if (non_negative) {
-    double min_value = 0;
-    cv::minMaxLoc(out, &min_value);
-    require(min_value >= 0, argument, "must be >= 0 for the chi2 kernel, got ", min_value);
-  }
-  return out;
 }
 
 /// K(a_i, b_j) for all rows: a is n x D, b is m x D -> n x m.
@@ -163,6 +145,15 @@ struct SvmClassifier::Model {
     return out;
   }
 
+  /// K(x_i, SV_k) for every row of `features` (checked against the trained width, then scaled).
+  RowMatrixD kernel_rows(const cv::Mat& features, SvmKernel kernel) const {
+    const bool needs_non_negative = kernel == SvmKernel::chi2 && scale_min.empty();
+    const cv::Mat x = scaled(detail::float_feature_rows(features, "features", feature_count,
+                                                        needs_non_negative ? "the chi2 kernel" : nullptr),
+                             kernel);
+    return kernel_matrix(kernel, gamma, x, sv_features);
+  }
+
   /// libsvm's precomputed test row: node[serial].value = K(x, SV with that serial).
   void fill_nodes(const double* kernel_row, std::vector<svm_node>& nodes) const {
     nodes.assign(size_t(max_serial) + 2, svm_node{0, 0.0});
@@ -192,7 +183,7 @@ const std::vector<int>& SvmClassifier::classes() const {
 void SvmClassifier::train(const cv::Mat& features, const std::vector<int>& labels) {
   silence_libsvm();
   const bool chi2 = options_.kernel == SvmKernel::chi2;
-  cv::Mat x = float_features(features, "features", -1, chi2);
+  cv::Mat x = detail::float_feature_rows(features, "features", -1, chi2 ? "the chi2 kernel" : nullptr);
   require(int(labels.size()) == x.rows, "labels", "has ", labels.size(), " entries for ", x.rows,
           " feature rows");
   std::vector<int> distinct = labels;
@@ -271,14 +262,10 @@ void SvmClassifier::train(const cv::Mat& features, const std::vector<int>& label
 
 std::vector<int> SvmClassifier::predict(const cv::Mat& features) const {
   require(trained(), "classifier", "is not trained");
-  const cv::Mat x =
-      model_->scaled(float_features(features, "features", model_->feature_count,
-                                    options_.kernel == SvmKernel::chi2 && model_->scale_min.empty()),
-                     options_.kernel);
-  const RowMatrixD K = kernel_matrix(options_.kernel, model_->gamma, x, model_->sv_features);
-  std::vector<int> out(x.rows);
+  const RowMatrixD K = model_->kernel_rows(features, options_.kernel);
+  std::vector<int> out(K.rows());
   std::vector<svm_node> nodes;
-  for (int i = 0; i < x.rows; ++i) {
+  for (int i = 0; i < int(K.rows()); ++i) {
     model_->fill_nodes(K.row(i).data(), nodes);
     out[i] = int(svm_predict(model_->svm, nodes.data()));
   }
@@ -294,16 +281,12 @@ cv::Mat SvmClassifier::predict_probability(const cv::Mat& features) const {
   require(trained(), "classifier", "is not trained");
   require(svm_check_probability_model(model_->svm) != 0, "classifier",
           "was trained with probability = false; retrain with probability = true");
-  const cv::Mat x =
-      model_->scaled(float_features(features, "features", model_->feature_count,
-                                    options_.kernel == SvmKernel::chi2 && model_->scale_min.empty()),
-                     options_.kernel);
-  const RowMatrixD K = kernel_matrix(options_.kernel, model_->gamma, x, model_->sv_features);
+  const RowMatrixD K = model_->kernel_rows(features, options_.kernel);
   const int n_classes = model_->svm->nr_class;
-  cv::Mat out(x.rows, n_classes, CV_64F);
+  cv::Mat out(int(K.rows()), n_classes, CV_64F);
   std::vector<svm_node> nodes;
   std::vector<double> libsvm_order(n_classes);
-  for (int i = 0; i < x.rows; ++i) {
+  for (int i = 0; i < int(K.rows()); ++i) {
     model_->fill_nodes(K.row(i).data(), nodes);
     svm_predict_probability(model_->svm, nodes.data(), libsvm_order.data());
     for (int k = 0; k < n_classes; ++k) out.at<double>(i, model_->libsvm_to_sorted[k]) = libsvm_order[k];

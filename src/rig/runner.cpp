@@ -181,9 +181,15 @@ struct Runner::Impl {
       prepare_sources();
       for (const auto& name : config.modules) modules.push_back(make_module(name));
       MatcherOptions matcher_options = config.matcher;
+      // A source read flat out (realtime false: replay, synthetic, files) is paced by the CPU, not a
+      // clock, so its frames can trail the lead by seconds on a loaded or sanitized build: the
+      // matcher waits for such a stream as long as it keeps delivering (wait_while_streaming).
       bool flat_out = false;
-      for (const auto& s : sources) flat_out |= (s.kind == "replay" && !s.realtime);
-      if (flat_out) matcher_options.max_wait_s = std::max(matcher_options.max_wait_s, 2.0);
+      for (const auto& s : sources) flat_out |= !s.realtime;
+      if (flat_out) {
+        matcher_options.max_wait_s = std::max(matcher_options.max_wait_s, 2.0);
+        matcher_options.wait_while_streaming = true;
+      }
       matcher = std::make_unique<StreamMatcher>(matcher_options);
       if (!config.record_dir.empty()) recorder = std::make_unique<Recorder>(config.record_dir, rig);
       for (const auto& s : sources) {
@@ -424,15 +430,25 @@ struct Runner::Impl {
         event("every source has ended");
         break;
       }
-      if (config.duration_s > 0 && wall_time_s() - start_wall_s >= config.duration_s) {
-        event("duration reached");
-        break;
-      }
-      if (on_status && monotonic_time_s() >= next_status) {
-        on_status(status_line());
-        next_status += 1.0;
-      }
+      if (duration_reached()) break;
+      report_status_every_second(on_status, next_status);
     }
+    note_why_stopped(stop);
+  }
+
+  // --- what both loops (run/node and fuse) do at the end of each turn ------------------------
+  bool duration_reached() {
+    if (config.duration_s <= 0 || wall_time_s() - start_wall_s < config.duration_s) return false;
+    event("duration reached");
+    return true;
+  }
+  void report_status_every_second(const std::function<void(const std::string&)>& on_status,
+                                  double& next_status) {
+    if (!on_status || monotonic_time_s() < next_status) return;
+    on_status(status_line());
+    next_status += 1.0;
+  }
+  void note_why_stopped(const std::atomic<bool>& stop) {
     if (stop) event("stop requested (signal)");
     if (shutdown_requested) event("shutdown requested (control)");
   }
@@ -486,17 +502,10 @@ struct Runner::Impl {
       }
       next_tick += period;
       fuse_tick();
-      if (config.duration_s > 0 && wall_time_s() - start_wall_s >= config.duration_s) {
-        event("duration reached");
-        break;
-      }
-      if (on_status && monotonic_time_s() >= next_status) {
-        on_status(status_line());
-        next_status += 1.0;
-      }
+      if (duration_reached()) break;
+      report_status_every_second(on_status, next_status);
     }
-    if (stop) event("stop requested (signal)");
-    if (shutdown_requested) event("shutdown requested (control)");
+    note_why_stopped(stop);
   }
 
   void fuse_tick() {

@@ -28,7 +28,10 @@ StreamMatcher::StreamState* StreamMatcher::find(const std::string& key) {
 
 void StreamMatcher::add_stream(const std::string& key, bool can_lead) {
   if (find(key)) return;
-  streams_.push_back({key, can_lead, true, {}});
+  StreamState state;
+  state.key = key;
+  state.can_lead = can_lead;
+  streams_.push_back(std::move(state));
 }
 
 void StreamMatcher::set_alive(const std::string& key, bool alive) {
@@ -42,6 +45,7 @@ void StreamMatcher::push(Frame frame, double arrival_monotonic_s) {
     add_stream(key, frame.stream == StreamKind::colour);
     s = find(key);
   }
+  s->last_arrival_s = std::max(s->last_arrival_s, arrival_monotonic_s);
   s->frames.push_back({std::move(frame), arrival_monotonic_s});
   while (s->frames.size() > options_.max_buffered) {
     s->frames.pop_front();
@@ -92,7 +96,11 @@ std::vector<FrameSet> StreamMatcher::pop(double now_monotonic_s, bool wait) {
       for (const auto& s : streams_) {
         if (&s == lead_stream || !s.alive) continue;
         const bool seen_later = !s.frames.empty() && s.frames.back().frame.capture_time_s >= t;
-        if (!seen_later && now_monotonic_s - lead_frame.arrival_s < options_.max_wait_s) waiting = true;
+        if (seen_later) continue;
+        const bool lead_recent = now_monotonic_s - lead_frame.arrival_s < options_.max_wait_s;
+        const bool still_streaming =
+            options_.wait_while_streaming && now_monotonic_s - s.last_arrival_s < options_.max_wait_s;
+        if (lead_recent || still_streaming) waiting = true;
       }
       if (waiting) break;
     }

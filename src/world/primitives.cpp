@@ -92,18 +92,6 @@ std::vector<double> HandTrackResult::encode() const {
   return {position.x(), position.y(), position.z()};
 }
 
-std::string to_string(SoundSide side) {
-  switch (side) {
-    case SoundSide::left:
-      return "left";
-    case SoundSide::middle:
-      return "middle";
-    case SoundSide::right:
-      return "right";
-  }
-  return "unknown";
-}
-
 Plane Plane::through(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& p2,
                      const Eigen::Vector3d& up_in_world) {
   Eigen::Vector3d n = (p1 - p0).cross(p2 - p0);
@@ -132,9 +120,8 @@ void PrimitiveOptions::check() const {
 }
 
 SoundSide sound_side(double horizontal_rad, double middle_half_width_rad) {
-  if (horizontal_rad < -middle_half_width_rad) return SoundSide::left;
-  if (horizontal_rad > middle_half_width_rad) return SoundSide::right;
-  return SoundSide::middle;
+  constexpr double kDegPerRad = 180.0 / 3.14159265358979323846;
+  return audio::classify_sound_side(horizontal_rad * kDegPerRad, middle_half_width_rad * kDegPerRad);
 }
 
 ArmAngleResult arm_angles(const Skeleton& k, const Eigen::Vector3d& up_in_world) {

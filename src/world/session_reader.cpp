@@ -15,22 +15,6 @@ namespace rigsense::rig {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-std::string to_string(StreamKind kind) {
-  switch (kind) {
-    case StreamKind::colour:
-      return "colour";
-    case StreamKind::depth:
-      return "depth";
-    case StreamKind::audio:
-      return "audio";
-    case StreamKind::skeleton:
-      return "skeleton";
-    case StreamKind::log:
-      return "log";
-  }
-  return "unknown";
-}
-
 StreamKind stream_kind_from_string(const std::string& text) {
   for (StreamKind kind :
        {StreamKind::colour, StreamKind::depth, StreamKind::audio, StreamKind::skeleton, StreamKind::log}) {

@@ -12,27 +12,10 @@
 #include <string>
 #include <vector>
 
-#include "rigsense/rig/session.hpp"  // StreamKind, shared with the session format
+#include "rigsense/rig/session.hpp"  // StreamKind and stream_name, shared with the session format
 #include "rigsense/world/skeleton.hpp"
 
 namespace rigsense::rig {
-
-/// The stream's name as a key part; inline so frames need nothing compiled from the session reader.
-inline const char* stream_name(StreamKind kind) {
-  switch (kind) {
-    case StreamKind::colour:
-      return "colour";
-    case StreamKind::depth:
-      return "depth";
-    case StreamKind::audio:
-      return "audio";
-    case StreamKind::skeleton:
-      return "skeleton";
-    case StreamKind::log:
-      return "log";
-  }
-  return "unknown";
-}
 
 struct Frame {
   std::string sensor_id;  ///< the rig file's sensor id ("camera0", "kinect0", ...)

@@ -22,8 +22,25 @@ inline constexpr const char* kSessionFormatName = "rigsense-session";
 
 enum class StreamKind { colour, depth, audio, skeleton, log };
 
-/// "colour", "depth", "audio", "skeleton", "log".
-std::string to_string(StreamKind kind);
+/// "colour", "depth", "audio", "skeleton", "log": the stream's name in the session manifest and in
+/// the runner's stream keys ("kinect0/depth"). Inline so frames need nothing compiled from the
+/// session reader.
+inline const char* stream_name(StreamKind kind) {
+  switch (kind) {
+    case StreamKind::colour:
+      return "colour";
+    case StreamKind::depth:
+      return "depth";
+    case StreamKind::audio:
+      return "audio";
+    case StreamKind::skeleton:
+      return "skeleton";
+    case StreamKind::log:
+      return "log";
+  }
+  return "unknown";
+}
+inline std::string to_string(StreamKind kind) { return stream_name(kind); }
 /// Throws InvalidArgument naming the text and the kinds there are.
 StreamKind stream_kind_from_string(const std::string& text);
 

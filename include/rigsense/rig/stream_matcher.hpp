@@ -25,7 +25,12 @@ struct FrameSet {
 
 struct MatcherOptions {
   double tolerance_s = 0.020;
-  double max_wait_s = 0.1;        ///< live: a frame period or so; flat-out replay: larger
+  double max_wait_s = 0.1;  ///< live: a frame period or so; flat-out replay: larger
+  /// Flat out (sources paced by the CPU, not a clock): also keep waiting for a stream while it is
+  /// still delivering, i.e. its last frame arrived less than max_wait_s ago. A slow stream (a
+  /// loaded or sanitized build) then loses nothing, and one that has ended or stalled is given up
+  /// max_wait_s after its last frame.
+  bool wait_while_streaming = false;
   std::size_t max_buffered = 64;  ///< per stream; older frames are discarded beyond it
   void check() const;
 };
@@ -59,6 +64,7 @@ class StreamMatcher {
     std::string key;
     bool can_lead = false;
     bool alive = true;
+    double last_arrival_s = -1e300;  ///< monotonic time of its newest frame
     std::deque<Buffered> frames;
   };
   std::vector<FrameSet> pop(double now_monotonic_s, bool wait);

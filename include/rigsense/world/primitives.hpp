@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "rigsense/audio/sound_side.hpp"
 #include "rigsense/world/state.hpp"
 
 namespace rigsense::world {
@@ -86,8 +87,9 @@ struct DistanceResult {
   std::vector<double> encode() const;
 };
 
-enum class SoundSide { left, middle, right };
-std::string to_string(SoundSide side);
+/// The side of a sound is the audio module's (one type for the kernel and the primitive).
+using audio::SoundSide;
+using audio::to_string;
 
 /// F16 layout [horizontal_sound_direction, vertical_sound_direction] in degrees.
 struct SoundDirectionResult {
@@ -228,7 +230,8 @@ HandTrackResult track_hand(const WorldSnapshot& s, Hand hand);
 /// F25 trackObject (V21, V22): position of one object id.
 PointResult track_object(const WorldSnapshot& s, int object_id);
 
-/// Left / middle / right of a horizontal sound angle (report 001 §3.5: middle within +-5 deg).
+/// Left / middle / right of a horizontal sound angle (report 001 §3.5: middle within +-5 deg);
+/// audio::classify_sound_side in radians, positive = the child's right.
 SoundSide sound_side(double horizontal_rad, double middle_half_width_rad);
 
 /// Arm angles of one skeleton (F2's definition), for callers that hold a skeleton, not a snapshot.

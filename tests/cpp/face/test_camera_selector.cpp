@@ -5,6 +5,7 @@
 
 #include <random>
 
+#include "../../support/face_projection.hpp"
 #include "rigsense/face/camera_selector.hpp"
 
 namespace rigsense::face {
@@ -69,14 +70,7 @@ geometry::Intrinsics<double> camera_1280x960() {
 
 Landmarks project(const FaceModel3D& model, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
                   const geometry::Intrinsics<double>& K, double noise_px, std::mt19937& rng) {
-  std::normal_distribution<double> noise(0.0, noise_px);
-  Landmarks pixels(model.size(), 2);
-  for (int i = 0; i < model.size(); ++i) {
-    const Eigen::Vector3d x = R * model.points_in_head_m.row(i).transpose() + t;
-    pixels(i, 0) = K.fx * x.x() / x.z() + K.cx + noise(rng);
-    pixels(i, 1) = K.fy * x.y() / x.z() + K.cy + noise(rng);
-  }
-  return pixels;
+  return testing::project_face_model(model, R, t, K, noise_px, rng);
 }
 
 TEST(CameraScore, MoreFrontalViewsScoreHigher) {
