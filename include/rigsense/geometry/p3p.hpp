@@ -1,16 +1,24 @@
 #pragma once
-// P3P: the camera poses that map three world points onto three bearing rays (Grunert 1841, in
-// the substitution of Haralick et al., IJCV 13(3) 1994, §2). With unit bearings f_i, depths
-// lambda_i, c_ij = f_i . f_j and d_ij = |X_i - X_j|:
-//   lambda_i^2 + lambda_j^2 - 2 lambda_i lambda_j c_ij = d_ij^2          (law of cosines)
-// Put lambda_2 = u lambda_1, lambda_3 = v lambda_1 and q(v) = 1 + v^2 - 2 v c_13. Dividing
-// the (1,2) and (2,3) equations by the (1,3) one and eliminating u^2 between them leaves u
-// linear in v,
-//   u(v) = [d13^2 (1 - v^2) + (d23^2 - d12^2) q(v)] / [2 d13^2 (c12 - c23 v)],
-// and substituting back gives a quartic in v,
-//   d13^2 N(v)^2 - 2 d13^2 c12 N(v) D(v) + (d13^2 - d12^2 q(v)) D(v)^2 = 0  (N/D the fraction),
-// whose real positive roots give lambda_1 = d13 / sqrt(q(v)) and the camera-frame points; the
-// rotation then comes from the two triangles. Up to four solutions.
+// P3P: the camera poses that map three world points onto three bearing rays. With unit
+// bearings y_i, depths lambda_i, b_ij = y_i . y_j and a_ij = |X_i - X_j|^2:
+//   lambda_i^2 + lambda_j^2 - 2 b_ij lambda_i lambda_j = a_ij            (law of cosines)
+//
+// p3p(): Lambda Twist (Persson and Nordberg, "Lambda Twist: An Accurate Fast Robust Perspective
+// Three Point (P3P) Solver", ECCV 2018, Algorithm 1). Two of the equations, made homogeneous,
+// are conics Lambda^T D_1 Lambda = 0 and Lambda^T D_2 Lambda = 0 in Lambda = (lambda_1,
+// lambda_2, lambda_3); a real root gamma of the cubic det(D_1 + gamma D_2) = 0 makes
+// D_0 = D_1 + gamma D_2 a degenerate conic, i.e. two planes through the origin,
+//   D_0 = sigma_1 e_1 e_1^T + sigma_2 e_2 e_2^T  =>  (e_1 -+ s e_2) . Lambda = 0,  s = sqrt(-sigma_2 /
+//   sigma_1),
+// so each plane makes one lambda linear in the other two, and one remaining conic becomes a
+// quadratic in tau = lambda_3 / lambda_k. Up to four solutions, each polished by Newton on the
+// three equations; R = [Y_12 Y_13 Y_12 x Y_13] [X_12 X_13 X_12 x X_13]^-1 with
+// Y_1j = lambda_1 y_1 - lambda_j y_j, X_1j = X_1 - X_j. One cubic root, one quadratic per plane,
+// no quartic and no eigen-solver: a few hundred flops per sample.
+//
+// p3p_grunert(): Grunert 1841 in the substitution of Haralick et al., IJCV 13(3) 1994, §2: a
+// quartic in v = lambda_3 / lambda_1 solved through its companion matrix (slower; kept as an
+// independent cross-check in the tests).
 #include <Eigen/Core>
 #include <array>
 
@@ -20,12 +28,19 @@ namespace rigsense::geometry {
 
 /// Up to four cam_from_world poses from three points and their (not necessarily unit) bearing
 /// rays in the camera frame, e.g. (x/z, y/z, 1). Returns how many were written. Degenerate
-/// triples (collinear, coincident, parallel rays) give 0.
+/// triples (collinear, coincident, parallel rays) give 0. Lambda Twist.
 template <typename Scalar>
 int p3p(const std::array<Eigen::Matrix<Scalar, 3, 1>, 3>& points_world,
         const std::array<Eigen::Matrix<Scalar, 3, 1>, 3>& bearings,
         std::array<RigidTransform<Scalar>, 4>& poses);
 
+/// The same contract, solved by Grunert's quartic (companion-matrix eigenvalues).
+template <typename Scalar>
+int p3p_grunert(const std::array<Eigen::Matrix<Scalar, 3, 1>, 3>& points_world,
+                const std::array<Eigen::Matrix<Scalar, 3, 1>, 3>& bearings,
+                std::array<RigidTransform<Scalar>, 4>& poses);
+
 }  // namespace rigsense::geometry
 
-#include "rigsense/geometry/detail/p3p_impl.hpp"
+#include "rigsense/geometry/detail/p3p_grunert_impl.hpp"
+#include "rigsense/geometry/detail/p3p_lambda_twist_impl.hpp"

@@ -27,7 +27,12 @@ struct RobustPnPOptions {
   int max_iterations = 10000;
   int min_inliers = 6;  ///< fewer inliers: success = false
   uint64_t seed = 0;
-  bool local_optimisation = true;       ///< LO step on each new best hypothesis
+  /// Verify hypotheses with Wald's SPRT (Matas and Chum 2005): most bad ones are dropped after
+  /// 8-16 pairs instead of about n/2; a good one is lost with probability <= 1/A, which the
+  /// hypothesis count accounts for. Used for n >= 50 only (below, the exact bail-out stops bad
+  /// hypotheses as early). false: exact MSAC scoring (with the bound bail-out only).
+  bool sprt = true;
+  bool local_optimisation = true;       ///< LO step on each new maximum of the inlier count
   int local_refinement_iterations = 5;  ///< LM steps inside the LO step
   PoseRefinementOptions refinement;     ///< the final refinement on the inliers
 

@@ -158,9 +158,14 @@ class EPnPKernel {
     } else {
       for (int k = 0; k < NC; ++k) columns[count++] = beta_product_index(0, k);
     }
+    // Least squares through the normal equations of the (at most 6 x 5) system: a fixed-size
+    // LDLT instead of a pivoted QR; the betas are only a start for Gauss-Newton below.
     Eigen::Matrix<Scalar, kPairs, Eigen::Dynamic, 0, kPairs, kProducts> A(kPairs, count);
     for (int c = 0; c < count; ++c) A.col(c) = L_.col(columns[c]);
-    const Eigen::Matrix<Scalar, Eigen::Dynamic, 1, 0, kProducts, 1> b = A.colPivHouseholderQr().solve(rho_);
+    using Small = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic, 0, kProducts, kProducts>;
+    const Small AtA = A.transpose() * A;
+    const Eigen::Matrix<Scalar, Eigen::Dynamic, 1, 0, kProducts, 1> b =
+        AtA.ldlt().solve(A.transpose() * rho_);
     if (!b.allFinite()) return false;
     if (N == 1) {
       betas(0) = std::sqrt(std::abs(b(0)));
@@ -198,7 +203,9 @@ class EPnPKernel {
         }
         r(p) = value - rho_(p);
       }
-      const Betas step = J.colPivHouseholderQr().solve(-r);
+      // Normal equations (NC x NC, fixed size): J is 6 x 4 and well conditioned near a solution.
+      const Eigen::Matrix<Scalar, NC, NC> JtJ = J.transpose() * J;
+      const Betas step = JtJ.ldlt().solve(-(J.transpose() * r));
       if (!step.allFinite()) return;
       betas += step;
       if (step.squaredNorm() <= Scalar(1e-20) * betas.squaredNorm()) return;  // converged

@@ -1,6 +1,8 @@
 #pragma once
-// P3P definitions (declared in rigsense/geometry/p3p.hpp).
+// Grunert's P3P (declared in rigsense/geometry/p3p.hpp as p3p_grunert): the previous solver, kept
+// as an independent cross-check of Lambda Twist in the tests.
 #include <Eigen/Dense>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -63,7 +65,7 @@ bool triangle_frame(const Eigen::Matrix<Scalar, 3, 1>& p0, const Eigen::Matrix<S
 }  // namespace detail
 
 template <typename Scalar>
-int p3p(const std::array<Eigen::Matrix<Scalar, 3, 1>, 3>& points_world,
+int p3p_grunert(const std::array<Eigen::Matrix<Scalar, 3, 1>, 3>& points_world,
         const std::array<Eigen::Matrix<Scalar, 3, 1>, 3>& bearings,
         std::array<RigidTransform<Scalar>, 4>& poses) {
   using Vector3 = Eigen::Matrix<Scalar, 3, 1>;

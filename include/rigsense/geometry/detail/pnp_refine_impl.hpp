@@ -47,6 +47,7 @@ Scalar refine_gathered(const std::vector<Scalar>& points, const std::vector<Scal
   const int n = int(points.size() / 3);
   const Scalar scale = Scalar(options.loss_scale_px);
   const Scalar inf = std::numeric_limits<Scalar>::infinity();
+  const bool squared = options.loss == RobustLoss::squared;  // weight 1, no square roots
 
   auto cost_of = [&](const Matrix3& Rc, const Vector3& tc) {
     Scalar cost = 0;
@@ -56,7 +57,8 @@ Scalar refine_gathered(const std::vector<Scalar>& points, const std::vector<Scal
       const Scalar x = p.x() / p.z(), y = p.y() / p.z();
       const Scalar du = K.fx * x + K.skew * y + K.cx - pixels[2 * i],
                    dv = K.fy * y + K.cy - pixels[2 * i + 1];
-      cost += robust_cost(std::sqrt(du * du + dv * dv), options.loss, scale);
+      const Scalar r2 = du * du + dv * dv;
+      cost += squared ? r2 / 2 : robust_cost(std::sqrt(r2), options.loss, scale);
     }
     return cost;
   };
@@ -73,19 +75,22 @@ Scalar refine_gathered(const std::vector<Scalar>& points, const std::vector<Scal
       const Scalar inv_z = 1 / p.z(), x = p.x() * inv_z, y = p.y() * inv_z;
       const Scalar du = K.fx * x + K.skew * y + K.cx - pixels[2 * i],
                    dv = K.fy * y + K.cy - pixels[2 * i + 1];
-      const Scalar w = robust_weight(std::sqrt(du * du + dv * dv), options.loss, scale);
-      // d(u, v)/d p (2x3) times d p / d(omega, v) = [-[p]x, I] (3x6).
-      Eigen::Matrix<Scalar, 2, 3> Jp;
-      Jp << K.fx * inv_z, K.skew * inv_z, -(K.fx * x + K.skew * y) * inv_z, 0, K.fy * inv_z,
-          -K.fy * y * inv_z;
-      Eigen::Matrix<Scalar, 3, 6> Jt;
-      Jt << 0, p.z(), -p.y(), 1, 0, 0,  //
-          -p.z(), 0, p.x(), 0, 1, 0,    //
-          p.y(), -p.x(), 0, 0, 0, 1;
-      const Eigen::Matrix<Scalar, 2, 6> J = Jp * Jt;
-      H.noalias() += w * J.transpose() * J;
-      g.noalias() += w * J.transpose() * Eigen::Matrix<Scalar, 2, 1>(du, dv);
+      const Scalar w = squared ? Scalar(1) : robust_weight(std::sqrt(du * du + dv * dv), options.loss, scale);
+      // d(u, v)/d p (2x3) times d p / d(omega, v) = [-[p]x, I] (3x6), multiplied out: with
+      // (x, y) = (X/Z, Y/Z), d x = [-x y, 1 + x^2, -y, 1/Z, 0, -x/Z],
+      // d y = [-(1 + y^2), x y, x, 0, 1/Z, -y/Z], u = fx x + s y + cx, v = fy y + cy.
+      const Scalar xy = x * y;
+      Eigen::Matrix<Scalar, 6, 1> jx, jy;
+      jx << -xy, 1 + x * x, -y, inv_z, 0, -x * inv_z;
+      jy << -(1 + y * y), xy, x, 0, inv_z, -y * inv_z;
+      const Eigen::Matrix<Scalar, 6, 1> ju = K.fx * jx + K.skew * jy, jv = K.fy * jy;
+      // The lower triangle only (21 of 36 entries); mirrored once after the loop.
+      for (int r = 0; r < 6; ++r) {
+        for (int c = 0; c <= r; ++c) H(r, c) += w * (ju(r) * ju(c) + jv(r) * jv(c));
+      }
+      g.noalias() += w * (du * ju + dv * jv);
     }
+    H.template triangularView<Eigen::StrictlyUpper>() = H.transpose();
     bool accepted = false;
     while (steps < options.max_iterations && !accepted) {
       ++steps;
@@ -93,6 +98,13 @@ Scalar refine_gathered(const std::vector<Scalar>& points, const std::vector<Scal
       damped.diagonal() += lambda * (H.diagonal().array() + Scalar(1e-12)).matrix();
       const Vector6 step = damped.ldlt().solve(-g);
       if (!step.allFinite()) return cost;
+      if (squared) {
+        // The decrease the quadratic model predicts for this step (Madsen, Nielsen and Tingleff,
+        // "Methods for non-linear least squares problems", 2004, §3.2): at the cost tolerance the
+        // minimum is reached, and further steps would only be rejected while lambda grows.
+        const Scalar predicted = -(g.dot(step) + step.dot(H * step) / 2);
+        if (!(predicted > Scalar(options.cost_tolerance) * cost)) return cost;
+      }
       const Vector3 omega = step.template head<3>();
       const Scalar angle = omega.norm();
       const Matrix3 dR =

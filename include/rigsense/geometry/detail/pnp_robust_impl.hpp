@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "rigsense/geometry/detail/sprt.hpp"
+
 namespace rigsense::geometry {
 namespace detail {
 
@@ -14,9 +16,11 @@ namespace detail {
 template <typename Scalar>
 struct PnPData {
   using Vector3 = Eigen::Matrix<Scalar, 3, 1>;
-  std::vector<Scalar> points;      // n x 3
-  std::vector<Scalar> pixels;      // n x 2
-  std::vector<Scalar> normalised;  // n x 2
+  std::vector<Scalar> points;              // n x 3
+  std::vector<Scalar> pixels;              // n x 2
+  std::vector<Scalar> normalised;          // n x 2
+  std::vector<Vector3> bearings;           // unit rays (x, y, 1) / |(x, y, 1)|, for P3P
+  std::vector<Scalar> xs, ys, zs, us, vs;  // the same pairs, one array per coordinate (scoring)
   Intrinsics<Scalar> K;
   int n = 0;
 
@@ -25,6 +29,8 @@ struct PnPData {
     points.resize(3 * n);
     pixels.resize(2 * n);
     normalised.resize(2 * n);
+    bearings.resize(n);
+    for (auto* v : {&xs, &ys, &zs, &us, &vs}) v->resize(n);
     for (int i = 0; i < n; ++i) {
       for (int c = 0; c < 3; ++c) points[3 * i + c] = points_world(i, c);
       pixels[2 * i] = image(i, 0);
@@ -32,6 +38,9 @@ struct PnPData {
       const auto xy = normalised_from_pixel(K, image(i, 0), image(i, 1));
       normalised[2 * i] = xy.x();
       normalised[2 * i + 1] = xy.y();
+      bearings[i] = Vector3(xy.x(), xy.y(), 1).normalized();
+      xs[i] = points_world(i, 0), ys[i] = points_world(i, 1), zs[i] = points_world(i, 2);
+      us[i] = image(i, 0), vs[i] = image(i, 1);
     }
   }
   Vector3 point(int i) const { return Eigen::Map<const Vector3>(&points[3 * i]); }
@@ -45,21 +54,65 @@ struct PnPData {
     return du * du + dv * dv;
   }
 
-  /// MSAC score sum_i min(e_i^2, tau^2) and the inlier count.
+  /// MSAC score sum_i min(e_i^2, tau^2) and the inlier count (msac_bounded without a bound).
   Scalar msac(const RigidTransform<Scalar>& T, Scalar tau2, int& inliers) const {
+    int checked = 0;
+    bool rejected = false;
+    return msac_bounded(T.rotation(), T.translation(), tau2, std::numeric_limits<Scalar>::infinity(),
+                        SprtTest(1, 1), inliers, checked, rejected);
+  }
+
+  /// The MSAC score of (R, t), or a value >= `bound` as soon as the partial sum reaches it: the
+  /// terms are non-negative, so such a hypothesis cannot beat the best and the rest of its
+  /// points need not be looked at (exact: the same hypotheses win as with full scoring).
+  /// K is folded into the rows, P = K [R | t]; the pairs are read from separate coordinate
+  /// arrays and scored without branches (min(e^2, tau^2) as a select), the bound checked once a
+  /// block of 8, so the loop has no data-dependent jumps to mispredict. The sum is taken in
+  /// blocks, so it can differ from msac() in the last bits; the winner is rescored by msac().
+  /// `sprt` may reject the hypothesis earlier (checked at the same block ends; `consistent` and
+  /// `checked` say how many pairs were inliers of how many looked at, `sprt_rejected` whether the
+  /// SPRT, not the bound, stopped it).
+  Scalar msac_bounded(const Eigen::Matrix<Scalar, 3, 3>& R, const Vector3& t, Scalar tau2, Scalar bound,
+                      const SprtTest& sprt, int& consistent, int& checked, bool& sprt_rejected) const {
+    const Eigen::Matrix<Scalar, 1, 3> r0 = K.fx * R.row(0) + K.skew * R.row(1) + K.cx * R.row(2);
+    const Eigen::Matrix<Scalar, 1, 3> r1 = K.fy * R.row(1) + K.cy * R.row(2);
+    const Eigen::Matrix<Scalar, 1, 3> r2 = R.row(2);
+    const Scalar t0 = K.fx * t(0) + K.skew * t(1) + K.cx * t(2), t1 = K.fy * t(1) + K.cy * t(2), t2 = t(2);
+    const Scalar *X = xs.data(), *Y = ys.data(), *Z = zs.data(), *U = us.data(), *V = vs.data();
+    // One pair's term; the block loops below have a fixed trip count so the compiler can run
+    // them two pairs per instruction, and the block sum breaks the chain of dependent adds.
+    const auto term = [&](int i) {
+      const Scalar w = r2(0) * X[i] + r2(1) * Y[i] + r2(2) * Z[i] + t2;
+      const Scalar inv_w = 1 / w;
+      const Scalar du = (r0(0) * X[i] + r0(1) * Y[i] + r0(2) * Z[i] + t0) * inv_w - U[i];
+      const Scalar dv = (r1(0) * X[i] + r1(1) * Y[i] + r1(2) * Z[i] + t1) * inv_w - V[i];
+      const Scalar e2 = du * du + dv * dv;
+      return (w > 0 && e2 <= tau2) ? e2 : tau2;  // NaN (w = 0) fails the test: tau^2
+    };
+    constexpr int kBlock = 8;
     Scalar score = 0;
-    inliers = 0;
-    const auto& R = T.rotation();
-    const auto& t = T.translation();
-    for (int i = 0; i < n; ++i) {
-      const Scalar e2 = squared_error(R, t, i);
-      if (e2 <= tau2) {
-        score += e2;
-        ++inliers;
-      } else {
-        score += tau2;
+    int begin = 0;
+    consistent = 0;
+    sprt_rejected = false;
+    for (; begin + kBlock <= n; begin += kBlock) {
+      Scalar terms[kBlock];
+      for (int j = 0; j < kBlock; ++j) terms[j] = term(begin + j);
+      for (int j = 0; j < kBlock; ++j) consistent += terms[j] < tau2;
+      score +=
+          ((terms[0] + terms[1]) + (terms[2] + terms[3])) + ((terms[4] + terms[5]) + (terms[6] + terms[7]));
+      checked = begin + kBlock;
+      if (score >= bound) return score;
+      if (sprt.rejects(consistent, checked)) {
+        sprt_rejected = true;
+        return std::numeric_limits<Scalar>::infinity();
       }
     }
+    for (; begin < n; ++begin) {
+      const Scalar e2 = term(begin);
+      consistent += e2 < tau2;
+      score += e2;
+    }
+    checked = n;
     return score;
   }
 
@@ -107,9 +160,11 @@ const char* point_set_degeneracy(const std::vector<Scalar>& points, int n) {
   return nullptr;
 }
 
-/// Hypotheses needed for `confidence` with inlier ratio w and samples of size s.
-inline int ransac_iterations_needed(double inlier_ratio, int sample_size, double confidence, int cap) {
-  const double clean = std::pow(inlier_ratio, sample_size);
+/// Hypotheses needed for `confidence` with inlier ratio w and samples of size s, when a clean
+/// sample's hypothesis survives verification with probability `pass` (the SPRT's 1 - 1/A).
+inline int ransac_iterations_needed(double inlier_ratio, int sample_size, double confidence, int cap,
+                                    double pass = 1) {
+  const double clean = std::pow(inlier_ratio, sample_size) * pass;
   if (clean >= 1) return 0;
   if (clean <= 0) return cap;
   const double k = std::log(1 - confidence) / std::log1p(-clean);
@@ -145,42 +200,56 @@ PoseResult<Scalar> solve_pnp_robust(const PointsRef<Scalar>& points_world, const
   RigidTransform<Scalar> best;
   Scalar best_score = Scalar(n) * tau2;
   int best_inliers = 0;
+  int optimised_inliers = 0;  // the inlier count of the last hypothesis the LO step refitted
   int needed = options.max_iterations;
-  std::array<RigidTransform<Scalar>, 4> poses;
+  std::array<Eigen::Matrix<Scalar, 3, 3>, 4> rotations;
+  std::array<Vector3, 4> translations;
   std::vector<int> inlier_indices;
   std::vector<Scalar> pts, px, xy;
 
-  // LO step: EPnP on the current inliers, then a few LM steps; keeps whichever scores best.
+  // SPRT verification (sprt.hpp): t_M = 100 pair checks per hypothesis (Lambda Twist costs about
+  // as much as verifying 100 pairs, measured here), m_S = 2 solutions per sample on average;
+  // delta starts at 0.05 (weight 20 pairs) and follows the losing hypotheses; epsilon is the
+  // best inlier ratio so far (0.1 before any has min_inliers inliers). Off for n < 50:
+  // there the MSAC bail-out already stops a bad hypothesis after 8-16 pairs, as the SPRT would,
+  // and the SPRT would only add the hypotheses it wrongly rejects.
+  detail::SprtTest sprt(100.0, 2.0);
+  long bad_consistent = 0, bad_checked = 0, losers = 0;
+  const bool use_sprt = options.sprt && n >= 50;
+  auto update_sprt = [&]() {
+    if (!use_sprt) return;
+    // Until a hypothesis has min_inliers inliers, epsilon = 0.1: a mild test (about 20 straight
+    // outliers to reject) that a model with a higher inlier ratio passes almost surely.
+    const double epsilon = best_inliers >= options.min_inliers ? double(best_inliers) / n : 0.1;
+    sprt.update(epsilon, (bad_consistent + 1.0) / (bad_checked + 20.0));
+  };
+  update_sprt();
+
+  // LO step: a few LM steps on the hypothesis' inliers (started at the hypothesis, which a clean
+  // minimal sample puts close to the optimum), rescored on all pairs. One round: its purpose is
+  // the inlier count that ends the sampling early; the final refinement below iterates on the
+  // grown set. Tolerances are loose (1e-8): the final refinement polishes to full precision.
+  PoseRefinementOptions lo_lm = options.refinement;
+  lo_lm.max_iterations = options.local_refinement_iterations;
+  lo_lm.step_tolerance = std::max(lo_lm.step_tolerance, 1e-8);
+  lo_lm.cost_tolerance = std::max(lo_lm.cost_tolerance, 1e-8);
   auto locally_optimise = [&]() {
-    for (int round = 0; round < 2; ++round) {
+    if (lo_lm.max_iterations == 0) return;
+    for (int round = 0; round < 1; ++round) {
       data.inliers_of(best, tau2, inlier_indices);
       if (int(inlier_indices.size()) < options.min_inliers) return;
       data.gather(inlier_indices, pts, px, xy);
-      bool improved = false;
-      RigidTransform<Scalar> candidate;
-      if (detail::epnp_normalised(pts.data(), xy.data(), int(inlier_indices.size()), EPnPOptions{},
-                                  candidate)) {
-        int count = 0;
-        const Scalar score = data.msac(candidate, tau2, count);
-        if (score < best_score) {
-          best = candidate, best_score = score, best_inliers = count, improved = true;
-        }
-      }
-      PoseRefinementOptions lm = options.refinement;
-      lm.max_iterations = options.local_refinement_iterations;
       Eigen::Matrix<Scalar, 3, 3> R = best.rotation();
       Vector3 t = best.translation();
       int steps = 0;
-      if (lm.max_iterations > 0 &&
-          std::isfinite(detail::refine_gathered(pts, px, intrinsics, lm, R, t, steps))) {
-        const RigidTransform<Scalar> refined(detail::nearest_rotation<Scalar>(R), t);
-        int count = 0;
-        const Scalar score = data.msac(refined, tau2, count);
-        if (score < best_score) {
-          best = refined, best_score = score, best_inliers = count, improved = true;
-        }
-      }
-      if (!improved) return;
+      if (!std::isfinite(detail::refine_gathered(pts, px, intrinsics, lo_lm, R, t, steps))) return;
+      const RigidTransform<Scalar> refined(detail::nearest_rotation<Scalar>(R), t);
+      int count = 0;
+      const Scalar score = data.msac(refined, tau2, count);
+      if (!(score < best_score)) return;
+      const int before = best_inliers;
+      best = refined, best_score = score, best_inliers = count;
+      if (count <= before) return;  // the same consensus set: a second refit changes little
     }
   };
 
@@ -193,24 +262,42 @@ PoseResult<Scalar> solve_pnp_robust(const PointsRef<Scalar>& points_world, const
     while (sample[1] == sample[0]);
     do sample[2] = pick(rng);
     while (sample[2] == sample[0] || sample[2] == sample[1]);
-    std::array<Vector3, 3> X, f;
+    std::array<Vector3, 3> X, y;
     for (int k = 0; k < 3; ++k) {
       X[k] = data.point(sample[k]);
-      f[k] = Vector3(data.normalised[2 * sample[k]], data.normalised[2 * sample[k] + 1], 1);
+      y[k] = data.bearings[sample[k]];
     }
-    const int count = p3p<Scalar>(X, f, poses);
+    const int count = detail::lambda_twist<Scalar>(X, y, rotations, translations);
     bool new_best = false;
     for (int s = 0; s < count; ++s) {
-      int inliers = 0;
-      const Scalar score = data.msac(poses[s], tau2, inliers);
-      if (score < best_score) {
-        best = poses[s], best_score = score, best_inliers = inliers, new_best = true;
+      int consistent = 0, checked = 0;
+      bool sprt_rejected = false;
+      const Scalar score = data.msac_bounded(rotations[s], translations[s], tau2, best_score, sprt,
+                                             consistent, checked, sprt_rejected);
+      if (!(score < best_score)) {
+        // delta: the inlier fraction of losing hypotheses (Chum and Matas 2008, §3.1).
+        bad_consistent += consistent, bad_checked += checked;
+        if (++losers % 16 == 0) update_sprt();
+        continue;
+      }
+      {
+        const RigidTransform<Scalar> candidate(rotations[s], translations[s], Scalar(1e-3));
+        int inliers = 0;
+        best = candidate, best_score = data.msac(candidate, tau2, inliers), best_inliers = inliers;
+        new_best = true;
       }
     }
     if (new_best) {
-      if (options.local_optimisation && best_inliers >= options.min_inliers) locally_optimise();
+      // LO only on a new maximum of the inlier count (Chum, Matas, Kittler 2003, §3): a better
+      // MSAC score with no more inliers is the same consensus set, refitting it gains nothing.
+      if (options.local_optimisation && best_inliers >= options.min_inliers &&
+          best_inliers > optimised_inliers) {
+        locally_optimise();
+        optimised_inliers = best_inliers;
+      }
+      update_sprt();
       needed = detail::ransac_iterations_needed(double(best_inliers) / n, 3, options.confidence,
-                                                options.max_iterations);
+                                                options.max_iterations, sprt.pass_probability());
     }
   }
   result.iterations = iteration;
