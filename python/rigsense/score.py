@@ -72,10 +72,7 @@ def score(directory: str, max_frames: Optional[int] = None) -> Dict[str, object]
     _score_sound(session, truth, out, kernels)
     _score_objects(session, truth, out, kernels, max_frames)
     _score_eyes(session, truth, out, kernels, max_frames)
-    # Camera selection, head pose, gaze and mutual gaze need the face front end (issue 4: detection,
-    # landmarks, head pose, camera selection); they stay null until rigsense.face provides it.
-    kernels.setdefault("camera_selection", None)
-    kernels.setdefault("gaze", None)
+    _score_camera_selection_and_gaze(session, truth, out, kernels, max_frames)
     out["kernels"] = kernels
     return out
 
@@ -275,6 +272,130 @@ def _score_eyes(session, truth, out, kernels, max_frames, every: int = 5):
     kernels["eye_centres"] = "cv2 frontal-face cascade + rigsense.face.eye_centres_in_face"
     out["face_detection_rate_selected_camera"] = found / tried if tried else None
     out["eye_centre_error_px_median"] = _median(errors)
+
+
+# The face model's head frame (face_model_3d.hpp: y down, z into the head) turned into the gaze
+# kernels' head frame (gaze_angles.hpp: y to the chin, z out of the face): 180 deg about y.
+_GAZE_HEAD_FROM_MODEL_HEAD = np.diag([-1.0, 1.0, -1.0])
+
+
+def _angle_deg(a, b) -> float:
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    return float(np.degrees(np.arctan2(np.linalg.norm(np.cross(a, b)), a.dot(b))))
+
+
+def _score_camera_selection_and_gaze(session, truth, out, kernels, max_frames, every: int = 3):
+    """Report 001 §5.1 and §3.1 end to end on the cameras' images: every camera's face
+    (rigsense.face.detect_faces) and landmarks (LandmarkDetector.default()), the selection among
+    them (CameraSelector: landmark shape, detection score, head yaw, with hysteresis), and on the
+    selected camera the head pose (head_pose), the pupils (eye_centre, improved IDO, in the eye
+    regions the landmarks' corners give), the gaze (eq 3-4 composed with the head pose) and mutual
+    gaze with the robot head (MutualGazeTracker). Scored against ground_truth/selectedCamera,
+    getEyeGaze and checkMutualGaze at every `every`-th frame."""
+    needed = ("selectedCamera", "getEyeGaze", "checkMutualGaze")
+    if any(name not in truth for name in needed):
+        return
+    try:
+        from . import face as rs_face
+        detector = rs_face.LandmarkDetector.default()
+    except (ImportError, AttributeError, OSError, RuntimeError, ValueError) as e:
+        kernels["camera_selection"] = None
+        kernels["gaze"] = None
+        out["camera_selection_unavailable"] = str(e)
+        return
+    from .sim.scenario import ROBOT_HEAD
+
+    cameras = [sensor.id for sensor in session.rig.sensors if sensor.kind == "camera"]
+    streams = {c: session.find(c, "colour") for c in cameras}
+    cameras = [c for c in cameras if streams[c] is not None]
+    if not cameras:
+        return
+    index_of = {c: int(c[len("camera"):]) if c[len("camera"):].isdigit() else k for k, c in enumerate(cameras)}
+    K_of = {c: np.asarray(session.rig.sensor(c).colour.K) for c in cameras}
+    world_from = {c: _world_from(session.rig, c) for c in cameras}
+    selector = rs_face.CameraSelector({index_of[c]: K_of[c] for c in cameras})
+    # No histogram equalisation: on the simulator's frames (a small face on a bright textured
+    # background) it stretches the background and the cascade loses most faces.
+    # A finer pyramid (1.05) finds the ~70 px faces in 99 of 100 frames of the most frontal camera
+    # (1.1: 93), measured on `python -m rigsense.sim --seconds 20 --seed 3 --fps 5`.
+    detector_options = rs_face.FaceDetectorOptions()
+    detector_options.equalize_histogram = False
+    detector_options.scale_factor = 1.05
+    mutual = rs_face.MutualGazeTracker()
+    gt_cam, gt_gaze, gt_mutual = truth["selectedCamera"], truth["getEyeGaze"], truth["checkMutualGaze"]
+    times = {c: np.asarray(streams[c].timestamps_s) for c in cameras}
+    selection_hits, gaze_errors, mutual_hits, switches = [], [], [], 0
+    last_selected = None
+    n = len(gt_cam.t) if not max_frames else min(max_frames, len(gt_cam.t))
+    for row in range(0, n, every):
+        t = gt_cam.t[row]
+        views, faces = {}, {}
+        for c in cameras:
+            frame = int(np.argmin(np.abs(times[c] - t)))
+            grey = _world.read_colour(streams[c].files[frame])
+            grey = grey if grey.ndim == 2 else grey.mean(axis=2).astype(np.uint8)
+            found = rs_face.detect_faces(grey, detector_options)
+            if not found:
+                views[index_of[c]] = None
+                continue
+            x, y, w, h, score = max(found, key=lambda f: f[2] * f[3])
+            landmarks = detector.fit(grey, (x, y, w, h))
+            # FaceDetector's confidence with its default options: the logistic of the level weight.
+            confidence = 1.0 / (1.0 + math.exp(-min(max(float(score), -50.0), 50.0)))
+            views[index_of[c]] = (landmarks, confidence)
+            faces[c] = (grey, landmarks)
+        selection = selector.update(views)
+        true_camera = int(gt_cam.values[row, 0])
+        selection_hits.append(bool(selection.state == 1 and selection.id == true_camera))
+        if selection.state == 1:
+            switches += int(last_selected is not None and selection.id != last_selected)
+            last_selected = selection.id
+        chosen = next((c for c in cameras if index_of[c] == selection.id), None)
+        origin, direction = None, None
+        if selection.state == 1 and chosen in faces:
+            origin, direction = _gaze_in_world(rs_face, *faces[chosen], K_of[chosen], world_from[chosen])
+        truth_gaze = gt_gaze.values[gt_gaze.at([t])[0], :3]
+        if direction is not None:
+            gaze_errors.append(_angle_deg(direction, truth_gaze))
+        state = mutual.update(origin, direction, ROBOT_HEAD)
+        mutual_hits.append(bool(state) == bool(gt_mutual.values[gt_mutual.at([t])[0], 0] > 0.5))
+    kernels["camera_selection"] = "rigsense.face.detect_faces + LandmarkDetector.default() + CameraSelector"
+    kernels["gaze"] = "head_pose + eye_centre (improved IDO) + gaze_angles + MutualGazeTracker"
+    out["selected_camera_accuracy"] = float(np.mean(selection_hits)) if selection_hits else None
+    out["selected_camera_switches"] = int(switches)
+    out["selected_camera_true_changes"] = int(np.sum(np.diff(gt_cam.values[:n:every, 0]) != 0))
+    out["gaze_error_deg_median"] = _median(gaze_errors)
+    out["gaze_frames"] = len(gaze_errors)
+    out["mutual_gaze_accuracy"] = float(np.mean(mutual_hits)) if mutual_hits else None
+
+
+def _gaze_in_world(rs_face, grey, landmarks, K, world_from_cam):
+    """(origin, direction) of the gaze in the world from one camera's landmarks, or (None, None)."""
+    pose = rs_face.head_pose(landmarks, K)
+    if not pose.success:
+        return None, None
+    world_from_head = world_from_cam[:3, :3] @ np.asarray(pose.R) @ _GAZE_HEAD_FROM_MODEL_HEAD
+    angles, pupils = [], []
+    # FG-NET order: eye A 27 outer, 29 inner; eye B 32 outer, 34 inner (landmarks.hpp).
+    for outer, inner in ((27, 29), (32, 34)):
+        region = rs_face.eye_region_from_corners(tuple(landmarks[outer]), tuple(landmarks[inner]))
+        x, y, _radius, _confidence = rs_face.eye_centre(grey, region, "ido")
+        if not (math.isfinite(x) and math.isfinite(y)):
+            continue
+        pupil = (float(x), float(y))
+        angles.append(rs_face.gaze_angles(pupil, tuple(landmarks[outer]), tuple(landmarks[inner])))
+        pupils.append(pupil)
+    if not angles:
+        return None, None
+    theta, phi = np.mean(np.asarray(angles), axis=0)
+    direction = np.asarray(rs_face.gaze_direction((float(theta), float(phi)), world_from_head))
+    cam_from_head_t = np.asarray(pose.t_m)
+    pupil = np.mean(np.asarray(pupils), axis=0)
+    ray = rs_face.gaze_ray(K, (float(pupil[0]), float(pupil[1])), float(cam_from_head_t[2]), world_from_cam,
+                           world_from_head, (float(theta), float(phi)))
+    if ray is None:
+        return None, direction
+    return np.asarray(ray[0]), direction
 
 
 def format_table(metrics: Dict[str, object]) -> str:

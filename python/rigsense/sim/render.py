@@ -2,10 +2,14 @@
 Kinect depth by ray casting, and the top Kinect's view of the table and the toys.
 
 The face texture is scikit-image's ``astronaut`` (Eileen Collins, a NASA photograph in the public
-domain; Debian's python3-skimage ships it), cropped to the head. It is placed on the face plane of
-the scripted head pose and mapped into each camera by the homography of that plane (exact for a
-planar face). The photo's own irises are painted over with sclera, and the iris and pupil are drawn
-where the scripted gaze puts them, clipped to the eye opening, so eye centres and gaze can be scored.
+domain; Debian's python3-skimage ships it), cropped to the head. It is draped over a face-shaped
+relief (``face_relief_m``: the cheeks, forehead and chin recede, the nose stands out 2.2 cm; zero at
+both eye centres) in the scripted head pose, and each camera sees it by projecting a dense grid of
+texture samples with a z-buffer. A flat photo would not do: seen 30 degrees off, a flat face is
+only narrower, so landmarks and head pose could not tell how far it is turned, which is what
+camera selection compares (report 001 §5.1). The photo's own irises are painted over with sclera,
+and the iris and pupil are drawn where the scripted gaze puts them, clipped to the eye opening, so
+eye centres and gaze can be scored.
 """
 from __future__ import annotations
 
@@ -53,10 +57,57 @@ def project(points_in_world: np.ndarray, world_from_sensor: np.ndarray, K: np.nd
     return uv, x[:, 2]
 
 
+# The relief: where on the photo the eyes' midpoint and the nose tip are (texture pixels).
+EYES_MIDPOINT_PX = (74.25, 61.75)
+NOSE_TIP_PX = (72.0, 85.0)
+NOSE_HEIGHT_M = 0.022
+FACE_FORWARD_M = 0.08  # the eyes' plane in front of the head centre
+SPLAT_SAMPLES_PER_TEXTURE_PX = 2
+
+
+def face_relief_m(u, v):
+    """How far the face surface stands out of the eyes' plane at texture pixel (u, v), metres
+    (positive: towards the viewer). An ellipsoid-like fall-off to the sides (radius of curvature
+    7.5 cm across, 20 cm up and down) plus a nose ridge rising from the bridge to the tip; zero at
+    both eye centres, so the eyes and the pupils of the scenario do not move."""
+    u, v = np.asarray(u, np.float64), np.asarray(v, np.float64)
+    m = FACE_METRES_PER_PX
+    dx, dy = (u - EYES_MIDPOINT_PX[0]) * m, (v - EYES_MIDPOINT_PX[1]) * m
+    half_eye_distance = 0.5 * (EYE_CENTRES_PX["left"][0] - EYE_CENTRES_PX["right"][0]) * m
+    curvature = -(dx ** 2 - half_eye_distance ** 2) / (2 * 0.075) - dy ** 2 / (2 * 0.20)
+    tip_dy = (NOSE_TIP_PX[1] - EYES_MIDPOINT_PX[1]) * m
+    rise = np.clip(dy / tip_dy, 0.0, 1.0)
+    ridge = np.where(dy < 0, 0.008 * np.exp(-(dy / 0.010) ** 2),
+                     np.where(dy <= tip_dy, 0.008 + (NOSE_HEIGHT_M - 0.008) * rise,
+                              NOSE_HEIGHT_M * np.exp(-((dy - tip_dy) / 0.008) ** 2)))
+    nose_dx = (u - (EYES_MIDPOINT_PX[0] + (NOSE_TIP_PX[0] - EYES_MIDPOINT_PX[0]) * rise)) * m
+    width = 0.006 + 0.004 * rise
+    return curvature + ridge * np.exp(-nose_dx ** 2 / (2 * width ** 2))
+
+
+def texture_to_head(u, v) -> np.ndarray:
+    """Texture pixels (u, v) -> points on the face surface in the head frame (metres), (..., 3).
+    The photo's image-right is the person's left (-x_head); image-down is +y_head; the eyes' plane
+    is FACE_FORWARD_M in front of the head centre."""
+    u, v = np.asarray(u, np.float64), np.asarray(v, np.float64)
+    return np.stack([-(u - FACE_CENTRE_PX[0]) * FACE_METRES_PER_PX, (v - FACE_CENTRE_PX[1]) * FACE_METRES_PER_PX,
+                     FACE_FORWARD_M + face_relief_m(u, v)], axis=-1)
+
+
+@lru_cache(maxsize=1)
+def _face_samples():
+    """The dense texture grid: head-frame points (N, 3) and their BGR colours (N, 3)."""
+    texture = face_texture()
+    h, w = texture.shape[:2]
+    n = SPLAT_SAMPLES_PER_TEXTURE_PX
+    fine = cv2.resize(texture, (w * n, h * n), interpolation=cv2.INTER_LINEAR)
+    v, u = np.mgrid[0:h * n, 0:w * n].astype(np.float64)
+    u, v = (u + 0.5) / n - 0.5, (v + 0.5) / n - 0.5
+    return texture_to_head(u, v).reshape(-1, 3), fine.reshape(-1, 3)
+
+
 def _face_point(truth, u: float, v: float) -> np.ndarray:
-    local = np.array([-(u - FACE_CENTRE_PX[0]) * FACE_METRES_PER_PX, (v - FACE_CENTRE_PX[1]) * FACE_METRES_PER_PX,
-                      0.08])
-    return truth.head_centre + truth.world_from_head @ local
+    return truth.head_centre + truth.world_from_head @ texture_to_head(u, v)
 
 
 def draw_face(image: np.ndarray, truth, world_from_sensor: np.ndarray, K: np.ndarray) -> bool:
@@ -65,16 +116,22 @@ def draw_face(image: np.ndarray, truth, world_from_sensor: np.ndarray, K: np.nda
     camera_centre = world_from_sensor[:3, 3]
     if forward.dot(camera_centre - truth.face_point) <= 0:
         return False
-    texture = face_texture()
-    h, w = texture.shape[:2]
-    corners_px = np.array([[0, 0], [w - 1, 0], [w - 1, h - 1], [0, h - 1]], np.float64)
-    corners_world = np.array([_face_point(truth, u, v) for u, v in corners_px])
-    uv, z = project(corners_world, world_from_sensor, K)
+    points_in_head, colours = _face_samples()
+    points = truth.head_centre + points_in_head @ truth.world_from_head.T
+    uv, z = project(points, world_from_sensor, K)
     if np.any(z <= 0.05):
         return False
-    H = cv2.getPerspectiveTransform(corners_px.astype(np.float32), uv.astype(np.float32))
-    cv2.warpPerspective(texture, H, (image.shape[1], image.shape[0]), dst=image, flags=cv2.INTER_LINEAR,
-                        borderMode=cv2.BORDER_TRANSPARENT)
+    height, width = image.shape[:2]
+    col, row = np.round(uv[:, 0]).astype(np.int64), np.round(uv[:, 1]).astype(np.int64)
+    inside = (col >= 0) & (col < width) & (row >= 0) & (row < height)
+    pixel = (row * width + col)[inside]
+    depth, colour = z[inside], colours[inside]
+    # z-buffer: per pixel the nearest sample (sort by pixel, then depth; keep each pixel's first).
+    order = np.lexsort((depth, pixel))
+    first = np.ones(order.size, bool)
+    first[1:] = pixel[order][1:] != pixel[order][:-1]
+    nearest = order[first]
+    image.reshape(-1, 3)[pixel[nearest]] = colour[nearest]
     for side in ("left", "right"):
         _draw_eye(image, truth, side, world_from_sensor, K)
     return True

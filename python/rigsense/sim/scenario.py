@@ -17,7 +17,7 @@ from . import render, rig
 UP = np.array([0.0, 1.0, 0.0])
 HEAD_CENTRE = np.array([0.05, 0.33, 0.90])   # where the cameras' axes meet (rig.py)
 HEAD_RADIUS_M = 0.09
-FACE_FORWARD_M = 0.08                       # face plane in front of the head centre
+FACE_FORWARD_M = render.FACE_FORWARD_M       # the eyes' plane in front of the head centre
 TABLE_Y = -0.05                              # table top (the Kinect0 stands on it)
 TABLE_X = (-0.45, 0.45)
 TABLE_Z = (0.25, 0.70)
@@ -82,11 +82,8 @@ def _rotation_facing(forward: np.ndarray) -> np.ndarray:
 
 
 def _texture_to_head(u: float, v: float) -> np.ndarray:
-    """A texture point (render.FACE_TEXTURE pixels) -> the head frame (metres)."""
-    FACE_CENTRE_PX, FACE_METRES_PER_PX = render.FACE_CENTRE_PX, render.FACE_METRES_PER_PX
-    # The photo's image-right is the person's left (-x_head); image-down is +y_head.
-    return np.array([-(u - FACE_CENTRE_PX[0]) * FACE_METRES_PER_PX, (v - FACE_CENTRE_PX[1]) * FACE_METRES_PER_PX,
-                     FACE_FORWARD_M])
+    """A texture point (render.FACE_TEXTURE pixels) -> the face surface in the head frame (metres)."""
+    return render.texture_to_head(u, v)
 
 
 def eyes_in_head() -> Dict[str, np.ndarray]:
