@@ -41,6 +41,7 @@ class RobustPnPOptions:
     max_iterations: int
     min_inliers: int
     seed: int
+    sprt: bool
     local_optimisation: bool
     local_refinement_iterations: int
     refinement_max_iterations: int

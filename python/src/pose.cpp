@@ -110,9 +110,10 @@ What every pose estimator returns. ``success`` False (see ``message``) means: do
       });
 
   py::class_<RobustPnPOptions>(m, "RobustPnPOptions", R"doc(
-Options of solve_pnp_robust (LO-MSAC over P3P samples). Fields: threshold_px (8), confidence
-(0.9999), min_iterations (10), max_iterations (10000), min_inliers (6), seed (0),
-local_optimisation (True), local_refinement_iterations (5), refinement_max_iterations (50).
+Options of solve_pnp_robust (LO-MSAC over Lambda Twist P3P samples). Fields: threshold_px (8),
+confidence (0.9999), min_iterations (10), max_iterations (10000), min_inliers (6), seed (0),
+sprt (True: SPRT hypothesis verification for n >= 50), local_optimisation (True),
+local_refinement_iterations (2), refinement_max_iterations (50).
 )doc")
       .def(py::init<>())
       .def_readwrite("threshold_px", &RobustPnPOptions::threshold_px)
@@ -121,6 +122,7 @@ local_optimisation (True), local_refinement_iterations (5), refinement_max_itera
       .def_readwrite("max_iterations", &RobustPnPOptions::max_iterations)
       .def_readwrite("min_inliers", &RobustPnPOptions::min_inliers)
       .def_readwrite("seed", &RobustPnPOptions::seed)
+      .def_readwrite("sprt", &RobustPnPOptions::sprt)
       .def_readwrite("local_optimisation", &RobustPnPOptions::local_optimisation)
       .def_readwrite("local_refinement_iterations", &RobustPnPOptions::local_refinement_iterations)
       .def_property(
@@ -302,7 +304,8 @@ PoseResult (cam_from_model; iterations = POSIT rounds). Refine with refine_pose 
         return std::vector<Transform>(poses.begin(), poses.begin() + count);
       },
       py::arg("points_world"), py::arg("bearings"),
-      "Up to four cam_from_world poses from 3 points (3, 3) and their bearing rays (3, 3) (Grunert).");
+      "Up to four cam_from_world poses from 3 points (3, 3) and their bearing rays (3, 3) (Lambda Twist,\n"
+      "Persson and Nordberg 2018).");
 
   m.def(
       "calibrate_rig",

@@ -32,9 +32,11 @@ struct RobustPnPOptions {
   /// hypothesis count accounts for. Used for n >= 50 only (below, the exact bail-out stops bad
   /// hypotheses as early). false: exact MSAC scoring (with the bound bail-out only).
   bool sprt = true;
-  bool local_optimisation = true;       ///< LO step on each new maximum of the inlier count
-  int local_refinement_iterations = 5;  ///< LM steps inside the LO step
-  PoseRefinementOptions refinement;     ///< the final refinement on the inliers
+  bool local_optimisation = true;  ///< LO step on each new maximum of the inlier count
+  /// LM steps inside the LO step: after two the inlier count, which is all the LO is for, no
+  /// longer changes (measured on the protocol at 50 % outliers).
+  int local_refinement_iterations = 2;
+  PoseRefinementOptions refinement;  ///< the final refinement on the inliers
 
   void check() const {
     require(std::isfinite(threshold_px) && threshold_px > 0, "threshold_px", "must be positive, got ",

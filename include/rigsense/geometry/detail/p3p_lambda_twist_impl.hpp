@@ -23,8 +23,9 @@ Scalar real_cubic_root(Scalar p, Scalar q, Scalar r) {
   const Scalar discriminant = B * B / 4 + A * A * A / 27;
   Scalar z;
   if (discriminant > 0) {
-    const Scalar root = std::sqrt(discriminant);
-    z = std::cbrt(-B / 2 + root) + std::cbrt(-B / 2 - root);
+    // z = w - A / (3 w), w^3 = -B/2 - sign(B) sqrt(disc): one cube root, no cancellation.
+    const Scalar w = std::cbrt(-B / 2 - std::copysign(std::sqrt(discriminant), B));
+    z = w != 0 ? w - A / (3 * w) : Scalar(0);
   } else if (A < 0) {
     const Scalar c = std::clamp(3 * B / (2 * A) * std::sqrt(-3 / A), Scalar(-1), Scalar(1));
     z = 2 * std::sqrt(-A / 3) * std::cos(std::acos(c) / 3);
@@ -70,13 +71,17 @@ void refine_depths(Eigen::Matrix<Scalar, 3, 1>& L, Scalar a12, Scalar a13, Scala
                                         L(0) * L(0) + L(2) * L(2) - 2 * b13 * L(0) * L(2) - a13,
                                         L(1) * L(1) + L(2) * L(2) - 2 * b23 * L(1) * L(2) - a23);
     if (r.cwiseAbs().sum() <= tolerance) return;
-    Eigen::Matrix<Scalar, 3, 3> J;
-    J << L(0) - b12 * L(1), L(1) - b12 * L(0), 0,  //
-        L(0) - b13 * L(2), 0, L(2) - b13 * L(0),   //
-        0, L(1) - b23 * L(2), L(2) - b23 * L(1);
-    const Scalar det = J.determinant();
+    // J is half the Jacobian; its zero pattern makes Cramer's rule short.
+    const Scalar j00 = L(0) - b12 * L(1), j01 = L(1) - b12 * L(0);
+    const Scalar j10 = L(0) - b13 * L(2), j12 = L(2) - b13 * L(0);
+    const Scalar j21 = L(1) - b23 * L(2), j22 = L(2) - b23 * L(1);
+    const Scalar det = j00 * (-j12 * j21) - j01 * (j10 * j22);
     if (!(std::abs(det) > 0)) return;
-    const Eigen::Matrix<Scalar, 3, 1> step_L = -(J.inverse() * r) / 2;  // J above is half the Jacobian
+    // inverse of [[j00, j01, 0], [j10, 0, j12], [0, j21, j22]] times r, over det.
+    const Scalar inv = Scalar(-0.5) / det;
+    const Eigen::Matrix<Scalar, 3, 1> step_L(inv * (-j12 * j21 * r(0) - j01 * j22 * r(1) + j01 * j12 * r(2)),
+                                             inv * (-j10 * j22 * r(0) + j00 * j22 * r(1) - j00 * j12 * r(2)),
+                                             inv * (j10 * j21 * r(0) - j00 * j21 * r(1) - j01 * j10 * r(2)));
     if (!step_L.allFinite()) return;
     L += step_L;
   }

@@ -196,7 +196,10 @@ PoseResult<Scalar> solve_pnp_robust(const PointsRef<Scalar>& points_world, const
   if (const char* why = detail::point_set_degeneracy(data.points, n)) return fail(why);
 
   std::mt19937_64 rng(options.seed);
-  std::uniform_int_distribution<int> pick(0, n - 1);
+  // An index in [0, n) from the top 32 bits of one draw by multiply-shift (Lemire, "Fast random
+  // integer generation in an interval", ACM TOMACS 2019; bias n / 2^32, negligible here): no
+  // division and no rejection loop, unlike std::uniform_int_distribution.
+  const auto pick = [&rng, n]() { return int(((rng() >> 32) * uint64_t(n)) >> 32); };
   RigidTransform<Scalar> best;
   Scalar best_score = Scalar(n) * tau2;
   int best_inliers = 0;
@@ -257,10 +260,10 @@ PoseResult<Scalar> solve_pnp_robust(const PointsRef<Scalar>& points_world, const
   for (; iteration < options.max_iterations && (iteration < options.min_iterations || iteration < needed);
        ++iteration) {
     int sample[3];
-    sample[0] = pick(rng);
-    do sample[1] = pick(rng);
+    sample[0] = pick();
+    do sample[1] = pick();
     while (sample[1] == sample[0]);
-    do sample[2] = pick(rng);
+    do sample[2] = pick();
     while (sample[2] == sample[0] || sample[2] == sample[1]);
     std::array<Vector3, 3> X, y;
     for (int k = 0; k < 3; ++k) {
@@ -277,7 +280,7 @@ PoseResult<Scalar> solve_pnp_robust(const PointsRef<Scalar>& points_world, const
       if (!(score < best_score)) {
         // delta: the inlier fraction of losing hypotheses (Chum and Matas 2008, §3.1).
         bad_consistent += consistent, bad_checked += checked;
-        if (++losers % 16 == 0) update_sprt();
+        if (++losers % 64 == 0) update_sprt();
         continue;
       }
       {
