@@ -109,6 +109,17 @@ struct Runner::Impl {
     }
   }
 
+  /// The streams a session holds for one sensor. A replay source declares exactly these to the
+  /// matcher: a declared stream that never delivers would hold every frame set for max_wait_s
+  /// (it did: 100 ms of latency per set at recorded speed, 2 s flat out).
+  static std::vector<std::string> recorded_streams(const Session& session, const std::string& sensor_id) {
+    std::vector<std::string> out;
+    for (const auto& stream : session.streams) {
+      if (stream.sensor == sensor_id && stream.kind != StreamKind::log) out.push_back(to_string(stream.kind));
+    }
+    return out;
+  }
+
   void prepare_sources() {
     for (const SourceConfig& s : config.sources) {
       if (s.kind == "replay" && rig.sensors.empty()) rig = open_session(s.uri).rig;
@@ -124,15 +135,16 @@ struct Runner::Impl {
           if (stream.audio) origin = std::min(origin, stream.audio->start_timestamp_s);
         }
         for (const auto& sensor : session.rig.sensors) {
-          bool has_any = false;
-          for (const auto& stream : session.streams)
-            has_any |= stream.sensor == sensor.id && stream.kind != StreamKind::log;
-          if (!has_any) continue;
           SourceConfig one = s;
           one.id = sensor.id;
           one.replay_origin_s = origin;
-          sources.push_back(one);
+          one.streams = recorded_streams(session, sensor.id);
+          if (!one.streams.empty()) sources.push_back(one);
         }
+      } else if (s.kind == "replay" && s.streams.empty()) {
+        SourceConfig one = s;
+        one.streams = recorded_streams(open_session(s.uri), s.id);
+        sources.push_back(one);
       } else {
         sources.push_back(s);
       }
