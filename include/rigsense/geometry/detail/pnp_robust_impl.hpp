@@ -278,20 +278,18 @@ PoseResult<Scalar> solve_pnp_robust(const PointsRef<Scalar>& points_world, const
       const Scalar score = data.msac_bounded(rotations[s], translations[s], tau2, best_score, sprt,
                                              consistent, checked, sprt_rejected);
       if (!(score < best_score)) {
-        // delta: the inlier fraction of losing hypotheses (Chum and Matas 2008, §3.1).
+        // delta: the inlier fraction of losing hypotheses (as Chum and Matas 2008 estimate it).
         bad_consistent += consistent, bad_checked += checked;
         if (++losers % 64 == 0) update_sprt();
         continue;
       }
-      {
-        const RigidTransform<Scalar> candidate(rotations[s], translations[s], Scalar(1e-3));
-        int inliers = 0;
-        best = candidate, best_score = data.msac(candidate, tau2, inliers), best_inliers = inliers;
-        new_best = true;
-      }
+      // A winner was scored on every pair (no early stop), so score and count are final: the same
+      // numbers msac() would give.
+      best = RigidTransform<Scalar>(rotations[s], translations[s], Scalar(1e-3));
+      best_score = score, best_inliers = consistent, new_best = true;
     }
     if (new_best) {
-      // LO only on a new maximum of the inlier count (Chum, Matas, Kittler 2003, §3): a better
+      // LO only on a new maximum of the inlier count (Chum, Matas, Kittler 2003): a better
       // MSAC score with no more inliers is the same consensus set, refitting it gains nothing.
       if (options.local_optimisation && best_inliers >= options.min_inliers &&
           best_inliers > optimised_inliers) {

@@ -1,14 +1,14 @@
 #pragma once
 // Wald's sequential probability ratio test for RANSAC hypothesis verification: Matas and Chum,
 // "Randomized RANSAC with Sequential Probability Ratio Test", ICCV 2005, and Chum and Matas,
-// "Optimal Randomized RANSAC", IEEE PAMI 30(8), 2008 (§2-3). A hypothesis is "good" when its
+// "Optimal Randomized RANSAC", IEEE PAMI 30(8), 2008. A hypothesis is "good" when its
 // pairs are consistent (inliers) with probability epsilon, "bad" with probability delta. The
 // pairs are checked one after another with the likelihood ratio
 //   lambda_j = prod_{i <= j} (x_i ? delta / epsilon : (1 - delta) / (1 - epsilon)),
 // and the hypothesis is rejected as soon as lambda_j > A. A good hypothesis is rejected with
 // probability at most 1 / A (Wald), which the stopping rule accounts for. The optimal A solves
 //   A = t_M C / m_S + 1 + ln A,   C = (1 - delta) ln((1 - delta) / (1 - epsilon)) + delta ln(delta / epsilon)
-// (PAMI 2008 §3, by fixed-point iteration), t_M the time of one hypothesis (sample + minimal
+// (PAMI 2008, by fixed-point iteration), t_M the time of one hypothesis (sample + minimal
 // solver) in units of one pair's verification and m_S the hypotheses per sample.
 #include <algorithm>
 #include <cmath>
