@@ -19,6 +19,22 @@ else()
 endif()
 
 add_custom_target(rigsense_python)
+
+# The committed landmark model goes inside the package (rigsense/models/landmarks/), where
+# LandmarkDetector.default() looks first, so a pip-installed rigsense has it too.
+set(RIGSENSE_LANDMARK_MODEL_FILE "${PROJECT_SOURCE_DIR}/models/landmarks/sdm_fgnet.rsm")
+if(EXISTS "${RIGSENSE_LANDMARK_MODEL_FILE}")
+  set(packaged_model "${package_dir}/models/landmarks/sdm_fgnet.rsm")
+  add_custom_command(OUTPUT "${packaged_model}"
+    COMMAND ${CMAKE_COMMAND} -E copy_if_different "${RIGSENSE_LANDMARK_MODEL_FILE}" "${packaged_model}"
+    DEPENDS "${RIGSENSE_LANDMARK_MODEL_FILE}"
+    COMMENT "Copying the landmark model into the Python package")
+  add_custom_target(rigsense_python_models ALL DEPENDS "${packaged_model}")
+  if(TARGET rigsense_python_package)
+    add_dependencies(rigsense_python_models rigsense_python_package)
+  endif()
+  add_dependencies(rigsense_python rigsense_python_models)
+endif()
 file(GLOB RIGSENSE_BINDING_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
 foreach(binding_source IN LISTS RIGSENSE_BINDING_SOURCES)
   get_filename_component(module "${binding_source}" NAME_WE)
