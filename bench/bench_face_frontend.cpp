@@ -7,6 +7,11 @@
 //    built on: a ratio near 1 says fitting costs about its HOG features.
 //  - rigsense::face::FaceDetector (level weights, equalised grey) vs a raw cv::CascadeClassifier
 //    detectMultiScale with the same cascade and settings (the score costs the difference).
+//  - the two stages of FaceTracker on three 640x480 cameras (one frame set per iteration, three
+//    FG-NET photos moving 2 px / 0.4 deg per frame): tracking (KLT forward-backward + one SDM
+//    refine) vs detection (cascade + SDM fit + the KLT pyramid) on the same frames. Goal: the
+//    tracking stage under 10 ms per frame set.
+//  - detection at 1280x960 with max_detection_width_px = 640 vs the raw cascade at full size.
 // OpenCV runs single-threaded (cv::setNumThreads(1)): times are one core's.
 // The frames hold an FG-NET photo (a real face) when the data is present, else noise.
 //   build-face/bench/bench_face_frontend --benchmark_min_time=0.2 --benchmark_repetitions=5
@@ -19,6 +24,7 @@
 #include "data_path.hpp"
 #include "ratios.hpp"
 #include "rigsense/face/face_detector.hpp"
+#include "rigsense/face/face_tracker.hpp"
 #include "rigsense/face/landmark_detector.hpp"
 
 namespace {
@@ -123,6 +129,105 @@ void BM_DetectAndFit(benchmark::State& state) {
 }
 BENCHMARK(BM_DetectAndFit)->Unit(benchmark::kMillisecond);
 
+// --- the detection and tracking stages (FaceTracker) -------------------------------------------
+
+/// Two 640x480 frames of one camera: an FG-NET photo, then the same moved by (2, 1) px and
+/// turned 0.4 deg (the tracker alternates between them: every update follows a real motion).
+struct CameraFrames {
+  cv::Mat frames[2];
+  explicit CameraFrames(const char* photo_name) {
+    cv::Mat canvas(480, 640, CV_8UC1, cv::Scalar(110)), photo;
+    if (const auto path = rigsense::testing::data_path(std::string("landmarks/fgnet/images/") + photo_name)) {
+      photo = cv::imread(path->string(), cv::IMREAD_GRAYSCALE);
+    }
+    if (photo.empty()) {
+      photo = cv::Mat(500, 400, CV_8UC1);
+      cv::randu(photo, 0, 255);
+      cv::GaussianBlur(photo, photo, cv::Size(5, 5), 1.5);
+    }
+    const double scale = 0.8 * 480 / photo.rows;
+    cv::resize(photo, photo, cv::Size(), scale, scale, cv::INTER_AREA);
+    photo.copyTo(canvas(cv::Rect((640 - photo.cols) / 2, (480 - photo.rows) / 2, photo.cols, photo.rows)));
+    frames[0] = canvas;
+    cv::Mat M = cv::getRotationMatrix2D(cv::Point2f(320, 240), 0.4, 1.0);
+    M.at<double>(0, 2) += 2.0;
+    M.at<double>(1, 2) += 1.0;
+    cv::warpAffine(canvas, frames[1], M, canvas.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
+                   cv::Scalar(110));
+  }
+};
+const std::vector<CameraFrames>& three_cameras() {
+  static const std::vector<CameraFrames> cameras = {CameraFrames("060A05.jpg"), CameraFrames("055A06.jpg"),
+                                                    CameraFrames("062A18.jpg")};
+  return cameras;
+}
+
+/// One FaceTracker per camera; detect_every 1 (the detection stage) or never (tracking).
+void run_stage(benchmark::State& state, FaceTrackerStage wanted) {
+  const auto& cameras = three_cameras();
+  FaceTrackerOptions options;
+  options.detect_every = wanted == FaceTrackerStage::detection ? 1 : 1 << 30;
+  options.min_confidence = 0;  // the benchmark times the stage, not the fall-back
+  auto model = std::make_shared<const SdmLandmarkDetector>(sdm());
+  std::vector<FaceTracker> trackers;
+  for (size_t c = 0; c < cameras.size(); ++c) {
+    trackers.emplace_back(options, model);
+    if (!trackers.back().update(cameras[c].frames[0]).has_face()) {
+      state.SkipWithError("no face detected in a benchmark frame");
+      return;
+    }
+  }
+  size_t frame = 1;
+  double stage_ms = 0;
+  for (auto _ : state) {
+    for (size_t c = 0; c < cameras.size(); ++c) {
+      const FaceTrackerResult r = trackers[c].update(cameras[c].frames[frame]);
+      if (r.stage != wanted) {
+        state.SkipWithError("the tracker ran another stage than the one timed");
+        return;
+      }
+      stage_ms += r.time_ms;
+    }
+    frame = 1 - frame;
+  }
+  state.counters["stage_ms_per_set"] = benchmark::Counter(stage_ms / double(state.iterations()));
+}
+
+void BM_TrackingStage3x640(benchmark::State& state) { run_stage(state, FaceTrackerStage::tracking); }
+BENCHMARK(BM_TrackingStage3x640)->Unit(benchmark::kMillisecond);
+
+void BM_DetectionStage3x640(benchmark::State& state) { run_stage(state, FaceTrackerStage::detection); }
+BENCHMARK(BM_DetectionStage3x640)->Unit(benchmark::kMillisecond);
+
+// FaceDetector with the cascade on a 640-wide copy, on the 1280x960 frame; range(1) is
+// min_size_px in cascade pixels (30, the default: faces of 60 px and up in the 1280x960 frame;
+// 15: down to the cascade's 20 px window, 40 px faces, the cost of keeping 30 input pixels).
+void BM_FaceDetectorMaxWidth640(benchmark::State& state) {
+  const Frame& f = frame(int(state.range(0)));
+  FaceDetectorOptions options;
+  options.max_detection_width_px = 640;
+  options.min_size_px = int(state.range(1));
+  FaceDetector detector(options);
+  if (detector.detect(f.grey).empty()) state.SkipWithError("no face detected");
+  for (auto _ : state) benchmark::DoNotOptimize(detector.detect(f.grey));
+}
+BENCHMARK(BM_FaceDetectorMaxWidth640)->Args({1280, 30})->Args({1280, 15})->Unit(benchmark::kMillisecond);
+
+// The whole detection stage at 1280x960 as FaceTracker runs it (downscaled cascade + SDM fit).
+void BM_DetectionStage1280(benchmark::State& state) {
+  const Frame& f = frame(1280);
+  FaceTrackerOptions options;
+  options.detect_every = 1;
+  FaceTracker tracker(options, std::make_shared<const SdmLandmarkDetector>(sdm()));
+  for (auto _ : state) {
+    if (tracker.update(f.grey).stage != FaceTrackerStage::detection) {
+      state.SkipWithError("no face detected");
+      return;
+    }
+  }
+}
+BENCHMARK(BM_DetectionStage1280)->Unit(benchmark::kMillisecond);
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -135,5 +240,11 @@ int main(int argc, char** argv) {
         "SDM fit vs cv::HOGDescriptor on as many 32x32 windows (stages x 68)"},
        {"BM_FaceDetector/640", "BM_RawCascade/640", 0, "FaceDetector (with scores) vs raw cascade, 640x480"},
        {"BM_FaceDetector/1280", "BM_RawCascade/1280", 0,
-        "FaceDetector (with scores) vs raw cascade, 1280x960"}});
+        "FaceDetector (with scores) vs raw cascade, 1280x960"},
+       {"BM_TrackingStage3x640", "BM_DetectionStage3x640", 0,
+        "tracking vs detection stage, three 640x480 cameras (goal: tracking < 10 ms)"},
+       {"BM_FaceDetectorMaxWidth640/1280/30", "BM_RawCascade/1280", 0,
+        "FaceDetector, cascade at 640 wide vs raw cascade at 1280x960"},
+       {"BM_DetectionStage1280", "BM_RawCascade/1280", 0,
+        "detection stage (640-wide cascade + SDM fit) vs raw cascade, 1280x960 (goal: < 60 ms)"}});
 }

@@ -11,6 +11,7 @@
 #include "numpy_views.hpp"
 #include "rigsense/face/camera_selector.hpp"
 #include "rigsense/face/face_detector.hpp"
+#include "rigsense/face/face_tracker.hpp"
 #include "rigsense/face/head_pose.hpp"
 #include "rigsense/face/landmark_detector.hpp"
 
@@ -48,6 +49,9 @@ void register_detection(py::module_ m) {
       .def_readwrite("max_faces", &FaceDetectorOptions::max_faces)
       .def_readwrite("confidence_offset", &FaceDetectorOptions::confidence_offset)
       .def_readwrite("confidence_scale", &FaceDetectorOptions::confidence_scale)
+      .def_readwrite(
+          "max_detection_width_px", &FaceDetectorOptions::max_detection_width_px,
+          "downscale wider images to this width for the cascade (0: off); sizes then in its pixels")
       .def("check", &FaceDetectorOptions::check);
 
   py::class_<FaceDetector>(m, "FaceDetector", R"doc(
@@ -395,6 +399,81 @@ CameraSelection with id, state ([id, state] via as_list(); state 0 when no camer
       .def("reset", &CameraSelector::reset);
 }
 
+void register_tracker(py::module_ m) {
+  py::class_<FaceTrackerOptions>(m, "FaceTrackerOptions", "Options of FaceTracker (face_tracker.hpp).")
+      .def(py::init<>())
+      .def_readwrite("detect_every", &FaceTrackerOptions::detect_every, "frames between full detections")
+      .def_readwrite("min_confidence", &FaceTrackerOptions::min_confidence,
+                     "tracking confidence below which the frame re-detects")
+      .def_readwrite("max_forward_backward_px", &FaceTrackerOptions::max_forward_backward_px)
+      .def_readwrite("klt_window_px", &FaceTrackerOptions::klt_window_px)
+      .def_readwrite("klt_pyramid_levels", &FaceTrackerOptions::klt_pyramid_levels)
+      .def_readwrite("detector", &FaceTrackerOptions::detector,
+                     "FaceDetectorOptions of the detection stage (max_detection_width_px = 640)")
+      .def_readwrite("landmark_model", &FaceTrackerOptions::landmark_model,
+                     "SDM model file ('' : LandmarkDetector.default()'s)")
+      .def("check", &FaceTrackerOptions::check);
+
+  py::class_<FaceTrackerResult>(m, "FaceTrackerResult")
+      .def_property_readonly("stage",
+                             [](const FaceTrackerResult& r) { return std::string(to_string(r.stage)); })
+      .def_property_readonly("landmarks",
+                             [](const FaceTrackerResult& r) -> py::object {
+                               if (!r.has_face()) return py::none();
+                               return py::cast(Eigen::MatrixX2d(r.landmarks));
+                             })
+      .def_property_readonly("box",
+                             [](const FaceTrackerResult& r) -> py::object {
+                               if (!r.has_face()) return py::none();
+                               return py::make_tuple(r.box.x, r.box.y, r.box.width, r.box.height);
+                             })
+      .def_readonly("confidence", &FaceTrackerResult::confidence)
+      .def_readonly("tracking_confidence", &FaceTrackerResult::tracking_confidence)
+      .def_readonly("time_ms", &FaceTrackerResult::time_ms)
+      .def("__repr__", [](const FaceTrackerResult& r) {
+        return "FaceTrackerResult(stage='" + std::string(to_string(r.stage)) +
+               "', confidence=" + std::to_string(r.confidence) + ", time_ms=" + std::to_string(r.time_ms) +
+               ")";
+      });
+
+  py::class_<FaceTracker>(m, "FaceTracker", R"doc(
+Detection and tracking stages on one camera's frames (issue 4).
+
+Detection (cascade + SDM fit) every ``detect_every`` frames, after a lost face, or when the
+tracking confidence falls below ``min_confidence``; in between, pyramidal KLT of the previous
+68 landmarks with a forward-backward check, then one SDM refine. Tracking confidence = the
+fraction of points whose backward track returns within 1 px. Not thread-safe; one per camera.
+)doc")
+      .def(py::init([](const std::optional<FaceTrackerOptions>& options) {
+             FaceTrackerOptions o = options.value_or(FaceTrackerOptions());
+             if (o.landmark_model.empty()) o.landmark_model = default_model_path();
+             return std::make_unique<FaceTracker>(o);
+           }),
+           py::arg("options") = py::none())
+      .def(
+          "update",
+          [](FaceTracker& self, const py::array& image) {
+            const cv::Mat view = mat_view(image, "image", {CV_8U}, {1, 3, 4});
+            py::gil_scoped_release release;
+            return self.update(view);
+          },
+          py::arg("image"), R"doc(
+One frame: (H, W) grey or (H, W, 3) BGR uint8.
+
+Returns
+-------
+FaceTrackerResult: stage ("detection", "tracking" or "lost"), landmarks ((68, 2) or None),
+box ((x, y, w, h) or None), confidence, tracking_confidence (-1 when tracking did not run),
+time_ms (steady-clock time of the stage(s) run).
+
+Raises
+------
+ValueError
+    empty image or wrong dtype / channels.
+)doc")
+      .def("reset", &FaceTracker::reset, "Forget the face: the next update detects.");
+}
+
 }  // namespace
 }  // namespace rigsense::python
 
@@ -405,4 +484,5 @@ PYBIND11_MODULE(_face_frontend, m) {
   rigsense::python::register_landmarks(m);
   rigsense::python::register_pose(m);
   rigsense::python::register_selection(m);
+  rigsense::python::register_tracker(m);
 }

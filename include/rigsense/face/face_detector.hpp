@@ -60,12 +60,19 @@ struct FaceDetectorOptions {
   std::string cascade = "haarcascade_frontalface_alt2.xml";
   double scale_factor = 1.1;  ///< pyramid step of detectMultiScale
   int min_neighbors = 3;      ///< grouped raw detections a face needs
-  int min_size_px = 30;       ///< smallest face side searched
-  int max_size_px = 0;        ///< largest face side searched (0: the image)
+  int min_size_px = 30;       ///< smallest face side searched (cascade pixels: max_detection_width_px)
+  int max_size_px = 0;        ///< largest face side searched (0: the image; cascade pixels)
   bool equalize_histogram = true;
   int max_faces = 0;               ///< keep the best-scoring faces only (0: all)
   double confidence_offset = 0.0;  ///< level weight at which confidence = 0.5
   double confidence_scale = 1.0;   ///< level-weight spread of the logistic
+  /// Downscale (cv::INTER_AREA) images wider than this before the cascade and scale the boxes
+  /// back (0: off, the cascade sees the full image). The cascade's cost grows with the pixel
+  /// count: 640 bounds detection on any frame to about its 640x480 cost (FaceTracker uses 640).
+  /// min_size_px / max_size_px then count the cascade's (downscaled) pixels, so a 1280-wide frame
+  /// is searched for faces of 2 x min_size_px and up: keeping 30 input pixels would search 4 more
+  /// of the most expensive pyramid levels (61 ms instead of 46 ms at 1280x960, one core).
+  int max_detection_width_px = 0;
 
   void check() const {
     require(std::isfinite(scale_factor) && scale_factor > 1.0 && scale_factor <= 2.0, "scale_factor",
@@ -76,6 +83,8 @@ struct FaceDetectorOptions {
     require(max_size_px == 0 || max_size_px >= min_size_px, "max_size_px", "must be 0 or >= min_size_px (",
             min_size_px, "), got ", max_size_px);
     require(max_faces >= 0, "max_faces", "must not be negative, got ", max_faces);
+    require(max_detection_width_px >= 0, "max_detection_width_px", "must be 0 (off) or positive, got ",
+            max_detection_width_px);
     require(std::isfinite(confidence_offset), "confidence_offset", "must be finite, got ", confidence_offset);
     require(std::isfinite(confidence_scale) && confidence_scale > 0, "confidence_scale",
             "must be positive, got ", confidence_scale);
@@ -111,8 +120,19 @@ class FaceDetector {
         image.depth() == CV_8U && (image.channels() == 1 || image.channels() == 3 || image.channels() == 4),
         "image", "must be 8-bit grey, BGR or BGRA, got type ", image.type());
     std::vector<FaceDetection> faces;
-    if (std::min(image.rows, image.cols) < options_.min_size_px) return faces;
-    to_grey(image, grey_);
+    // Scale from input to cascade pixels (1: full size); equalised after the resize (cheaper).
+    const double scale = options_.max_detection_width_px > 0 && image.cols > options_.max_detection_width_px
+                             ? double(options_.max_detection_width_px) / image.cols
+                             : 1.0;
+    if (std::min(image.rows, image.cols) * scale < options_.min_size_px) return faces;
+    grey_of(image, grey_);
+    if (scale < 1.0) {
+      cv::resize(grey_, small_,
+                 cv::Size(options_.max_detection_width_px, std::max(1, int(std::lround(image.rows * scale)))),
+                 0, 0, cv::INTER_AREA);
+      std::swap(grey_, small_);
+    }
+    if (options_.equalize_histogram) cv::equalizeHist(grey_, grey_);
     std::vector<cv::Rect> boxes;
     std::vector<int> reject_levels;
     std::vector<double> level_weights;
@@ -120,7 +140,15 @@ class FaceDetector {
         options_.max_size_px > 0 ? cv::Size(options_.max_size_px, options_.max_size_px) : cv::Size();
     cascade_.detectMultiScale(grey_, boxes, reject_levels, level_weights, options_.scale_factor,
                               options_.min_neighbors, 0, cv::Size(options_.min_size_px, options_.min_size_px),
-                              max_size, /*outputRejectLevels=*/true);
+                              max_size,
+                              /*outputRejectLevels=*/true);
+    if (scale < 1.0) {
+      for (cv::Rect& box : boxes) {
+        const int x0 = int(std::lround(box.x / scale)), y0 = int(std::lround(box.y / scale));
+        const int x1 = int(std::lround(box.br().x / scale)), y1 = int(std::lround(box.br().y / scale));
+        box = cv::Rect(x0, y0, x1 - x0, y1 - y0) & cv::Rect(0, 0, image.cols, image.rows);
+      }
+    }
     faces.reserve(boxes.size());
     for (size_t i = 0; i < boxes.size(); ++i) {
       const double score = i < level_weights.size() ? level_weights[i] : 0.0;
@@ -136,8 +164,15 @@ class FaceDetector {
     return 1.0 / (1.0 + std::exp(-(score - options_.confidence_offset) / options_.confidence_scale));
   }
 
-  /// The grey image the cascade sees (equalised when the options say so): the oracle's input.
+  /// The grey image the cascade sees when max_detection_width_px is off (equalised when the
+  /// options say so): the oracle's input.
   void to_grey(const cv::Mat& image, cv::Mat& grey) const {
+    grey_of(image, grey);
+    if (options_.equalize_histogram) cv::equalizeHist(grey, grey);
+  }
+
+ private:
+  static void grey_of(const cv::Mat& image, cv::Mat& grey) {
     if (image.channels() == 3) {
       cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
     } else if (image.channels() == 4) {
@@ -145,14 +180,12 @@ class FaceDetector {
     } else {
       image.copyTo(grey);
     }
-    if (options_.equalize_histogram) cv::equalizeHist(grey, grey);
   }
 
- private:
   FaceDetectorOptions options_;
   std::string cascade_path_;
   cv::CascadeClassifier cascade_;
-  cv::Mat grey_;  // scratch, reused between frames
+  cv::Mat grey_, small_;  // scratch, reused between frames
 };
 
 }  // namespace rigsense::face
