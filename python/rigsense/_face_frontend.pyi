@@ -94,6 +94,7 @@ class CameraSelection:
     def as_list(self) -> List[int]: ...
 
 class CameraSelector:
+    """Of landmarks only; rigsense.face.CameraSelector (face.py) also takes images."""
     def __init__(
         self, cameras: Dict[int, npt.ArrayLike], options: Optional[CameraSelectorOptions] = None
     ) -> None: ...

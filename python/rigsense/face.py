@@ -1,4 +1,51 @@
 """Faces: detection, landmarks, head pose, camera selection, eye centres, gaze, LBP recognition."""
+import math as _math
+
+import numpy as _np
+
 from ._face_frontend import *  # noqa: F401,F403  (issue 4: detection, landmarks, head pose, cameras)
+from ._face_frontend import CameraSelector as _CameraSelectorOfLandmarks
 from ._eyes import *  # noqa: F401,F403  (issue 5: eye centres, gaze, mutual gaze)
 from ._lbp import *  # noqa: F401,F403  (issue 7: LBP, SVM, kNN, recognisers)
+
+
+def _is_image(value) -> bool:
+    """A uint8 grey (H, W) or BGR/BGRA (H, W, 3|4) array: an image, not (N, 2) landmarks."""
+    return (isinstance(value, _np.ndarray) and value.dtype == _np.uint8 and
+            (value.ndim == 2 or (value.ndim == 3 and value.shape[2] in (3, 4))))
+
+
+class CameraSelector(_CameraSelectorOfLandmarks):
+    """Best camera by face confidence score with hysteresis (report 001 §5.1.1).
+
+    ``update({camera_id: view})`` takes, per camera, an image (uint8 grey or BGR: the face is
+    detected with ``FaceDetector`` and its 68 landmarks fitted with ``landmark_detector``, by
+    default ``LandmarkDetector.default()``), landmarks (N, 2), ``(landmarks, detection_confidence)``,
+    or None (no face). For an image the largest face is used, and its detection confidence is the
+    detector's logistic of the cascade score (``FaceDetectorOptions.confidence_offset/scale``).
+    """
+
+    def __init__(self, cameras, options=None, landmark_detector=None, detector_options=None):
+        super().__init__(cameras, options)
+        self._landmark_detector = landmark_detector
+        self._detector_options = detector_options if detector_options is not None else FaceDetectorOptions()  # noqa: F405
+        self._detector = None
+
+    def _observe(self, image):
+        """(landmarks, detection_confidence) of the largest face in `image`, or None."""
+        if self._detector is None:
+            self._detector = FaceDetector(self._detector_options)  # noqa: F405
+        if self._landmark_detector is None:
+            self._landmark_detector = LandmarkDetector.default()  # noqa: F405
+        faces = self._detector.detect(image)
+        if not faces:
+            return None
+        x, y, w, h, score = max(faces, key=lambda f: f[2] * f[3])
+        o = self._detector_options
+        confidence = 1.0 / (1.0 + _math.exp(-max(min((score - o.confidence_offset) / o.confidence_scale, 50.0),
+                                                  -50.0)))
+        return self._landmark_detector.fit(image, (x, y, w, h)), confidence
+
+    def update(self, views):
+        return super().update({camera: (self._observe(view) if _is_image(view) else view)
+                               for camera, view in views.items()})

@@ -121,3 +121,19 @@ def test_camera_selector_contract():
         selector.update({5: frontal})
     with pytest.raises(ValueError, match="detection_confidence"):
         selector.update({0: (frontal, 2.0)})
+
+
+def test_camera_selector_takes_images():
+    """The issue's contract: update({camera_id: image_or_landmarks}). An image goes through the
+    face detector and the committed SDM landmark model (scikit-image's astronaut photo, public domain)."""
+    skimage_data = pytest.importorskip("skimage.data")
+    photo = np.ascontiguousarray(skimage_data.astronaut()[:, :, ::-1])  # RGB -> BGR, 512 x 512
+    blank = np.full_like(photo, 128)
+    K_photo = np.array([[600.0, 0, 256], [0, 600.0, 256], [0, 0, 1]])
+    selector = face.CameraSelector({0: K_photo, 1: K_photo})
+    s = selector.update({0: blank, 1: photo})
+    assert s.as_list() == [1, 1]
+    assert abs(s.yaws_rad[1]) < 0.35  # a near-frontal portrait
+    assert selector.update({0: blank, 1: cv2.cvtColor(blank, cv2.COLOR_BGR2GRAY)}).as_list() == [1, 0]
+    landmarks = face.LandmarkDetector.default().fit(photo, max(face.detect_faces(photo), key=lambda f: f[2])[:4])
+    assert selector.update({0: (landmarks, 0.9), 1: None}).state == 1  # landmarks and images mix
