@@ -266,7 +266,15 @@ struct Runner::Impl {
         event(text);
         last_states[i] = stats.state;
       }
-      const bool alive = stats.state == SourceState::running || stats.state == SourceState::connecting;
+      // A source that has stopped producing may still have frames in its queue (backpressure
+      // holds them there, or they came after this turn's drain): its streams are waited for until
+      // the queue is empty. The state is read first: a source queues its last frame before it
+      // says it has ended, so an empty queue after "ended" means every frame reached the matcher.
+      // idle: started but its thread has not opened the device yet; it will produce (at start-up
+      // a fast camera must not outrun a slower sensor that has not said "connecting" yet).
+      const bool producing = stats.state == SourceState::idle || stats.state == SourceState::running ||
+                             stats.state == SourceState::connecting;
+      const bool alive = producing || workers[i]->queue().size() > 0;
       for (const char* stream : {"colour", "depth", "audio", "skeleton"}) {
         matcher->set_alive(stats.id + "/" + stream, alive);
       }
