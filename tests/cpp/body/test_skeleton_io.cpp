@@ -115,7 +115,9 @@ TEST(TrajectoryLog, RoundTripsEveryTrackedJoint) {
     for (int j = 0; j < got.size(); ++j) {
       ASSERT_EQ(got.usable(j), expected.usable(j));
       EXPECT_EQ(got.states[j], expected.states[j]);
-      if (got.usable(j)) EXPECT_LT((got.position(j) - expected.position(j)).norm(), 1e-6);
+      if (got.usable(j)) {
+        EXPECT_LT((got.position(j) - expected.position(j)).norm(), 1e-6);
+      }
     }
   }
 }

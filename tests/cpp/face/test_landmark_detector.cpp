@@ -42,8 +42,7 @@ cv::Rect box_from_truth(const Landmarks& truth, int index) {
                   int(side));
 }
 
-std::vector<SdmTrainingSample> load_samples(const fs::path& images, const fs::path& points,
-                                            const std::vector<fs::path>& files) {
+std::vector<SdmTrainingSample> load_samples(const fs::path& points, const std::vector<fs::path>& files) {
   std::vector<SdmTrainingSample> samples;
   for (const auto& path : files) {
     SdmTrainingSample s;
@@ -69,7 +68,7 @@ const SdmModel& tiny_model() {
   static const SdmModel model = [] {
     const auto images = *testing::data_path("landmarks/fgnet/images");
     const auto points = *testing::data_path("landmarks/fgnet/points");
-    return train_sdm(load_samples(images, points, fgnet_images(images, 1, 20, 4)), tiny_options());
+    return train_sdm(load_samples(points, fgnet_images(images, 1, 20, 4)), tiny_options());
   }();
   return model;
 }
@@ -78,7 +77,7 @@ TEST(SdmLandmarkDetector, TinyTrainingBeatsTheMeanShapeOnHeldOutSubjects) {
   RIGSENSE_REQUIRE_DATA(images, "landmarks/fgnet/images");
   RIGSENSE_REQUIRE_DATA(points, "landmarks/fgnet/points");
   const SdmLandmarkDetector detector(tiny_model());
-  const auto held_out = load_samples(images, points, fgnet_images(images, 55, 60, 6));
+  const auto held_out = load_samples(points, fgnet_images(images, 55, 60, 6));
   ASSERT_GE(held_out.size(), 8u);
   double baseline = 0, fitted = 0;
   for (const auto& s : held_out) {
@@ -101,7 +100,7 @@ TEST(SdmLandmarkDetector, ModelFileRoundTripsExactly) {
   detector.save(path.string());
   const SdmLandmarkDetector loaded = SdmLandmarkDetector::load(path.string());
   fs::remove(path);
-  const auto sample = load_samples(images, points, fgnet_images(images, 61, 61, 1)).front();
+  const auto sample = load_samples(points, fgnet_images(images, 61, 61, 1)).front();
   const cv::Mat bgr = [&] {
     cv::Mat out;
     cv::cvtColor(sample.grey, out, cv::COLOR_GRAY2BGR);
@@ -206,7 +205,7 @@ TEST(SdmLandmarkDetector, CommittedModelFitsTestSubjects) {
   RIGSENSE_REQUIRE_DATA(images, "landmarks/fgnet/images");
   RIGSENSE_REQUIRE_DATA(points, "landmarks/fgnet/points");
   const SdmLandmarkDetector detector = SdmLandmarkDetector::load(default_landmark_model_path());
-  const auto samples = load_samples(images, points, fgnet_images(images, 51, 66, 20));
+  const auto samples = load_samples(points, fgnet_images(images, 51, 66, 20));
   double baseline = 0, fitted = 0;
   for (const auto& s : samples) {
     baseline += normalised_mean_error(detector.initial_shape(s.box), s.truth);
