@@ -66,8 +66,8 @@ bool triangle_frame(const Eigen::Matrix<Scalar, 3, 1>& p0, const Eigen::Matrix<S
 
 template <typename Scalar>
 int p3p_grunert(const std::array<Eigen::Matrix<Scalar, 3, 1>, 3>& points_world,
-        const std::array<Eigen::Matrix<Scalar, 3, 1>, 3>& bearings,
-        std::array<RigidTransform<Scalar>, 4>& poses) {
+                const std::array<Eigen::Matrix<Scalar, 3, 1>, 3>& bearings,
+                std::array<RigidTransform<Scalar>, 4>& poses) {
   using Vector3 = Eigen::Matrix<Scalar, 3, 1>;
   using Matrix3 = Eigen::Matrix<Scalar, 3, 3>;
   std::array<Vector3, 3> f;
