@@ -15,14 +15,22 @@ def _is_image(value) -> bool:
             (value.ndim == 2 or (value.ndim == 3 and value.shape[2] in (3, 4))))
 
 
+def detection_confidence(score: float, options=None) -> float:
+    """FaceDetector's confidence of a detection score (the cascade's level weight, as
+    detect_faces returns it): 1 / (1 + exp(-(score - confidence_offset) / confidence_scale))."""
+    o = options if options is not None else FaceDetectorOptions()  # noqa: F405
+    z = (float(score) - o.confidence_offset) / o.confidence_scale
+    return 1.0 / (1.0 + _math.exp(-max(min(z, 50.0), -50.0)))
+
+
 class CameraSelector(_CameraSelectorOfLandmarks):
     """Best camera by face confidence score with hysteresis (report 001 §5.1.1).
 
     ``update({camera_id: view})`` takes, per camera, an image (uint8 grey or BGR: the face is
     detected with ``FaceDetector`` and its 68 landmarks fitted with ``landmark_detector``, by
     default ``LandmarkDetector.default()``), landmarks (N, 2), ``(landmarks, detection_confidence)``,
-    or None (no face). For an image the largest face is used, and its detection confidence is the
-    detector's logistic of the cascade score (``FaceDetectorOptions.confidence_offset/scale``).
+    or None (no face). For an image the largest face is used, with ``detection_confidence`` of its
+    score.
     """
 
     def __init__(self, cameras, options=None, landmark_detector=None, detector_options=None):
@@ -41,10 +49,8 @@ class CameraSelector(_CameraSelectorOfLandmarks):
         if not faces:
             return None
         x, y, w, h, score = max(faces, key=lambda f: f[2] * f[3])
-        o = self._detector_options
-        confidence = 1.0 / (1.0 + _math.exp(-max(min((score - o.confidence_offset) / o.confidence_scale, 50.0),
-                                                  -50.0)))
-        return self._landmark_detector.fit(image, (x, y, w, h)), confidence
+        return (self._landmark_detector.fit(image, (x, y, w, h)),
+                detection_confidence(score, self._detector_options))
 
     def update(self, views):
         return super().update({camera: (self._observe(view) if _is_image(view) else view)

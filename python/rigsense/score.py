@@ -340,9 +340,7 @@ def _score_camera_selection_and_gaze(session, truth, out, kernels, max_frames, e
                 continue
             x, y, w, h, score = max(found, key=lambda f: f[2] * f[3])
             landmarks = detector.fit(grey, (x, y, w, h))
-            # FaceDetector's confidence with its default options: the logistic of the level weight.
-            confidence = 1.0 / (1.0 + math.exp(-min(max(float(score), -50.0), 50.0)))
-            views[index_of[c]] = (landmarks, confidence)
+            views[index_of[c]] = (landmarks, rs_face.detection_confidence(score, detector_options))
             faces[c] = (grey, landmarks)
         selection = selector.update(views)
         true_camera = int(gt_cam.values[row, 0])

@@ -327,14 +327,7 @@ PoseResult (cam_from_model; iterations = POSIT rounds). Refine with refine_pose 
         const cv::Mat depth_view = mat_view(depth, "depth", {CV_16U, CV_32F}, {1});
         RigCalibrationOptions options;
         options.kinect_id = kinect_id;
-        if (method == "robust")
-          options.method = PoseMethod::robust;
-        else if (method == "resampled")
-          options.method = PoseMethod::resampled;
-        else if (method == "epnp")
-          options.method = PoseMethod::epnp;
-        else
-          throw InvalidArgument("method: must be 'robust', 'resampled' or 'epnp', got '" + method + "'");
+        options.method = pose_method_from_name(method);
         options.robust.threshold_px = options.resampled.threshold_px = threshold_px;
         options.robust.seed = options.resampled.seed = seed;
         options.depth_window_px = depth_window_px;

@@ -134,6 +134,13 @@ std::vector<MarkedPair> parse_marked_pairs(const std::string& csv_text, const st
   return pairs;
 }
 
+PoseMethod pose_method_from_name(const std::string& name) {
+  if (name == "robust") return PoseMethod::robust;
+  if (name == "resampled") return PoseMethod::resampled;
+  if (name == "epnp") return PoseMethod::epnp;
+  throw InvalidArgument("method: must be 'robust', 'resampled' or 'epnp', got '" + name + "'");
+}
+
 std::vector<MarkedPair> load_marked_pairs(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw FileError(path + ": cannot open the marked pairs file");

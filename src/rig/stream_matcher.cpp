@@ -109,12 +109,7 @@ std::vector<FrameSet> StreamMatcher::pop(double now_monotonic_s, bool wait) {
     set.frame_in_host_s = lead_frame.frame.host_time_s;
     set.lead = lead_key;
     for (auto& s : streams_) {
-      if (&s == lead_stream) continue;
-      // Frames too old to match this or any later lead frame go.
-      while (!s.frames.empty() && s.frames.front().frame.capture_time_s < t - options_.tolerance_s) {
-        s.frames.pop_front();
-        ++unmatched_;
-      }
+      if (&s == lead_stream) continue;  // too-old frames went above, before the wait
       std::size_t best = s.frames.size();
       double best_dt = options_.tolerance_s;
       for (std::size_t i = 0; i < s.frames.size(); ++i) {

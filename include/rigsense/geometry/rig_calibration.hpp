@@ -37,6 +37,8 @@ std::vector<MarkedPair> parse_marked_pairs(const std::string& csv_text,
                                            const std::string& origin = "<string>");
 
 enum class PoseMethod { robust, resampled, epnp };
+/// "robust", "resampled" or "epnp"; throws InvalidArgument naming `method` otherwise.
+PoseMethod pose_method_from_name(const std::string& name);
 
 struct RigCalibrationOptions {
   std::string kinect_id = "kinect0";

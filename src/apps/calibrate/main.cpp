@@ -72,15 +72,10 @@ int main(int argc, char** argv) {
     usage();
     return 2;
   }
-  if (method == "robust")
-    options.method = PoseMethod::robust;
-  else if (method == "resampled")
-    options.method = PoseMethod::resampled;
-  else if (method == "epnp")
-    options.method = PoseMethod::epnp;
-  else {
-    std::fprintf(stderr, "rigsense-calibrate: --method must be robust, resampled or epnp, got %s\n",
-                 method.c_str());
+  try {
+    options.method = pose_method_from_name(method);
+  } catch (const rigsense::InvalidArgument& e) {
+    std::fprintf(stderr, "rigsense-calibrate: --%s\n", e.what());
     return 2;
   }
   try {
