@@ -284,14 +284,18 @@ def _angle_deg(a, b) -> float:
     return float(np.degrees(np.arctan2(np.linalg.norm(np.cross(a, b)), a.dot(b))))
 
 
-def _score_camera_selection_and_gaze(session, truth, out, kernels, max_frames, every: int = 3):
+def _score_camera_selection_and_gaze(session, truth, out, kernels, max_frames, gaze_every: int = 3,
+                                     clear_margin_deg: float = 5.0):
     """Report 001 §5.1 and §3.1 end to end on the cameras' images: every camera's face
     (rigsense.face.detect_faces) and landmarks (LandmarkDetector.default()), the selection among
     them (CameraSelector: landmark shape, detection score, head yaw, with hysteresis), and on the
     selected camera the head pose (head_pose), the pupils (eye_centre, improved IDO, in the eye
     regions the landmarks' corners give), the gaze (eq 3-4 composed with the head pose) and mutual
-    gaze with the robot head (MutualGazeTracker). Scored against ground_truth/selectedCamera,
-    getEyeGaze and checkMutualGaze at every `every`-th frame."""
+    gaze with the robot head (MutualGazeTracker). The selector sees every frame (its hysteresis
+    counts frame sets, as in the runner); it is scored against ground_truth/selectedCamera at every
+    frame, and on the frames where the most frontal camera leads the next by `clear_margin_deg` or
+    more (closer than that the head-pose kernel's own spread, about 5 deg per view on these
+    renders, decides). Gaze and mutual gaze are scored at every `gaze_every`-th frame."""
     needed = ("selectedCamera", "getEyeGaze", "checkMutualGaze")
     if any(name not in truth for name in needed):
         return
@@ -324,10 +328,10 @@ def _score_camera_selection_and_gaze(session, truth, out, kernels, max_frames, e
     mutual = rs_face.MutualGazeTracker()
     gt_cam, gt_gaze, gt_mutual = truth["selectedCamera"], truth["getEyeGaze"], truth["checkMutualGaze"]
     times = {c: np.asarray(streams[c].timestamps_s) for c in cameras}
-    selection_hits, gaze_errors, mutual_hits, switches = [], [], [], 0
+    selection_hits, clear_hits, gaze_errors, mutual_hits, switches = [], [], [], [], 0
     last_selected = None
     n = len(gt_cam.t) if not max_frames else min(max_frames, len(gt_cam.t))
-    for row in range(0, n, every):
+    for row in range(n):
         t = gt_cam.t[row]
         views, faces = {}, {}
         for c in cameras:
@@ -344,10 +348,16 @@ def _score_camera_selection_and_gaze(session, truth, out, kernels, max_frames, e
             faces[c] = (grey, landmarks)
         selection = selector.update(views)
         true_camera = int(gt_cam.values[row, 0])
-        selection_hits.append(bool(selection.state == 1 and selection.id == true_camera))
+        hit = bool(selection.state == 1 and selection.id == true_camera)
+        selection_hits.append(hit)
+        true_angles = np.sort(gt_cam.values[row, 2:2 + len(cameras)])
+        if len(true_angles) < 2 or true_angles[1] - true_angles[0] >= clear_margin_deg:
+            clear_hits.append(hit)
         if selection.state == 1:
             switches += int(last_selected is not None and selection.id != last_selected)
             last_selected = selection.id
+        if row % gaze_every:
+            continue
         chosen = next((c for c in cameras if index_of[c] == selection.id), None)
         origin, direction = None, None
         if selection.state == 1 and chosen in faces:
@@ -360,8 +370,11 @@ def _score_camera_selection_and_gaze(session, truth, out, kernels, max_frames, e
     kernels["camera_selection"] = "rigsense.face.detect_faces + LandmarkDetector.default() + CameraSelector"
     kernels["gaze"] = "head_pose + eye_centre (improved IDO) + gaze_angles + MutualGazeTracker"
     out["selected_camera_accuracy"] = float(np.mean(selection_hits)) if selection_hits else None
+    out["selected_camera_accuracy_clear"] = float(np.mean(clear_hits)) if clear_hits else None
+    out["selected_camera_clear_frames"] = len(clear_hits)
+    out["selected_camera_frames"] = len(selection_hits)
     out["selected_camera_switches"] = int(switches)
-    out["selected_camera_true_changes"] = int(np.sum(np.diff(gt_cam.values[:n:every, 0]) != 0))
+    out["selected_camera_true_changes"] = int(np.sum(np.diff(gt_cam.values[:n, 0]) != 0))
     out["gaze_error_deg_median"] = _median(gaze_errors)
     out["gaze_frames"] = len(gaze_errors)
     out["mutual_gaze_accuracy"] = float(np.mean(mutual_hits)) if mutual_hits else None

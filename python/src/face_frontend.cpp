@@ -300,8 +300,17 @@ HeadPoseResult (success, yaw_rad, pitch_rad, roll_rad, rms_residual_px, R, t_m)
 }
 
 void register_selection(py::module_ m) {
+  py::enum_<FrontalMeasure>(
+      m, "FrontalMeasure",
+      "How frontal a view is: line_of_sight (angle between the face's forward axis and "
+      "the ray to the camera centre, the default) or yaw (head yaw from the optical axis)")
+      .value("line_of_sight", FrontalMeasure::line_of_sight)
+      .value("yaw", FrontalMeasure::yaw);
   py::class_<CameraSelectorOptions>(m, "CameraSelectorOptions")
       .def(py::init<>())
+      .def_property(
+          "frontal_measure", [](const CameraSelectorOptions& o) { return o.score.frontal_measure; },
+          [](CameraSelectorOptions& o, FrontalMeasure v) { o.score.frontal_measure = v; })
       .def_readwrite("switch_margin", &CameraSelectorOptions::switch_margin)
       .def_readwrite("switch_frames", &CameraSelectorOptions::switch_frames)
       .def_property(
@@ -329,6 +338,13 @@ void register_selection(py::module_ m) {
                                for (const auto& [id, c] : s.scores) out[id] = c.score;
                                return out;
                              })
+      .def_property_readonly("frontal_angles_rad",
+                             [](const CameraSelection& s) {
+                               std::map<int, double> out;
+                               for (const auto& [id, c] : s.scores)
+                                 if (c.face) out[id] = c.frontal_angle_rad;
+                               return out;
+                             })
       .def_property_readonly("yaws_rad",
                              [](const CameraSelection& s) {
                                std::map<int, double> out;
@@ -346,8 +362,10 @@ void register_selection(py::module_ m) {
   py::class_<CameraSelector>(m, "CameraSelector", R"doc(
 Best camera by face confidence score with hysteresis (report 001 §5.1.1).
 
-score = detection^w_detection * max(cos yaw, 0)^w_yaw * exp(-(r/shape_sigma)^2)^w_shape, r the
-rms residual of a similarity fit onto the frontal template per pupil distance.
+score = detection^w_detection * max(cos angle, 0)^w_yaw * exp(-(r/shape_sigma)^2)^w_shape, r the
+rms residual of a similarity fit onto the frontal template per pupil distance; angle between the
+face's forward axis and the ray to the camera centre (options.frontal_measure = line_of_sight), or
+the head yaw (FrontalMeasure.yaw).
 
 Parameters
 ----------

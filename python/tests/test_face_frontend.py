@@ -1,5 +1,6 @@
 """rigsense.face front end: detect_faces against OpenCV's cascade, head pose on synthetic
 projections of the face model, camera selection, and bad input."""
+import math
 import numpy as np
 import pytest
 import cv2
@@ -116,11 +117,31 @@ def test_camera_selector_contract():
     assert s.as_list() == [1, 1]
     assert s.scores[1] > s.scores[0]
     assert abs(s.yaws_rad[0] - 0.6) < 1e-4
+    # On the optical axis the line-of-sight angle (the default measure) is the yaw.
+    assert face.CameraSelectorOptions().frontal_measure == face.FrontalMeasure.line_of_sight
+    assert abs(s.frontal_angles_rad[0] - 0.6) < 1e-4
     assert selector.update({}).as_list() == [1, 0]
     with pytest.raises(ValueError, match="views"):
         selector.update({5: frontal})
     with pytest.raises(ValueError, match="detection_confidence"):
         selector.update({0: (frontal, 2.0)})
+
+
+def test_camera_selector_line_of_sight_prefers_the_camera_the_face_looks_at():
+    """A face 0.4 m right of camera 0's axis, turned to look at camera 0's centre: by the line of
+    sight camera 0 sees it frontally; by |yaw| (from the optical axis) it looks turned by 0.46 rad."""
+    rng = np.random.default_rng(5)
+    t = np.array([0.4, 0, 0.8])
+    yaw = math.atan2(0.4, 0.8)
+    looking_at_camera = _project(face.rotation_from_euler(yaw, 0, 0), t, 0.0, rng)
+    straight = _project(np.eye(3), t, 0.0, rng)  # facing along the optical axis
+    s = face.CameraSelector({0: K, 1: K}).update({0: looking_at_camera, 1: straight})
+    assert abs(s.frontal_angles_rad[0]) < 1e-3 and abs(s.frontal_angles_rad[1] - yaw) < 1e-3
+    assert s.id == 0
+    options = face.CameraSelectorOptions()
+    options.frontal_measure = face.FrontalMeasure.yaw
+    s = face.CameraSelector({0: K, 1: K}, options).update({0: looking_at_camera, 1: straight})
+    assert s.id == 1
 
 
 def test_camera_selector_takes_images():

@@ -105,13 +105,16 @@ def test_scorer_meets_the_stated_tolerances(session_dir):
     if hasattr(face, "LandmarkDetector"):  # the committed landmark model must load and be used
         assert metrics["kernels"].get("camera_selection"), metrics.get("camera_selection_unavailable")
     if metrics["kernels"].get("camera_selection"):
-        # Landmarks + head pose + CameraSelector on the rendered faces. Measured 0.82 on this session
-        # (docs/world.md): the 0.95 is NOT met; the misses are the selector scoring |yaw| while
-        # the ground truth is the whole angle to the camera (pitch included), and its hysteresis.
-        assert metrics["selected_camera_accuracy"] >= 0.75
-        assert metrics["selected_camera_switches"] <= 2 * metrics["selected_camera_true_changes"]
+        # Landmarks + head pose + CameraSelector (line-of-sight angle) on the rendered faces, every
+        # frame. Measured 0.92 of all frames and 0.952 of the 84 where the most frontal camera leads
+        # by >= 5 deg, 10 switches for 5 true changes (docs/world.md): the 0.95 of all
+        # frames is NOT met; the misses are the head pose's spread and bias on ~70 px faces.
+        assert metrics["selected_camera_frames"] == 100
+        assert metrics["selected_camera_accuracy"] >= 0.85
+        assert metrics["selected_camera_accuracy_clear"] >= 0.90
+        assert metrics["selected_camera_switches"] <= 3 * metrics["selected_camera_true_changes"]
     if metrics["kernels"].get("gaze"):
-        # Measured 8.3 deg median and 0.79 (docs/world.md).
+        # Measured 5.4 deg median and 0.79 (docs/world.md).
         assert metrics["gaze_frames"] >= 30
         assert metrics["gaze_error_deg_median"] < 15.0
         assert metrics["mutual_gaze_accuracy"] >= 0.7

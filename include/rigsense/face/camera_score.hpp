@@ -1,13 +1,18 @@
 #pragma once
 // Face confidence score of one camera's view (report 001 §5.1.1, report 000 §2.1): "the
 // variation of facial landmarks of the detected face with respect to the facial landmarks of a
-// predefined frontal face", combined with the detection score and the head yaw (the camera
-// with the most frontal face has the smallest |yaw|):
+// predefined frontal face", combined with the detection score and how frontally the camera sees
+// the face (the camera with the most frontal face has the smallest angle):
 //   r       = rms_i || s Q u_i + b - f_i || / |f_pupilA - f_pupilB|    (after the least-squares
 //             similarity (s, Q, b) from the landmarks u_i onto the frontal template f_i; Umeyama 1991)
 //   shape   = exp(-(r / shape_sigma)^2)
-//   frontal = max(cos(yaw), 0)                                         (yaw from head_pose.hpp)
+//   frontal = max(cos(angle), 0), angle between the face's forward axis and the ray from the
+//             face to the camera centre (FrontalMeasure::line_of_sight, the default), or the
+//             head yaw relative to the optical axis (FrontalMeasure::yaw, the reports' wording)
 //   score   = detection^w_detection * frontal^w_yaw * shape^w_shape    in [0, 1] (0.5, 1, 0.05).
+// Why the line of sight: yaw ignores pitch and is measured from the optical axis, so a face off
+// the image centre or seen from below gets the wrong ranking when two cameras are close; the
+// line-of-sight angle is what "the most frontal camera" means geometrically (docs/world.md).
 // The frontal template is the model's (x, y): the face model seen straight on, orthographically.
 // A weighted geometric mean: any factor at 0 (no face, face turned away) makes the score 0.
 #include <Eigen/Dense>
@@ -18,10 +23,24 @@
 
 namespace rigsense::face {
 
+/// How frontal a view is (see the header comment).
+enum class FrontalMeasure { line_of_sight, yaw };
+
+/// Angle (radians) between the face's forward axis and the ray from the face to the camera
+/// centre, for a head pose cam_from_head (R, t): forward = -R e_z (the model looks down -z_cam
+/// when frontal), ray = -t.
+inline double line_of_sight_angle_rad(const Eigen::Matrix3d& R_cam_from_head,
+                                      const Eigen::Vector3d& t_cam_m) {
+  const Eigen::Vector3d forward = -R_cam_from_head.col(2);
+  const Eigen::Vector3d to_camera = -t_cam_m;
+  return std::atan2(forward.cross(to_camera).norm(), forward.dot(to_camera));
+}
+
 struct CameraScoreOptions {
+  FrontalMeasure frontal_measure = FrontalMeasure::line_of_sight;
   double w_detection = 0.5;
   double w_yaw = 1.0;
-  double w_shape = 0.05;      // small: the shape residual also grows with pitch, which |yaw| ignores
+  double w_shape = 0.05;      // small: the shape residual also grows with pitch, as the angle does
   double shape_sigma = 0.15;  ///< residual per pupil distance at which shape = 1/e
   HeadPoseOptions head_pose{};
   void check() const {
@@ -39,6 +58,7 @@ struct CameraScore {
   double score = 0;
   double shape_residual_per_iod = std::numeric_limits<double>::quiet_NaN();
   double detection_confidence = 0;
+  double frontal_angle_rad = std::numeric_limits<double>::quiet_NaN();  ///< by the options' measure
   HeadPoseResult head_pose;
 };
 
@@ -92,7 +112,10 @@ inline CameraScore score_camera(const Landmarks& landmarks, const geometry::Intr
   if (!(iod > 0)) iod = std::sqrt((frontal.rowwise() - frontal.colwise().mean()).squaredNorm() / n);
   out.shape_residual_per_iod = similarity_residual(points, frontal, iod);
   const double shape = std::exp(-std::pow(out.shape_residual_per_iod / options.shape_sigma, 2));
-  const double frontal_term = std::max(std::cos(out.head_pose.yaw_rad), 0.0);
+  out.frontal_angle_rad = options.frontal_measure == FrontalMeasure::yaw
+                              ? std::abs(out.head_pose.yaw_rad)
+                              : line_of_sight_angle_rad(out.head_pose.pose.R(), out.head_pose.pose.t());
+  const double frontal_term = std::max(std::cos(out.frontal_angle_rad), 0.0);
   out.face = true;
   out.score = std::pow(detection_confidence, options.w_detection) * std::pow(frontal_term, options.w_yaw) *
               std::pow(shape, options.w_shape);

@@ -1,6 +1,7 @@
 // Camera scoring and selection on synthetic three-camera views: the face model projected into
 // the three cameras of report 001 Table 5.1 (poses with respect to Kinect0, millimetres) while
-// the head turns; truth = the camera with the smallest |yaw| of the true head pose.
+// the head turns; truth = the camera with the smallest angle of the true head pose (|yaw|, or the
+// line-of-sight angle).
 #include <gtest/gtest.h>
 
 #include <random>
@@ -96,17 +97,25 @@ TEST(CameraScore, MoreFrontalViewsScoreHigher) {
   EXPECT_LT(score_camera(frontal, K).shape_residual_per_iod, 1e-9 + 0.01);
 }
 
-TEST(CameraSelector, PicksTheSmallestYawOnTable51RigWhileTheHeadTurns) {
+struct TurningHeadRun {
+  double share_correct = 0;
+  int switches = 0, real_changes = 0;
+};
+
+// Head azimuths held for 100 frame sets each (3.3 s at 30 fps), turning at 4 deg per frame set
+// between them (each hold at least 6 deg of |yaw| away from a tie between two cameras); the head
+// looks 20 deg down (the cameras sit below it, on the table). Truth: the camera with the smallest
+// angle by `measure` of the true head pose; the selector scores by the same measure.
+TurningHeadRun select_while_the_head_turns(FrontalMeasure measure) {
   const auto cams = table_5_1();
   const Eigen::Vector3d head = head_position(cams);
   const FaceModel3D model = FaceModel3D::fgnet_generic();
   const auto K = camera_1280x960();
   std::map<int, geometry::Intrinsics<double>> intrinsics{{0, K}, {1, K}, {2, K}};
-  CameraSelector selector(intrinsics);
+  CameraSelectorOptions options;
+  options.score.frontal_measure = measure;
+  CameraSelector selector(intrinsics, options);
   std::mt19937 rng(2024);
-  // Head azimuths held for 100 frame sets each (3.3 s at 30 fps), turning at 4 deg per frame set
-  // between them (each hold at least 6 deg of |yaw| away from a tie between two cameras);
-  // the head looks 20 deg down (the cameras sit below it, on the table).
   const std::vector<double> targets_deg{-30, -5, 40, -5, -40, 25, -5, 60, -25, -5};
   std::vector<double> azimuth_deg;
   double a = targets_deg.front();
@@ -114,7 +123,8 @@ TEST(CameraSelector, PicksTheSmallestYawOnTable51RigWhileTheHeadTurns) {
     while (std::abs(target - a) > 4) azimuth_deg.push_back(a += (target > a ? 4 : -4));
     for (int k = 0; k < 100; ++k) azimuth_deg.push_back(a = target);
   }
-  int correct = 0, switches = 0, real_changes = 0, truth_previous = -1;
+  TurningHeadRun run;
+  int correct = 0, truth_previous = -1;
   for (double az : azimuth_deg) {
     const Eigen::Matrix3d w_R_h = world_from_head(az * kDeg, 20 * kDeg);
     std::map<int, CameraObservation> views;
@@ -125,24 +135,47 @@ TEST(CameraSelector, PicksTheSmallestYawOnTable51RigWhileTheHeadTurns) {
       const Eigen::Vector3d c_t_w = -c_R_w * cams[size_t(id)].t_world_from_cam_m;
       const Eigen::Matrix3d R = c_R_w * w_R_h;
       const Eigen::Vector3d t = c_R_w * head + c_t_w;
-      const double yaw = std::abs(euler_from_rotation(R).yaw_rad);
-      if (yaw < smallest) smallest = yaw, truth = id;
+      const double angle = measure == FrontalMeasure::yaw ? std::abs(euler_from_rotation(R).yaw_rad)
+                                                          : line_of_sight_angle_rad(R, t);
+      if (angle < smallest) smallest = angle, truth = id;
       views[id].landmarks = project(model, R, t, K, 1.0, rng);
     }
     const CameraSelection s = selector.update(views);
-    ASSERT_EQ(s.state, 1);
+    EXPECT_EQ(s.state, 1);
     correct += s.id == truth;
-    switches += s.switched && truth_previous >= 0;
-    real_changes += truth_previous >= 0 && truth != truth_previous;
+    run.switches += s.switched && truth_previous >= 0;
+    run.real_changes += truth_previous >= 0 && truth != truth_previous;
     truth_previous = truth;
   }
-  const double share = double(correct) / double(azimuth_deg.size());
-  EXPECT_GE(share, 0.98) << correct << " of " << azimuth_deg.size();
-  EXPECT_LE(switches, real_changes);
-  EXPECT_GE(real_changes, 6);
-  RecordProperty("share_correct", std::to_string(share));
-  RecordProperty("switches", switches);
-  RecordProperty("real_changes", real_changes);
+  run.share_correct = double(correct) / double(azimuth_deg.size());
+  return run;
+}
+
+TEST(CameraSelector, PicksTheSmallestYawOnTable51RigWhileTheHeadTurns) {
+  const TurningHeadRun run = select_while_the_head_turns(FrontalMeasure::yaw);
+  EXPECT_GE(run.share_correct, 0.98);
+  EXPECT_LE(run.switches, run.real_changes);
+  EXPECT_GE(run.real_changes, 6);
+  RecordProperty("share_correct", std::to_string(run.share_correct));
+}
+
+TEST(CameraSelector, PicksTheSmallestLineOfSightAngleOnTable51RigWhileTheHeadTurns) {
+  const TurningHeadRun run = select_while_the_head_turns(FrontalMeasure::line_of_sight);
+  EXPECT_GE(run.share_correct, 0.98);
+  EXPECT_LE(run.switches, run.real_changes);
+  EXPECT_GE(run.real_changes, 4);  // the head's 20 deg pitch moves the ties: 4 changes, not 6
+  RecordProperty("share_correct", std::to_string(run.share_correct));
+}
+
+TEST(CameraScore, LineOfSightAngleIsZeroForAFaceLookingAtTheCameraFromTheImageEdge) {
+  // A face 0.5 m to the side at 1 m, turned to face the camera centre: the line-of-sight angle is
+  // 0 while the yaw from the optical axis is atan(0.5).
+  const Eigen::Vector3d t(0.5, 0, 1.0);
+  const double yaw = std::atan2(0.5, 1.0);
+  const Eigen::Matrix3d R = rotation_from_euler(yaw, 0, 0);
+  EXPECT_NEAR(std::abs(euler_from_rotation(R).yaw_rad), yaw, 1e-12);
+  EXPECT_NEAR(line_of_sight_angle_rad(R, t), 0.0, 1e-12);
+  EXPECT_NEAR(line_of_sight_angle_rad(Eigen::Matrix3d::Identity(), t), yaw, 1e-12);
 }
 
 TEST(CameraSelector, StateZeroWithoutFacesAndImmediateSwitchWhenTheFaceIsLost) {
