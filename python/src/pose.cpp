@@ -132,12 +132,15 @@ local_refinement_iterations (2), refinement_max_iterations (50).
 
   m.def(
       "epnp",
-      [](const py::object& points_world, const py::object& pixels, const py::object& K, bool gauss_newton) {
+      [](const py::object& points_world, const py::object& pixels, const py::object& K, bool gauss_newton,
+         int control_point_signs) {
         const RowsArgument<3> points(points_world, "points_world");
         const RowsArgument<2> image(pixels, "pixels");
         const Intrinsics<double> intrinsics = intrinsics_argument(K);
         EPnPOptions options;
         options.gauss_newton = gauss_newton;
+        options.control_point_signs = control_point_signs;
+        options.check();
         PoseResult<double> result;
         {
           py::gil_scoped_release release;
@@ -146,7 +149,8 @@ local_refinement_iterations (2), refinement_max_iterations (50).
         require(result.success, "points_world", result.message);
         return result.pose;
       },
-      py::arg("points_world"), py::arg("pixels"), py::arg("K"), py::arg("gauss_newton") = true, R"doc(
+      py::arg("points_world"), py::arg("pixels"), py::arg("K"), py::arg("gauss_newton") = true,
+      py::arg("control_point_signs") = 0, R"doc(
 EPnP (Lepetit, Moreno-Noguer, Fua 2009): cam_from_world from n >= 4 pairs, non-planar or planar.
 
 Each point is X_i = sum_j alpha_ij c_j (4 control points, 3 when planar); the camera-frame
@@ -159,6 +163,8 @@ points_world : (N, 3) float64, metres
 pixels : (N, 2) float64, undistorted pixels (u, v)
 K : (3, 3) camera matrix
 gauss_newton : polish the betas (default True)
+control_point_signs : 3-bit mask; bit j puts control point j+1 on the negative side of PCA
+    axis j. Under noise the answer depends on it (docs/pose.md); 0 is rigsense's fixed choice.
 
 Returns
 -------

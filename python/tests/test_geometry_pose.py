@@ -79,6 +79,19 @@ def test_epnp_matches_opencv_epnp_accuracy_under_noise():
     assert np.median(ours) <= 1.05 * np.median(peer)
 
 
+def test_epnp_with_opencvs_control_points_is_opencvs_epnp():
+    """The control points' placement (each PCA axis's sign) is the only difference: one of the 8
+    sign choices gives OpenCV's pose (docs/pose.md)."""
+    for seed in range(10):
+        world, pixels, R, t, _ = problem(100, sigma=5.0, seed=700 + seed)
+        R_cv, t_cv = opencv(world, pixels, cv2.SOLVEPNP_EPNP)
+        closest = min(rotation_error_deg(geometry.epnp(world, pixels, K, control_point_signs=s).R, R_cv)
+                      for s in range(8))
+        assert closest < 1e-4  # arccos of the trace resolves ~1e-6 deg; a different placement moves 0.05+ deg
+    with pytest.raises(ValueError, match="control_point_signs"):
+        geometry.epnp(world, pixels, K, control_point_signs=8)
+
+
 def test_refinement_reaches_opencv_iterative():
     ours, peer = [], []
     for seed in range(150):

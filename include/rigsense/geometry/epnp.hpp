@@ -12,6 +12,9 @@
 // (sum_i alpha alpha^T (x) [[1,0,-x],[0,1,-y],[-x,-y,x^2+y^2]]) without forming M; the
 // Procrustes step is done on the control points alone, which for PCA-aligned control points is
 // exactly the least-squares fit over all points (sum_i alpha_ij alpha_ik = n delta_jk).
+// Under noise the answer depends on the control points' placement, i.e. on each PCA axis's
+// sign, which an eigen-solver returns arbitrarily: rigsense fixes it (EPnPOptions), and with
+// OpenCV's signs it reproduces OpenCV's EPNP (docs/pose.md, "Why ours and OpenCV's EPnP differ").
 #include <string>
 
 #include "rigsense/geometry/pose.hpp"
@@ -26,6 +29,11 @@ struct EPnPOptions {
   double planar_eigenvalue_ratio = 1e-8;
   /// Middle over largest PCA eigenvalue below which the points are collinear (no pose).
   double collinear_eigenvalue_ratio = 1e-10;
+  /// Bit j set: control point j+1 goes on the negative side of PCA axis j (largest spread first).
+  /// Under noise EPnP's answer depends on this placement; the eigen-solver's sign is arbitrary
+  /// (rigsense fixes it: each axis's largest component positive). With the right bits our EPnP
+  /// reproduces OpenCV's EPNP to 1e-6 deg (tests/cpp/geometry/test_epnp.cpp, docs/pose.md).
+  int control_point_signs = 0;
 
   void check() const {
     require(gauss_newton_iterations >= 0 && gauss_newton_iterations <= 100, "gauss_newton_iterations",
@@ -34,6 +42,8 @@ struct EPnPOptions {
             "must be in [0, 1), got ", planar_eigenvalue_ratio);
     require(collinear_eigenvalue_ratio >= 0 && collinear_eigenvalue_ratio < 1, "collinear_eigenvalue_ratio",
             "must be in [0, 1), got ", collinear_eigenvalue_ratio);
+    require(control_point_signs >= 0 && control_point_signs < 8, "control_point_signs",
+            "must be a 3-bit mask in [0, 7], got ", control_point_signs);
   }
 };
 

@@ -55,9 +55,10 @@ TEST(EPnP, FloatScalarIsAccurateToSinglePrecision) {
   EXPECT_LT(rotation_error_deg(result.pose.cam_from_world.cast<double>(), problem.cam_from_world), 0.05);
 }
 
-// Same data, same paper: our median errors must not exceed OpenCV's EPNP by more than 5 %.
+// Same data, same paper: our median errors must not exceed OpenCV's EPNP by more than 5 %
+// (at n = 1000 as well: the "no larger error" for n = 20, 100, 1000).
 TEST(EPnP, NoLessAccurateThanOpenCVEPnPUnderNoise) {
-  for (int n : {6, 20, 100}) {
+  for (int n : {6, 20, 100, 1000}) {
     for (double sigma : {1.0, 5.0}) {
       std::vector<double> ours_rot, ours_trans, cv_rot, cv_trans;
       for (uint64_t seed = 0; seed < 400; ++seed) {
@@ -77,6 +78,63 @@ TEST(EPnP, NoLessAccurateThanOpenCVEPnPUnderNoise) {
       EXPECT_LE(median(ours_rot), 1.05 * median(cv_rot)) << "n=" << n << " sigma=" << sigma;
       EXPECT_LE(median(ours_trans), 1.05 * median(cv_trans)) << "n=" << n << " sigma=" << sigma;
     }
+  }
+}
+
+// Mean pixel error of `cam_from_world` over the problem's pairs (EPnP's own choice criterion).
+double mean_reprojection_px(const SyntheticPnP& problem, const RigidTransformd& cam_from_world) {
+  double sum = 0;
+  for (int i = 0; i < problem.points_world.rows(); ++i) {
+    const Eigen::Vector3d x = cam_from_world * Eigen::Vector3d(problem.points_world.row(i).transpose());
+    const Eigen::Vector2d pixel(problem.intrinsics.fx * x.x() / x.z() + problem.intrinsics.cx,
+                                problem.intrinsics.fy * x.y() / x.z() + problem.intrinsics.cy);
+    sum += (pixel - problem.pixels.row(i).transpose()).norm();
+  }
+  return sum / double(problem.points_world.rows());
+}
+
+// The two implementations differ in where the control points go: each PCA axis's sign is the
+// eigen-solver's arbitrary choice, and under noise EPnP's answer depends on it. With the matching
+// choice (one of 8) ours reproduces OpenCV's pose; without it the answers differ by about as much
+// as either differs from the truth, with the same error distribution (test above). Where no
+// choice reproduces it (small n), ours has a smaller reprojection error: it also tries the
+// N = 1 solution, which OpenCV leaves out, and picks by that error.
+TEST(EPnP, ReproducesOpenCVEPnPWithTheSameControlPoints) {
+  for (int n : {6, 20, 100, 1000}) {
+    int reproduced = 0, better_fit = 0, differs_by_default = 0;
+    const int problems = 25;
+    for (uint64_t seed = 0; seed < uint64_t(problems); ++seed) {
+      SyntheticPnPOptions options;
+      options.num_points = n;
+      options.noise_sigma_px = 5.0;
+      const auto problem = make_synthetic_pnp(options, 5000 + seed);
+      const auto peer =
+          rigsense::testing::opencv_solve_pnp(rigsense::testing::OpenCVPnPInput(problem), cv::SOLVEPNP_EPNP);
+      double closest_deg = 1e9, closest_percent = 1e9, closest_fit_px = 1e9;
+      for (int signs = 0; signs < 8; ++signs) {
+        EPnPOptions epnp_options;
+        epnp_options.control_point_signs = signs;
+        const auto ours =
+            epnp<double>(problem.points_world, problem.pixels, problem.intrinsics, epnp_options);
+        ASSERT_TRUE(ours.success) << ours.message;
+        const double deg = rotation_error_deg(ours.pose.cam_from_world, peer);
+        if (signs == 0) differs_by_default += deg > 1e-3;
+        if (deg < closest_deg) {
+          closest_deg = deg;
+          closest_percent = translation_error_percent(ours.pose.cam_from_world, peer);
+          closest_fit_px = mean_reprojection_px(problem, ours.pose.cam_from_world);
+        }
+      }
+      if (closest_deg < 1e-6 && closest_percent < 1e-6) {
+        ++reproduced;
+      } else {
+        better_fit += closest_fit_px < mean_reprojection_px(problem, peer);
+      }
+    }
+    EXPECT_EQ(reproduced + better_fit, problems) << "n=" << n;
+    EXPECT_GE(reproduced, problems - 5) << "n=" << n;
+    EXPECT_GT(differs_by_default, 0) << "n=" << n;  // the placement matters (else the test proves nothing)
+    RecordProperty("reproduced_n" + std::to_string(n), reproduced);
   }
 }
 

@@ -316,6 +316,12 @@ bool epnp_normalised(const Scalar* points, const Scalar* normalised, int n, cons
   Vector3 scales;
   for (int j = 0; j < 3; ++j) {
     axes.col(j) = pca.eigenvectors().col(2 - j);
+    // The eigen-solver's sign is arbitrary and moves the control points: fix it (largest
+    // component positive) so the answer does not depend on the solver's internals.
+    Eigen::Index largest_component = 0;
+    axes.col(j).cwiseAbs().maxCoeff(&largest_component);
+    if (axes(largest_component, j) < 0) axes.col(j) = -axes.col(j);
+    if ((options.control_point_signs >> j) & 1) axes.col(j) = -axes.col(j);
     scales(j) = std::sqrt(std::max(spread(2 - j), Scalar(0)) / Scalar(n));
   }
   const bool planar = spread(0) <= std::max(Scalar(options.planar_eigenvalue_ratio), 100 * epsilon) * largest;
