@@ -68,9 +68,11 @@ void BM_FrameSet_ours(benchmark::State& state) {
     s.kind = "kinect_v1";
     rig.sensors.push_back(s);
   }
-  PrimitiveBoard board;
+  rigsense::world::WorldState world;
+  EntrySources sources;
   std::map<std::string, double> thresholds;
-  ModuleContext context{rig, board, thresholds, Eigen::Vector3d::UnitY()};
+  ModuleContext context{rig, world, sources, thresholds, Eigen::Vector3d::UnitY()};
+  const PublishedPrimitiveArguments arguments;
   auto skeleton = make_module("skeleton");
   Publisher publisher(loopback());
   StreamMatcher matcher;
@@ -88,12 +90,15 @@ void BM_FrameSet_ours(benchmark::State& state) {
     }
     for (const FrameSet& set : matcher.pop_ready(0)) {
       skeleton->process(set, false, context);
+      const auto evaluated = evaluate_primitives(*world.snapshot(), arguments);
+      std::size_t k = 0;
       for (const auto& p : kPrimitiveTopics) {
         Message m;
         m.topic = std::string(p.topic);
         m.function = std::string(p.function);
         m.timestamp_s = set.timestamp_s;
-        if (const auto e = board.read(m.function)) m.vector = e->vector, m.state = e->valid;
+        m.vector = evaluated[k].vector, m.state = evaluated[k].success;
+        ++k;
         publisher.publish(std::move(m));
       }
       publisher.publish(primitive(1));

@@ -363,9 +363,9 @@ void register_selection(py::module_ m) {
 Best camera by face confidence score with hysteresis (report 001 §5.1.1).
 
 score = detection^w_detection * max(cos angle, 0)^w_yaw * exp(-(r/shape_sigma)^2)^w_shape, r the
-rms residual of a similarity fit onto the frontal template per pupil distance; angle between the
-face's forward axis and the ray to the camera centre (options.frontal_measure = line_of_sight), or
-the head yaw (FrontalMeasure.yaw).
+rms residual of a similarity fit onto the frontal template per pupil distance; angle = |yaw|
+(options.frontal_measure = FrontalMeasure.yaw, the default) or the angle between the face's
+forward axis and the ray to the camera centre (FrontalMeasure.line_of_sight).
 
 Parameters
 ----------

@@ -117,8 +117,8 @@ def test_camera_selector_contract():
     assert s.as_list() == [1, 1]
     assert s.scores[1] > s.scores[0]
     assert abs(s.yaws_rad[0] - 0.6) < 1e-4
-    # On the optical axis the line-of-sight angle (the default measure) is the yaw.
-    assert face.CameraSelectorOptions().frontal_measure == face.FrontalMeasure.line_of_sight
+    # The default measure is |yaw| (the reports' definition).
+    assert face.CameraSelectorOptions().frontal_measure == face.FrontalMeasure.yaw
     assert abs(s.frontal_angles_rad[0] - 0.6) < 1e-4
     assert selector.update({}).as_list() == [1, 0]
     with pytest.raises(ValueError, match="views"):
@@ -135,12 +135,12 @@ def test_camera_selector_line_of_sight_prefers_the_camera_the_face_looks_at():
     yaw = math.atan2(0.4, 0.8)
     looking_at_camera = _project(face.rotation_from_euler(yaw, 0, 0), t, 0.0, rng)
     straight = _project(np.eye(3), t, 0.0, rng)  # facing along the optical axis
-    s = face.CameraSelector({0: K, 1: K}).update({0: looking_at_camera, 1: straight})
+    options = face.CameraSelectorOptions()
+    options.frontal_measure = face.FrontalMeasure.line_of_sight
+    s = face.CameraSelector({0: K, 1: K}, options).update({0: looking_at_camera, 1: straight})
     assert abs(s.frontal_angles_rad[0]) < 1e-3 and abs(s.frontal_angles_rad[1] - yaw) < 1e-3
     assert s.id == 0
-    options = face.CameraSelectorOptions()
-    options.frontal_measure = face.FrontalMeasure.yaw
-    s = face.CameraSelector({0: K, 1: K}, options).update({0: looking_at_camera, 1: straight})
+    s = face.CameraSelector({0: K, 1: K}).update({0: looking_at_camera, 1: straight})  # default: yaw
     assert s.id == 1
 
 

@@ -105,13 +105,13 @@ def test_scorer_meets_the_stated_tolerances(session_dir):
     if hasattr(face, "LandmarkDetector"):  # the committed landmark model must load and be used
         assert metrics["kernels"].get("camera_selection"), metrics.get("camera_selection_unavailable")
     if metrics["kernels"].get("camera_selection"):
-        # Landmarks + head pose + CameraSelector (line-of-sight angle) on the rendered faces, every
-        # frame. Measured 0.92 of all frames and 0.952 of the 84 where the most frontal camera leads
-        # by >= 5 deg, 10 switches for 5 true changes (docs/world.md): the 0.95 of all
-        # frames is NOT met; the misses are the head pose's spread and bias on ~70 px faces.
+        # Landmarks + head pose + CameraSelector (|yaw|) on the rendered faces, every frame.
+        # Measured 0.950 of all frames and 0.988 of the 84 where the most frontal camera leads by
+        # >= 5 deg, 7 switches for 5 true changes (docs/world.md); the bounds sit below that so
+        # other OpenCV SIMD paths on another CPU do not fail it.
         assert metrics["selected_camera_frames"] == 100
-        assert metrics["selected_camera_accuracy"] >= 0.85
-        assert metrics["selected_camera_accuracy_clear"] >= 0.90
+        assert metrics["selected_camera_accuracy"] >= 0.93
+        assert metrics["selected_camera_accuracy_clear"] >= 0.95
         assert metrics["selected_camera_switches"] <= 3 * metrics["selected_camera_true_changes"]
     if metrics["kernels"].get("gaze"):
         # Measured 5.4 deg median and 0.79 (docs/world.md).

@@ -187,23 +187,17 @@ class CameraSelectionModule final : public Module {
     face.box_px.y = window.y + at.y;
   }
 
+  // V2 (selected camera: its index in the rig file), V6 + V18 (the face, and which camera saw it),
+  // V11 (the head: the face's centre).
   void publish(const Frame* selected, double timestamp_s, ModuleContext& context) {
     const bool valid = has_face_ && selected != nullptr;
-    BoardEntry camera;
-    camera.timestamp_s = timestamp_s;
-    camera.valid = valid;
-    camera.sensors = {valid ? selected_ : std::string()};
-    // camID:o layout [id, state]: the index of the camera in the rig file.
-    double index = -1;
-    for (std::size_t i = 0; i < context.rig.sensors.size(); ++i) {
-      if (context.rig.sensors[i].id == selected_) index = double(i);
-    }
-    camera.vector = {index};
-    if (!valid) camera.note = "no face on any camera";
-    context.board.write("selectedCamera", camera);
     if (!valid) {
       invalidate(timestamp_s, "no face on any camera", context);
       return;
+    }
+    int index = -1;
+    for (std::size_t i = 0; i < context.rig.sensors.size(); ++i) {
+      if (context.rig.sensors[i].id == selected_) index = int(i);
     }
     const auto& sensor = context.rig.sensor(selected_);
     const CameraFace& face = faces_[selected_];
@@ -212,26 +206,16 @@ class CameraSelectionModule final : public Module {
     const Eigen::Vector3d in_cam((face.box_px.x + face.box_px.width / 2.0 - K.cx) * z / K.fx,
                                  (face.box_px.y + face.box_px.height / 2.0 - K.cy) * z / K.fy, z);
     const Eigen::Vector3d in_world = sensor.world_from_sensor * in_cam;
-    auto entry = [&](std::vector<double> v) {
-      BoardEntry e;
-      e.vector = std::move(v);
-      e.timestamp_s = timestamp_s;
-      e.valid = true;
-      e.sensors = {selected_};
-      return e;
-    };
-    context.board.write("getFaces", entry({1.0, in_world.x(), in_world.y(), in_world.z()}));
-    context.board.write("trackFace", entry({in_world.x(), in_world.y(), in_world.z()}));
-    context.board.write("getHead", entry({in_world.x(), in_world.y(), in_world.z()}));
+    context.world.set_selected_camera(timestamp_s, index);
+    context.world.set_faces(timestamp_s, {in_world}, index);
+    context.world.set_head(timestamp_s, in_world);
+    for (const char* entry : {"selected_camera", "faces", "head"}) context.sources.set(entry, {selected_});
   }
 
   void invalidate(double timestamp_s, const std::string& why, ModuleContext& context) {
-    for (const char* f : {"getFaces", "trackFace", "getHead"}) {
-      BoardEntry e;
-      e.timestamp_s = timestamp_s;
-      e.note = why;
-      e.vector = std::string(f) == "getFaces" ? std::vector<double>{0.0} : std::vector<double>{};
-      context.board.write(f, e);
+    for (const char* entry : {"selected_camera", "faces", "head"}) {
+      context.world.invalidate(entry, timestamp_s);
+      context.sources.set(entry, {}, why);
     }
   }
 

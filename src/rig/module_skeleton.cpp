@@ -1,10 +1,11 @@
 // Module 4 of report 001 Fig. 2.1: the child's skeleton from the Kinects. Each Kinect's skeleton
 // is moved into the world (x_in_world = world_from_sensor * x_in_sensor, the rig file's pose);
 // with two or more in the set they are fused joint by joint by the body kernels' fuse_views
-// (weighted mean with rejection of disagreeing joints, thesis §2.4).
+// (weighted mean with rejection of disagreeing joints, thesis §2.4), and the result is the world
+// state's skeleton (V20; its history V29 and the hands V12 follow from it).
 #include "rigsense/body/fusion.hpp"
 #include "rigsense/rig/module.hpp"
-#include "rigsense/rig/skeleton_primitives.hpp"
+#include "rigsense/rig/skeleton_conversion.hpp"
 
 namespace rigsense::rig {
 namespace {
@@ -27,19 +28,20 @@ class SkeletonModule final : public Module {
     }
     if (sensors.empty()) return;  // no skeleton stream in this set: keep the last state
     if (views.empty()) {
-      invalidate_skeleton_primitives(set.timestamp_s, "no tracked skeleton", sensors, context.board);
+      context.world.invalidate("skeleton", set.timestamp_s);
+      context.sources.set("skeleton", sensors, "no tracked skeleton");
       confidence_ = 0;
       return;
     }
     const body::Skeleton fused = views.size() == 1 ? views.front().skeleton_in_world
                                                    : body::fuse_views(views, int(views.size())).skeleton;
-    write_skeleton_primitives(fused, set.timestamp_s, sensors, waving_, context.world_up, context.board);
+    context.world.set_skeleton(set.timestamp_s, to_world_skeleton(fused));
+    context.sources.set("skeleton", sensors);
     confidence_ = 1;
   }
   double tracking_confidence() const override { return confidence_; }
 
  private:
-  body::WaveDetector waving_;
   double confidence_ = 1;
 };
 

@@ -2,9 +2,10 @@
 // through the audio kernels' streaming SRP-PHAT (include/rigsense/audio/streaming_doa.hpp, Kinect v1
 // array geometry), one estimate per ~0.25 s with 0.1 s of cross-spectral memory. F16
 // getSoundDirection = [horizontal_deg, vertical_deg] as seen from the Kinect (the seed's frame for
-// it); the Kinect's linear array gives no elevation, so vertical is 0. State 1 only when the
-// estimate succeeded and the loudest frame is above the "sound_level" threshold (linear RMS re
-// full scale, settable over the control socket: the seed's /threshold:i port).
+// it); the Kinect's linear array gives no elevation, so vertical is 0. The module writes V17 (the
+// direction and its loudness); F16's state is 1 only when the estimate succeeded and the loudest
+// frame is above the "sound_level" threshold (linear RMS re full scale, settable over the control
+// socket: the seed's /threshold:i port), which the runner applies when it evaluates F16.
 #include <cmath>
 
 #include "rigsense/audio/streaming_doa.hpp"
@@ -33,17 +34,19 @@ class SoundModule final : public Module {
       const cv::Mat samples = frame.audio.isContinuous() ? frame.audio : frame.audio.clone();
       for (const auto& estimate : doa_->push(samples.ptr<float>(), std::size_t(samples.rows)))
         last_ = estimate;
-      const double level =
-          context.thresholds.count("sound_level") ? context.thresholds.at("sound_level") : 0.01;
-      const double level_dbfs = 20 * std::log10(std::max(level, 1e-12));
-      BoardEntry entry;
-      entry.timestamp_s = set.timestamp_s;
-      entry.sensors = {sensor_};
-      entry.vector = {last_.azimuth_deg, 0.0};
-      entry.valid = last_.success && last_.rms_dbfs >= level_dbfs;
-      if (!entry.valid)
-        entry.note = last_.success ? "below the sound_level threshold" : "no direction (silence)";
-      context.board.write("getSoundDirection", entry);
+      // V17: the direction with its loudness; F16 compares the loudness with the sound_level
+      // threshold when the runner evaluates it (PublishedPrimitiveArguments::sound_threshold_db).
+      if (last_.success) {
+        world::SoundDirection sound;
+        sound.horizontal_rad = last_.azimuth_deg * M_PI / 180.0;
+        sound.level_db = last_.rms_dbfs;
+        sound.confidence = 1.0;
+        context.world.set_sound(set.timestamp_s, sound);
+        context.sources.set("sound", {sensor_});
+      } else {
+        context.world.invalidate("sound", set.timestamp_s);
+        context.sources.set("sound", {sensor_}, "no direction (silence)");
+      }
     }
   }
 

@@ -16,7 +16,7 @@
 #include "rigsense/rig/primitive_topics.hpp"
 #include "rigsense/rig/recorder.hpp"
 #include "rigsense/rig/session.hpp"
-#include "rigsense/rig/skeleton_primitives.hpp"
+#include "rigsense/rig/skeleton_conversion.hpp"
 #include "rigsense/rig/subscriber.hpp"
 
 namespace rigsense::rig {
@@ -67,7 +67,8 @@ struct Runner::Impl {
   std::atomic<std::uint64_t> wake_count{0};
   std::unique_ptr<StreamMatcher> matcher;
   std::vector<std::unique_ptr<Module>> modules;
-  PrimitiveBoard board;
+  world::WorldState world;     ///< report 001 §2's V1-V29: the modules write it, the primitives read it
+  EntrySources entry_sources;  ///< per world entry: its sensors and why it is invalid
   std::map<std::string, double> thresholds;
   std::mutex thresholds_mutex;
   std::unique_ptr<Publisher> publisher;
@@ -91,7 +92,6 @@ struct Runner::Impl {
   std::thread probe_thread;
   std::atomic<bool> stop_probes{false};
   std::unique_ptr<Subscriber> node_subscriber;
-  body::WaveDetector fused_waving;
   double last_fused_time_s = -1e300;
   std::string publish_endpoint, control_endpoint;
 
@@ -304,7 +304,7 @@ struct Runner::Impl {
       std::lock_guard<std::mutex> lock(thresholds_mutex);
       thresholds_now = thresholds;
     }
-    ModuleContext context{rig, board, thresholds_now, config.world_up};
+    ModuleContext context{rig, world, entry_sources, thresholds_now, config.world_up};
     std::map<std::string, std::string> statuses;
     for (auto& m : modules) {
       m->process(set, detection, context);
@@ -335,76 +335,95 @@ struct Runner::Impl {
     if (recent_latencies_ms.size() > 300) recent_latencies_ms.erase(recent_latencies_ms.begin());
   }
 
+  PublishedPrimitiveArguments primitive_arguments() {
+    PublishedPrimitiveArguments arguments;
+    arguments.options.up_in_world = config.world_up;
+    std::lock_guard<std::mutex> lock(thresholds_mutex);
+    // sound_level: linear RMS re full scale (the seed's /threshold:i), 0.01 unless set.
+    const auto level = thresholds.find("sound_level");
+    arguments.sound_threshold_db =
+        20 * std::log10(std::max(level != thresholds.end() ? level->second : 0.01, 1e-12));
+    return arguments;
+  }
+
+  /// One message per primitive from one world snapshot: the result's vector, state 1 only when it
+  /// succeeded, is fresh, and every sensor behind its inputs is healthy.
+  Message message_for(const EvaluatedPrimitive& p, double timestamp_s, const std::string& topic,
+                      const std::string& source) {
+    Message m;
+    m.topic = topic;
+    m.function = p.function;
+    m.timestamp_s = timestamp_s;
+    m.source = source;
+    m.vector = p.vector;
+    m.text = p.text;
+    m.state = p.success ? 1 : 0;
+    m.note = p.note;
+    bool written = false;
+    for (const auto& input : p.inputs) {
+      const auto origin = entry_sources.get(input);
+      if (!origin) continue;
+      written = true;
+      if (!p.success && m.note.empty()) m.note = origin->note;
+      for (const auto& sensor : origin->sensors) {
+        std::string why;
+        if (!sensor.empty() && !sensor_healthy(sensor, why)) m.state = 0, m.note = why;
+      }
+    }
+    if (!written) {
+      std::string inputs;
+      for (const auto& input : p.inputs) inputs += (inputs.empty() ? "" : ", ") + input;
+      m.note = "no module writes " + inputs + " (kernel not wired)";
+    }
+    if (m.state && timestamp_s - p.timestamp_s > config.stale_after_s) {
+      m.state = 0;
+      m.note = "stale: last result " + std::to_string(timestamp_s - p.timestamp_s) + " s old";
+    }
+    return m;
+  }
+
   void publish_primitives(double timestamp_s, double frame_in_wall_s, const std::string& source) {
     if (paused) return;
-    auto message_for = [&](const std::string& topic, const std::string& function) {
-      Message m;
-      m.topic = topic;
-      m.function = function;
-      m.timestamp_s = timestamp_s;
-      m.source = source;
-      const auto entry = board.read(function);
-      if (!entry) {
-        m.state = 0;
-        m.note = "no module produces it yet (kernel not wired)";
-        return m;
-      }
-      m.vector = entry->vector;
-      m.text = entry->text;
-      m.state = entry->valid ? 1 : 0;
-      m.note = entry->note;
-      if (m.state && timestamp_s - entry->timestamp_s > config.stale_after_s) {
-        m.state = 0;
-        m.note = "stale: last result " + std::to_string(timestamp_s - entry->timestamp_s) + " s old";
-      }
-      for (const auto& sensor : entry->sensors) {
-        std::string why;
-        if (!sensor.empty() && !sensor_healthy(sensor, why)) {
-          m.state = 0;
-          m.note = why;
-        }
-      }
-      return m;
-    };
-    const double latency_s = wall_time_s() - frame_in_wall_s;
+    const auto snapshot = world.snapshot();
+    const auto evaluated = evaluate_primitives(*snapshot, primitive_arguments());
+    std::size_t k = 0;
     for (const auto& p : kPrimitiveTopics) {
-      Message m = message_for(std::string(p.topic), std::string(p.function));
+      Message m = message_for(evaluated[k++], timestamp_s, std::string(p.topic), source);
       m.latency_s = wall_time_s() - frame_in_wall_s;
       publisher->publish(std::move(m));
     }
-    Message camera = message_for("/cameraSelection/camID:o", "selectedCamera");
-    camera.latency_s = latency_s;
+    Message camera = message_for(evaluated.back(), timestamp_s, "/cameraSelection/camID:o", source);
+    camera.latency_s = wall_time_s() - frame_in_wall_s;
     publisher->publish(std::move(camera));
     record_latency((wall_time_s() - frame_in_wall_s) * 1e3);
-    write_trajectory(timestamp_s);
+    write_trajectory(*snapshot, timestamp_s);
   }
 
-  void write_trajectory(double timestamp_s) {
+  void write_trajectory(const world::WorldSnapshot& snapshot, double timestamp_s) {
     if (!trajectory.is_open()) return;
-    const auto pose = board.read("getBodyPose");
-    if (!pose || !pose->valid || pose->vector.size() < 6 || pose->timestamp_s != timestamp_s) return;
-    const auto& v = pose->vector;  // joint order: shoulder centre, head, ...
-    trajectory << std::setprecision(12) << timestamp_s << ',' << std::setprecision(6) << v[3] << ',' << v[4]
-               << ',' << v[5] << ',' << v[0] << ',' << v[1] << ',' << v[2] << '\n';
+    const auto& skeleton = snapshot.skeleton;
+    if (!skeleton.valid || !skeleton.value.tracked || skeleton.timestamp_s != timestamp_s) return;
+    const Eigen::Vector3d head = skeleton.value[world::Joint::head];
+    const Eigen::Vector3d shoulders = skeleton.value[world::Joint::shoulder_centre];
+    trajectory << std::setprecision(12) << timestamp_s << ',' << std::setprecision(6) << head.x() << ','
+               << head.y() << ',' << head.z() << ',' << shoulders.x() << ',' << shoulders.y() << ','
+               << shoulders.z() << '\n';
   }
 
   void publish_node_results(const FrameSet& set) {
     if (paused) return;
+    const auto snapshot = world.snapshot();
+    const auto evaluated = evaluate_primitives(*snapshot, primitive_arguments());
     for (const char* what : {"skeleton", "faces"}) {
-      const auto entry = board.read(std::string(what) == "skeleton" ? "getBodyPose" : "getFaces");
-      if (!entry || entry->timestamp_s != set.timestamp_s) continue;
-      Message m;
-      m.topic = node_topic(config.node_id, what);
+      const std::string function = std::string(what) == "skeleton" ? "getBodyPose" : "getFaces";
+      const auto p = std::find_if(evaluated.begin(), evaluated.end(),
+                                  [&](const EvaluatedPrimitive& e) { return e.function == function; });
+      const auto& entry = std::string(what) == "skeleton" ? snapshot->skeleton.timestamp_s
+                                                          : snapshot->faces_in_world.timestamp_s;
+      if (p == evaluated.end() || entry != set.timestamp_s) continue;  // nothing new in this set
+      // The node's clock (live capture time): the fuser moves it onto its own.
+      Message m = message_for(*p, entry, node_topic(config.node_id, what), config.node_id);
       m.function = what;
-      m.timestamp_s = entry->timestamp_s;  // this node's clock (live capture time)
-      m.vector = entry->vector;
-      m.state = entry->valid ? 1 : 0;
-      m.note = entry->note;
-      m.source = config.node_id;
-      for (const auto& sensor : entry->sensors) {
-        std::string why;
-        if (!sensor.empty() && !sensor_healthy(sensor, why)) m.state = 0, m.note = why;
-      }
       m.latency_s = wall_time_s() - set.frame_in_host_s;
       publisher->publish(std::move(m));
     }
@@ -586,7 +605,8 @@ struct Runner::Impl {
     for (const auto& t : transitions) event(t);
     if (views.empty()) {
       if (!transitions.empty()) {
-        invalidate_skeleton_primitives(wall_time_s(), "no live node with a skeleton", {}, board);
+        world.invalidate("skeleton", wall_time_s());
+        entry_sources.set("skeleton", {}, "no live node with a skeleton");
         publish_primitives(wall_time_s(), wall_time_s(), "fuser");
       }
       return;
@@ -595,13 +615,18 @@ struct Runner::Impl {
     last_fused_time_s = newest_local_s;
     const body::Skeleton fused = views.size() == 1 ? views.front().skeleton_in_world
                                                    : body::fuse_views(views, int(views.size())).skeleton;
-    write_skeleton_primitives(fused, newest_local_s, used, fused_waving, config.world_up, board);
-    BoardEntry faces;
-    faces.vector = faces_vector;
-    faces.timestamp_s = newest_local_s;
-    faces.valid = faces_vector[0] > 0;
-    faces.sensors = used;
-    board.write("getFaces", faces);
+    world.set_skeleton(newest_local_s, to_world_skeleton(fused));
+    entry_sources.set("skeleton", used);
+    std::vector<Eigen::Vector3d> faces;
+    for (std::size_t q = 1; q + 2 < faces_vector.size(); q += 3)
+      faces.emplace_back(faces_vector[q], faces_vector[q + 1], faces_vector[q + 2]);
+    if (faces.empty()) {
+      world.invalidate("faces", newest_local_s);
+      entry_sources.set("faces", used, "no node sees a face");
+    } else {
+      world.set_faces(newest_local_s, faces);
+      entry_sources.set("faces", used);
+    }
     publish_primitives(newest_local_s, frame_in_local_s > 0 ? frame_in_local_s : wall_time_s(), "fuser");
     std::lock_guard<std::mutex> lock(status_mutex);
     ++frame_sets;

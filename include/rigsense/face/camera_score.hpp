@@ -6,13 +6,15 @@
 //   r       = rms_i || s Q u_i + b - f_i || / |f_pupilA - f_pupilB|    (after the least-squares
 //             similarity (s, Q, b) from the landmarks u_i onto the frontal template f_i; Umeyama 1991)
 //   shape   = exp(-(r / shape_sigma)^2)
-//   frontal = max(cos(angle), 0), angle between the face's forward axis and the ray from the
-//             face to the camera centre (FrontalMeasure::line_of_sight, the default), or the
-//             head yaw relative to the optical axis (FrontalMeasure::yaw, the reports' wording)
+//   frontal = max(cos(angle), 0), angle = |yaw| of the head relative to the optical axis
+//             (FrontalMeasure::yaw, the reports' definition and the default), or the angle
+//             between the face's forward axis and the ray from the face to the camera centre
+//             (FrontalMeasure::line_of_sight: what "most frontal" means geometrically)
 //   score   = detection^w_detection * frontal^w_yaw * shape^w_shape    in [0, 1] (0.5, 1, 0.05).
-// Why the line of sight: yaw ignores pitch and is measured from the optical axis, so a face off
-// the image centre or seen from below gets the wrong ranking when two cameras are close; the
-// line-of-sight angle is what "the most frontal camera" means geometrically (docs/world.md).
+// Why yaw stays the default: the line of sight includes the pitch, and the pitch from 2-D
+// landmarks and a generic face model is the least reliable angle (on the simulator's faces it is
+// biased 6-14 deg per view). Measured on two simulated sessions, selector on every frame: yaw
+// 0.950 and 0.937 of frames right, line of sight 0.920 and 0.908 (docs/world.md).
 // The frontal template is the model's (x, y): the face model seen straight on, orthographically.
 // A weighted geometric mean: any factor at 0 (no face, face turned away) makes the score 0.
 #include <Eigen/Dense>
@@ -37,7 +39,7 @@ inline double line_of_sight_angle_rad(const Eigen::Matrix3d& R_cam_from_head,
 }
 
 struct CameraScoreOptions {
-  FrontalMeasure frontal_measure = FrontalMeasure::line_of_sight;
+  FrontalMeasure frontal_measure = FrontalMeasure::yaw;
   double w_detection = 0.5;
   double w_yaw = 1.0;
   double w_shape = 0.05;      // small: the shape residual also grows with pitch, as the angle does

@@ -3,21 +3,24 @@
 // modules 1-4). Each has a detection stage (expensive: detect faces, landmarks, head pose,
 // objects) and a tracking stage (cheap, in between); the runner calls detection every N sets or
 // when a module's tracking confidence drops below a threshold (report 001 §5.1). Modules write
-// the primitive board; they never print and never throw for an expected miss.
+// typed entries of the world state (report 001 §2, V1-V29) and record which sensors each came
+// from; the runner computes the primitives from a snapshot of it. They never print and never
+// throw for an expected miss.
 #include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "rigsense/geometry/rig.hpp"
-#include "rigsense/rig/primitive_board.hpp"
+#include "rigsense/rig/primitive_evaluation.hpp"
 #include "rigsense/rig/stream_matcher.hpp"
 
 namespace rigsense::rig {
 
 struct ModuleContext {
   const geometry::Rig& rig;
-  PrimitiveBoard& board;
+  world::WorldState& world;
+  EntrySources& sources;  ///< per world entry: the sensors it came from, and why it is invalid
   std::map<std::string, double>& thresholds;  ///< named thresholds settable over the control socket
   Eigen::Vector3d world_up = Eigen::Vector3d::UnitY();
 };

@@ -1,7 +1,8 @@
 #pragma once
 // The rig runner (report 001 §4, §5.1; thesis ch. VI): source threads -> time matching -> modules
-// (detection stage every N sets or on a confidence drop, tracking stage in between) -> the
-// primitive board -> the 25 primitives on ZeroMQ and in the JSONL log. The calling thread is the
+// (detection stage every N sets or on a confidence drop, tracking stage in between) -> the world
+// state (world::WorldState) -> one snapshot per frame set -> the 25 primitives
+// (world/primitives.hpp) on ZeroMQ and in the JSONL log. The calling thread is the
 // controlling thread: it starts and stops the sources and runs the modules.
 //   run   sensors (live or replayed) -> primitives
 //   node  sensors -> this machine's results (skeleton, faces in the world frame) with timestamps

@@ -19,8 +19,9 @@
 #include "rigsense/rig/primitive_topics.hpp"
 #include "rigsense/rig/runner.hpp"
 #include "rigsense/rig/session_writer.hpp"
-#include "rigsense/rig/skeleton_primitives.hpp"
+#include "rigsense/rig/skeleton_conversion.hpp"
 #include "rigsense/rig/synthetic_person.hpp"
+#include "rigsense/world/primitives.hpp"
 
 using namespace rigsense::rig;
 namespace fs = std::filesystem;
@@ -109,7 +110,7 @@ TEST(Runner, FlatOutSyntheticRunPublishesEveryTopicAndTheSkeletonMatchesTheTruth
     pose_at[m["timestamp_s"].get<double>()] = v;
     ++checked;
   }
-  // getArmAngle is the body kernel's arm_angles_deg of the skeleton published beside it.
+  // getArmAngle is F2 of the world primitives (world::arm_angles) of the skeleton published beside it.
   int angles = 0;
   for (const auto& m : log) {
     if (m["state"] != 1 || m["function"] != "getArmAngle") continue;
@@ -117,7 +118,8 @@ TEST(Runner, FlatOutSyntheticRunPublishesEveryTopicAndTheSkeletonMatchesTheTruth
     rigsense::world::Skeleton s;
     s.tracked = true;
     for (int j = 0; j < 10; ++j) s.joints[j] = Eigen::Vector3d(pose[3 * j], pose[3 * j + 1], pose[3 * j + 2]);
-    const auto expected = rigsense::body::arm_angles_deg(to_body_skeleton(s, 0));
+    const auto expected = rigsense::world::arm_angles(s, Eigen::Vector3d::UnitY()).encode();
+    ASSERT_EQ(expected.size(), 4u);
     const auto v = m["vector"].get<std::vector<double>>();
     for (int k = 0; k < 4; ++k) EXPECT_NEAR(v[k], expected[k], 1e-6);
     ++angles;
