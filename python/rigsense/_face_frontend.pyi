@@ -72,7 +72,12 @@ def head_pose(
 def euler_from_rotation(R: npt.ArrayLike) -> Tuple[float, float, float]: ...
 def rotation_from_euler(yaw_rad: float, pitch_rad: float, roll_rad: float) -> npt.NDArray[np.float64]: ...
 
+class FrontalMeasure:
+    yaw: "FrontalMeasure"
+    line_of_sight: "FrontalMeasure"
+
 class CameraSelectorOptions:
+    frontal_measure: FrontalMeasure
     switch_margin: float
     switch_frames: int
     w_detection: float
@@ -89,6 +94,8 @@ class CameraSelection:
     switched: bool
     @property
     def scores(self) -> Dict[int, float]: ...
+    @property
+    def frontal_angles_rad(self) -> Dict[int, float]: ...
     @property
     def yaws_rad(self) -> Dict[int, float]: ...
     def as_list(self) -> List[int]: ...

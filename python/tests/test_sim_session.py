@@ -134,3 +134,67 @@ def test_bad_session_is_reported_and_what_is_valid_still_scores(session_dir, tmp
     assert metrics["object_id_switches"] is None            # no top Kinect: no object metrics
     assert metrics["arm_angle_error_deg_median"] < 5.0      # the rest still replays
     assert len(metrics["issues"]) >= 3
+
+
+def test_runner_replay_publishes_world_primitives_that_match_the_truth(session_dir, tmp_path):
+    """The rig runner replays the simulated session flat out with its default modules; what it
+    publishes (F1-F25 from its world state) is scored here against the session's ground truth."""
+    import os
+    import socket
+    import subprocess
+    from pathlib import Path
+
+    from rigsense import rig as rs_rig
+    from rigsense.score import _Truth
+
+    build = Path(os.environ.get("RIGSENSE_BUILD_DIR", Path(__file__).resolve().parents[2] / "build"))
+    runner = build / "src" / "apps" / "rigsense-runner"
+    if not runner.exists():
+        pytest.skip(f"rigsense-runner not built at {runner}")
+    def free_port():
+        with socket.socket() as s:
+            s.bind(("127.0.0.1", 0))
+            return s.getsockname()[1]
+
+    out = tmp_path / "replay"
+    done = subprocess.run([str(runner), "--replay", str(session_dir), "--fast", "--output", str(out), "--quiet",
+                           "--publish", f"tcp://127.0.0.1:{free_port()}",
+                           "--control", f"tcp://127.0.0.1:{free_port()}"],
+                          timeout=120, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    session = open_session(str(session_dir))
+    truth = {s.name[len("ground_truth/"):]: _Truth(s) for s in session.streams
+             if s.kind == "log" and s.name.startswith("ground_truth/")}
+    by_function = {}
+    for m in rs_rig.read_log(out / "primitives.jsonl"):
+        by_function.setdefault(m["function"], []).append(m)
+    assert len(by_function["getBodyPose"]) >= 100  # one per frame set (audio chunks lead a few more)
+
+    def valid(function):
+        return [m for m in by_function[function] if m["state"] == 1]
+
+    # F25 trackObject (the objects module: table tracker on the top Kinect) within 20 mm of a toy.
+    gt = truth["trackObject"]
+    errors = [min(np.linalg.norm(np.asarray(m["vector"]) - gt.values[gt.at([m["timestamp_s"]])[0], 3 * k:3 * k + 3])
+                  for k in (0, 1)) for m in valid("trackObject")]
+    assert len(errors) >= 90 and np.median(errors) < 0.02
+    assert len(valid("getObjects1")) >= 90
+    # F2 getArmAngle in the world primitives' definition, as the ground truth writes it.
+    gt = truth["getArmAngle"]
+    arm = [np.abs(np.asarray(m["vector"]) - gt.values[gt.at([m["timestamp_s"]])[0], :4])[[0, 2]]
+           for m in valid("getArmAngle")]
+    assert len(arm) >= 90 and np.median(arm) < 5.0  # elevations, degrees (1 cm joint noise)
+    # F16: every scripted sound is heard in its direction within 1 s of its onset. (Known defect,
+    # docs/runner.md: the published direction lags the sound by up to 0.8 s and is held up to
+    # ~1.4 s after it, until a new estimate or the stale limit replaces it.)
+    gt = truth["getSoundDirection"]
+    on = gt.values[:, -1] > 0.5
+    onsets = [k for k in range(len(on)) if on[k] and (k == 0 or not on[k - 1])]
+    heard = valid("getSoundDirection")
+    assert len(onsets) == 7
+    for k in onsets:
+        t0, azimuth = gt.t[k], gt.values[k, 0]
+        near = [m["vector"][0] for m in heard if t0 <= m["timestamp_s"] <= t0 + 1.0]
+        assert any(abs(a - azimuth) < 10.0 for a in near), (t0, azimuth, near)
+    # Not-wired primitives say so.
+    assert all("no module writes" in m.get("note", "") for m in by_function["identifyVoice"])

@@ -7,6 +7,7 @@ namespace rigsense::rig {
 std::unique_ptr<Module> make_skeleton_module();
 std::unique_ptr<Module> make_camera_selection_module();
 std::unique_ptr<Module> make_sound_module();
+std::unique_ptr<Module> make_objects_module();
 
 std::vector<std::pair<std::string, std::string>> known_modules() {
   return {
@@ -20,6 +21,11 @@ std::vector<std::pair<std::string, std::string>> known_modules() {
       {"sound",
        "the front Kinect's 4 microphones through streaming SRP-PHAT (audio kernels): F16 getSoundDirection, "
        "gated by the sound_level threshold"},
+      {"objects",
+       "the table Kinect's colour + depth through the table tracker (table and blob detection, labelled "
+       "GM-PHD, "
+       "depth lift, table plane): F8 getGripLocation, F13/F14 getObjects, F15 getObjectTableDistance, F19 "
+       "identifyObject, F25 trackObject"},
   };
 }
 
@@ -27,6 +33,7 @@ std::unique_ptr<Module> make_module(const std::string& name) {
   if (name == "camera_selection") return make_camera_selection_module();
   if (name == "skeleton") return make_skeleton_module();
   if (name == "sound") return make_sound_module();
+  if (name == "objects") return make_objects_module();
   std::string known;
   for (const auto& [n, what] : known_modules()) known += (known.empty() ? "" : ", ") + n;
   throw InvalidArgument("modules: unknown module '" + name + "' (known: " + known + ")");

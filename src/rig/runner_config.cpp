@@ -217,7 +217,7 @@ std::string runner_config_help() {
                   common: queue (capacity, default 4), drop_policy (drop_oldest | drop_newest | block;
                   default drop_oldest, block for replay), reconnect_initial_s,
                   reconnect_max_s, max_reconnects (-1 = forever)
-  modules         ["camera_selection", "skeleton", "sound"] (the default; see MODULES)
+  modules         ["camera_selection", "skeleton", "sound", "objects"] (the default; see MODULES)
   detection_every detection stage every N frame sets (default 10) or when tracking confidence
   tracking_confidence_min  drops below this (default 0.5); tracking stage in between
   match_tolerance_s  streams matched by capture time within this (default 0.02)

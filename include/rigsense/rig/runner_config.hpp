@@ -23,7 +23,7 @@ struct RunnerConfig {
   std::string mode = "run";  ///< run | node | fuse
   std::string rig_file;      ///< "" with a replay source: the session's rig
   std::vector<SourceConfig> sources;
-  std::vector<std::string> modules = {"camera_selection", "skeleton", "sound"};
+  std::vector<std::string> modules = {"camera_selection", "skeleton", "sound", "objects"};
   int detection_every = 10;              ///< detection stage every N frame sets ...
   double tracking_confidence_min = 0.5;  ///< ... or when a module's tracking confidence drops below this
   MatcherOptions matcher;
