@@ -116,6 +116,7 @@ class FaceTrackerOptions:
     max_forward_backward_px: float
     klt_window_px: int
     klt_pyramid_levels: int
+    tracking_margin: float
     detector: FaceDetectorOptions
     landmark_model: str
     def __init__(self) -> None: ...

@@ -426,6 +426,7 @@ void register_tracker(py::module_ m) {
       .def_readwrite("max_forward_backward_px", &FaceTrackerOptions::max_forward_backward_px)
       .def_readwrite("klt_window_px", &FaceTrackerOptions::klt_window_px)
       .def_readwrite("klt_pyramid_levels", &FaceTrackerOptions::klt_pyramid_levels)
+      .def_readwrite("tracking_margin", &FaceTrackerOptions::tracking_margin)
       .def_readwrite("detector", &FaceTrackerOptions::detector,
                      "FaceDetectorOptions of the detection stage (max_detection_width_px = 640)")
       .def_readwrite("landmark_model", &FaceTrackerOptions::landmark_model,

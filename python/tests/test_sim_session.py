@@ -12,6 +12,14 @@ from rigsense.sim import rig, simulate
 from rigsense.score import REQUIRED, score
 
 FPS = 5.0  # the script is 20 s; 5 fps keeps the test short and still has 7 sound events, a pick-up and a wave
+# What the runner's face modules reach on this 5 fps session (flat out; every decision is taken on
+# data time, so the figures do not depend on the machine): selected camera 0.85, head gaze 7.0 deg
+# and eye gaze 5.9 deg median, mutual gaze 0.84 (docs/runner.md). At 30 fps (the demo) selection
+# is 0.86-0.89. The bounds leave a margin for OpenCV versions, not for regressions.
+SELECTED_CAMERA_MIN = 0.80
+HEAD_GAZE_MAX_DEG = 10.0
+EYE_GAZE_MAX_DEG = 8.0
+MUTUAL_GAZE_MIN = 0.75
 
 
 @pytest.fixture(scope="module")
@@ -157,7 +165,10 @@ def test_runner_replay_publishes_world_primitives_that_match_the_truth(session_d
             return s.getsockname()[1]
 
     out = tmp_path / "replay"
+    from rigsense.sim.scenario import ROBOT_HEAD, pupil_distance_m
     done = subprocess.run([str(runner), "--replay", str(session_dir), "--fast", "--output", str(out), "--quiet",
+                           "--robot-head", ",".join(str(float(v)) for v in ROBOT_HEAD),
+                           "--pupil-distance", str(pupil_distance_m()),
                            "--publish", f"tcp://127.0.0.1:{free_port()}",
                            "--control", f"tcp://127.0.0.1:{free_port()}"],
                           timeout=120, capture_output=True, text=True)
@@ -196,5 +207,29 @@ def test_runner_replay_publishes_world_primitives_that_match_the_truth(session_d
         t0, azimuth = gt.t[k], gt.values[k, 0]
         near = [m["vector"][0] for m in heard if t0 <= m["timestamp_s"] <= t0 + 1.0]
         assert any(abs(a - azimuth) < 10.0 for a in near), (t0, azimuth, near)
+    # The face modules: camera_selection (face front end on every camera, CameraSelector) and gaze
+    # (improved IDO pupils, eq 3-4 on the head pose) on the selected camera.
+    rig_index = {sensor.id: k for k, sensor in enumerate(session.rig.sensors)}
+    gt = truth["selectedCamera"]
+    picks = [rig_index[f"camera{int(gt.values[gt.at([m['timestamp_s']])[0], 0])}"] == int(m["vector"][0])
+             if m["state"] == 1 else False for m in by_function["selectedCamera"]]
+    assert len(picks) >= 100 and np.mean(picks) >= SELECTED_CAMERA_MIN, np.mean(picks)
+
+    def angle_errors_deg(function, truth_name):
+        gt = truth[truth_name]
+        out = []
+        for m in valid(function):
+            a, b = np.asarray(m["vector"][:3]), gt.values[gt.at([m["timestamp_s"]])[0], :3]
+            out.append(np.degrees(np.arctan2(np.linalg.norm(np.cross(a, b)), a.dot(b))))
+        return out
+
+    head = angle_errors_deg("getHeadGaze2", "getHeadGaze")
+    assert len(head) >= 90 and np.median(head) < HEAD_GAZE_MAX_DEG, (len(head), np.median(head))
+    eyes = angle_errors_deg("getEyeGaze", "getEyeGaze")
+    assert len(eyes) >= 80 and np.median(eyes) < EYE_GAZE_MAX_DEG, (len(eyes), np.median(eyes))
+    gt = truth["checkMutualGaze"]
+    mutual = [(m["vector"][0] > 0.5) == (gt.values[gt.at([m["timestamp_s"]])[0], 0] > 0.5)
+              for m in by_function["checkMutualGaze"]]
+    assert np.mean(mutual) >= MUTUAL_GAZE_MIN, np.mean(mutual)
     # Not-wired primitives say so.
     assert all("no module writes" in m.get("note", "") for m in by_function["identifyVoice"])

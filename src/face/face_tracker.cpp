@@ -86,6 +86,8 @@ void FaceTrackerOptions::check() const {
           klt_window_px);
   require(klt_pyramid_levels >= 0 && klt_pyramid_levels <= 8, "klt_pyramid_levels", "must be in [0, 8], got ",
           klt_pyramid_levels);
+  require(std::isfinite(tracking_margin) && tracking_margin > 0, "tracking_margin", "must be positive, got ",
+          tracking_margin);
   detector.check();
 }
 
@@ -102,13 +104,13 @@ FaceTracker::FaceTracker(const FaceTrackerOptions& options,
 
 void FaceTracker::reset() {
   previous_shape_.resize(0, 2);
-  previous_pyramid_.clear();
+  previous_grey_.release();
   frames_since_detection_ = 0;
 }
 
 FaceTrackerResult FaceTracker::update(const cv::Mat& image) {
   const cv::Mat grey = grey_of(image, grey_buffer_);
-  const bool can_track = previous_shape_.rows() == fgnet::num_points && !previous_pyramid_.empty() &&
+  const bool can_track = previous_shape_.rows() == fgnet::num_points && !previous_grey_.empty() &&
                          previous_size_ == grey.size() && frames_since_detection_ < options_.detect_every;
   FaceTrackerResult result;
   if (can_track) {
@@ -117,7 +119,7 @@ FaceTrackerResult FaceTracker::update(const cv::Mat& image) {
       ++frames_since_detection_;
       previous_shape_ = result.landmarks;
       previous_box_ = result.box;
-      std::swap(previous_pyramid_, pyramid_);
+      grey.copyTo(previous_grey_);  // owned: `grey` may view the caller's pixels
       return result;
     }
   }
@@ -136,12 +138,22 @@ FaceTrackerResult FaceTracker::update(const cv::Mat& image) {
   return result;
 }
 
+cv::Rect FaceTracker::tracking_region(const cv::Size& image_size) const {
+  double x0 = previous_shape_.col(0).minCoeff(), x1 = previous_shape_.col(0).maxCoeff();
+  double y0 = previous_shape_.col(1).minCoeff(), y1 = previous_shape_.col(1).maxCoeff();
+  const double margin = options_.tracking_margin * std::max(x1 - x0, y1 - y0) + options_.klt_window_px;
+  const cv::Rect grown(int(std::floor(x0 - margin)), int(std::floor(y0 - margin)),
+                       int(std::ceil(x1 - x0 + 2 * margin)), int(std::ceil(y1 - y0 + 2 * margin)));
+  const cv::Rect region = grown & cv::Rect(cv::Point(0, 0), image_size);
+  return region.area() > 0 ? region : cv::Rect(cv::Point(0, 0), image_size);
+}
+
 void FaceTracker::build_pyramid(const cv::Mat& grey, std::vector<cv::Mat>& pyramid) const {
-  // tryReuseInputImage = false: the pyramid outlives this frame (it is the next frame's
-  // "previous"), so it must own its pixels rather than view the caller's image.
+  // tryReuseInputImage: level 0 views `grey` (a crop of a frame that outlives the pyramid, which
+  // lives for one track() call), with the frame's own pixels around the crop as its border.
   cv::buildOpticalFlowPyramid(grey, pyramid, cv::Size(options_.klt_window_px, options_.klt_window_px),
                               options_.klt_pyramid_levels, /*withDerivatives=*/true, cv::BORDER_REFLECT_101,
-                              cv::BORDER_CONSTANT, /*tryReuseInputImage=*/false);
+                              cv::BORDER_CONSTANT, /*tryReuseInputImage=*/true);
 }
 
 FaceTrackerResult FaceTracker::detect(const cv::Mat& grey) {
@@ -153,8 +165,7 @@ FaceTrackerResult FaceTracker::detect(const cv::Mat& grey) {
     result.box = faces.front().box;
     result.confidence = faces.front().confidence;
     result.landmarks = landmarks_->fit(grey, result.box);
-    // The next frame tracks from this one: its pyramid is part of the detection stage's cost.
-    build_pyramid(grey, previous_pyramid_);
+    grey.copyTo(previous_grey_);  // the next frame tracks from this one
   }
   result.time_ms = ms_since(start);
   return result;
@@ -165,18 +176,27 @@ FaceTrackerResult FaceTracker::track(const cv::Mat& grey) {
   FaceTrackerResult result;
   const int n = fgnet::num_points;
   const cv::Size window(options_.klt_window_px, options_.klt_window_px);
-  build_pyramid(grey, pyramid_);
+  // KLT runs on the face's neighbourhood only: both frames cropped to the previous shape's bounding
+  // box grown by tracking_margin (and the KLT window), so the two pyramids cover a few times the
+  // face instead of the whole frame (tracking cost at 640x480 with an 80 px face: about half).
+  // A face that moves further than the margin in one frame is lost and detected again.
+  const cv::Rect roi = tracking_region(grey.size());
+  std::vector<cv::Mat> previous_pyramid, pyramid;
+  build_pyramid(previous_grey_(roi), previous_pyramid);
+  build_pyramid(grey(roi), pyramid);
+  const cv::Point2f offset(float(roi.x), float(roi.y));
   std::vector<cv::Point2f> before(n), after, back;
   for (int i = 0; i < n; ++i)
-    before[i] = cv::Point2f(float(previous_shape_(i, 0)), float(previous_shape_(i, 1)));
+    before[i] = cv::Point2f(float(previous_shape_(i, 0)), float(previous_shape_(i, 1))) - offset;
   std::vector<uchar> forward_ok, backward_ok;
   std::vector<float> errors;
   const cv::TermCriteria stop(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 0.03);
-  cv::calcOpticalFlowPyrLK(previous_pyramid_, pyramid_, before, after, forward_ok, errors, window,
+  cv::calcOpticalFlowPyrLK(previous_pyramid, pyramid, before, after, forward_ok, errors, window,
                            options_.klt_pyramid_levels, stop);
   back = before;  // initial guess for the backward pass
-  cv::calcOpticalFlowPyrLK(pyramid_, previous_pyramid_, after, back, backward_ok, errors, window,
+  cv::calcOpticalFlowPyrLK(pyramid, previous_pyramid, after, back, backward_ok, errors, window,
                            options_.klt_pyramid_levels, stop, cv::OPTFLOW_USE_INITIAL_FLOW);
+  for (int i = 0; i < n; ++i) before[i] += offset, after[i] += offset, back[i] += offset;
   std::vector<bool> passed(n);
   int passing = 0;
   const double limit_sq = options_.max_forward_backward_px * options_.max_forward_backward_px;

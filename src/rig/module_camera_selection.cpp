@@ -1,237 +1,243 @@
-// The camera selection module (report 001 §5.1, Fig. 5.1/5.2) as wired today: detection stage =
-// OpenCV's frontal-face LBP cascade (lbpcascade_frontalface_improved, ~3x faster than the Haar one
-// at equal recall here) on every camera, each camera scored by the cascade's level weight of its
-// best face (a frontal face passes more stages with more margin than a turned one, so the weight
-// orders views by frontality); the camera with the highest score is selected. The detection stage
-// runs on its own thread, beside the pipeline: the runner asks for it every N sets or on a
-// confidence drop, keeps tracking meanwhile, and adopts the result when it is ready, so a slow
-// detector lowers the selection's update rate, not the frame rate. Tracking stage = normalised
-// cross-correlation of the last face patch in a window around it on the selected camera only; its peak is the
-// tracking confidence, and a drop below the runner's threshold brings the detection stage back. The face
-// front end's landmark-based score (the report's score) replaces the cascade weight once it lands
-// (docs/runner.md). Face positions in 3-D assume a face 0.16 m wide (no depth on the USB cameras): Z = fx *
-// 0.16 / width_px, then x_in_world = world_from_sensor * x_in_cam.
-#include <cmath>
-#include <condition_variable>
-#include <mutex>
+// The camera selection module (report 001 §5.1, Fig. 5.1/5.2) on the face front end: one
+// face::FaceTracker per camera (detection stage = FaceDetector + SDM landmarks; tracking stage =
+// forward-backward KLT + one SDM refinement, re-detecting in the same frame when the tracking
+// confidence drops), every camera's landmarks scored by face::CameraSelector (the report's score:
+// detection confidence, head yaw, landmark shape, with hysteresis), and on the selected camera the
+// head pose (POSIT + LM on the landmarks, face::head_pose) that gives V5 and V11.
+//
+// Detection is the expensive stage (~20-40 ms per 640x480 camera, one core, against ~3 ms for
+// tracking), so the module never runs it on every camera at once: one camera per set at most, the
+// one that has waited longest of those that are due (below). A camera without a face finds a face
+// that turns towards it within about kRetryWithoutFaceS times the number of such cameras.
+#include <algorithm>
+#include <limits>
+#include <memory>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/objdetect.hpp>
 #include <optional>
-#include <thread>
 
+#include "module_face_frames.hpp"
+#include "rigsense/face/camera_selector.hpp"
+#include "rigsense/face/face_tracker.hpp"
+#include "rigsense/face/landmark_detector.hpp"
+#include "rigsense/face/landmarks.hpp"
 #include "rigsense/rig/module.hpp"
 
 namespace rigsense::rig {
 namespace {
 
-constexpr double kFaceWidthM = 0.16;
-constexpr const char* kCascade = "/usr/share/opencv4/lbpcascades/lbpcascade_frontalface_improved.xml";
+// The world head frame (entries.hpp: y to the chin, z out of the face) from the face model's
+// (face_model_3d.hpp: y down, z into the head): 180 degrees about y.
+const Eigen::Matrix3d kModelHeadFromWorldHead = Eigen::Vector3d(-1, 1, -1).asDiagonal();
 
-struct CameraFace {
-  cv::Rect box_px;  ///< in the full-size image
-  double score = 0;
-  double timestamp_s = 0;
+face::FaceTrackerOptions tracker_options() {
+  face::FaceTrackerOptions o;
+  // The module schedules detection itself (above); the tracker still re-detects on its own when
+  // the forward-backward confidence drops below min_confidence.
+  o.detect_every = 1 << 30;
+  // No histogram equalisation: on a small face against a bright, textured room it stretches the
+  // background and the cascade loses most faces (measured on the simulator's frames, score.py).
+  o.detector.equalize_histogram = false;
+  // The cascade on a 480-wide copy: 0.56x the pixels of 640x480 (detection is the costliest stage);
+  // faces of 40 px and up are still searched (min_size_px = 30 cascade pixels).
+  o.detector.max_detection_width_px = 480;
+  return o;
+}
+
+/// The model scaled so that its pupils lie `pupil_distance_m` apart.
+face::FaceModel3D face_model_with_pupil_distance(double pupil_distance_m) {
+  face::FaceModel3D model = face::FaceModel3D::fgnet_generic();
+  int a = -1, b = -1;
+  for (int i = 0; i < model.size(); ++i) {
+    if (model.landmark_indices[std::size_t(i)] == face::fgnet::pupil_a) a = i;
+    if (model.landmark_indices[std::size_t(i)] == face::fgnet::pupil_b) b = i;
+  }
+  require(a >= 0 && b >= 0, "face model", "has no pupils");
+  model.points_in_head_m *=
+      pupil_distance_m / (model.points_in_head_m.row(a) - model.points_in_head_m.row(b)).norm();
+  return model;
+}
+
+// Detection scheduling (data time, so a replay decides as the live rig would): a camera without
+// a face looks again after kRetryWithoutFaceS, a tracked one is re-detected after kRefreshTrackedS
+// (tracking drifts; the tracker also re-detects at once when its confidence drops); at most one
+// camera detects per set, so no set pays for more than one detection (~20-40 ms at 640x480).
+constexpr double kRetryWithoutFaceS = 0.5;
+constexpr double kRefreshTrackedS = 2.0;
+// The landmarks (SDM, ~5 ms a face at 640x480) are the tracking stage's main cost: the selected
+// camera, which the gaze module reads, tracks every set; the others at most every
+// kOtherCamerasPeriodS (every other set at 30 fps), their last landmarks scored in between.
+constexpr double kOtherCamerasPeriodS = 0.06;
+
+struct CameraTrack {
+  std::string sensor_id;
+  int rig_index = -1;
+  std::unique_ptr<face::FaceTracker> tracker;
+  face::FaceTrackerResult last;  ///< the latest result (lost: no face until the next detection)
+  double last_detection_s = -std::numeric_limits<double>::infinity();  ///< data time of the last detection
+  double detection_confidence = 0.5;  ///< of the last detection that found the face
+  double last_update_s = -std::numeric_limits<double>::infinity();  ///< data time of the last update
 };
 
 class CameraSelectionModule final : public Module {
  public:
-  CameraSelectionModule() {
-    if (!cascade_.load(kCascade))
-      load_error_ = std::string("cannot load ") + kCascade + " (install opencv-data)";
-    detector_ = std::thread([this] { detector_loop(); });
-  }
-  ~CameraSelectionModule() override {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      quit_ = true;
-    }
-    cv_.notify_all();
-    detector_.join();
-  }
   std::string name() const override { return "camera_selection"; }
 
   void process(const FrameSet& set, bool detection_stage, ModuleContext& context) override {
-    std::vector<const Frame*> cameras;
-    for (const auto& [key, frame] : set.frames) {
-      if (frame.stream != StreamKind::colour || frame.corrupt || frame.image.empty()) continue;
-      const auto& kind = context.rig.sensor(frame.sensor_id).kind;
-      if (kind == "camera") cameras.push_back(&frame);
-    }
-    if (cameras.empty()) return;
+    const std::map<std::string, const Frame*> images = camera_images(set, context.rig);
+    if (images.empty()) return;  // no camera frame in this set: the entries keep their last values
+    if (!initialised_)
+      initialise(context.rig, context.pupil_distance_m);  // the model loads with the first camera frame
     if (!load_error_.empty()) {
       invalidate(set.timestamp_s, load_error_, context);
       return;
     }
-    if (detection_stage) submit(cameras, set.timestamp_s);
-    adopt_detection();
-    const Frame* selected = nullptr;
-    for (const Frame* f : cameras) {
-      if (f->sensor_id == selected_) selected = f;
+    const int detect = camera_to_detect(images, set.timestamp_s, detection_stage);
+    std::vector<std::pair<CameraTrack*, const cv::Mat*>> updates;
+    for (int k = 0; k < int(cameras_.size()); ++k) {
+      CameraTrack& camera = cameras_[std::size_t(k)];
+      const auto image = images.find(camera.sensor_id);
+      if (image == images.end()) {
+        camera.last = {};  // missing from the set: no face this set, detected again when it is back
+        camera.tracker->reset();
+        continue;
+      }
+      if (k == detect) {
+        camera.tracker->reset();
+        camera.last_detection_s = set.timestamp_s;
+      } else if (!camera.last.has_face()) {
+        continue;  // a camera without a face waits for its turn to detect
+      } else if (camera.rig_index != selected_index_ &&
+                 set.timestamp_s - camera.last_update_s < kOtherCamerasPeriodS) {
+        continue;  // a camera that is not selected keeps last set's landmarks (below)
+      }
+      camera.last_update_s = set.timestamp_s;
+      updates.emplace_back(&camera, &image->second->image);
     }
-    if (has_face_ && selected && !fresh_detection_) track(*selected);
-    fresh_detection_ = false;
-    publish(has_face_ ? selected : nullptr, set.timestamp_s, context);
+    for (auto& [camera, image] : updates) camera->last = camera->tracker->update(*image);
+    std::map<int, face::CameraObservation> views;
+    for (CameraTrack& camera : cameras_) {
+      if (camera.last.stage == face::FaceTrackerStage::detection) {
+        camera.detection_confidence = camera.last.confidence;
+        camera.last_detection_s = set.timestamp_s;
+      }
+      // On tracking sets a camera keeps the confidence of its last detection: the selector weighs
+      // how face-like the view was, which the tracking stage does not measure.
+      if (camera.last.has_face())
+        views[camera.rig_index] = {camera.last.landmarks, camera.detection_confidence};
+    }
+    publish(selector_->update(views), set.timestamp_s, context);
   }
 
-  /// With no face there is nothing to track: the periodic detection stage looks again.
-  double tracking_confidence() const override { return has_face_ ? confidence_ : 1.0; }
   std::map<std::string, std::string> status() const override {
-    return {{"selected_camera", has_face_ ? selected_ : std::string("none")}};
+    return {{"selected_camera", selected_.empty() ? std::string("none") : selected_}};
   }
 
  private:
-  struct Job {
-    std::vector<std::pair<std::string, cv::Mat>> images;  ///< camera id, colour image (shared, not copied)
-    double timestamp_s = 0;
-  };
-  struct Detection {
-    std::map<std::string, CameraFace> faces;
-    std::string best;
-    cv::Mat best_image;
-  };
-
-  void submit(const std::vector<const Frame*>& cameras, double timestamp_s) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (busy_) return;  // the last detection is still running: keep tracking
-    Job job;
-    for (const Frame* f : cameras) job.images.emplace_back(f->sensor_id, f->image);
-    job.timestamp_s = timestamp_s;
-    job_ = std::move(job);
-    busy_ = true;
-    cv_.notify_all();
-  }
-
-  void adopt_detection() {
-    std::optional<Detection> done;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      done.swap(result_);
-    }
-    if (!done) return;
-    faces_ = done->faces;
-    has_face_ = !done->best.empty();
-    if (!has_face_) return;
-    selected_ = done->best;
-    const cv::Rect image(0, 0, done->best_image.cols, done->best_image.rows);
-    cv::cvtColor(done->best_image(faces_[selected_].box_px & image), template_, cv::COLOR_BGR2GRAY);
-    confidence_ = 1.0;
-    fresh_detection_ = false;
-  }
-
-  void detector_loop() {
-    while (true) {
-      Job job;
-      {
-        std::unique_lock<std::mutex> lock(mutex_);
-        cv_.wait(lock, [&] { return quit_ || job_.has_value(); });
-        if (quit_) return;
-        job = std::move(*job_);
-        job_.reset();
+  void initialise(const geometry::Rig& rig, double pupil_distance_m) {
+    initialised_ = true;
+    std::map<int, geometry::Intrinsics<double>> intrinsics;
+    try {
+      const auto model = std::make_shared<const face::SdmLandmarkDetector>(
+          face::SdmLandmarkDetector::load(face::default_landmark_model_path()));
+      for (std::size_t i = 0; i < rig.sensors.size(); ++i) {
+        if (rig.sensors[i].kind != "camera") continue;
+        cameras_.push_back(
+            {rig.sensors[i].id, int(i), std::make_unique<face::FaceTracker>(tracker_options(), model), {}});
+        intrinsics[int(i)] = rig.sensors[i].colour.intrinsics();
       }
-      Detection detection = detect(job);
-      std::lock_guard<std::mutex> lock(mutex_);
-      result_ = std::move(detection);
-      busy_ = false;
-    }
-  }
-
-  Detection detect(const Job& job) {
-    Detection out;
-    double best_score = 0;
-    for (const auto& [id, colour] : job.images) {
-      cv::Mat grey, small;
-      cv::cvtColor(colour, grey, cv::COLOR_BGR2GRAY);
-      const double scale = colour.cols > 800 ? 0.5 : 1.0;  // VGA at full size: half misses 80 px faces
-      cv::resize(grey, small, cv::Size(), scale, scale, cv::INTER_AREA);
-      cv::equalizeHist(small, small);
-      std::vector<cv::Rect> boxes;
-      std::vector<int> levels;
-      std::vector<double> weights;
-      cascade_.detectMultiScale(small, boxes, levels, weights, 1.15, 3, 0, cv::Size(24, 24), cv::Size(),
-                                true);
-      CameraFace face;
-      for (std::size_t i = 0; i < boxes.size(); ++i) {
-        if (weights[i] > face.score) {
-          face.score = weights[i];
-          const cv::Rect& b = boxes[i];
-          face.box_px =
-              cv::Rect(int(b.x / scale), int(b.y / scale), int(b.width / scale), int(b.height / scale));
-        }
-      }
-      face.timestamp_s = job.timestamp_s;
-      out.faces[id] = face;
-      if (face.score > best_score) best_score = face.score, out.best = id, out.best_image = colour;
-    }
-    return out;
-  }
-
-  void track(const Frame& frame) {
-    CameraFace& face = faces_[frame.sensor_id];
-    const cv::Rect image(0, 0, frame.image.cols, frame.image.rows);
-    const cv::Rect window =
-        cv::Rect(face.box_px.x - face.box_px.width / 2, face.box_px.y - face.box_px.height / 2,
-                 face.box_px.width * 2, face.box_px.height * 2) &
-        image;
-    if (template_.empty() || window.width < template_.cols || window.height < template_.rows) {
-      confidence_ = 0;
+    } catch (const std::exception& e) {
+      load_error_ = std::string("face front end unavailable: ") + e.what();
       return;
     }
-    cv::Mat grey, response;
-    cv::cvtColor(frame.image(window), grey, cv::COLOR_BGR2GRAY);
-    cv::matchTemplate(grey, template_, response, cv::TM_CCOEFF_NORMED);
-    double peak;
-    cv::Point at;
-    cv::minMaxLoc(response, nullptr, &peak, nullptr, &at);
-    confidence_ = std::max(0.0, peak);
-    face.box_px.x = window.x + at.x;
-    face.box_px.y = window.y + at.y;
+    if (cameras_.empty()) {
+      load_error_ = "the rig has no sensor of kind \"camera\"";
+      return;
+    }
+    // The generic model is an adult's (63 mm between the pupils); a child's face is smaller, and a
+    // head pose from a model too large puts the head too far from the camera by the same ratio
+    // (measured on the simulator's child, 51.5 mm: 24 % too far, eyes 0.26 m off, before this).
+    selector_.emplace(std::move(intrinsics), face::CameraSelectorOptions{},
+                      face_model_with_pupil_distance(pupil_distance_m));
   }
 
-  // V2 (selected camera: its index in the rig file), V6 + V18 (the face, and which camera saw it),
-  // V11 (the head: the face's centre).
-  void publish(const Frame* selected, double timestamp_s, ModuleContext& context) {
-    const bool valid = has_face_ && selected != nullptr;
-    if (!valid) {
+  /// The one camera that runs the detection stage this set, or -1: of the cameras in the set that
+  /// are due (no face and last tried kRetryWithoutFaceS ago or more; a face last detected
+  /// kRefreshTrackedS ago or more; on the runner's detection stage, any tracked camera), the one
+  /// whose last detection is oldest.
+  int camera_to_detect(const std::map<std::string, const Frame*>& images, double now_s,
+                       bool detection_stage) const {
+    int best = -1;
+    for (int k = 0; k < int(cameras_.size()); ++k) {
+      const CameraTrack& camera = cameras_[std::size_t(k)];
+      if (!images.count(camera.sensor_id)) continue;
+      const double since_s = now_s - camera.last_detection_s;
+      const bool due = camera.last.has_face() ? detection_stage || since_s >= kRefreshTrackedS
+                                              : since_s >= kRetryWithoutFaceS;
+      if (due && (best < 0 || camera.last_detection_s < cameras_[std::size_t(best)].last_detection_s))
+        best = k;
+    }
+    return best;
+  }
+
+  // V2 (selected camera: its index in the rig file), V5 (head pose), V6 + V18 (the faces of the
+  // cameras that see one, in the world, and which camera the selected one is), V11 (the head),
+  // V13 (the selected camera's landmarks).
+  void publish(const face::CameraSelection& selection, double timestamp_s, ModuleContext& context) {
+    if (selection.state != 1) {
+      selected_.clear();
+      selected_index_ = -1;
       invalidate(timestamp_s, "no face on any camera", context);
       return;
     }
-    int index = -1;
-    for (std::size_t i = 0; i < context.rig.sensors.size(); ++i) {
-      if (context.rig.sensors[i].id == selected_) index = int(i);
+    selected_index_ = selection.id;
+    const face::CameraScore& score = selection.scores.at(selection.id);
+    const auto& sensor = context.rig.sensors[std::size_t(selection.id)];
+    selected_ = sensor.id;
+    if (!score.head_pose.success) {
+      invalidate(timestamp_s, "head pose failed on " + sensor.id + ": " + score.head_pose.message, context);
+      return;
     }
-    const auto& sensor = context.rig.sensor(selected_);
-    const CameraFace& face = faces_[selected_];
-    const auto& K = sensor.colour.intrinsics();
-    const double z = K.fx * kFaceWidthM / std::max(1, face.box_px.width);
-    const Eigen::Vector3d in_cam((face.box_px.x + face.box_px.width / 2.0 - K.cx) * z / K.fx,
-                                 (face.box_px.y + face.box_px.height / 2.0 - K.cy) * z / K.fy, z);
-    const Eigen::Vector3d in_world = sensor.world_from_sensor * in_cam;
-    context.world.set_selected_camera(timestamp_s, index);
-    context.world.set_faces(timestamp_s, {in_world}, index);
-    context.world.set_head(timestamp_s, in_world);
-    for (const char* entry : {"selected_camera", "faces", "head"}) context.sources.set(entry, {selected_});
+    const geometry::Pose<double>& cam_from_head = score.head_pose.pose;
+    const Eigen::Matrix3d world_from_head_R =
+        sensor.world_from_sensor.rotation() * cam_from_head.R() * kModelHeadFromWorldHead;
+    const Eigen::Vector3d head_in_world = sensor.world_from_sensor * cam_from_head.t();
+    world::HeadPose head;
+    head.world_from_head = geometry::RigidTransformd(world_from_head_R, head_in_world);
+    std::vector<Eigen::Vector3d> faces_in_world;
+    for (const auto& [id, s] : selection.scores) {
+      if (s.face && s.head_pose.success)
+        faces_in_world.push_back(context.rig.sensors[std::size_t(id)].world_from_sensor *
+                                 s.head_pose.pose.t());
+    }
+    world::FaceLandmarks landmarks;
+    landmarks.camera = selection.id;
+    for (const CameraTrack& camera : cameras_) {
+      if (camera.rig_index != selection.id) continue;
+      for (int r = 0; r < camera.last.landmarks.rows(); ++r)
+        landmarks.points_px.emplace_back(camera.last.landmarks(r, 0), camera.last.landmarks(r, 1));
+    }
+    context.world.set_selected_camera(timestamp_s, selection.id);
+    context.world.set_head_pose(timestamp_s, head);
+    context.world.set_faces(timestamp_s, faces_in_world, selection.id);
+    context.world.set_head(timestamp_s, head_in_world);
+    context.world.set_face_landmarks(timestamp_s, landmarks);
+    for (const char* entry : kEntries) context.sources.set(entry, {sensor.id});
   }
 
   void invalidate(double timestamp_s, const std::string& why, ModuleContext& context) {
-    for (const char* entry : {"selected_camera", "faces", "head"}) {
+    for (const char* entry : kEntries) {
       context.world.invalidate(entry, timestamp_s);
       context.sources.set(entry, {}, why);
     }
   }
 
-  cv::CascadeClassifier cascade_;  // used by the detector thread only
-  std::thread detector_;
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  std::optional<Job> job_;
-  std::optional<Detection> result_;
-  bool busy_ = false, quit_ = false, fresh_detection_ = false;
+  static constexpr const char* kEntries[] = {"selected_camera", "head_pose", "faces", "head", "landmarks"};
+  bool initialised_ = false;
   std::string load_error_;
-  std::map<std::string, CameraFace> faces_;
+  std::vector<CameraTrack> cameras_;
+  std::optional<face::CameraSelector> selector_;
   std::string selected_;
-  bool has_face_ = false;
-  double confidence_ = 0;
-  cv::Mat template_;
+  int selected_index_ = -1;  ///< rig index of the selected camera, -1: none
 };
 
 }  // namespace

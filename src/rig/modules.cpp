@@ -6,14 +6,20 @@ namespace rigsense::rig {
 
 std::unique_ptr<Module> make_skeleton_module();
 std::unique_ptr<Module> make_camera_selection_module();
+std::unique_ptr<Module> make_gaze_module();
 std::unique_ptr<Module> make_sound_module();
 std::unique_ptr<Module> make_objects_module();
 
 std::vector<std::pair<std::string, std::string>> known_modules() {
   return {
       {"camera_selection",
-       "faces on every camera (OpenCV Haar cascade, stand-in for the face front end), best camera selected, "
-       "NCC tracking in between: camID, F7 getFaces, F10 getHead, F23 trackFace"},
+       "the face front end on every camera (face detection + SDM landmarks, KLT + SDM tracking in between), "
+       "the best-scoring camera selected with hysteresis, head pose on it: camID, F7 getFaces, F10 getHead, "
+       "F12 getHeadGaze, F11 (head gaze on the table), F23 trackFace"},
+      {"gaze",
+       "on the selected camera: pupils by the improved IDO, eye angles (eq 3-4) composed with the head pose: "
+       "F5 getEyeGaze, F6 getEyes, F1 checkMutualGaze (with the config's robot_head); after "
+       "camera_selection"},
       {"skeleton",
        "Kinect skeletons to the world frame, fused across sensors (body kernels): F2 getArmAngle, F3 "
        "getBody, "
@@ -31,6 +37,7 @@ std::vector<std::pair<std::string, std::string>> known_modules() {
 
 std::unique_ptr<Module> make_module(const std::string& name) {
   if (name == "camera_selection") return make_camera_selection_module();
+  if (name == "gaze") return make_gaze_module();
   if (name == "skeleton") return make_skeleton_module();
   if (name == "sound") return make_sound_module();
   if (name == "objects") return make_objects_module();

@@ -304,7 +304,8 @@ struct Runner::Impl {
       std::lock_guard<std::mutex> lock(thresholds_mutex);
       thresholds_now = thresholds;
     }
-    ModuleContext context{rig, world, entry_sources, thresholds_now, config.world_up};
+    ModuleContext context{
+        rig, world, entry_sources, thresholds_now, config.world_up, config.pupil_distance_m};
     std::map<std::string, std::string> statuses;
     for (auto& m : modules) {
       m->process(set, detection, context);
@@ -384,6 +385,13 @@ struct Runner::Impl {
 
   void publish_primitives(double timestamp_s, double frame_in_wall_s, const std::string& source) {
     if (paused) return;
+    // V16 is where the config places the robot: a fixed point, refreshed so it never goes stale.
+    if (config.robot_head_in_world) {
+      world.set_robot_head(timestamp_s, *config.robot_head_in_world);
+      entry_sources.set("robot_head", {});
+    } else if (!entry_sources.get("robot_head")) {
+      entry_sources.set("robot_head", {}, "no robot_head in the config");
+    }
     const auto snapshot = world.snapshot();
     const auto evaluated = evaluate_primitives(*snapshot, primitive_arguments());
     std::size_t k = 0;

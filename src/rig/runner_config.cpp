@@ -1,5 +1,6 @@
 #include "rigsense/rig/runner_config.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -93,6 +94,13 @@ void RunnerConfig::check() const {
   require(duration_s >= 0, "duration_s", "must be >= 0, got ", duration_s);
   require(stale_after_s > 0, "stale_after_s", "must be positive, got ", stale_after_s);
   require(world_up.allFinite() && world_up.norm() > 0, "world_up", "must be a non-zero vector");
+  require(!robot_head_in_world || robot_head_in_world->allFinite(), "robot_head", "must be finite");
+  require(pupil_distance_m >= 0.03 && pupil_distance_m <= 0.09, "pupil_distance_m",
+          "must be in [0.03, 0.09] m, got ", pupil_distance_m);
+  // gaze reads the head pose and landmarks camera_selection writes in the same frame set.
+  const auto position = [&](const char* name) { return std::find(modules.begin(), modules.end(), name); };
+  require(position("gaze") == modules.end() || position("camera_selection") < position("gaze"), "modules",
+          "\"gaze\" needs \"camera_selection\" before it in the list");
   require(node_timeout_s > 0 && clock_probe_every_s > 0 && fuse_rate_hz > 0 && fuse_tolerance_s >= 0, "nodes",
           "node_timeout_s, clock_probe_every_s, fuse_rate_hz must be positive");
   for (const auto& n : nodes) {
@@ -126,6 +134,8 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
                                                  "duration_s",
                                                  "stale_after_s",
                                                  "world_up",
+                                                 "robot_head",
+                                                 "pupil_distance_m",
                                                  "node",
                                                  "nodes",
                                                  "fuse",
@@ -168,6 +178,12 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
       const auto up = root["world_up"].get<std::vector<double>>();
       if (up.size() != 3) throw InvalidArgument("world_up: must be [x, y, z]");
       c.world_up = Eigen::Vector3d(up[0], up[1], up[2]);
+    }
+    c.pupil_distance_m = root.value("pupil_distance_m", c.pupil_distance_m);
+    if (root.contains("robot_head")) {
+      const auto head = root["robot_head"].get<std::vector<double>>();
+      if (head.size() != 3) throw InvalidArgument("robot_head: must be [x, y, z] in metres, world frame");
+      c.robot_head_in_world = Eigen::Vector3d(head[0], head[1], head[2]);
     }
     if (root.contains("node")) {
       c.node_id = root["node"].value("id", c.node_id);
@@ -217,7 +233,7 @@ std::string runner_config_help() {
                   common: queue (capacity, default 4), drop_policy (drop_oldest | drop_newest | block;
                   default drop_oldest, block for replay), reconnect_initial_s,
                   reconnect_max_s, max_reconnects (-1 = forever)
-  modules         ["camera_selection", "skeleton", "sound", "objects"] (the default; see MODULES)
+  modules         ["camera_selection", "gaze", "skeleton", "sound", "objects"] (the default; see MODULES)
   detection_every detection stage every N frame sets (default 10) or when tracking confidence
   tracking_confidence_min  drops below this (default 0.5); tracking stage in between
   match_tolerance_s  streams matched by capture time within this (default 0.02)
@@ -232,6 +248,10 @@ std::string runner_config_help() {
   duration_s      stop after this many seconds (0: when the sources end, or on SIGINT/SIGTERM)
   stale_after_s   results older than this are published with state 0 (default 0.5)
   world_up        the world's up axis for arm angles and waving (default [0, 1, 0])
+  robot_head      [x, y, z]: the robot's head in the world frame, metres (F1 checkMutualGaze; unset: F1
+                  is published with state 0 and says so)
+  pupil_distance_m the watched person's interpupillary distance (default 0.063, an adult's; a child's
+                  is 0.050-0.057): the face model is scaled to it, so head and eye positions are right
   node            {id, simulated_clock_offset_s}                              (node mode)
   nodes           [{id, publish, control}]                                    (fuse mode)
   fuse            {node_timeout_s, clock_probe_every_s, rate_hz, tolerance_s, curve: {server_public,

@@ -33,6 +33,9 @@ struct FaceTrackerOptions {
   double max_forward_backward_px = 1.0;  ///< forward-backward distance a tracked point may have
   int klt_window_px = 21;                ///< side of KLT's search window (per pyramid level)
   int klt_pyramid_levels = 3;            ///< pyramid levels above the full image
+  /// KLT sees the previous shape's bounding box grown by this share of its larger side (plus the
+  /// KLT window) on every side: how far the face may move between two frames.
+  double tracking_margin = 0.75;
   FaceDetectorOptions detector = [] {
     FaceDetectorOptions d;
     d.max_detection_width_px = 640;  // 1280x960 detection in ~50 ms instead of ~124 ms
@@ -78,13 +81,14 @@ class FaceTracker {
   /// The tracked and refined shape, or a lost result when KLT lost the face.
   FaceTrackerResult track(const cv::Mat& grey);
   void build_pyramid(const cv::Mat& grey, std::vector<cv::Mat>& pyramid) const;
+  /// Where KLT runs this frame: the previous shape's neighbourhood, clipped to the image.
+  cv::Rect tracking_region(const cv::Size& image_size) const;
 
   FaceTrackerOptions options_;
   FaceDetector detector_;
   std::shared_ptr<const SdmLandmarkDetector> landmarks_;
-  // Previous frame: its pyramid (built once per frame, reused as the next frame's "previous"),
-  // its shape and box, frames since the last detection.
-  std::vector<cv::Mat> previous_pyramid_, pyramid_;
+  // Previous frame: its grey image (owned), its shape and box, frames since the last detection.
+  cv::Mat previous_grey_;
   cv::Size previous_size_;
   Landmarks previous_shape_;
   cv::Rect previous_box_;

@@ -23,6 +23,9 @@ struct ModuleContext {
   EntrySources& sources;  ///< per world entry: the sensors it came from, and why it is invalid
   std::map<std::string, double>& thresholds;  ///< named thresholds settable over the control socket
   Eigen::Vector3d world_up = Eigen::Vector3d::UnitY();
+  /// The watched person's interpupillary distance: the face model is scaled to it, and the head's
+  /// distance from a camera (no depth on the USB cameras) scales with it.
+  double pupil_distance_m = 0.063;
 };
 
 class Module {

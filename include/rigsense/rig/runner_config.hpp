@@ -3,6 +3,7 @@
 // a summary). Relative paths are relative to the config file's folder.
 #include <Eigen/Core>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,7 +24,7 @@ struct RunnerConfig {
   std::string mode = "run";  ///< run | node | fuse
   std::string rig_file;      ///< "" with a replay source: the session's rig
   std::vector<SourceConfig> sources;
-  std::vector<std::string> modules = {"camera_selection", "skeleton", "sound", "objects"};
+  std::vector<std::string> modules = {"camera_selection", "gaze", "skeleton", "sound", "objects"};
   int detection_every = 10;              ///< detection stage every N frame sets ...
   double tracking_confidence_min = 0.5;  ///< ... or when a module's tracking confidence drops below this
   MatcherOptions matcher;
@@ -35,6 +36,11 @@ struct RunnerConfig {
   double duration_s = 0;       ///< stop after this long (wall); 0 = until the sources end
   double stale_after_s = 0.5;  ///< a result older than this (data time) is published with state 0
   Eigen::Vector3d world_up = Eigen::Vector3d::UnitY();
+  /// V16: where the robot's head is (world frame, metres), for F1 checkMutualGaze; unset: F1 says so.
+  std::optional<Eigen::Vector3d> robot_head_in_world;
+  /// The child's interpupillary distance (the face model's is an adult's 63 mm; children of 4-10
+  /// years have about 50-57 mm): head and eye positions from a USB camera scale with it.
+  double pupil_distance_m = 0.063;
   // node mode
   std::string node_id = "node";
   double simulated_clock_offset_s = 0;  ///< tests: the node's clock runs this far ahead

@@ -93,6 +93,12 @@ def eyes_in_head() -> Dict[str, np.ndarray]:
 EYEBALL_RADIUS_M = 0.012
 
 
+def pupil_distance_m() -> float:
+    """The rendered child's interpupillary distance (what the runner's --pupil-distance takes)."""
+    eyes = eyes_in_head()
+    return float(np.linalg.norm(eyes["left"] - eyes["right"]))
+
+
 def _toy_and_hand(t: float, shoulder_left: np.ndarray):
     """Toy A positions and the left hand during the reach; None for the hand outside it."""
     toys = {k: v.copy() for k, v in TOY_REST.items()}

@@ -41,6 +41,8 @@ void print_help() {
       "  --publish EP       PUB endpoint (default tcp://127.0.0.1:5560)\n"
       "  --control EP       REP endpoint (default tcp://127.0.0.1:5561)\n"
       "  --mode M           run | node | fuse\n"
+      "  --robot-head X,Y,Z the robot's head in the world frame, metres (F1 checkMutualGaze)\n"
+      "  --pupil-distance M the watched person's interpupillary distance, metres (default 0.063)\n"
       "  --quiet            no status line\n"
       "  --help             this text\n"
       "\n%s\n\nMODULES\n",
@@ -103,6 +105,15 @@ int main(int argc, char** argv) {
         config.mode = value();
       } else if (a == "--quiet") {
         quiet = true;
+      } else if (a == "--robot-head") {
+        Eigen::Vector3d head;
+        char tail = 0;
+        const std::string text = value();
+        if (std::sscanf(text.c_str(), "%lf,%lf,%lf%c", &head.x(), &head.y(), &head.z(), &tail) != 3)
+          throw rigsense::InvalidArgument("--robot-head: must be X,Y,Z in metres, got '" + text + "'");
+        config.robot_head_in_world = head;
+      } else if (a == "--pupil-distance") {
+        config.pupil_distance_m = std::stod(value());
       } else {
         throw rigsense::InvalidArgument(a + ": unknown option (see --help)");
       }

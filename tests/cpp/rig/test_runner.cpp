@@ -302,3 +302,28 @@ TEST(RunnerConfig, RejectsUnknownFieldsAndModulesNamingThem) {
   EXPECT_EQ(c.sources[0].uri, "/base/rel");
   EXPECT_EQ(c.sources[0].worker.drop_policy, DropPolicy::block);
 }
+
+TEST(RunnerConfig, ReadsTheRobotHeadAndPupilDistanceAndNeedsCameraSelectionBeforeGaze) {
+  const auto c = parse_runner_config(
+      R"({"sources": [{"id": "c", "kind": "synthetic"}], "robot_head": [0.0, 0.35, -0.25], "pupil_distance_m": 0.052})",
+      "x.json", "/tmp");
+  ASSERT_TRUE(c.robot_head_in_world.has_value());
+  EXPECT_DOUBLE_EQ(c.robot_head_in_world->y(), 0.35);
+  EXPECT_DOUBLE_EQ(c.pupil_distance_m, 0.052);
+  EXPECT_FALSE(parse_runner_config(R"({"sources": [{"id": "c", "kind": "synthetic"}]})", "x.json", "/tmp")
+                   .robot_head_in_world.has_value());
+  const auto fails_naming = [](const std::string& text, const std::string& name) {
+    try {
+      parse_runner_config(text, "x.json", "/tmp");
+      ADD_FAILURE() << "accepted " << text;
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+    }
+  };
+  fails_naming(R"({"sources": [{"id": "c", "kind": "synthetic"}], "robot_head": [0, 1]})", "robot_head");
+  fails_naming(R"({"sources": [{"id": "c", "kind": "synthetic"}], "pupil_distance_m": 0.5})",
+               "pupil_distance_m");
+  fails_naming(R"({"sources": [{"id": "c", "kind": "synthetic"}], "modules": ["gaze", "camera_selection"]})",
+               "camera_selection");
+  fails_naming(R"({"sources": [{"id": "c", "kind": "synthetic"}], "modules": ["gaze"]})", "camera_selection");
+}

@@ -1,0 +1,142 @@
+// The gaze module (report 001 §3.1): on the camera the camera_selection module selected, the
+// pupils by the improved integro-differential operator (eq 3-3) in the eye regions the landmarks'
+// corners give, the eye angles by eq 3-4, composed with the head pose into the gaze in the world,
+// from the eyes' 3-D positions (the pupils at the head's depth along the camera's axis: the USB
+// cameras have no depth). It reads the head pose (V5) and the landmarks (V13) that camera_selection
+// wrote for this frame set, so it must come after it in the module list, and writes V4 (eyes) and
+// V7 (gaze). F1 checkMutualGaze compares V7 with V16, the robot head of the config.
+//
+// Gaze angles use GazeAngleParameters' defaults (gamma = epsilon = 2): uncalibrated, 5.4 deg median
+// error on the simulator (docs/eyes-and-gaze.md); a calibration from fixations would set them.
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "module_face_frames.hpp"
+#include "rigsense/core/errors.hpp"
+#include "rigsense/face/eye_centre.hpp"
+#include "rigsense/face/eye_region.hpp"
+#include "rigsense/face/gaze_ray.hpp"
+#include "rigsense/face/landmarks.hpp"
+#include "rigsense/rig/module.hpp"
+
+namespace rigsense::rig {
+namespace {
+
+struct EyeFound {
+  cv::Point2d pupil_px;
+  face::EyeAngles angles;
+};
+
+/// One eye's pupil and angles from its two corners, or nothing when the corners are too close for
+/// a region, the region leaves the image or the operator finds no centre.
+std::optional<EyeFound> locate_eye(const cv::Mat& grey, const cv::Point2d& outer_px,
+                                   const cv::Point2d& inner_px) {
+  cv::Rect region;
+  try {
+    region = face::eye_region_from_corners(outer_px, inner_px);
+  } catch (const InvalidArgument&) {
+    return std::nullopt;  // corners within 2 px: a face too small (or too turned) for its eyes
+  }
+  const face::EyeCentreResult centre = face::locate_eye_centre(grey, region);
+  if (!centre.success) return std::nullopt;
+  return EyeFound{centre.centre_px, face::gaze_angles(centre.centre_px, outer_px, inner_px)};
+}
+
+class GazeModule final : public Module {
+ public:
+  std::string name() const override { return "gaze"; }
+
+  void process(const FrameSet& set, bool, ModuleContext& context) override {
+    const auto snapshot = context.world.snapshot();
+    const auto& landmarks = snapshot->face_landmarks;
+    const auto& head = snapshot->head_pose;
+    const bool fresh = landmarks.valid && head.valid && landmarks.timestamp_s == set.timestamp_s &&
+                       head.timestamp_s == set.timestamp_s;
+    if (!fresh) {
+      // Nothing selected this set (or camera_selection is not running before this module).
+      const auto why = context.sources.get("landmarks");
+      invalidate(set.timestamp_s,
+                 why && !why->note.empty() ? why->note : "no landmarks on the selected camera this frame set",
+                 context);
+      return;
+    }
+    const auto& sensor = context.rig.sensors.at(std::size_t(landmarks.value.camera));
+    const auto images = camera_images(set, context.rig);
+    const auto image = images.find(sensor.id);
+    if (image == images.end() || landmarks.value.points_px.size() != std::size_t(face::fgnet::num_points)) {
+      invalidate(set.timestamp_s, "no image or no 68-point landmarks from " + sensor.id, context);
+      return;
+    }
+    cv::Mat grey = image->second->image;
+    if (grey.channels() != 1) cv::cvtColor(grey, grey_buffer_, cv::COLOR_BGR2GRAY), grey = grey_buffer_;
+    const auto point = [&](int i) {
+      return cv::Point2d(landmarks.value.points_px[std::size_t(i)].x(),
+                         landmarks.value.points_px[std::size_t(i)].y());
+    };
+    std::vector<EyeFound> eyes;
+    for (const auto& [outer, inner] : {std::pair{face::fgnet::outer_corner_a, face::fgnet::inner_corner_a},
+                                       std::pair{face::fgnet::outer_corner_b, face::fgnet::inner_corner_b}}) {
+      if (auto eye = locate_eye(grey, point(outer), point(inner))) eyes.push_back(*eye);
+    }
+    if (eyes.empty()) {
+      invalidate(set.timestamp_s, "no pupil found on " + sensor.id, context);
+      return;
+    }
+    // The pupils at the head's depth: the head frame's origin in the camera (the face model's
+    // origin sits between the eyes, so its depth is the eyes' depth to within a centimetre).
+    const geometry::RigidTransformd& world_from_head = head.value.world_from_head;
+    const Eigen::Vector3d head_in_cam = sensor.world_from_sensor.inverse() * world_from_head.translation();
+    const double depth_m = head_in_cam.z();
+    face::EyeAngles mean{0, 0};
+    cv::Point2d mean_pupil_px(0, 0);
+    std::vector<Eigen::Vector3d> pupils_in_world;
+    for (const EyeFound& eye : eyes) {
+      mean.theta_rad += eye.angles.theta_rad / double(eyes.size());
+      mean.phi_rad += eye.angles.phi_rad / double(eyes.size());
+      mean_pupil_px += eye.pupil_px / double(eyes.size());
+      pupils_in_world.push_back(
+          sensor.world_from_sensor *
+          sensor.colour.unproject(Eigen::Vector2d(eye.pupil_px.x, eye.pupil_px.y), depth_m));
+    }
+    const auto ray = face::gaze_ray_in_world(sensor.colour, sensor.world_from_sensor, mean_pupil_px, depth_m,
+                                             world_from_head.rotation(), mean);
+    if (!ray || !ray->direction_in_world.allFinite()) {
+      invalidate(set.timestamp_s, "the head is not in front of " + sensor.id, context);
+      return;
+    }
+    world::Gaze gaze;
+    gaze.origin_in_world = ray->origin_in_world;
+    gaze.direction_in_world = ray->direction_in_world;
+    context.world.set_gaze(set.timestamp_s, gaze);
+    context.sources.set("gaze", {sensor.id});
+    if (eyes.size() == 2) {
+      // Which pupil is the child's right eye: the one further along the head frame's x.
+      const Eigen::Vector3d a_in_head = world_from_head.inverse() * pupils_in_world[0];
+      const Eigen::Vector3d b_in_head = world_from_head.inverse() * pupils_in_world[1];
+      world::Eyes found;
+      found.right_in_world = a_in_head.x() > b_in_head.x() ? pupils_in_world[0] : pupils_in_world[1];
+      found.left_in_world = a_in_head.x() > b_in_head.x() ? pupils_in_world[1] : pupils_in_world[0];
+      context.world.set_eyes(set.timestamp_s, found);
+      context.sources.set("eyes", {sensor.id});
+    } else {
+      context.world.invalidate("eyes", set.timestamp_s);
+      context.sources.set("eyes", {}, "one pupil found on " + sensor.id);
+    }
+  }
+
+ private:
+  void invalidate(double timestamp_s, const std::string& why, ModuleContext& context) {
+    for (const char* entry : {"gaze", "eyes"}) {
+      context.world.invalidate(entry, timestamp_s);
+      context.sources.set(entry, {}, why);
+    }
+  }
+
+  cv::Mat grey_buffer_;
+};
+
+}  // namespace
+
+std::unique_ptr<Module> make_gaze_module() { return std::make_unique<GazeModule>(); }
+
+}  // namespace rigsense::rig
