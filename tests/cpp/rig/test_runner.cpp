@@ -266,6 +266,9 @@ TEST(Runner, ControlSocketPausesResumesSetsThresholdsAndShutsDown) {
   EXPECT_TRUE(status["ok"].get<bool>());
   EXPECT_EQ(status["sources"]["camera0"]["state"], "running");
   EXPECT_TRUE(ask(R"({"cmd":"stop"})")["paused"].get<bool>());
+  // The frame set in flight when "stop" arrives may still publish the rest of its messages (its
+  // modules can take a while on a sanitized build): count from after it.
+  std::this_thread::sleep_for(std::chrono::milliseconds(600));
   const auto paused_at = ask(R"({"cmd":"status"})")["messages"].get<std::int64_t>();
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   EXPECT_EQ(ask(R"({"cmd":"status"})")["messages"].get<std::int64_t>(), paused_at);
