@@ -52,6 +52,9 @@ add_library(rigsense_base STATIC ${RIGSENSE_BASE_SOURCES})
 set_target_properties(rigsense_base PROPERTIES EXPORT_NAME base)
 target_link_libraries(rigsense_base PUBLIC rigsense Threads::Threads PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(rigsense_base PRIVATE RIGSENSE_VERSION_STRING="${PROJECT_VERSION}")
+# The PnP solvers' float and double instances are compiled once, in src/geometry/pose_solvers_*.cpp;
+# whatever links the base sees the headers' extern declarations instead of instantiating them.
+target_compile_definitions(rigsense_base PUBLIC RIGSENSE_PREBUILT_POSE_SOLVERS)
 target_compile_options(rigsense_base PRIVATE -Wall -Wextra)
 set_property(GLOBAL APPEND PROPERTY RIGSENSE_MODULE_LIBRARIES rigsense_base)
 

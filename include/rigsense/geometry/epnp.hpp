@@ -67,3 +67,15 @@ bool epnp_normalised(const Scalar* points, const Scalar* normalised, int n, cons
 }  // namespace rigsense::geometry
 
 #include "rigsense/geometry/detail/epnp_impl.hpp"
+
+// The float and double instances: compiled once into rigsense_base (src/geometry/pose_solvers_*.cpp),
+// extern for whatever links it (RIGSENSE_PREBUILT_POSE_SOLVERS), implicit for header-only users.
+#define RIGSENSE_INSTANCE_EPNP(S)                                                                \
+  template PoseResult<S> epnp<S>(const PointsRef<S>&, const PixelsRef<S>&, const Intrinsics<S>&, \
+                                 const EPnPOptions&)
+#ifdef RIGSENSE_PREBUILT_POSE_SOLVERS
+namespace rigsense::geometry {
+extern RIGSENSE_INSTANCE_EPNP(float);
+extern RIGSENSE_INSTANCE_EPNP(double);
+}  // namespace rigsense::geometry
+#endif

@@ -44,3 +44,21 @@ int p3p_grunert(const std::array<Eigen::Matrix<Scalar, 3, 1>, 3>& points_world,
 
 #include "rigsense/geometry/detail/p3p_grunert_impl.hpp"
 #include "rigsense/geometry/detail/p3p_lambda_twist_impl.hpp"
+
+// The float and double instances: compiled once into rigsense_base (src/geometry/pose_solvers_*.cpp),
+// extern for whatever links it (RIGSENSE_PREBUILT_POSE_SOLVERS), implicit for header-only users.
+#define RIGSENSE_INSTANCE_P3P(S)                                    \
+  template int p3p<S>(const std::array<Eigen::Matrix<S, 3, 1>, 3>&, \
+                      const std::array<Eigen::Matrix<S, 3, 1>, 3>&, std::array<RigidTransform<S>, 4>&)
+#define RIGSENSE_INSTANCE_P3P_GRUNERT(S)                                    \
+  template int p3p_grunert<S>(const std::array<Eigen::Matrix<S, 3, 1>, 3>&, \
+                              const std::array<Eigen::Matrix<S, 3, 1>, 3>&, \
+                              std::array<RigidTransform<S>, 4>&)
+#ifdef RIGSENSE_PREBUILT_POSE_SOLVERS
+namespace rigsense::geometry {
+extern RIGSENSE_INSTANCE_P3P(float);
+extern RIGSENSE_INSTANCE_P3P(double);
+extern RIGSENSE_INSTANCE_P3P_GRUNERT(float);
+extern RIGSENSE_INSTANCE_P3P_GRUNERT(double);
+}  // namespace rigsense::geometry
+#endif

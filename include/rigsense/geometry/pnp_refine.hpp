@@ -51,3 +51,15 @@ PoseResult<Scalar> refine_pose(const Pose<Scalar>& initial, const PointsRef<Scal
 }  // namespace rigsense::geometry
 
 #include "rigsense/geometry/detail/pnp_refine_impl.hpp"
+
+// The float and double instances: compiled once into rigsense_base (src/geometry/pose_solvers_*.cpp),
+// extern for whatever links it (RIGSENSE_PREBUILT_POSE_SOLVERS), implicit for header-only users.
+#define RIGSENSE_INSTANCE_REFINE_POSE(S)                                                          \
+  template PoseResult<S> refine_pose<S>(const Pose<S>&, const PointsRef<S>&, const PixelsRef<S>&, \
+                                        const Intrinsics<S>&, const PoseRefinementOptions&, const PnPMask&)
+#ifdef RIGSENSE_PREBUILT_POSE_SOLVERS
+namespace rigsense::geometry {
+extern RIGSENSE_INSTANCE_REFINE_POSE(float);
+extern RIGSENSE_INSTANCE_REFINE_POSE(double);
+}  // namespace rigsense::geometry
+#endif

@@ -109,3 +109,15 @@ PoseResult<Scalar> solve_pnp_resampled(const PointsRef<Scalar>& points_world, co
 }
 
 }  // namespace rigsense::geometry
+
+// The float and double instances: compiled once into rigsense_base (src/geometry/pose_solvers_*.cpp),
+// extern for whatever links it (RIGSENSE_PREBUILT_POSE_SOLVERS), implicit for header-only users.
+#define RIGSENSE_INSTANCE_PNP_RESAMPLED(S)                                                \
+  template PoseResult<S> solve_pnp_resampled<S>(const PointsRef<S>&, const PixelsRef<S>&, \
+                                                const Intrinsics<S>&, const ResampledPnPOptions&)
+#ifdef RIGSENSE_PREBUILT_POSE_SOLVERS
+namespace rigsense::geometry {
+extern RIGSENSE_INSTANCE_PNP_RESAMPLED(float);
+extern RIGSENSE_INSTANCE_PNP_RESAMPLED(double);
+}  // namespace rigsense::geometry
+#endif

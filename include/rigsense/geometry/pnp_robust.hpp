@@ -60,3 +60,15 @@ PoseResult<Scalar> solve_pnp_robust(const PointsRef<Scalar>& points_world, const
 }  // namespace rigsense::geometry
 
 #include "rigsense/geometry/detail/pnp_robust_impl.hpp"
+
+// The float and double instances: compiled once into rigsense_base (src/geometry/pose_solvers_*.cpp),
+// extern for whatever links it (RIGSENSE_PREBUILT_POSE_SOLVERS), implicit for header-only users.
+#define RIGSENSE_INSTANCE_PNP_ROBUST(S)                                                                      \
+  template PoseResult<S> solve_pnp_robust<S>(const PointsRef<S>&, const PixelsRef<S>&, const Intrinsics<S>&, \
+                                             const RobustPnPOptions&)
+#ifdef RIGSENSE_PREBUILT_POSE_SOLVERS
+namespace rigsense::geometry {
+extern RIGSENSE_INSTANCE_PNP_ROBUST(float);
+extern RIGSENSE_INSTANCE_PNP_ROBUST(double);
+}  // namespace rigsense::geometry
+#endif

@@ -41,3 +41,15 @@ PoseResult<Scalar> posit(const PointsRef<Scalar>& points_model, const PixelsRef<
 }  // namespace rigsense::geometry
 
 #include "rigsense/geometry/detail/posit_impl.hpp"
+
+// The float and double instances: compiled once into rigsense_base (src/geometry/pose_solvers_*.cpp),
+// extern for whatever links it (RIGSENSE_PREBUILT_POSE_SOLVERS), implicit for header-only users.
+#define RIGSENSE_INSTANCE_POSIT(S)                                                                \
+  template PoseResult<S> posit<S>(const PointsRef<S>&, const PixelsRef<S>&, const Intrinsics<S>&, \
+                                  const PositOptions&)
+#ifdef RIGSENSE_PREBUILT_POSE_SOLVERS
+namespace rigsense::geometry {
+extern RIGSENSE_INSTANCE_POSIT(float);
+extern RIGSENSE_INSTANCE_POSIT(double);
+}  // namespace rigsense::geometry
+#endif

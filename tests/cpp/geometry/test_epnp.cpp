@@ -9,14 +9,6 @@
 #include "rigsense/geometry/epnp.hpp"
 #include "rigsense/geometry/pnp_synthetic.hpp"
 
-namespace rigsense::geometry {
-// Every member compiles for both scalars.
-template PoseResult<float> epnp<float>(const PointsRef<float>&, const PixelsRef<float>&,
-                                       const Intrinsics<float>&, const EPnPOptions&);
-template PoseResult<double> epnp<double>(const PointsRef<double>&, const PixelsRef<double>&,
-                                         const Intrinsics<double>&, const EPnPOptions&);
-}  // namespace rigsense::geometry
-
 namespace {
 using namespace rigsense::geometry;
 

@@ -12,11 +12,6 @@
 #include "rigsense/geometry/p3p.hpp"
 #include "rigsense/geometry/pnp_synthetic.hpp"
 
-namespace rigsense::geometry {
-template int p3p<float>(const std::array<Eigen::Vector3f, 3>&, const std::array<Eigen::Vector3f, 3>&,
-                        std::array<RigidTransform<float>, 4>&);
-}  // namespace rigsense::geometry
-
 namespace {
 using namespace rigsense::geometry;
 using Triple = std::array<Eigen::Vector3d, 3>;

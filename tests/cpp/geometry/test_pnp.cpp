@@ -12,18 +12,6 @@
 #include "rigsense/geometry/pnp_resampled.hpp"
 #include "rigsense/geometry/pnp_robust.hpp"
 
-namespace rigsense::geometry {
-template int p3p<float>(const std::array<Eigen::Vector3f, 3>&, const std::array<Eigen::Vector3f, 3>&,
-                        std::array<RigidTransform<float>, 4>&);
-template PoseResult<float> refine_pose<float>(const Pose<float>&, const PointsRef<float>&,
-                                              const PixelsRef<float>&, const Intrinsics<float>&,
-                                              const PoseRefinementOptions&, const PnPMask&);
-template PoseResult<float> solve_pnp_robust<float>(const PointsRef<float>&, const PixelsRef<float>&,
-                                                   const Intrinsics<float>&, const RobustPnPOptions&);
-template PoseResult<float> solve_pnp_resampled<float>(const PointsRef<float>&, const PixelsRef<float>&,
-                                                      const Intrinsics<float>&, const ResampledPnPOptions&);
-}  // namespace rigsense::geometry
-
 namespace {
 using namespace rigsense::geometry;
 using rigsense::testing::OpenCVPnPInput;

@@ -10,13 +10,6 @@
 #include "rigsense/geometry/pnp_refine.hpp"
 #include "rigsense/geometry/posit.hpp"
 
-namespace rigsense::geometry {
-template PoseResult<float> posit<float>(const PointsRef<float>&, const PixelsRef<float>&,
-                                        const Intrinsics<float>&, const PositOptions&);
-template PoseResult<double> posit<double>(const PointsRef<double>&, const PixelsRef<double>&,
-                                          const Intrinsics<double>&, const PositOptions&);
-}  // namespace rigsense::geometry
-
 namespace {
 using namespace rigsense::geometry;
 
