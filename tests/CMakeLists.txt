@@ -3,6 +3,17 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# The headers that nearly every test parses are precompiled once, in an empty test program with
+# the tests' own flags (an executable, so -fPIE as theirs), and every test reuses that PCH:
+# parsing them was most of a small test's compile time (about 3 of 4 s), and there are 50
+# tests, built twice by scripts/test.
+add_executable(rigsense_test_pch "${CMAKE_CURRENT_SOURCE_DIR}/support/pch_owner.cpp")
+target_link_libraries(rigsense_test_pch PRIVATE rigsense_base GTest::gtest GTest::gtest_main)
+target_compile_options(rigsense_test_pch PRIVATE -Wall -Wextra -Winvalid-pch)
+target_precompile_headers(rigsense_test_pch PRIVATE
+  <gtest/gtest.h> <Eigen/Dense> <opencv2/core.hpp> <opencv2/imgproc.hpp>
+  <algorithm> <cmath> <filesystem> <fstream> <random> <string> <vector>)
+
 file(GLOB_RECURSE RIGSENSE_CPP_TESTS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cpp/*/test_*.cpp")
 foreach(test_source IN LISTS RIGSENSE_CPP_TESTS)
   get_filename_component(test_module "${test_source}" DIRECTORY)
@@ -17,7 +28,8 @@ foreach(test_source IN LISTS RIGSENSE_CPP_TESTS)
     RIGSENSE_DEFAULT_DATA_DIR="${RIGSENSE_DATA_DIR}"
     RIGSENSE_DEFAULT_REFERENCE_DIR="${RIGSENSE_REFERENCE_DIR}"
     RIGSENSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  target_compile_options(${target} PRIVATE -Wall -Wextra)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Winvalid-pch)
+  target_precompile_headers(${target} REUSE_FROM rigsense_test_pch)
   gtest_discover_tests(${target} DISCOVERY_MODE PRE_TEST TEST_PREFIX "${test_module}." DISCOVERY_TIMEOUT 60)
 endforeach()
 
