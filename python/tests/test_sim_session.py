@@ -195,18 +195,22 @@ def test_runner_replay_publishes_world_primitives_that_match_the_truth(session_d
     arm = [np.abs(np.asarray(m["vector"]) - gt.values[gt.at([m["timestamp_s"]])[0], :4])[[0, 2]]
            for m in valid("getArmAngle")]
     assert len(arm) >= 90 and np.median(arm) < 5.0  # elevations, degrees (1 cm joint noise)
-    # F16: every scripted sound is heard in its direction within 1 s of its onset. (Known defect,
-    # docs/runner.md: the published direction lags the sound by up to 0.8 s and is held up to
-    # ~1.4 s after it, until a new estimate or the stale limit replaces it.)
+    # F16: every scripted sound is heard in its direction within 0.5 s of its onset, and nothing is
+    # published outside the sounds: no valid F16 later than 0.5 s after a sound ends. (An estimate
+    # covers 0.25 s of audio and a 5 fps set comes every 0.2 s; before every audio block reached
+    # the sound module, F16 lagged by up to 0.8 s and held its direction ~1.4 s.)
     gt = truth["getSoundDirection"]
     on = gt.values[:, -1] > 0.5
     onsets = [k for k in range(len(on)) if on[k] and (k == 0 or not on[k - 1])]
+    ends = [gt.t[k + 1] for k in range(len(on) - 1) if on[k] and not on[k + 1]]
     heard = valid("getSoundDirection")
-    assert len(onsets) == 7
+    assert len(onsets) == 7 and len(ends) == 7
     for k in onsets:
         t0, azimuth = gt.t[k], gt.values[k, 0]
-        near = [m["vector"][0] for m in heard if t0 <= m["timestamp_s"] <= t0 + 1.0]
+        near = [m["vector"][0] for m in heard if t0 <= m["timestamp_s"] <= t0 + 0.5]
         assert any(abs(a - azimuth) < 10.0 for a in near), (t0, azimuth, near)
+    for m in heard:
+        assert any(gt.t[k] <= m["timestamp_s"] <= end + 0.5 for k, end in zip(onsets, ends)), m["timestamp_s"]
     # The face modules: camera_selection (face front end on every camera, CameraSelector) and gaze
     # (improved IDO pupils, eq 3-4 on the head pose) on the selected camera.
     rig_index = {sensor.id: k for k, sensor in enumerate(session.rig.sensors)}

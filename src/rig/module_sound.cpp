@@ -32,8 +32,11 @@ class SoundModule final : public Module {
             std::make_unique<audio::StreamingDoa>(array, options, std::max(1, int(0.25 * 16000 / hop)), 0.1);
       }
       const cv::Mat samples = frame.audio.isContinuous() ? frame.audio : frame.audio.clone();
-      for (const auto& estimate : doa_->push(samples.ptr<float>(), std::size_t(samples.rows)))
-        last_ = estimate;
+      const auto estimates = doa_->push(samples.ptr<float>(), std::size_t(samples.rows));
+      // No estimate completed in this set: V17 keeps the time of the last one, so its age (and
+      // the stale limit) says how old the direction is, rather than refreshing it every set.
+      if (estimates.empty()) continue;
+      last_ = estimates.back();
       // V17: the direction with its loudness; F16 compares the loudness with the sound_level
       // threshold when the runner evaluates it (PublishedPrimitiveArguments::sound_threshold_db).
       if (last_.success) {
@@ -53,7 +56,7 @@ class SoundModule final : public Module {
  private:
   std::string sensor_;
   std::unique_ptr<audio::StreamingDoa> doa_;
-  audio::DoaEstimate last_;
+  audio::DoaEstimate last_;  // the newest estimate (one per ~0.25 s of audio)
 };
 
 }  // namespace

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
+
+#include <opencv2/core.hpp>
 
 namespace rigsense::rig {
 
@@ -45,6 +48,7 @@ void StreamMatcher::push(Frame frame, double arrival_monotonic_s) {
     add_stream(key, frame.stream == StreamKind::colour);
     s = find(key);
   }
+  s->continuous = frame.stream == StreamKind::audio;
   s->last_arrival_s = std::max(s->last_arrival_s, arrival_monotonic_s);
   s->frames.push_back({std::move(frame), arrival_monotonic_s});
   while (s->frames.size() > options_.max_buffered) {
@@ -71,6 +75,26 @@ std::size_t StreamMatcher::buffered(const std::string& sensor) const {
   return most;
 }
 
+void StreamMatcher::take_continuous(StreamState& s, double until_s, FrameSet& set) {
+  std::vector<cv::Mat> blocks;
+  std::optional<Frame> first;
+  while (!s.frames.empty() && s.frames.front().frame.capture_time_s <= until_s) {
+    Frame& block = s.frames.front().frame;
+    // A block whose shape differs (another rate or channel count) cannot be joined: it waits for
+    // the next set rather than being dropped.
+    if (first && (block.audio.cols != first->audio.cols || block.audio.type() != first->audio.type() ||
+                  block.audio_rate_hz != first->audio_rate_hz || block.corrupt != first->corrupt)) {
+      break;
+    }
+    if (!block.audio.empty()) blocks.push_back(block.audio);
+    if (!first) first = std::move(block);
+    s.frames.pop_front();
+  }
+  if (!first) return;
+  if (blocks.size() > 1) cv::vconcat(blocks, first->audio);
+  set.frames.emplace(s.key, std::move(*first));
+}
+
 std::vector<FrameSet> StreamMatcher::pop_ready(double now_monotonic_s) { return pop(now_monotonic_s, true); }
 std::vector<FrameSet> StreamMatcher::flush() { return pop(0, false); }
 
@@ -85,7 +109,7 @@ std::vector<FrameSet> StreamMatcher::pop(double now_monotonic_s, bool wait) {
     // Frames too old to match this or any later lead frame go first, so a full buffer always
     // holds frames at or after t - tolerance (and the runner's backpressure cannot deadlock).
     for (auto& s : streams_) {
-      if (&s == lead_stream) continue;
+      if (&s == lead_stream || s.continuous) continue;
       while (!s.frames.empty() && s.frames.front().frame.capture_time_s < t - options_.tolerance_s) {
         s.frames.pop_front();
         ++unmatched_;
@@ -110,6 +134,10 @@ std::vector<FrameSet> StreamMatcher::pop(double now_monotonic_s, bool wait) {
     set.lead = lead_key;
     for (auto& s : streams_) {
       if (&s == lead_stream) continue;  // too-old frames went above, before the wait
+      if (s.continuous) {
+        take_continuous(s, t + options_.tolerance_s, set);
+        continue;
+      }
       std::size_t best = s.frames.size();
       double best_dt = options_.tolerance_s;
       for (std::size_t i = 0; i < s.frames.size(); ++i) {

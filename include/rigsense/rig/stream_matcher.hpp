@@ -5,6 +5,9 @@
 // contributes its frame nearest to t if it is within `tolerance_s`; the matcher waits until each
 // live stream has shown a frame at or after t (so "nearest" is known) or `max_wait_s` has passed
 // since the lead frame arrived. A stream that is down is not waited for: the rest go on.
+// Audio is continuous, not sampled: a set carries every audio block since the previous set up to
+// t + tolerance, concatenated in order (blocks are ~1/30 s and sets can be 0.2 s apart; taking
+// one block per set dropped the rest and starved the sound module).
 #include <deque>
 #include <map>
 #include <string>
@@ -63,11 +66,14 @@ class StreamMatcher {
   struct StreamState {
     std::string key;
     bool can_lead = false;
+    bool continuous = false;  ///< audio: every block goes into a set, none is skipped
     bool alive = true;
     double last_arrival_s = -1e300;  ///< monotonic time of its newest frame
     std::deque<Buffered> frames;
   };
   std::vector<FrameSet> pop(double now_monotonic_s, bool wait);
+  /// Moves every block of continuous stream `s` up to `until_s` into `set`, joined.
+  void take_continuous(StreamState& s, double until_s, FrameSet& set);
   StreamState* find(const std::string& key);
 
   MatcherOptions options_;

@@ -40,6 +40,38 @@ TEST(StreamMatcher, TakesTheNearestFrameWithinTheTolerance) {
   EXPECT_EQ(m.unmatched(), 1u);  // 0.985 can serve no later lead frame better
 }
 
+// Audio is continuous: with 1/30 s blocks and 5 fps sets, every sample must reach exactly one
+// set, in order (taking the nearest block only, as for video, kept 1 block in 6).
+TEST(StreamMatcher, EveryAudioBlockReachesASetInOrderJoined) {
+  StreamMatcher m;
+  m.add_stream("camera0/colour", true);
+  m.add_stream("kinect0/audio", false);
+  const int block_samples = 533, blocks = 60;  // 2 s of 16 kHz audio, 4 channels
+  float next_sample = 0;
+  for (int b = 0; b < blocks; ++b) {
+    Frame audio = frame("kinect0", StreamKind::audio, b / 30.0);
+    audio.audio_rate_hz = 16000;
+    audio.audio = cv::Mat(block_samples, 4, CV_32FC1);
+    for (int i = 0; i < block_samples; ++i) audio.audio.row(i).setTo(next_sample++);
+    m.push(std::move(audio), 0.0);
+  }
+  for (int k = 0; k < 10; ++k) m.push(frame("camera0", StreamKind::colour, 0.2 * k), 0.0);
+  auto sets = m.pop_ready(0.0);
+  for (auto& set : m.flush()) sets.push_back(std::move(set));
+  ASSERT_EQ(sets.size(), 10u);
+  float expected = 0;
+  for (const auto& set : sets) {
+    const Frame* audio = set.find("kinect0", StreamKind::audio);
+    ASSERT_NE(audio, nullptr) << "set at " << set.timestamp_s;
+    ASSERT_EQ(audio->audio.cols, 4);
+    EXPECT_LE(audio->capture_time_s, set.timestamp_s + 0.020);
+    for (int i = 0; i < audio->audio.rows; ++i) ASSERT_EQ(audio->audio.at<float>(i, 3), expected++);
+  }
+  // The blocks after the last set's time (t = 1.8 s + tolerance) wait for a later set.
+  EXPECT_EQ(int(expected), block_samples * (int(1.82 * 30) + 1));
+  EXPECT_EQ(m.unmatched(), 0u);
+}
+
 TEST(StreamMatcher, WaitsForALaterFrameThenGivesUpAfterMaxWait) {
   MatcherOptions options;
   options.max_wait_s = 0.1;
