@@ -12,7 +12,9 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
+from concurrent.futures import ThreadPoolExecutor
 from typing import Dict, List, Optional
 
 import numpy as np
@@ -287,7 +289,7 @@ def _angle_deg(a, b) -> float:
 def _score_camera_selection_and_gaze(session, truth, out, kernels, max_frames, gaze_every: int = 3,
                                      clear_margin_deg: float = 5.0):
     """Report 001 §5.1 and §3.1 end to end on the cameras' images: every camera's face
-    (rigsense.face.detect_faces) and landmarks (LandmarkDetector.default()), the selection among
+    (rigsense.face.FaceDetector) and landmarks (LandmarkDetector.default()), the selection among
     them (CameraSelector: landmark shape, detection score, head yaw, with hysteresis), and on the
     selected camera the head pose (head_pose), the pupils (eye_centre, improved IDO, in the eye
     regions the landmarks' corners give), the gaze (eq 3-4 composed with the head pose) and mutual
@@ -325,26 +327,37 @@ def _score_camera_selection_and_gaze(session, truth, out, kernels, max_frames, g
     detector_options = rs_face.FaceDetectorOptions()
     detector_options.equalize_histogram = False
     detector_options.scale_factor = 1.05
+    # One detector per camera: a FaceDetector is not thread-safe, and building one per call (what
+    # detect_faces with options does) reloads the cascade, ~50 ms, each time.
+    face_detectors = {c: rs_face.FaceDetector(detector_options) for c in cameras}
     mutual = rs_face.MutualGazeTracker()
     gt_cam, gt_gaze, gt_mutual = truth["selectedCamera"], truth["getEyeGaze"], truth["checkMutualGaze"]
     times = {c: np.asarray(streams[c].timestamps_s) for c in cameras}
+
+    def camera_view(c, t):
+        """(camera, grey image, landmarks or None, detection confidence) at time t."""
+        frame = int(np.argmin(np.abs(times[c] - t)))
+        grey = _world.read_colour(streams[c].files[frame])
+        grey = grey if grey.ndim == 2 else grey.mean(axis=2).astype(np.uint8)
+        found = face_detectors[c].detect(grey)
+        if not found:
+            return c, grey, None, None
+        x, y, w, h, score = max(found, key=lambda f: f[2] * f[3])
+        return c, grey, detector.fit(grey, (x, y, w, h)), rs_face.detection_confidence(score, detector_options)
+
+    # The cameras' detections are independent (and release the GIL): one thread per core.
+    workers = ThreadPoolExecutor(max_workers=max(1, min(len(cameras), os.cpu_count() or 1)))
     selection_hits, clear_hits, gaze_errors, mutual_hits, switches = [], [], [], [], 0
     last_selected = None
     n = len(gt_cam.t) if not max_frames else min(max_frames, len(gt_cam.t))
     for row in range(n):
         t = gt_cam.t[row]
         views, faces = {}, {}
-        for c in cameras:
-            frame = int(np.argmin(np.abs(times[c] - t)))
-            grey = _world.read_colour(streams[c].files[frame])
-            grey = grey if grey.ndim == 2 else grey.mean(axis=2).astype(np.uint8)
-            found = rs_face.detect_faces(grey, detector_options)
-            if not found:
+        for c, grey, landmarks, confidence in workers.map(lambda c: camera_view(c, t), cameras):
+            if landmarks is None:
                 views[index_of[c]] = None
                 continue
-            x, y, w, h, score = max(found, key=lambda f: f[2] * f[3])
-            landmarks = detector.fit(grey, (x, y, w, h))
-            views[index_of[c]] = (landmarks, rs_face.detection_confidence(score, detector_options))
+            views[index_of[c]] = (landmarks, confidence)
             faces[c] = (grey, landmarks)
         selection = selector.update(views)
         true_camera = int(gt_cam.values[row, 0])
@@ -367,7 +380,8 @@ def _score_camera_selection_and_gaze(session, truth, out, kernels, max_frames, g
             gaze_errors.append(_angle_deg(direction, truth_gaze))
         state = mutual.update(origin, direction, ROBOT_HEAD)
         mutual_hits.append(bool(state) == bool(gt_mutual.values[gt_mutual.at([t])[0], 0] > 0.5))
-    kernels["camera_selection"] = "rigsense.face.detect_faces + LandmarkDetector.default() + CameraSelector"
+    workers.shutdown()
+    kernels["camera_selection"] = "rigsense.face.FaceDetector + LandmarkDetector.default() + CameraSelector"
     kernels["gaze"] = "head_pose + eye_centre (improved IDO) + gaze_angles + MutualGazeTracker"
     out["selected_camera_accuracy"] = float(np.mean(selection_hits)) if selection_hits else None
     out["selected_camera_accuracy_clear"] = float(np.mean(clear_hits)) if clear_hits else None
