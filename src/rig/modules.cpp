@@ -9,6 +9,7 @@ std::unique_ptr<Module> make_camera_selection_module();
 std::unique_ptr<Module> make_gaze_module();
 std::unique_ptr<Module> make_sound_module();
 std::unique_ptr<Module> make_objects_module();
+std::unique_ptr<Module> make_speech_module();
 
 std::vector<std::pair<std::string, std::string>> known_modules() {
   return {
@@ -27,6 +28,10 @@ std::vector<std::pair<std::string, std::string>> known_modules() {
       {"sound",
        "the front Kinect's 4 microphones through streaming SRP-PHAT (audio kernels): F16 getSoundDirection, "
        "gated by the sound_level threshold"},
+      {"speech",
+       "keywords and short sentences of the config's speech_dictionary (pocketsphinx) in the front "
+       "Kinect's audio, cut into utterances by the speech_level threshold, recognised off the frame "
+       "thread: F22 recognizeSpeech"},
       {"objects",
        "the table Kinect's colour + depth through the table tracker (table and blob detection, labelled "
        "GM-PHD, "
@@ -41,6 +46,7 @@ std::unique_ptr<Module> make_module(const std::string& name) {
   if (name == "skeleton") return make_skeleton_module();
   if (name == "sound") return make_sound_module();
   if (name == "objects") return make_objects_module();
+  if (name == "speech") return make_speech_module();
   std::string known;
   for (const auto& [n, what] : known_modules()) known += (known.empty() ? "" : ", ") + n;
   throw InvalidArgument("modules: unknown module '" + name + "' (known: " + known + ")");

@@ -304,8 +304,13 @@ struct Runner::Impl {
       std::lock_guard<std::mutex> lock(thresholds_mutex);
       thresholds_now = thresholds;
     }
-    ModuleContext context{
-        rig, world, entry_sources, thresholds_now, config.world_up, config.pupil_distance_m};
+    ModuleContext context{rig,
+                          world,
+                          entry_sources,
+                          thresholds_now,
+                          config.world_up,
+                          config.pupil_distance_m,
+                          config.speech_dictionary};
     std::map<std::string, std::string> statuses;
     for (auto& m : modules) {
       m->process(set, detection, context);

@@ -97,6 +97,12 @@ void RunnerConfig::check() const {
   require(!robot_head_in_world || robot_head_in_world->allFinite(), "robot_head", "must be finite");
   require(pupil_distance_m >= 0.03 && pupil_distance_m <= 0.09, "pupil_distance_m",
           "must be in [0.03, 0.09] m, got ", pupil_distance_m);
+  if (std::find(modules.begin(), modules.end(), "speech") != modules.end()) {
+    require(!speech_dictionary.empty(), "speech_dictionary",
+            "the \"speech\" module needs a keyword dictionary file (one \"[ID:] phrase\" per line)");
+    require(std::ifstream(speech_dictionary).good(), "speech_dictionary", "cannot read '", speech_dictionary,
+            "'");
+  }
   // gaze reads the head pose and landmarks camera_selection writes in the same frame set.
   const auto position = [&](const char* name) { return std::find(modules.begin(), modules.end(), name); };
   require(position("gaze") == modules.end() || position("camera_selection") < position("gaze"), "modules",
@@ -136,6 +142,7 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
                                                  "world_up",
                                                  "robot_head",
                                                  "pupil_distance_m",
+                                                 "speech_dictionary",
                                                  "node",
                                                  "nodes",
                                                  "fuse",
@@ -180,6 +187,7 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
       c.world_up = Eigen::Vector3d(up[0], up[1], up[2]);
     }
     c.pupil_distance_m = root.value("pupil_distance_m", c.pupil_distance_m);
+    c.speech_dictionary = resolve(root.value("speech_dictionary", ""), base_dir);
     if (root.contains("robot_head")) {
       const auto head = root["robot_head"].get<std::vector<double>>();
       if (head.size() != 3) throw InvalidArgument("robot_head: must be [x, y, z] in metres, world frame");
@@ -252,6 +260,8 @@ std::string runner_config_help() {
                   is published with state 0 and says so)
   pupil_distance_m the watched person's interpupillary distance (default 0.063, an adult's; a child's
                   is 0.050-0.057): the face model is scaled to it, so head and eye positions are right
+  speech_dictionary keyword dictionary for the "speech" module, one "[ID:] phrase [/threshold/]" per line
+                  (docs/audio.md); thresholds.speech_level (linear RMS, default 0.01) starts an utterance
   node            {id, simulated_clock_offset_s}                              (node mode)
   nodes           [{id, publish, control}]                                    (fuse mode)
   fuse            {node_timeout_s, clock_probe_every_s, rate_hz, tolerance_s, curve: {server_public,

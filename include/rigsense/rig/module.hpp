@@ -26,6 +26,7 @@ struct ModuleContext {
   /// The watched person's interpupillary distance: the face model is scaled to it, and the head's
   /// distance from a camera (no depth on the USB cameras) scales with it.
   double pupil_distance_m = 0.063;
+  std::string speech_dictionary;  ///< the speech module's keyword dictionary (RunnerConfig)
 };
 
 class Module {

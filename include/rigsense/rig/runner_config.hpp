@@ -32,7 +32,7 @@ struct RunnerConfig {
   EndpointOptions control{"tcp://127.0.0.1:5561"};
   std::string output_dir;  ///< primitives.jsonl, trajectory.csv, events.jsonl, status.json
   std::string record_dir;  ///< record live sources to this session folder ("" = off)
-  std::map<std::string, double> thresholds = {{"sound_level", 0.01}};
+  std::map<std::string, double> thresholds = {{"sound_level", 0.01}, {"speech_level", 0.01}};
   double duration_s = 0;       ///< stop after this long (wall); 0 = until the sources end
   double stale_after_s = 0.5;  ///< a result older than this (data time) is published with state 0
   Eigen::Vector3d world_up = Eigen::Vector3d::UnitY();
@@ -41,6 +41,9 @@ struct RunnerConfig {
   /// The child's interpupillary distance (the face model's is an adult's 63 mm; children of 4-10
   /// years have about 50-57 mm): head and eye positions from a USB camera scale with it.
   double pupil_distance_m = 0.063;
+  /// The speech module's keyword dictionary (audio/keyword_recognizer.hpp: "[ID:] phrase [/threshold/]"
+  /// per line); required when "speech" is among the modules.
+  std::string speech_dictionary;
   // node mode
   std::string node_id = "node";
   double simulated_clock_offset_s = 0;  ///< tests: the node's clock runs this far ahead

@@ -306,6 +306,16 @@ TEST(RunnerConfig, RejectsUnknownFieldsAndModulesNamingThem) {
   EXPECT_EQ(c.sources[0].worker.drop_policy, DropPolicy::block);
 }
 
+// The config `text` (relative paths from /tmp) is rejected with a message that names `name`.
+static void fails_naming(const std::string& text, const std::string& name) {
+  try {
+    parse_runner_config(text, "x.json", "/tmp");
+    ADD_FAILURE() << "accepted " << text;
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+  }
+}
+
 TEST(RunnerConfig, ReadsTheRobotHeadAndPupilDistanceAndNeedsCameraSelectionBeforeGaze) {
   const auto c = parse_runner_config(
       R"({"sources": [{"id": "c", "kind": "synthetic"}], "robot_head": [0.0, 0.35, -0.25], "pupil_distance_m": 0.052})",
@@ -315,18 +325,26 @@ TEST(RunnerConfig, ReadsTheRobotHeadAndPupilDistanceAndNeedsCameraSelectionBefor
   EXPECT_DOUBLE_EQ(c.pupil_distance_m, 0.052);
   EXPECT_FALSE(parse_runner_config(R"({"sources": [{"id": "c", "kind": "synthetic"}]})", "x.json", "/tmp")
                    .robot_head_in_world.has_value());
-  const auto fails_naming = [](const std::string& text, const std::string& name) {
-    try {
-      parse_runner_config(text, "x.json", "/tmp");
-      ADD_FAILURE() << "accepted " << text;
-    } catch (const std::exception& e) {
-      EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
-    }
-  };
   fails_naming(R"({"sources": [{"id": "c", "kind": "synthetic"}], "robot_head": [0, 1]})", "robot_head");
   fails_naming(R"({"sources": [{"id": "c", "kind": "synthetic"}], "pupil_distance_m": 0.5})",
                "pupil_distance_m");
   fails_naming(R"({"sources": [{"id": "c", "kind": "synthetic"}], "modules": ["gaze", "camera_selection"]})",
                "camera_selection");
   fails_naming(R"({"sources": [{"id": "c", "kind": "synthetic"}], "modules": ["gaze"]})", "camera_selection");
+}
+
+TEST(RunnerConfig, TheSpeechModuleNeedsAReadableDictionaryResolvedFromTheConfigFolder) {
+  fails_naming(R"({"sources": [{"id": "c", "kind": "synthetic"}], "modules": ["speech"]})",
+               "speech_dictionary");
+  fails_naming(
+      R"({"sources": [{"id": "c", "kind": "synthetic"}], "modules": ["speech"], "speech_dictionary": "absent.txt"})",
+      "/tmp/absent.txt");
+  const std::string folder = ::testing::TempDir();
+  std::ofstream(folder + "/commands.txt") << "greet: hello robot\n";
+  const auto c = parse_runner_config(
+      R"({"sources": [{"id": "c", "kind": "synthetic"}], "modules": ["speech"], "speech_dictionary": "commands.txt"})",
+      "x.json", folder);
+  EXPECT_EQ(std::filesystem::path(c.speech_dictionary).lexically_normal(),
+            (std::filesystem::path(folder) / "commands.txt").lexically_normal());
+  EXPECT_DOUBLE_EQ(c.thresholds.at("speech_level"), 0.01);
 }
