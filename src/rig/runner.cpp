@@ -310,7 +310,9 @@ struct Runner::Impl {
                           thresholds_now,
                           config.world_up,
                           config.pupil_distance_m,
-                          config.speech_dictionary};
+                          config.speech_dictionary,
+                          config.identity_model,
+                          config.expression_model};
     std::map<std::string, std::string> statuses;
     for (auto& m : modules) {
       m->process(set, detection, context);
@@ -370,7 +372,7 @@ struct Runner::Impl {
       const auto origin = entry_sources.get(input);
       if (!origin) continue;
       written = true;
-      if (!p.success && m.note.empty()) m.note = origin->note;
+      if (m.note.empty()) m.note = origin->note;  // why it failed, or what a module adds (a probability)
       for (const auto& sensor : origin->sensors) {
         std::string why;
         if (!sensor.empty() && !sensor_healthy(sensor, why)) m.state = 0, m.note = why;

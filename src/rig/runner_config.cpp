@@ -103,10 +103,21 @@ void RunnerConfig::check() const {
     require(std::ifstream(speech_dictionary).good(), "speech_dictionary", "cannot read '", speech_dictionary,
             "'");
   }
-  // gaze reads the head pose and landmarks camera_selection writes in the same frame set.
+  if (std::find(modules.begin(), modules.end(), "face_recognition") != modules.end()) {
+    require(!identity_model.empty() || !expression_model.empty(), "identity_model",
+            "the \"face_recognition\" module needs identity_model or expression_model (or both)");
+    for (const auto& [field, path] :
+         {std::pair{"identity_model", &identity_model}, std::pair{"expression_model", &expression_model}}) {
+      require(path->empty() || std::ifstream(*path).good(), field, "cannot read '", *path, "'");
+    }
+  }
+  // gaze and face_recognition read the landmarks (and head pose) camera_selection writes in the
+  // same frame set.
   const auto position = [&](const char* name) { return std::find(modules.begin(), modules.end(), name); };
-  require(position("gaze") == modules.end() || position("camera_selection") < position("gaze"), "modules",
-          "\"gaze\" needs \"camera_selection\" before it in the list");
+  for (const char* reader : {"gaze", "face_recognition"}) {
+    require(position(reader) == modules.end() || position("camera_selection") < position(reader), "modules",
+            "\"", reader, "\" needs \"camera_selection\" before it in the list");
+  }
   require(node_timeout_s > 0 && clock_probe_every_s > 0 && fuse_rate_hz > 0 && fuse_tolerance_s >= 0, "nodes",
           "node_timeout_s, clock_probe_every_s, fuse_rate_hz must be positive");
   for (const auto& n : nodes) {
@@ -143,6 +154,8 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
                                                  "robot_head",
                                                  "pupil_distance_m",
                                                  "speech_dictionary",
+                                                 "identity_model",
+                                                 "expression_model",
                                                  "node",
                                                  "nodes",
                                                  "fuse",
@@ -188,6 +201,8 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
     }
     c.pupil_distance_m = root.value("pupil_distance_m", c.pupil_distance_m);
     c.speech_dictionary = resolve(root.value("speech_dictionary", ""), base_dir);
+    c.identity_model = resolve(root.value("identity_model", ""), base_dir);
+    c.expression_model = resolve(root.value("expression_model", ""), base_dir);
     if (root.contains("robot_head")) {
       const auto head = root["robot_head"].get<std::vector<double>>();
       if (head.size() != 3) throw InvalidArgument("robot_head: must be [x, y, z] in metres, world frame");
@@ -262,6 +277,11 @@ std::string runner_config_help() {
                   is 0.050-0.057): the face model is scaled to it, so head and eye positions are right
   speech_dictionary keyword dictionary for the "speech" module, one "[ID:] phrase [/threshold/]" per line
                   (docs/audio.md); thresholds.speech_level (linear RMS, default 0.01) starts an utterance
+  identity_model  a saved LBP face recogniser (rigsense.face.FaceRecognizer.save) for the
+                  "face_recognition" module: F17 identifyFace gives its label; below
+                  thresholds.face_id_min_probability (default 0) the face is published as unknown
+  expression_model the same for F18 identifyFaceExpression; labels 0 neutral, 1 happy, 2 sad, 3 angry,
+                  4 fearful (the seed's codes)
   node            {id, simulated_clock_offset_s}                              (node mode)
   nodes           [{id, publish, control}]                                    (fuse mode)
   fuse            {node_timeout_s, clock_probe_every_s, rate_hz, tolerance_s, curve: {server_public,

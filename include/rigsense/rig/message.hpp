@@ -21,7 +21,8 @@ struct Message {
   std::int64_t sequence = 0;   ///< per-topic counter from the publisher
   double published_s = 0;      ///< wall clock at publication
   double latency_s = std::numeric_limits<double>::quiet_NaN();  ///< frame-in to publish, when known
-  std::string note;  ///< why the state is 0 ("kinect0 reconnecting", "no kernel yet"), or empty
+  std::string note;  ///< why the state is 0 ("kinect0 reconnecting", "no kernel yet"), what a module adds to
+                     ///< a result ("probability 0.93"), or empty
 };
 
 /// One-line JSON (no newline).

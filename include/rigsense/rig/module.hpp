@@ -27,6 +27,8 @@ struct ModuleContext {
   /// distance from a camera (no depth on the USB cameras) scales with it.
   double pupil_distance_m = 0.063;
   std::string speech_dictionary;  ///< the speech module's keyword dictionary (RunnerConfig)
+  std::string identity_model;     ///< face_recognition: a saved face::FaceRecognizer for V23 ("" = none)
+  std::string expression_model;   ///< face_recognition: a saved face::FaceRecognizer for V24 ("" = none)
 };
 
 class Module {

@@ -348,3 +348,26 @@ TEST(RunnerConfig, TheSpeechModuleNeedsAReadableDictionaryResolvedFromTheConfigF
             (std::filesystem::path(folder) / "commands.txt").lexically_normal());
   EXPECT_DOUBLE_EQ(c.thresholds.at("speech_level"), 0.01);
 }
+
+TEST(RunnerConfig, FaceRecognitionNeedsAReadableModelAndCameraSelectionBeforeIt) {
+  const std::string base = R"({"sources": [{"id": "c", "kind": "synthetic"}], )";
+  fails_naming(base + R"("modules": ["camera_selection", "face_recognition"]})", "identity_model");
+  fails_naming(
+      base + R"("modules": ["camera_selection", "face_recognition"], "identity_model": "absent.yml"})",
+      "/tmp/absent.yml");
+  fails_naming(
+      base + R"("modules": ["camera_selection", "face_recognition"], "expression_model": "absent.yml"})",
+      "expression_model");
+  const std::string folder = ::testing::TempDir();
+  std::ofstream(folder + "/faces.yml") << "%YAML:1.0\n";
+  fails_naming(base + R"("modules": ["face_recognition", "camera_selection"], "identity_model": ")" + folder +
+                   R"(/faces.yml"})",
+               "camera_selection");
+  const auto c = parse_runner_config(
+      base + R"("modules": ["camera_selection", "face_recognition"], "expression_model": "faces.yml"})",
+      "x.json", folder);
+  EXPECT_EQ(std::filesystem::path(c.expression_model).lexically_normal(),
+            (std::filesystem::path(folder) / "faces.yml").lexically_normal());
+  EXPECT_TRUE(c.identity_model.empty());
+  EXPECT_DOUBLE_EQ(c.thresholds.at("face_id_min_probability"), 0.0);
+}

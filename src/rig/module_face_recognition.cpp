@@ -1,0 +1,211 @@
+// F17 identifyFace and F18 identifyFaceExpression (report 001 §3.4) as wired: the face that
+// camera_selection found on the selected camera, cut out of that camera's frame with a margin and
+// given to the LBP recognisers of issue 7 (face::FaceRecognizer: Viola-Jones box, eye alignment,
+// 8x8-cell LBP histogram, SVM) loaded from the config's identity_model and expression_model files.
+// V23 gets the identity model's label, V24 the expression model's (its labels must follow the
+// seed's codes: 0 neutral, 1 happy, 2 sad, 3 angry, 4 fearful).
+//
+// Why the recogniser's own detector runs again inside the region instead of cropping by the
+// landmarks: a model is trained on photographs through FaceRecognizer::train, which crops by that
+// detector; recognising through the same front end keeps the crops of training and use alike.
+//
+// That detection costs 10-15 ms of CPU per model even on the small region, so recognition runs on
+// a worker thread, one face at a time, at most every kRecogniseEveryS of data time (identity and
+// expression change slowly) and whenever the selected camera changes: a set never waits for it.
+// A result is written by the first set after it finishes, stamped with the time of the frame it
+// was recognised on, so its age is real and it is published while younger than stale_after_s.
+//
+// An open set (the child, a therapist, a visitor): with the threshold face_id_min_probability
+// (default 0, settable over the control socket) a face whose identity probability is lower is
+// published as not identified, with the best label and its probability in the note.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <future>
+#include <optional>
+
+#include "rigsense/face/face_recognizer.hpp"
+#include "rigsense/rig/module.hpp"
+
+namespace rigsense::rig {
+namespace {
+
+constexpr double kRecogniseEveryS = 0.2;
+constexpr double kRegionPerFaceSide = 2.0;  // the region's side over the landmarks' larger side
+
+/// The square region around the landmarks, kRegionPerFaceSide times their extent, inside the image.
+cv::Rect face_region(const std::vector<Eigen::Vector2d>& points_px, const cv::Size& image_px) {
+  Eigen::Vector2d lo = points_px.front(), hi = points_px.front();
+  for (const auto& p : points_px) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  const Eigen::Vector2d centre = 0.5 * (lo + hi);
+  const double side = kRegionPerFaceSide * (hi - lo).maxCoeff();
+  const cv::Rect region(int(std::floor(centre.x() - side / 2)), int(std::floor(centre.y() - side / 2)),
+                        int(std::ceil(side)), int(std::ceil(side)));
+  return region & cv::Rect(cv::Point(0, 0), image_px);
+}
+
+std::string probability_text(double p) {
+  char text[16];
+  std::snprintf(text, sizeof text, "%.2f", p);
+  return text;
+}
+
+/// One task (identity or expression): its model, its world entry and the last answer.
+struct Recognition {
+  const char* entry;  // "face_id" or "expression_id"
+  std::string model_path;
+  std::optional<face::FaceRecognizer> recognizer;
+  std::string load_error;
+
+  /// Loads the model on first use; false (and the entry invalid, saying why) if it cannot.
+  bool ready(ModuleContext& context) {
+    if (model_path.empty())
+      return false;  // this task is not configured: its primitive says "no module writes"
+    if (!recognizer && load_error.empty()) {
+      try {
+        recognizer.emplace(face::FaceRecognizer::load(model_path));
+        if (!recognizer->trained()) load_error = "the model '" + model_path + "' is not trained";
+      } catch (const std::exception& e) {
+        load_error = std::string("cannot load the model: ") + e.what();
+      }
+    }
+    if (usable()) return true;
+    context.sources.set(entry, {}, load_error);
+    return false;
+  }
+  bool usable() const { return recognizer && load_error.empty(); }
+};
+
+/// What the worker found for one face: per model, the recognition (nullopt: model not configured).
+struct Recognised {
+  double timestamp_s = 0;
+  std::string sensor;
+  std::optional<face::FaceRecognition> identity, expression;
+};
+
+class FaceRecognitionModule final : public Module {
+ public:
+  std::string name() const override { return "face_recognition"; }
+
+  ~FaceRecognitionModule() override {
+    if (in_flight_.valid()) in_flight_.wait();  // the worker uses the recognisers
+  }
+
+  void process(const FrameSet& set, bool, ModuleContext& context) override {
+    identity_.model_path = context.identity_model;
+    expression_.model_path = context.expression_model;
+    const bool identity = identity_.ready(context), expression = expression_.ready(context);
+    if (!identity && !expression) return;
+    collect_finished(context);
+    const auto snapshot = context.world.snapshot();
+    const auto& landmarks = snapshot->face_landmarks;
+    if (!landmarks.valid || landmarks.timestamp_s != set.timestamp_s || landmarks.value.points_px.empty()) {
+      // No face on the selected camera this set (or camera_selection does not run before us).
+      const auto why = context.sources.get("landmarks");
+      invalidate(set.timestamp_s, why && !why->note.empty() ? why->note : "no face on the selected camera",
+                 context);
+      return;
+    }
+    const auto& sensor = context.rig.sensors.at(std::size_t(landmarks.value.camera));
+    const bool due = !last_started_s_ || set.timestamp_s - *last_started_s_ >= kRecogniseEveryS ||
+                     landmarks.value.camera != last_camera_;
+    if (!due || in_flight_.valid()) return;
+    const Frame* frame = nullptr;
+    for (const auto& [key, f] : set.frames) {
+      if (f.sensor_id == sensor.id && f.stream == StreamKind::colour && !f.corrupt && !f.image.empty())
+        frame = &f;
+    }
+    if (!frame) {
+      invalidate(set.timestamp_s, "no usable frame from " + sensor.id, context);
+      return;
+    }
+    const cv::Rect region = face_region(landmarks.value.points_px, frame->image.size());
+    if (region.width < 16 || region.height < 16) {
+      invalidate(set.timestamp_s, "the face on " + sensor.id + " is too small to recognise", context);
+      return;
+    }
+    last_started_s_ = set.timestamp_s;
+    last_camera_ = landmarks.value.camera;
+    start(frame->image(region).clone(), set.timestamp_s, sensor.id, identity, expression);
+  }
+
+ private:
+  void start(cv::Mat face_region_image, double timestamp_s, const std::string& sensor, bool identity,
+             bool expression) {
+    const face::FaceRecognizer* identity_model = identity ? &*identity_.recognizer : nullptr;
+    const face::FaceRecognizer* expression_model = expression ? &*expression_.recognizer : nullptr;
+    in_flight_ = std::async(std::launch::async, [=] {
+      Recognised r;
+      r.timestamp_s = timestamp_s;
+      r.sensor = sensor;
+      if (identity_model) r.identity = identity_model->predict(face_region_image);
+      if (expression_model) r.expression = expression_model->predict(face_region_image);
+      return r;
+    });
+  }
+
+  void collect_finished(ModuleContext& context) {
+    if (!in_flight_.valid() || in_flight_.wait_for(std::chrono::seconds(0)) != std::future_status::ready)
+      return;
+    Recognised r;
+    try {
+      r = in_flight_.get();
+    } catch (const std::exception& e) {
+      for (const Recognition* task : {&identity_, &expression_}) {
+        if (task->usable())
+          context.sources.set(task->entry, {}, std::string("recognition failed: ") + e.what());
+      }
+      return;
+    }
+    if (r.identity) {
+      const auto threshold = context.thresholds.find("face_id_min_probability");
+      const double min_p = threshold != context.thresholds.end() ? threshold->second : 0.0;
+      if (!r.identity->success) {
+        invalid(identity_, r.timestamp_s, "no face found by the recogniser on " + r.sensor, context);
+      } else if (!(r.identity->probability >= min_p)) {
+        invalid(identity_, r.timestamp_s,
+                "unknown face: best " + std::to_string(r.identity->label) + " with probability " +
+                    probability_text(r.identity->probability) + " < face_id_min_probability",
+                context);
+      } else {
+        context.world.set_face_id(r.timestamp_s, r.identity->label);
+        context.sources.set(identity_.entry, {r.sensor},
+                            "probability " + probability_text(r.identity->probability));
+      }
+    }
+    if (r.expression) {
+      if (!r.expression->success) {
+        invalid(expression_, r.timestamp_s, "no face found by the recogniser on " + r.sensor, context);
+      } else {
+        context.world.set_expression_id(r.timestamp_s, r.expression->label);
+        context.sources.set(expression_.entry, {r.sensor},
+                            "probability " + probability_text(r.expression->probability));
+      }
+    }
+  }
+
+  static void invalid(const Recognition& task, double timestamp_s, const std::string& why,
+                      ModuleContext& context) {
+    context.world.invalidate(task.entry, timestamp_s);
+    context.sources.set(task.entry, {}, why);
+  }
+
+  void invalidate(double timestamp_s, const std::string& why, ModuleContext& context) {
+    for (const Recognition* task : {&identity_, &expression_}) {
+      if (task->usable()) invalid(*task, timestamp_s, why, context);
+    }
+    last_started_s_.reset();  // recognise again as soon as a face is back
+  }
+
+  Recognition identity_{"face_id", {}, {}, {}};
+  Recognition expression_{"expression_id", {}, {}, {}};
+  std::optional<double> last_started_s_;
+  int last_camera_ = -1;
+  std::future<Recognised> in_flight_;
+};
+
+}  // namespace
+
+std::unique_ptr<Module> make_face_recognition_module() { return std::make_unique<FaceRecognitionModule>(); }
+
+}  // namespace rigsense::rig
