@@ -62,7 +62,9 @@ def write_wav(path, samples, sample_rate_hz: float, format: str = "int16") -> No
 def estimate_doa(samples, fs: float, mic_positions, **options) -> Tuple[float, float]:
     """Direction of arrival of the loudest sound in one block.
 
-    SRP-PHAT (DiBiase 2000) with direct-path (onset) weighting, maximised on a 1 deg grid and
+    SRP-PHAT (DiBiase 2000) with direct-path (onset) weighting, and in noise-limited blocks a
+    noise-aware weighting from each bin's noise floor (``noise_floor_percentile``, 0: off;
+    docs/audio.md, eq. 6b), maximised on a 1 deg grid and
     refined by Newton's method on the exact steered response
     ``P(theta) = sum_ij sum_f w(t, f) Re{G_ij(f) exp(j 2 pi f tau_ij(theta))}``,
     ``tau_ij = -(p_i - p_j) . (sin theta, 0, cos theta) / c`` (docs/audio.md, eq. 1-3).
@@ -76,7 +78,8 @@ def estimate_doa(samples, fs: float, mic_positions, **options) -> Tuple[float, f
     mic_positions : (C, 3) array or MicArray
         Microphone positions in metres, array frame (see the module docstring).
     **options
-        Passed to :func:`estimate_doa_full` (frame_length, hop_length, onset_ratio, min_rms_dbfs, ...).
+        Passed to :func:`estimate_doa_full` (frame_length, hop_length, onset_ratio, min_rms_dbfs,
+        noise_floor_percentile, noisy_onset_ratio, noise_limited_snr_db, ...).
 
     Returns
     -------

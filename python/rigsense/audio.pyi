@@ -70,6 +70,9 @@ def estimate_doa_full(
     azimuth_max_deg: float = 90.0,
     speed_of_sound_m_per_s: float = 343.0,
     source_distance_m: float = 0.0,
+    noise_floor_percentile: float = 20.0,
+    noisy_onset_ratio: float = 4.0,
+    noise_limited_snr_db: float = 4.0,
 ) -> DoaEstimate: ...
 def gcc_phat(
     x_i: ArrayLike,
@@ -104,6 +107,7 @@ class StreamingDoa:
         onset_ratio: float = 6.0,
         min_rms_dbfs: float = -60.0,
         history_s: float = 0.1,
+        noise_floor_percentile: float = 20.0,
     ) -> None: ...
     def push(self, samples: ArrayLike) -> List[DoaEstimate]: ...
     def reset(self) -> None: ...

@@ -5,6 +5,7 @@
 #include <pybind11/stl.h>
 
 #include <cmath>
+#include <memory>
 
 #include "module_common.hpp"
 #include "numpy_views.hpp"
@@ -22,6 +23,16 @@ namespace {
 namespace py = pybind11;
 using namespace rigsense::audio;
 using Samples = py::array_t<float, py::array::c_style>;
+
+// One SRP-PHAT plan per thread, reused while the array and options stay the same: building it
+// (FFT set-up, block buffers) per call cost more than the estimate itself.
+SrpPhat& cached_srp(const MicArray& array, const SrpPhatOptions& options) {
+  thread_local std::unique_ptr<SrpPhat> cached;
+  if (!cached || cached->options() != options || cached->array().positions_m != array.positions_m ||
+      cached->array().sample_rate_hz != array.sample_rate_hz)
+    cached = std::make_unique<SrpPhat>(array, options);
+  return *cached;
+}
 
 /// (N, C) float32 C-contiguous view of `object` (no copy when it already is one; a 1-D array is
 /// one channel). Other dtypes are converted; NaN checks happen in the kernel.
@@ -182,8 +193,12 @@ Read a WAV file (PCM int16/int24/int32 or float32) as ``(samples, sample_rate_hz
   const auto options_from = [](int frame_length, int hop_length, double min_frequency_hz,
                                double max_frequency_hz, double onset_ratio, double min_rms_dbfs,
                                double azimuth_min_deg, double azimuth_max_deg, double speed_of_sound_m_per_s,
-                               double source_distance_m) {
+                               double source_distance_m, double noise_floor_percentile,
+                               double noisy_onset_ratio, double noise_limited_snr_db) {
     DoaOptions o;
+    o.srp.noise_floor_percentile = noise_floor_percentile;
+    o.srp.noisy_onset_ratio = noisy_onset_ratio;
+    o.srp.noise_limited_snr_db = noise_limited_snr_db;
     o.srp.source_distance_m = source_distance_m;
     o.srp.frame_length = frame_length;
     o.srp.hop_length = hop_length;
@@ -203,38 +218,43 @@ Read a WAV file (PCM int16/int24/int32 or float32) as ``(samples, sample_rate_hz
       [options_from](const py::object& samples, double fs, const py::object& mic_positions, int frame_length,
                      int hop_length, double min_frequency_hz, double max_frequency_hz, double onset_ratio,
                      double min_rms_dbfs, double azimuth_min_deg, double azimuth_max_deg,
-                     double speed_of_sound_m_per_s, double source_distance_m) {
+                     double speed_of_sound_m_per_s, double source_distance_m, double noise_floor_percentile,
+                     double noisy_onset_ratio, double noise_limited_snr_db) {
         const Samples s = samples_from(samples, "samples");
         require(std::isfinite(fs) && fs > 0, "fs", "must be a positive sample rate, got ", fs);
         MicArray array = array_from_positions(mic_positions, fs, "mic_positions");
-        const DoaOptions o = options_from(frame_length, hop_length, min_frequency_hz, max_frequency_hz,
-                                          onset_ratio, min_rms_dbfs, azimuth_min_deg, azimuth_max_deg,
-                                          speed_of_sound_m_per_s, source_distance_m);
+        const DoaOptions o =
+            options_from(frame_length, hop_length, min_frequency_hz, max_frequency_hz, onset_ratio,
+                         min_rms_dbfs, azimuth_min_deg, azimuth_max_deg, speed_of_sound_m_per_s,
+                         source_distance_m, noise_floor_percentile, noisy_onset_ratio, noise_limited_snr_db);
         py::gil_scoped_release release;
-        return estimate_doa(s.data(), size_t(s.shape(0)), int(s.shape(1)), fs, array, o);
+        return estimate_doa(cached_srp(array, o.srp), s.data(), size_t(s.shape(0)), int(s.shape(1)), fs, o);
       },
       py::arg("samples"), py::arg("fs"), py::arg("mic_positions"), py::arg("frame_length") = 512,
       py::arg("hop_length") = 128, py::arg("min_frequency_hz") = 200.0, py::arg("max_frequency_hz") = 7000.0,
       py::arg("onset_ratio") = 6.0, py::arg("min_rms_dbfs") = -60.0, py::arg("azimuth_min_deg") = -90.0,
       py::arg("azimuth_max_deg") = 90.0, py::arg("speed_of_sound_m_per_s") = 343.0,
-      py::arg("source_distance_m") = 0.0,
-      "SRP-PHAT with direct-path weighting on one block; returns a DoaEstimate (see "
-      "rigsense.audio.estimate_doa).");
+      py::arg("source_distance_m") = 0.0, py::arg("noise_floor_percentile") = 20.0,
+      py::arg("noisy_onset_ratio") = 4.0, py::arg("noise_limited_snr_db") = 4.0,
+      "SRP-PHAT with direct-path and noise-aware weighting on one block; returns a DoaEstimate "
+      "(see rigsense.audio.estimate_doa; noise_floor_percentile=0 turns the noise-aware "
+      "weighting off).");
 
   py::class_<StreamingDoa>(m, "StreamingDoa", R"doc(
 Live direction of arrival: push (N, C) buffers of any length, get a list of DoaEstimate, one per
 ``frames_per_estimate`` frames of ``hop_length`` samples (1: per frame). The cross-spectra fade
 with time constant ``history_s`` (0: each estimate stands alone).)doc")
-      .def(
-          py::init([options_from](const MicArray& array, int frames_per_estimate, int frame_length,
-                                  int hop_length, double onset_ratio, double min_rms_dbfs, double history_s) {
-            const DoaOptions o = options_from(frame_length, hop_length, 200.0, 7000.0, onset_ratio,
-                                              min_rms_dbfs, -90.0, 90.0, 343.0, 0.0);
-            return StreamingDoa(array, o, frames_per_estimate, history_s);
-          }),
-          py::arg("array"), py::arg("frames_per_estimate") = 1, py::arg("frame_length") = 512,
-          py::arg("hop_length") = 128, py::arg("onset_ratio") = 6.0, py::arg("min_rms_dbfs") = -60.0,
-          py::arg("history_s") = 0.1)
+      .def(py::init([options_from](const MicArray& array, int frames_per_estimate, int frame_length,
+                                   int hop_length, double onset_ratio, double min_rms_dbfs, double history_s,
+                                   double noise_floor_percentile) {
+             const DoaOptions o =
+                 options_from(frame_length, hop_length, 200.0, 7000.0, onset_ratio, min_rms_dbfs, -90.0, 90.0,
+                              343.0, 0.0, noise_floor_percentile, 4.0, 4.0);
+             return StreamingDoa(array, o, frames_per_estimate, history_s);
+           }),
+           py::arg("array"), py::arg("frames_per_estimate") = 1, py::arg("frame_length") = 512,
+           py::arg("hop_length") = 128, py::arg("onset_ratio") = 6.0, py::arg("min_rms_dbfs") = -60.0,
+           py::arg("history_s") = 0.1, py::arg("noise_floor_percentile") = 20.0)
       .def(
           "push",
           [](StreamingDoa& self, const py::object& samples) {

@@ -17,6 +17,19 @@
 // floor/ceiling images towards 0 deg that a linear array suffers. On the reference room set
 // (RT60 0.3 s, 0.5 s blocks) it takes SRP-PHAT from 1.34 to about 0.5 deg RMSE (docs/audio.md).
 // Blocks with too few onset bins fall back to the unweighted sum.
+//
+// Noise-aware weighting (low SNR): with white noise at 10 dB most bins are noise-dominated and
+// few pass the onset test, because the noise floor dilutes every power rise. From the block's own
+//   N(f)    = `noise_floor_percentile`-th percentile over the block's frames of the bin's power
+// (summed over microphones), a block is noise-limited when the median over the band of
+// mean_t power(t, f) / N(f) is below `noise_limited_snr_db`: for a bin of pure white noise the
+// ratio is 2.6 dB (mean / 20th percentile of a chi-square with 8 degrees of freedom), so 4 dB
+// means that half the band is within about 1.4 dB of pure noise. Such blocks (when all their
+// frames are buffered, i.e. not after decay()) are re-weighted at locate():
+//   S(t, f) = max(0, power(t, f) - N(f))                      (the bin's signal part)
+//   onset   = S(t, f) > `noisy_onset_ratio` max(A(t - 1, f), N(f)),  A <- m A + (1 - m) S
+//   w(t, f) = onset(t, f) max(0, 1 - N(f) / power(t, f))      (spectral-subtraction gain)
+// and w = max(0, 1 - N / power) on all bins when fewer than `min_onset_bins` onsets remain.
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
@@ -24,6 +37,8 @@
 #include <initializer_list>
 #include <limits>
 #include <opencv2/core.hpp>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include "rigsense/audio/mic_array.hpp"
@@ -44,10 +59,30 @@ struct SrpPhatOptions {
   double onset_ratio = 6.0;   ///< direct-path weighting threshold on the power rise; 0: off
   double onset_memory = 0.3;  ///< weight of the past in the recursive power average, [0, 1)
   int min_onset_bins = 32;    ///< fewer onset bins than this in a block: use all bins
+  /// Noise-aware weighting: percentile (0-100) of each bin's power over a block's frames taken as
+  /// its noise floor; 0: off (the onset weighting alone, as before).
+  double noise_floor_percentile = 20.0;
+  double noisy_onset_ratio = 4.0;  ///< onset threshold on the noise-subtracted power
+  /// A block whose median bin is less than this (dB) above its noise floor is noise-limited and
+  /// gets the noise-aware weighting; others keep the plain onset weighting.
+  double noise_limited_snr_db = 4.0;
   /// 0: far field (plane waves). > 0: spherical waves from this distance to the array origin,
   /// tau_ij = (|s - p_i| - |s - p_j|) / c with s = distance u(theta). The Kinect array is not
   /// symmetric, so a far-field model of a source at 1.5 m is biased by about +0.3 deg.
   double source_distance_m = 0.0;
+
+  /// Every field (keep in step with the list above): plans are reused only for equal options.
+  bool operator==(const SrpPhatOptions& o) const {
+    const auto fields = [](const SrpPhatOptions& x) {
+      return std::tie(x.frame_length, x.hop_length, x.min_frequency_hz, x.max_frequency_hz,
+                      x.speed_of_sound_m_per_s, x.azimuth_min_deg, x.azimuth_max_deg, x.coarse_step_deg,
+                      x.refined_peaks, x.onset_ratio, x.onset_memory, x.min_onset_bins,
+                      x.noise_floor_percentile, x.noisy_onset_ratio, x.noise_limited_snr_db,
+                      x.source_distance_m);
+    };
+    return fields(*this) == fields(o);
+  }
+  bool operator!=(const SrpPhatOptions& o) const { return !(*this == o); }
 
   void check(const char* argument = "srp_options") const {
     require(frame_length >= 32 && frame_length % 2 == 0, argument,
@@ -75,6 +110,13 @@ struct SrpPhatOptions {
     require(std::isfinite(source_distance_m) && source_distance_m >= 0, argument,
             "source_distance_m must be >= 0 (0: far field), got ", source_distance_m);
     require(min_onset_bins >= 1, argument, "min_onset_bins must be >= 1, got ", min_onset_bins);
+    require(
+        std::isfinite(noise_floor_percentile) && noise_floor_percentile >= 0 && noise_floor_percentile < 100,
+        argument, "noise_floor_percentile must be in [0, 100), got ", noise_floor_percentile);
+    require(std::isfinite(noisy_onset_ratio) && noisy_onset_ratio >= 0, argument,
+            "noisy_onset_ratio must be >= 0, got ", noisy_onset_ratio);
+    require(std::isfinite(noise_limited_snr_db), argument, "noise_limited_snr_db must be finite, got ",
+            noise_limited_snr_db);
   }
 };
 
@@ -88,6 +130,7 @@ struct SrpPeak {
   double confidence = 0;
   double coherence = 0;  ///< P_peak / P_ideal of the bins used for the direction (onset bins when weighted)
   bool direct_path_weighted = false;  ///< true when the onset bins were used (not the fallback)
+  bool noise_weighted = false;        ///< true when the noise-aware weighting was used
   int frames = 0;
 };
 
@@ -171,6 +214,27 @@ class SrpPhat {
             frames_seen_ > 0 ? memory * recent_power_[b] + (1 - memory) * power_[b] : power_[b];
       }
     }
+    // The noise-aware weighting needs every frame of the block: keep power and G per frame.
+    const bool keep = options_.noise_floor_percentile > 0 && block_valid_;
+    if (keep && block_frames_ >= kMaxBufferedFrames) {
+      block_valid_ = false;  // too long to buffer: the plain onset weighting
+      release_block();
+      block_power_ = {}, block_re_ = {}, block_im_ = {};
+    } else if (keep) {
+      // The buffers only grow (by doubling) and are reused from block to block: no allocation
+      // or zero-filling per block once they have reached a block's length.
+      const size_t stride = unit_re_.size();  // X / |X| of every channel
+      if (size_t(block_frames_ + 1) * stride > block_re_.size()) {
+        const size_t frames = std::max<size_t>(64, 2 * size_t(block_frames_));
+        block_power_.resize(frames * bins_);
+        block_re_.resize(frames * stride);
+        block_im_.resize(frames * stride);
+      }
+      std::copy(power_.begin(), power_.end(), block_power_.begin() + long(size_t(block_frames_) * bins_));
+      std::copy(unit_re_.begin(), unit_re_.end(), block_re_.begin() + long(size_t(block_frames_) * stride));
+      std::copy(unit_im_.begin(), unit_im_.end(), block_im_.begin() + long(size_t(block_frames_) * stride));
+      ++block_frames_;
+    }
     // G_ij = u_i conj(u_j) with u = X / |X| (PHAT), summed over frames: all bins and onset bins.
     for (size_t p = 0; p < pairs_.size(); ++p) {
       const float* ar = &unit_re_[size_t(pairs_[p].i) * bins_];
@@ -213,6 +277,10 @@ class SrpPhat {
       for (double& v : *sums) v *= factor;
     onset_count_ *= factor;
     frames_weight_ *= factor;
+    if (factor < 1) {  // faded frames: the block is no longer a block (streaming keeps the plain path)
+      block_valid_ = false;
+      release_block();
+    }
   }
 
   /// Forgets the accumulated cross-spectra (the onset history stays: streaming keeps it).
@@ -222,6 +290,8 @@ class SrpPhat {
     frames_ = 0;
     frames_weight_ = 0;
     onset_count_ = 0;
+    block_valid_ = true;
+    release_block();
   }
   /// clear() and forget the onset history too (a new, unrelated recording).
   void reset() {
@@ -237,9 +307,21 @@ class SrpPhat {
     if (frames_ == 0) return peak;
     peak.direct_path_weighted = options_.onset_ratio > 0 && onset_count_ >= options_.min_onset_bins;
     const Sums all{all_re_.data(), all_im_.data()};
-    const Sums sums = peak.direct_path_weighted ? Sums{onset_re_.data(), onset_im_.data()} : all;
-    const double ideal =
+    Sums sums = peak.direct_path_weighted ? Sums{onset_re_.data(), onset_im_.data()} : all;
+    double ideal =
         double(pairs_.size()) * (peak.direct_path_weighted ? onset_count_ : frames_weight_ * bins_);
+    peak.noise_weighted = options_.noise_floor_percentile > 0 && block_valid_ && block_frames_ == frames_ &&
+                          frames_ >= kMinBufferedFrames && block_snr_db() < options_.noise_limited_snr_db;
+    if (peak.noise_weighted) {
+      const auto [weight, onsets_used] = noise_weighted_sums();
+      if (weight > 0) {
+        peak.direct_path_weighted = onsets_used;
+        sums = Sums{noisy_re_.data(), noisy_im_.data()};
+        ideal = double(pairs_.size()) * weight;
+      } else {
+        peak.noise_weighted = false;
+      }
+    }
     const std::vector<double> coarse = coarse_responses({sums}).front();
 
     // Refine the best local maxima of the grid on the exact P; keep the highest. A second
@@ -278,6 +360,110 @@ class SrpPhat {
   double tau_s(size_t p, double azimuth_rad) const { return delay(p, azimuth_rad).tau; }
 
  private:
+  static constexpr int kMinBufferedFrames = 8;    ///< fewer: no reliable percentile, plain path
+  static constexpr int kMaxBufferedFrames = 512;  ///< about 4 s at hop 128; longer: plain path
+
+  void release_block() {
+    block_frames_ = 0;  // the buffers keep their size (reused)
+  }
+
+  // N(f) of the buffered block into noise_, and the median over bins of 10 log10(mean_t power / N).
+  double block_snr_db() {
+    const int frames = block_frames_;
+    const size_t bins = size_t(bins_);
+    noise_.resize(bins);
+    column_.resize(size_t(frames));
+    column_snr_.resize(bins);
+    // Percentile with linear interpolation between order statistics (numpy's default).
+    const double position = options_.noise_floor_percentile / 100.0 * (frames - 1);
+    const size_t lo = size_t(std::floor(position));
+    const double fraction = position - double(lo);
+    for (size_t b = 0; b < bins; ++b) {
+      for (int t = 0; t < frames; ++t) column_[size_t(t)] = block_power_[size_t(t) * bins + b];
+      std::nth_element(column_.begin(), column_.begin() + long(lo), column_.end());
+      const float low = column_[lo];
+      const float high =
+          lo + 1 < size_t(frames) ? *std::min_element(column_.begin() + long(lo) + 1, column_.end()) : low;
+      noise_[b] = float(low + fraction * (high - low));
+    }
+    for (size_t b = 0; b < bins; ++b) {
+      double mean = 0;
+      for (int t = 0; t < frames; ++t) mean += block_power_[size_t(t) * bins + b];
+      mean /= frames;
+      column_snr_[b] = noise_[b] > 0 ? mean / noise_[b] : std::numeric_limits<double>::infinity();
+    }
+    // Median over the bins (the mean of the two middle ones for an even count, like numpy).
+    const size_t middle = bins / 2;
+    std::nth_element(column_snr_.begin(), column_snr_.begin() + long(middle), column_snr_.end());
+    double median = column_snr_[middle];
+    if (bins % 2 == 0)
+      median = 0.5 * (median + *std::max_element(column_snr_.begin(), column_snr_.begin() + long(middle)));
+    return 10 * std::log10(median);
+  }
+
+  // The noise-aware weighted sums of the buffered block (noise_ from block_snr_db()) into
+  // noisy_re_/noisy_im_ (header comment); returns (sum of the weights, whether the onset mask was used).
+  std::pair<double, bool> noise_weighted_sums() {
+    const int frames = block_frames_;
+    const size_t bins = size_t(bins_);
+    // Onsets of the noise-subtracted power and the spectral-subtraction gain.
+    weights_.assign(size_t(frames) * bins, 0.f);
+    recent_signal_.assign(bins, 0.f);
+    const float ratio = float(options_.noisy_onset_ratio), memory = float(options_.onset_memory);
+    const bool use_onsets = options_.onset_ratio > 0;
+    int onsets = 0;
+    for (int t = 0; t < frames; ++t) {
+      const float* power = &block_power_[size_t(t) * bins];
+      float* w = &weights_[size_t(t) * bins];
+      for (size_t b = 0; b < bins; ++b) {
+        const float signal = std::max(0.f, power[b] - noise_[b]);
+        const bool onset =
+            use_onsets && t > 0 && signal > 0 && signal > ratio * std::max(recent_signal_[b], noise_[b]);
+        onsets += onset;
+        w[b] = onset ? 1.f : 0.f;
+        recent_signal_[b] = t > 0 ? memory * recent_signal_[b] + (1 - memory) * signal : signal;
+      }
+    }
+    const bool use_mask = use_onsets && onsets >= options_.min_onset_bins;
+    double weight = 0;
+    for (int t = 0; t < frames; ++t) {
+      const float* power = &block_power_[size_t(t) * bins];
+      float* w = &weights_[size_t(t) * bins];
+      for (size_t b = 0; b < bins; ++b) {
+        const float gain = power[b] > noise_[b] ? 1.f - noise_[b] / power[b] : 0.f;
+        w[b] = (use_mask ? w[b] : 1.f) * gain;
+        weight += w[b];
+      }
+    }
+    noisy_re_.assign(pairs_.size() * bins, 0.0);
+    noisy_im_.assign(pairs_.size() * bins, 0.0);
+    // w G_ij summed over frames, G_ij = u_i conj(u_j) from the kept X / |X|, bins with w > 0 only
+    // (the onset mask keeps a few percent of them).
+    const size_t stride = unit_re_.size();
+    active_.resize(bins);
+    for (int t = 0; t < frames; ++t) {
+      const float* w = &weights_[size_t(t) * bins];
+      size_t count = 0;
+      for (size_t b = 0; b < bins; ++b)
+        if (w[b] > 0) active_[count++] = int(b);
+      if (count == 0) continue;
+      const float* ur = &block_re_[size_t(t) * stride];
+      const float* ui = &block_im_[size_t(t) * stride];
+      for (size_t p = 0; p < pairs_.size(); ++p) {
+        const float *ar = ur + size_t(pairs_[p].i) * bins, *ai = ui + size_t(pairs_[p].i) * bins;
+        const float *br = ur + size_t(pairs_[p].j) * bins, *bi = ui + size_t(pairs_[p].j) * bins;
+        double* sr = &noisy_re_[p * bins];
+        double* si = &noisy_im_[p * bins];
+        for (size_t k = 0; k < count; ++k) {
+          const int b = active_[k];
+          sr[b] += double(w[b] * (ar[b] * br[b] + ai[b] * bi[b]));
+          si[b] += double(w[b] * (ai[b] * br[b] - ar[b] * bi[b]));
+        }
+      }
+    }
+    return {weight, use_mask};
+  }
+
   struct Sums {
     const double* re;  ///< pairs x bins, real parts of the summed G_ij
     const double* im;
@@ -455,6 +641,13 @@ class SrpPhat {
   std::vector<float> unit_re_, unit_im_;  ///< X / |X| per channel and bin
   std::vector<float> power_, recent_power_, onset_mask_;
   std::vector<double> onset_re_, onset_im_, all_re_, all_im_;  ///< summed G per pair and bin
+  // The block's frames for the noise-aware weighting: power (frames x bins), X / |X| (frames x
+  // channels x bins).
+  std::vector<float> block_power_, block_re_, block_im_, noise_, column_, weights_, recent_signal_;
+  std::vector<double> noisy_re_, noisy_im_, column_snr_;
+  std::vector<int> active_;
+  int block_frames_ = 0;
+  bool block_valid_ = true;  ///< false after decay() until clear(): frames no longer all count 1
   std::vector<double> grid_rad_, grid_lag_;
   size_t widest_pair_ = 0;
   int frames_ = 0, frames_seen_ = 0;

@@ -169,6 +169,54 @@ TEST(SimulatedRoom, ConfidenceFallsAsConditionsGetWorse) {
   EXPECT_GT(rt3, rt6);
 }
 
+TEST(SimulatedRoom, NoiseAwareWeightingAtTenDecibels) {
+  // RT60 0.3 s, white noise at 10 dB below the mean speech power: most bins are noise-dominated
+  // (speech has most of its energy below 2 kHz) and few pass the onset test. The noise-aware
+  // weighting (noise floor per bin from the block's frames, onsets of the noise-subtracted
+  // power, spectral-subtraction gain) must beat the onset weighting alone. Dry speech: the
+  // reference's espeak-ng sentence, rendered by this project's simulator (not the reference's).
+  const auto wav = rigsense::testing::reference_path("audio_sim/dry_speech16k.wav");
+  if (!wav) GTEST_SKIP() << "reference absent: audio_sim/dry_speech16k.wav";
+  const AudioClip dry = read_wav(wav->string());
+  ASSERT_EQ(dry.channels, 1);
+  double dry_energy = 0;
+  for (float v : dry.samples) dry_energy += double(v) * v;
+  dry_energy /= double(dry.samples.size());
+  const MicArray array = MicArray::kinect_v1();
+  DoaOptions plain;
+  plain.srp.noise_floor_percentile = 0;  // the onset weighting alone (before the noise-aware one)
+  SrpPhat srp(array), srp_plain(array, plain.srp);
+  double sum2 = 0, sum2_plain = 0;
+  int blocks = 0, noise_weighted = 0;
+  for (double azimuth : {-80.0, -45.0, -20.0, -10.0, 0.0, 10.0, 20.0, 45.0, 80.0}) {
+    RoomOptions room;
+    room.rt60_s = 0.3;
+    room.snr_db = 10;
+    room.seed = 31;
+    const AudioClip clip = simulate_room(dry.samples, array, azimuth, 1.5, room);
+    for (size_t start = 0; start + 8000 < clip.frames(); start += 8000) {
+      double energy = 0;  // the reference's speech-activity rule, on the dry signal
+      for (size_t i = start; i < start + 8000; ++i) energy += double(dry.samples[i]) * dry.samples[i];
+      if (energy / 8000 < 0.1 * dry_energy) continue;
+      const float* block = clip.samples.data() + start * 4;
+      const DoaEstimate e = estimate_doa(srp, block, 8000, 4, 16000, DoaOptions{});
+      noise_weighted += srp.locate().noise_weighted;
+      const DoaEstimate p = estimate_doa(srp_plain, block, 8000, 4, 16000, plain);
+      ASSERT_TRUE(e.success && p.success);
+      sum2 += (e.azimuth_deg - azimuth) * (e.azimuth_deg - azimuth);
+      sum2_plain += (p.azimuth_deg - azimuth) * (p.azimuth_deg - azimuth);
+      ++blocks;
+    }
+  }
+  const double rmse = std::sqrt(sum2 / blocks), rmse_plain = std::sqrt(sum2_plain / blocks);
+  std::printf(
+      "RT60 0.3 s, SNR 10 dB, %d blocks (%d noise-weighted): RMSE %.3f deg, onset weighting alone %.3f deg\n",
+      blocks, noise_weighted, rmse, rmse_plain);
+  EXPECT_GT(noise_weighted, blocks / 2);
+  EXPECT_LE(rmse, 2.3);  // measured 1.92 (the onset weighting alone: 2.86)
+  EXPECT_LT(rmse, 0.8 * rmse_plain);
+}
+
 TEST(BadInput, ClearErrorsOrNoDirection) {
   const MicArray array = MicArray::kinect_v1();
   const AudioClip clip = simulated(20, 0.0, 30, 2, 0.5);
