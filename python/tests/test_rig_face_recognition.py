@@ -11,16 +11,13 @@ answers there are near chance, docs/runner.md), so the expression model also lea
 frames of the training session as happy (the face is smiling); F18 must then say happy, which also
 shows that F18 comes from the expression model and F17 from the identity one."""
 import json
-import os
-import socket
 import subprocess
 from collections import Counter
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-from conftest import data_path
+from conftest import data_path, free_port, runner_path
 from rigsense import face, rig, world
 from rigsense.eval_faces import load_yale, read_grey
 from rigsense.sim import simulate
@@ -28,20 +25,6 @@ from rigsense.sim import simulate
 CHILD = 100
 HAPPY = 1
 MIN_PROBABILITY = 0.4
-
-
-def _runner():
-    build = Path(os.environ.get("RIGSENSE_BUILD_DIR", Path(__file__).resolve().parents[2] / "build"))
-    runner = build / "src" / "apps" / "rigsense-runner"
-    if not runner.exists():
-        pytest.skip(f"rigsense-runner not built at {runner}")
-    return runner
-
-
-def _port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def _face_regions(session_dir):
@@ -103,8 +86,8 @@ def _replay(folder, session, identity_model, out):
         "identity_model": identity_model, "expression_model": "expression.yml",
         "thresholds": {"face_id_min_probability": MIN_PROBABILITY},
         "sources": [{"kind": "replay", "id": "*", "uri": str(session), "realtime": True}]}))
-    done = subprocess.run([str(_runner()), str(config), "--output", str(folder / out), "--quiet",
-                           "--publish", f"tcp://127.0.0.1:{_port()}", "--control", f"tcp://127.0.0.1:{_port()}"],
+    done = subprocess.run([str(runner_path()), str(config), "--output", str(folder / out), "--quiet",
+                           "--publish", f"tcp://127.0.0.1:{free_port()}", "--control", f"tcp://127.0.0.1:{free_port()}"],
                           timeout=180, capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     return list(rig.read_log(folder / out / "primitives.jsonl"))

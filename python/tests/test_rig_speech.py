@@ -4,27 +4,19 @@ recognizeSpeech with the dictionary's index and phrase; the simulator's noise bu
 phrase that was not said do not."""
 import json
 import shutil
-import socket
 import subprocess
-import os
 from pathlib import Path
 
 import numpy as np
 import pytest
+
+from conftest import free_port, runner_path
 
 from rigsense import audio, rig
 from rigsense.sim import simulate
 
 SPOKEN = [(2.2, "hello robot"), (4.9, "stop right now")]  # (start s, text): between the sim's bursts at 1.0, 4.0, 6.5
 DICTIONARY = "greet: hello robot\nleft: turn left\nhalt: stop right now\n"
-
-
-def _runner():
-    build = Path(os.environ.get("RIGSENSE_BUILD_DIR", Path(__file__).resolve().parents[2] / "build"))
-    runner = build / "src" / "apps" / "rigsense-runner"
-    if not runner.exists():
-        pytest.skip(f"rigsense-runner not built at {runner}")
-    return runner
 
 
 def _speak(text, folder):
@@ -37,12 +29,6 @@ def _speak(text, folder):
     return samples.reshape(-1)
 
 
-def _port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 def test_spoken_phrases_are_published_as_recognize_speech(tmp_path):
     if not audio.keyword_recognition_available():
         pytest.skip("rigsense was built without pocketsphinx")
@@ -50,7 +36,7 @@ def test_spoken_phrases_are_published_as_recognize_speech(tmp_path):
         pytest.skip("pocketsphinx-en-us model absent under /usr/share/pocketsphinx/model/en-us")
     if not (shutil.which("espeak-ng") and shutil.which("sox")):
         pytest.skip("espeak-ng or sox not installed")
-    runner = _runner()
+    runner = runner_path()
     session = tmp_path / "session"
     simulate(session, seconds=7.0, seed=3, fps=5.0)
     wav = session / "kinect0" / "audio.wav"
@@ -67,7 +53,7 @@ def test_spoken_phrases_are_published_as_recognize_speech(tmp_path):
                                   "sources": [{"kind": "replay", "id": "*", "uri": str(session)}]}))
     out = tmp_path / "out"
     done = subprocess.run([str(runner), str(config), "--output", str(out), "--quiet",
-                           "--publish", f"tcp://127.0.0.1:{_port()}", "--control", f"tcp://127.0.0.1:{_port()}"],
+                           "--publish", f"tcp://127.0.0.1:{free_port()}", "--control", f"tcp://127.0.0.1:{free_port()}"],
                           timeout=120, capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     messages = [m for m in rig.read_log(out / "primitives.jsonl") if m["function"] == "recognizeSpeech"]

@@ -147,22 +147,13 @@ def test_bad_session_is_reported_and_what_is_valid_still_scores(session_dir, tmp
 def test_runner_replay_publishes_world_primitives_that_match_the_truth(session_dir, tmp_path):
     """The rig runner replays the simulated session flat out with its default modules; what it
     publishes (F1-F25 from its world state) is scored here against the session's ground truth."""
-    import os
-    import socket
     import subprocess
-    from pathlib import Path
 
     from rigsense import rig as rs_rig
     from rigsense.score import _Truth
 
-    build = Path(os.environ.get("RIGSENSE_BUILD_DIR", Path(__file__).resolve().parents[2] / "build"))
-    runner = build / "src" / "apps" / "rigsense-runner"
-    if not runner.exists():
-        pytest.skip(f"rigsense-runner not built at {runner}")
-    def free_port():
-        with socket.socket() as s:
-            s.bind(("127.0.0.1", 0))
-            return s.getsockname()[1]
+    from conftest import free_port, runner_path
+    runner = runner_path()
 
     out = tmp_path / "replay"
     from rigsense.sim.scenario import ROBOT_HEAD, pupil_distance_m
