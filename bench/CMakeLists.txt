@@ -13,3 +13,10 @@ foreach(bench_source IN LISTS RIGSENSE_BENCHES)
   target_compile_definitions(${name} PRIVATE RIGSENSE_DEFAULT_DATA_DIR="${RIGSENSE_DATA_DIR}"
                                              RIGSENSE_DEFAULT_REFERENCE_DIR="${RIGSENSE_REFERENCE_DIR}")
 endforeach()
+# The speaker benchmark's peer is sphinxbase's MFCC front end (pocketsphinx's), when it is there.
+if(TARGET bench_audio_speaker AND POCKETSPHINX_FOUND)
+  target_sources(bench_audio_speaker PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/support/sphinxbase_mfcc_peer.cpp")
+  target_include_directories(bench_audio_speaker PRIVATE ${POCKETSPHINX_INCLUDE_DIRS})
+  target_link_libraries(bench_audio_speaker PRIVATE ${POCKETSPHINX_LINK_LIBRARIES})
+  target_compile_definitions(bench_audio_speaker PRIVATE RIGSENSE_HAVE_POCKETSPHINX=1)
+endif()

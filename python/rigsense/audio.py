@@ -17,6 +17,7 @@ from ._audio import (  # noqa: F401
     DoaSmoother,
     DoaStatus,
     KeywordHit,
+    MfccOptions,
     MicArray,
     SoundSide,
     SoundSideTracker,
@@ -24,6 +25,10 @@ from ._audio import (  # noqa: F401
     estimate_doa_full,
     gcc_phat,
     keyword_recognition_available,
+    SpeakerRecognition,
+    SpeakerRecognizer,
+    mel_filter_bank,
+    mfcc,
     simulate_room,
     sound_side,
 )
@@ -32,9 +37,10 @@ from ._audio import write_wav as _write_wav
 from ._audio import KeywordRecognizerCore as _KeywordRecognizerCore
 
 __all__ = [
-    "DoaEstimate", "DoaSmoother", "DoaStatus", "KeywordHit", "KeywordRecognizer", "MicArray", "SoundSide",
-    "SoundSideTracker", "StreamingDoa", "estimate_doa", "estimate_doa_full", "gcc_phat",
-    "keyword_recognition_available", "read_wav", "simulate_room", "sound_side", "write_wav",
+    "DoaEstimate", "DoaSmoother", "DoaStatus", "KeywordHit", "KeywordRecognizer", "MfccOptions", "MicArray",
+    "SoundSide", "SoundSideTracker", "SpeakerRecognition", "SpeakerRecognizer", "StreamingDoa", "estimate_doa",
+    "estimate_doa_full", "gcc_phat", "keyword_recognition_available", "mel_filter_bank", "mfcc", "read_wav",
+    "simulate_room", "sound_side", "write_wav",
 ]
 
 

@@ -1,7 +1,7 @@
 """Type stubs of rigsense.audio (hand-written; see audio.py and docs/audio.md)."""
 import enum
 import os
-from typing import Iterable, List, Mapping, Tuple, Union
+from typing import Iterable, List, Mapping, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -96,6 +96,43 @@ def simulate_room(
     seed: int = 1,
 ) -> npt.NDArray[np.float32]: ...
 def keyword_recognition_available() -> bool: ...
+
+class MfccOptions:
+    sample_rate_hz: float
+    frame_s: float
+    hop_s: float
+    fft_size: int
+    mel_bands: int
+    coefficients: int
+    low_hz: float
+    high_hz: float
+    pre_emphasis: float
+    def __init__(self) -> None: ...
+    def check(self) -> None: ...
+
+def mfcc(samples: npt.ArrayLike, options: MfccOptions = ...) -> npt.NDArray[np.float64]: ...
+def mel_filter_bank(options: MfccOptions = ...) -> npt.NDArray[np.float64]: ...
+
+class SpeakerRecognition:
+    success: bool
+    label: int
+    probability: float
+    mean_log_likelihood: float
+    voiced_frames: int
+    log_likelihoods: List[float]
+
+class SpeakerRecognizer:
+    def __init__(self, components: int = 16, voiced_range_db: float = 30.0, min_rms_dbfs: float = -50.0,
+                 min_voiced_frames: int = 20, seed: int = 0, mfcc: MfccOptions = ...) -> None: ...
+    def fit(self, utterances: Sequence[npt.ArrayLike], labels: Sequence[int], fs: float) -> None: ...
+    def recognize(self, samples: npt.ArrayLike, fs: float) -> SpeakerRecognition: ...
+    def save(self, path: str) -> None: ...
+    @staticmethod
+    def load(path: str) -> "SpeakerRecognizer": ...
+    @property
+    def classes_(self) -> List[int]: ...
+    @property
+    def fitted(self) -> bool: ...
 
 class StreamingDoa:
     def __init__(

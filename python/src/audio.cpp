@@ -3,6 +3,7 @@
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
+#include <cstring>
 
 #include <cmath>
 #include <memory>
@@ -16,6 +17,7 @@
 #include "rigsense/audio/mic_array.hpp"
 #include "rigsense/audio/room_simulator.hpp"
 #include "rigsense/audio/sound_side.hpp"
+#include "rigsense/audio/speaker_recognizer.hpp"
 #include "rigsense/audio/streaming_doa.hpp"
 
 namespace rigsense::python {
@@ -93,6 +95,109 @@ py::array_t<float> clip_to_numpy(AudioClip clip) {
   py::capsule free_when_done(owner, [](void* v) { delete static_cast<std::vector<float>*>(v); });
   return py::array_t<float>({py::ssize_t(owner->size() / size_t(clip.channels)), py::ssize_t(clip.channels)},
                             owner->data(), free_when_done);
+}
+
+/// One mono utterance as float32 (N,) from any (N,) or (N, 1) array.
+std::vector<float> mono_from(const py::object& object, const char* argument) {
+  const Samples s = samples_from(object, argument);
+  require(s.shape(1) == 1, argument, "must be mono, got ", s.shape(1), " channels");
+  return std::vector<float>(s.data(), s.data() + s.shape(0));
+}
+
+void register_speaker(py::module_& m) {
+  py::class_<MfccOptions>(m, "MfccOptions", "MFCC settings (docs/audio.md): HTK mel scale, Hamming, DCT-II.")
+      .def(py::init<>())
+      .def_readwrite("sample_rate_hz", &MfccOptions::sample_rate_hz)
+      .def_readwrite("frame_s", &MfccOptions::frame_s)
+      .def_readwrite("hop_s", &MfccOptions::hop_s)
+      .def_readwrite("fft_size", &MfccOptions::fft_size)
+      .def_readwrite("mel_bands", &MfccOptions::mel_bands)
+      .def_readwrite("coefficients", &MfccOptions::coefficients)
+      .def_readwrite("low_hz", &MfccOptions::low_hz)
+      .def_readwrite("high_hz", &MfccOptions::high_hz)
+      .def_readwrite("pre_emphasis", &MfccOptions::pre_emphasis)
+      .def("check", [](const MfccOptions& o) { o.check("options"); });
+  m.def(
+      "mfcc",
+      [](const py::object& samples, const MfccOptions& options) {
+        const std::vector<float> x = mono_from(samples, "samples");
+        cv::Mat c;
+        {
+          py::gil_scoped_release release;
+          c = mfcc(x.data(), x.size(), options);
+        }
+        py::array_t<double> out({py::ssize_t(c.rows), py::ssize_t(options.coefficients)});
+        if (c.rows > 0) std::memcpy(out.mutable_data(), c.ptr<double>(), sizeof(double) * c.total());
+        return out;
+      },
+      py::arg("samples"), py::arg("options") = MfccOptions{},
+      "(frames, coefficients) float64 MFCCs of mono samples at options.sample_rate_hz.");
+  m.def(
+      "mel_filter_bank",
+      [](const MfccOptions& options) {
+        const cv::Mat bank = mel_filter_bank(options);
+        py::array_t<double> out({py::ssize_t(bank.rows), py::ssize_t(bank.cols)});
+        std::memcpy(out.mutable_data(), bank.ptr<double>(), sizeof(double) * bank.total());
+        return out;
+      },
+      py::arg("options") = MfccOptions{}, "The (mel_bands, fft_size/2 + 1) triangular filters.");
+
+  py::class_<SpeakerRecognition>(m, "SpeakerRecognition",
+                                 "Who spoke one utterance (SpeakerRecognizer.recognize).")
+      .def_readonly("success", &SpeakerRecognition::success)
+      .def_readonly("label", &SpeakerRecognition::label)
+      .def_readonly("probability", &SpeakerRecognition::probability)
+      .def_readonly("mean_log_likelihood", &SpeakerRecognition::mean_log_likelihood)
+      .def_readonly("voiced_frames", &SpeakerRecognition::voiced_frames)
+      .def_readonly("log_likelihoods", &SpeakerRecognition::log_likelihoods)
+      .def("__repr__", [](const SpeakerRecognition& r) {
+        return r.success ? "SpeakerRecognition(label=" + std::to_string(r.label) +
+                               ", probability=" + std::to_string(r.probability) + ")"
+                         : std::string("SpeakerRecognition(success=False)");
+      });
+  py::class_<SpeakerRecognizer>(m, "SpeakerRecognizer", R"doc(
+Who is speaking: one diagonal Gaussian mixture per speaker over MFCC frames (Reynolds & Rose 1995).
+
+SpeakerRecognizer(components=16, voiced_range_db=30.0, min_rms_dbfs=-50.0, min_voiced_frames=20,
+                  seed=0, mfcc=MfccOptions())
+fit(utterances, labels, fs): utterances are mono float arrays (any length), labels ints.
+recognize(samples, fs) -> SpeakerRecognition; save(path); SpeakerRecognizer.load(path).
+)doc")
+      .def(py::init([](int components, double voiced_range_db, double min_rms_dbfs, int min_voiced_frames,
+                       int seed, const MfccOptions& mfcc_options) {
+             SpeakerRecognizerOptions o;
+             o.components = components;
+             o.voiced_range_db = voiced_range_db;
+             o.min_rms_dbfs = min_rms_dbfs;
+             o.min_voiced_frames = min_voiced_frames;
+             o.seed = seed;
+             o.mfcc = mfcc_options;
+             return SpeakerRecognizer(o);
+           }),
+           py::arg("components") = 16, py::arg("voiced_range_db") = 30.0, py::arg("min_rms_dbfs") = -50.0,
+           py::arg("min_voiced_frames") = 20, py::arg("seed") = 0, py::arg("mfcc") = MfccOptions{})
+      .def(
+          "fit",
+          [](SpeakerRecognizer& self, const py::list& utterances, const std::vector<int>& labels, double fs) {
+            std::vector<std::vector<float>> u;
+            for (std::size_t i = 0; i < utterances.size(); ++i)
+              u.push_back(mono_from(utterances[i], ("utterances[" + std::to_string(i) + "]").c_str()));
+            py::gil_scoped_release release;
+            self.train(u, labels, fs);
+          },
+          py::arg("utterances"), py::arg("labels"), py::arg("fs"))
+      .def(
+          "recognize",
+          [](const SpeakerRecognizer& self, const py::object& samples, double fs) {
+            const std::vector<float> x = mono_from(samples, "samples");
+            py::gil_scoped_release release;
+            return self.recognize(x.data(), x.size(), fs);
+          },
+          py::arg("samples"), py::arg("fs"))
+      .def("save", &SpeakerRecognizer::save, py::arg("path"))
+      .def_static("load", &SpeakerRecognizer::load, py::arg("path"))
+      .def_property_readonly("classes_", &SpeakerRecognizer::classes)
+      .def_property_readonly("fitted", &SpeakerRecognizer::trained);
 }
 
 void register_audio(py::module_ m) {
@@ -380,6 +485,7 @@ with time constant ``history_s`` (0: each estimate stands alone).)doc")
           py::arg("samples"), py::arg("fs"))
       .def_property_readonly("phrases", &KeywordRecognizer::phrases)
       .def_property_readonly("mode", &KeywordRecognizer::mode);
+  register_speaker(m);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 """Shared pytest helpers: where the real data, the reference oracles and the built runner live."""
 import os
 import socket
+import subprocess
 from pathlib import Path
 
 import pytest
@@ -39,3 +40,20 @@ def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
+
+
+def speak(text: str, folder: Path, voice: str = ""):
+    """`text` said by espeak-ng (`voice`, e.g. "en+f2"; default its own), at 16 kHz mono float32."""
+    import shutil
+
+    from rigsense import audio
+    if not (shutil.which("espeak-ng") and shutil.which("sox")):
+        pytest.skip("espeak-ng or sox not installed")
+    raw, wav = folder / "raw.wav", folder / "speech.wav"
+    subprocess.run(["espeak-ng", *(["-v", voice] if voice else []), "-w", str(raw), text], check=True,
+                   capture_output=True)
+    subprocess.run(["sox", "-R", str(raw), "-r", "16000", "-c", "1", "-b", "16", str(wav)], check=True,
+                   capture_output=True)
+    samples, rate = audio.read_wav(wav)
+    assert rate == 16000
+    return samples[:, 0].copy()

@@ -10,23 +10,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import free_port, runner_path
+from conftest import free_port, runner_path, speak
 
 from rigsense import audio, rig
 from rigsense.sim import simulate
 
 SPOKEN = [(2.2, "hello robot"), (4.9, "stop right now")]  # (start s, text): between the sim's bursts at 1.0, 4.0, 6.5
 DICTIONARY = "greet: hello robot\nleft: turn left\nhalt: stop right now\n"
-
-
-def _speak(text, folder):
-    raw, wav = folder / "raw.wav", folder / "speech.wav"
-    subprocess.run(["espeak-ng", "-w", str(raw), text], check=True, capture_output=True)
-    subprocess.run(["sox", "-R", str(raw), "-r", "16000", "-c", "1", "-b", "16", str(wav)], check=True,
-                   capture_output=True)
-    samples, rate = audio.read_wav(wav)
-    assert rate == 16000
-    return samples.reshape(-1)
 
 
 def test_spoken_phrases_are_published_as_recognize_speech(tmp_path):
@@ -42,7 +32,7 @@ def test_spoken_phrases_are_published_as_recognize_speech(tmp_path):
     wav = session / "kinect0" / "audio.wav"
     samples, rate = audio.read_wav(wav)
     for start_s, text in SPOKEN:
-        speech = _speak(text, tmp_path)
+        speech = speak(text, tmp_path)
         begin = int(start_s * rate)
         end = min(len(samples), begin + len(speech))
         samples[begin:end] += 0.5 * speech[: end - begin, None]  # the same speech on all four microphones
