@@ -11,6 +11,7 @@ std::unique_ptr<Module> make_sound_module();
 std::unique_ptr<Module> make_objects_module();
 std::unique_ptr<Module> make_speech_module();
 std::unique_ptr<Module> make_face_recognition_module();
+std::unique_ptr<Module> make_voice_module();
 
 std::vector<std::pair<std::string, std::string>> known_modules() {
   return {
@@ -33,6 +34,9 @@ std::vector<std::pair<std::string, std::string>> known_modules() {
        "keywords and short sentences of the config's speech_dictionary (pocketsphinx) in the front "
        "Kinect's audio, cut into utterances by the speech_level threshold, recognised off the frame "
        "thread: F22 recognizeSpeech"},
+      {"voice",
+       "who speaks each utterance of the front Kinect's audio (cut as speech cuts it), by the config's "
+       "voice_model (one GMM per enrolled speaker over MFCCs), off the frame thread: F21 identifyVoice"},
       {"face_recognition",
        "on the selected camera's face: identity and expression by LBP + SVM (issue 7) with the config's "
        "identity_model and expression_model: F17 identifyFace, F18 identifyFaceExpression; after "
@@ -53,6 +57,7 @@ std::unique_ptr<Module> make_module(const std::string& name) {
   if (name == "objects") return make_objects_module();
   if (name == "speech") return make_speech_module();
   if (name == "face_recognition") return make_face_recognition_module();
+  if (name == "voice") return make_voice_module();
   std::string known;
   for (const auto& [n, what] : known_modules()) known += (known.empty() ? "" : ", ") + n;
   throw InvalidArgument("modules: unknown module '" + name + "' (known: " + known + ")");

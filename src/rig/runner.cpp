@@ -312,7 +312,8 @@ struct Runner::Impl {
                           config.pupil_distance_m,
                           config.speech_dictionary,
                           config.identity_model,
-                          config.expression_model};
+                          config.expression_model,
+                          config.voice_model};
     std::map<std::string, std::string> statuses;
     for (auto& m : modules) {
       m->process(set, detection, context);

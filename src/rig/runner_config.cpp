@@ -103,6 +103,11 @@ void RunnerConfig::check() const {
     require(std::ifstream(speech_dictionary).good(), "speech_dictionary", "cannot read '", speech_dictionary,
             "'");
   }
+  if (std::find(modules.begin(), modules.end(), "voice") != modules.end()) {
+    require(!voice_model.empty(), "voice_model",
+            "the \"voice\" module needs a speaker model (rigsense.audio.SpeakerRecognizer.save)");
+    require(std::ifstream(voice_model).good(), "voice_model", "cannot read '", voice_model, "'");
+  }
   if (std::find(modules.begin(), modules.end(), "face_recognition") != modules.end()) {
     require(!identity_model.empty() || !expression_model.empty(), "identity_model",
             "the \"face_recognition\" module needs identity_model or expression_model (or both)");
@@ -156,6 +161,7 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
                                                  "speech_dictionary",
                                                  "identity_model",
                                                  "expression_model",
+                                                 "voice_model",
                                                  "node",
                                                  "nodes",
                                                  "fuse",
@@ -203,6 +209,7 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
     c.speech_dictionary = resolve(root.value("speech_dictionary", ""), base_dir);
     c.identity_model = resolve(root.value("identity_model", ""), base_dir);
     c.expression_model = resolve(root.value("expression_model", ""), base_dir);
+    c.voice_model = resolve(root.value("voice_model", ""), base_dir);
     if (root.contains("robot_head")) {
       const auto head = root["robot_head"].get<std::vector<double>>();
       if (head.size() != 3) throw InvalidArgument("robot_head: must be [x, y, z] in metres, world frame");
@@ -282,6 +289,9 @@ std::string runner_config_help() {
                   thresholds.face_id_min_probability (default 0) the face is published as unknown
   expression_model the same for F18 identifyFaceExpression; labels 0 neutral, 1 happy, 2 sad, 3 angry,
                   4 fearful (the seed's codes)
+  voice_model     a saved speaker model (rigsense.audio.SpeakerRecognizer.save) for the "voice"
+                  module: F21 identifyVoice gives the label of who spoke each utterance (cut as the
+                  speech module cuts them); below thresholds.voice_min_probability it is unknown
   node            {id, simulated_clock_offset_s}                              (node mode)
   nodes           [{id, publish, control}]                                    (fuse mode)
   fuse            {node_timeout_s, clock_probe_every_s, rate_hz, tolerance_s, curve: {server_public,

@@ -29,6 +29,7 @@ struct ModuleContext {
   std::string speech_dictionary;  ///< the speech module's keyword dictionary (RunnerConfig)
   std::string identity_model;     ///< face_recognition: a saved face::FaceRecognizer for V23 ("" = none)
   std::string expression_model;   ///< face_recognition: a saved face::FaceRecognizer for V24 ("" = none)
+  std::string voice_model;        ///< voice: a saved audio::SpeakerRecognizer for V27
 };
 
 class Module {

@@ -32,8 +32,10 @@ struct RunnerConfig {
   EndpointOptions control{"tcp://127.0.0.1:5561"};
   std::string output_dir;  ///< primitives.jsonl, trajectory.csv, events.jsonl, status.json
   std::string record_dir;  ///< record live sources to this session folder ("" = off)
-  std::map<std::string, double> thresholds = {
-      {"sound_level", 0.01}, {"speech_level", 0.01}, {"face_id_min_probability", 0.0}};
+  std::map<std::string, double> thresholds = {{"sound_level", 0.01},
+                                              {"speech_level", 0.01},
+                                              {"face_id_min_probability", 0.0},
+                                              {"voice_min_probability", 0.0}};
   double duration_s = 0;       ///< stop after this long (wall); 0 = until the sources end
   double stale_after_s = 0.5;  ///< a result older than this (data time) is published with state 0
   Eigen::Vector3d world_up = Eigen::Vector3d::UnitY();
@@ -49,6 +51,8 @@ struct RunnerConfig {
   /// expression for F18 (labels 0 neutral, 1 happy, 2 sad, 3 angry, 4 fearful); one at least.
   std::string identity_model;
   std::string expression_model;
+  /// The voice module's speaker model (audio::SpeakerRecognizer::save); required with "voice".
+  std::string voice_model;
   // node mode
   std::string node_id = "node";
   double simulated_clock_offset_s = 0;  ///< tests: the node's clock runs this far ahead

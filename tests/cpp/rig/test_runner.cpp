@@ -371,3 +371,15 @@ TEST(RunnerConfig, FaceRecognitionNeedsAReadableModelAndCameraSelectionBeforeIt)
   EXPECT_TRUE(c.identity_model.empty());
   EXPECT_DOUBLE_EQ(c.thresholds.at("face_id_min_probability"), 0.0);
 }
+
+TEST(RunnerConfig, TheVoiceModuleNeedsAReadableSpeakerModel) {
+  const std::string base = R"({"sources": [{"id": "c", "kind": "synthetic"}], "modules": ["voice"])";
+  fails_naming(base + "}", "voice_model");
+  fails_naming(base + R"(, "voice_model": "absent.yml"})", "/tmp/absent.yml");
+  const std::string folder = ::testing::TempDir();
+  std::ofstream(folder + "/voices.yml") << "%YAML:1.0\n";
+  const auto c = parse_runner_config(base + R"(, "voice_model": "voices.yml"})", "x.json", folder);
+  EXPECT_EQ(std::filesystem::path(c.voice_model).lexically_normal(),
+            (std::filesystem::path(folder) / "voices.yml").lexically_normal());
+  EXPECT_DOUBLE_EQ(c.thresholds.at("voice_min_probability"), 0.0);
+}
