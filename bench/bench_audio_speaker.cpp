@@ -12,6 +12,7 @@
 #include "ratios.hpp"
 #include "rigsense/audio/mfcc.hpp"
 #include "rigsense/audio/speaker_recognizer.hpp"
+#include "synthetic_voice.hpp"
 
 #if RIGSENSE_HAVE_POCKETSPHINX
 #include "sphinxbase_mfcc_peer.hpp"
@@ -20,26 +21,8 @@
 namespace {
 using namespace rigsense::audio;
 
-/// A vowel-like sound: pulses at `pitch_hz` through two resonators, plus a little noise.
 std::vector<float> voice(double seconds, double pitch_hz, double f1_hz, double f2_hz, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> noise(0, 1e-3);
-  const std::size_t n = std::size_t(seconds * 16000);
-  std::vector<double> x(n, 0.0);
-  for (double t = 0; t < double(n); t += 16000 / pitch_hz) x[std::size_t(t)] = 1.0;
-  for (double f : {f1_hz, f2_hz}) {
-    const double r = std::exp(-M_PI * 100 / 16000), c = 2 * r * std::cos(2 * M_PI * f / 16000);
-    double y1 = 0, y2 = 0;
-    for (double& v : x) {
-      const double y = v + c * y1 - r * r * y2;
-      y2 = y1, y1 = y, v = y;
-    }
-  }
-  double peak = 0;
-  for (double v : x) peak = std::max(peak, std::abs(v));
-  std::vector<float> out(n);
-  for (std::size_t i = 0; i < n; ++i) out[i] = float(0.3 * x[i] / peak + noise(rng));
-  return out;
+  return rigsense::testing::synthetic_speech({pitch_hz, {f1_hz, f2_hz}}, seconds, seed, 16000, 0.0);
 }
 
 void BM_MfccOneSecond(benchmark::State& state) {

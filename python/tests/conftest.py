@@ -57,3 +57,19 @@ def speak(text: str, folder: Path, voice: str = ""):
     samples, rate = audio.read_wav(wav)
     assert rate == 16000
     return samples[:, 0].copy()
+
+
+def run_runner(config: dict, folder: Path, name: str = "run", timeout_s: float = 180) -> list:
+    """Runs rigsense-runner on `config` (written to folder/<name>.json, so relative paths in it are
+    from `folder`) on free loopback ports; asserts it exits 0 and returns its JSONL log's messages."""
+    import json
+
+    from rigsense import rig
+    path = folder / f"{name}.json"
+    path.write_text(json.dumps(config))
+    out = folder / name
+    done = subprocess.run([str(runner_path()), str(path), "--output", str(out), "--quiet",
+                           "--publish", f"tcp://127.0.0.1:{free_port()}", "--control", f"tcp://127.0.0.1:{free_port()}"],
+                          timeout=timeout_s, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    return list(rig.read_log(out / "primitives.jsonl"))

@@ -10,15 +10,13 @@ Expression: Yale's neutral/happy/sad photographs alone do not transfer to the si
 answers there are near chance, docs/runner.md), so the expression model also learns the child's
 frames of the training session as happy (the face is smiling); F18 must then say happy, which also
 shows that F18 comes from the expression model and F17 from the identity one."""
-import json
-import subprocess
 from collections import Counter
 
 import numpy as np
 import pytest
 
-from conftest import data_path, free_port, runner_path
-from rigsense import face, rig, world
+from conftest import data_path, run_runner
+from rigsense import face, world
 from rigsense.eval_faces import load_yale, read_grey
 from rigsense.sim import simulate
 
@@ -80,17 +78,11 @@ def models(tmp_path_factory):
 
 
 def _replay(folder, session, identity_model, out):
-    config = folder / f"{out}.json"
-    config.write_text(json.dumps({
-        "modules": ["camera_selection", "face_recognition"],
-        "identity_model": identity_model, "expression_model": "expression.yml",
-        "thresholds": {"face_id_min_probability": MIN_PROBABILITY},
-        "sources": [{"kind": "replay", "id": "*", "uri": str(session), "realtime": True}]}))
-    done = subprocess.run([str(runner_path()), str(config), "--output", str(folder / out), "--quiet",
-                           "--publish", f"tcp://127.0.0.1:{free_port()}", "--control", f"tcp://127.0.0.1:{free_port()}"],
-                          timeout=180, capture_output=True, text=True)
-    assert done.returncode == 0, done.stderr
-    return list(rig.read_log(folder / out / "primitives.jsonl"))
+    return run_runner({"modules": ["camera_selection", "face_recognition"],
+                       "identity_model": identity_model, "expression_model": "expression.yml",
+                       "thresholds": {"face_id_min_probability": MIN_PROBABILITY},
+                       "sources": [{"kind": "replay", "id": "*", "uri": str(session), "realtime": True}]},
+                      folder, out)
 
 
 def test_the_child_is_identified_and_an_expression_published(models):

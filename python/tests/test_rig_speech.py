@@ -2,17 +2,15 @@
 simulated session, replayed at recorded speed through pocketsphinx, come out as F22
 recognizeSpeech with the dictionary's index and phrase; the simulator's noise bursts and the
 phrase that was not said do not."""
-import json
 import shutil
-import subprocess
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from conftest import free_port, runner_path, speak
+from conftest import run_runner, runner_path, speak
 
-from rigsense import audio, rig
+from rigsense import audio
 from rigsense.sim import simulate
 
 SPOKEN = [(2.2, "hello robot"), (4.9, "stop right now")]  # (start s, text): between the sim's bursts at 1.0, 4.0, 6.5
@@ -26,7 +24,7 @@ def test_spoken_phrases_are_published_as_recognize_speech(tmp_path):
         pytest.skip("pocketsphinx-en-us model absent under /usr/share/pocketsphinx/model/en-us")
     if not (shutil.which("espeak-ng") and shutil.which("sox")):
         pytest.skip("espeak-ng or sox not installed")
-    runner = runner_path()
+    runner_path()  # skips before the work when the runner is not built
     session = tmp_path / "session"
     simulate(session, seconds=7.0, seed=3, fps=5.0)
     wav = session / "kinect0" / "audio.wav"
@@ -38,15 +36,9 @@ def test_spoken_phrases_are_published_as_recognize_speech(tmp_path):
         samples[begin:end] += 0.5 * speech[: end - begin, None]  # the same speech on all four microphones
     audio.write_wav(wav, np.clip(samples, -1, 1), rate)
     (tmp_path / "commands.txt").write_text(DICTIONARY)
-    config = tmp_path / "config.json"
-    config.write_text(json.dumps({"modules": ["speech"], "speech_dictionary": "commands.txt",
-                                  "sources": [{"kind": "replay", "id": "*", "uri": str(session)}]}))
-    out = tmp_path / "out"
-    done = subprocess.run([str(runner), str(config), "--output", str(out), "--quiet",
-                           "--publish", f"tcp://127.0.0.1:{free_port()}", "--control", f"tcp://127.0.0.1:{free_port()}"],
-                          timeout=120, capture_output=True, text=True)
-    assert done.returncode == 0, done.stderr
-    messages = [m for m in rig.read_log(out / "primitives.jsonl") if m["function"] == "recognizeSpeech"]
+    messages = [m for m in run_runner({"modules": ["speech"], "speech_dictionary": "commands.txt",
+                                       "sources": [{"kind": "replay", "id": "*", "uri": str(session)}]}, tmp_path)
+                if m["function"] == "recognizeSpeech"]
     assert messages, "no recognizeSpeech message at all"
     heard = [(m["timestamp_s"], int(m["vector"][0]), m.get("text")) for m in messages if m["state"] == 1]
     said = [(t, ["hello robot", "turn left", "stop right now"].index(text), text) for t, text in SPOKEN]

@@ -1,13 +1,10 @@
 """The runner's voice module end to end: two espeak-ng voices enrolled on some sentences
 (rigsense.audio.SpeakerRecognizer, saved), other sentences of theirs spoken into the Kinect audio
 of a simulated session, replayed at recorded speed: F21 identifyVoice names who spoke each one."""
-import json
-import subprocess
-
 import numpy as np
 
-from conftest import free_port, runner_path, speak
-from rigsense import audio, rig
+from conftest import run_runner, runner_path, speak
+from rigsense import audio
 from rigsense.sim import simulate
 
 ENROLMENT = ["the quick brown fox jumps over the lazy dog", "please put the red block on the table",
@@ -18,7 +15,7 @@ SPOKEN = [(1.6, 2, "can you show me the ball"), (4.4, 1, "look at the window")]
 
 
 def test_who_spoke_each_utterance_is_published_as_identify_voice(tmp_path):
-    runner = runner_path()
+    runner_path()  # skips before the work when the runner is not built
     recognizer = audio.SpeakerRecognizer()
     recognizer.fit([speak(s, tmp_path, v) for v in VOICES.values() for s in ENROLMENT],
                    [label for label in VOICES for _ in ENROLMENT], 16000)
@@ -35,15 +32,9 @@ def test_who_spoke_each_utterance_is_published_as_identify_voice(tmp_path):
         samples[begin:end] += 0.5 * said[: end - begin, None]  # the same speech on all four microphones
         ends.append(end / rate)
     audio.write_wav(wav, np.clip(samples, -1, 1), rate)
-    config = tmp_path / "config.json"
-    config.write_text(json.dumps({"modules": ["voice"], "voice_model": "voices.yml",
-                                  "sources": [{"kind": "replay", "id": "*", "uri": str(session)}]}))
-    out = tmp_path / "out"
-    done = subprocess.run([str(runner), str(config), "--output", str(out), "--quiet",
-                           "--publish", f"tcp://127.0.0.1:{free_port()}", "--control", f"tcp://127.0.0.1:{free_port()}"],
-                          timeout=120, capture_output=True, text=True)
-    assert done.returncode == 0, done.stderr
-    messages = [m for m in rig.read_log(out / "primitives.jsonl") if m["function"] == "identifyVoice"]
+    messages = [m for m in run_runner({"modules": ["voice"], "voice_model": "voices.yml",
+                                       "sources": [{"kind": "replay", "id": "*", "uri": str(session)}]}, tmp_path)
+                if m["function"] == "identifyVoice"]
     heard = [(m["timestamp_s"], int(m["vector"][0]), m.get("note", "")) for m in messages if m["state"] == 1]
     print("identifyVoice valid:", heard)
     for (start_s, label, text), end_s in zip(SPOKEN, ends):

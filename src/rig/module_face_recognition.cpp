@@ -20,10 +20,10 @@
 // published as not identified, with the best label and its probability in the note.
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <future>
 #include <optional>
 
+#include "decimal_text.hpp"
 #include "rigsense/face/face_recognizer.hpp"
 #include "rigsense/rig/module.hpp"
 
@@ -42,12 +42,6 @@ cv::Rect face_region(const std::vector<Eigen::Vector2d>& points_px, const cv::Si
   const cv::Rect region(int(std::floor(centre.x() - side / 2)), int(std::floor(centre.y() - side / 2)),
                         int(std::ceil(side)), int(std::ceil(side)));
   return region & cv::Rect(cv::Point(0, 0), image_px);
-}
-
-std::string probability_text(double p) {
-  char text[16];
-  std::snprintf(text, sizeof text, "%.2f", p);
-  return text;
 }
 
 /// One task (identity or expression): its model, its world entry and the last answer.
@@ -165,12 +159,12 @@ class FaceRecognitionModule final : public Module {
       } else if (!(r.identity->probability >= min_p)) {
         invalid(identity_, r.timestamp_s,
                 "unknown face: best " + std::to_string(r.identity->label) + " with probability " +
-                    probability_text(r.identity->probability) + " < face_id_min_probability",
+                    two_decimals(r.identity->probability) + " < face_id_min_probability",
                 context);
       } else {
         context.world.set_face_id(r.timestamp_s, r.identity->label);
         context.sources.set(identity_.entry, {r.sensor},
-                            "probability " + probability_text(r.identity->probability));
+                            "probability " + two_decimals(r.identity->probability));
       }
     }
     if (r.expression) {
@@ -179,7 +173,7 @@ class FaceRecognitionModule final : public Module {
       } else {
         context.world.set_expression_id(r.timestamp_s, r.expression->label);
         context.sources.set(expression_.entry, {r.sensor},
-                            "probability " + probability_text(r.expression->probability));
+                            "probability " + two_decimals(r.expression->probability));
       }
     }
   }

@@ -40,17 +40,9 @@ class SpeechModule final : public Module {
       if (!load(cutter_.rate_hz(), context)) return;
       if (!heard_any_)
         context.sources.set("speech", {cutter_.sensor()}, "listening: no phrase of the dictionary heard yet");
-      const auto level = context.thresholds.find("speech_level");
-      const double gate = level != context.thresholds.end() ? level->second : 0.01;
-      for (const Frame* block : blocks) cutter_.add(block->audio, gate);
+      cutter_.add_all(blocks, context.thresholds);
     }
-    audio::KeywordRecognizer* recognizer = recognizer_ ? &*recognizer_ : nullptr;
-    const double rate_hz = cutter_.rate_hz();
-    if (recognizer) {
-      worker_.start_next(cutter_.closed(), [recognizer, rate_hz](const std::vector<float>& samples) {
-        return recognizer->recognize(samples.data(), samples.size(), rate_hz);
-      });
-    }
+    worker_.recognise_next(cutter_, recognizer_ ? &*recognizer_ : nullptr);
   }
 
  private:
@@ -75,13 +67,7 @@ class SpeechModule final : public Module {
   }
 
   void collect_finished(ModuleContext& context) {
-    std::optional<std::vector<audio::KeywordHit>> hits;
-    try {
-      hits = worker_.take_finished();
-    } catch (const std::exception& e) {
-      context.sources.set("speech", {cutter_.sensor()}, std::string("recognition failed: ") + e.what());
-      return;
-    }
+    const auto hits = worker_.take_finished(context.sources, "speech", cutter_.sensor());
     if (!hits) return;
     for (const auto& hit : *hits) {
       world::Speech speech;

@@ -7,22 +7,16 @@
 // probability. With the threshold voice_min_probability (default 0) an utterance whose best
 // speaker is less probable is published as an unknown voice.
 #include <cmath>
-#include <cstdio>
 #include <deque>
 #include <optional>
 
+#include "decimal_text.hpp"
 #include "rigsense/audio/speaker_recognizer.hpp"
 #include "rigsense/rig/module.hpp"
 #include "utterance_cutter.hpp"
 
 namespace rigsense::rig {
 namespace {
-
-std::string two_decimals(double v) {
-  char text[16];
-  std::snprintf(text, sizeof text, "%.2f", v);
-  return text;
-}
 
 class VoiceModule final : public Module {
  public:
@@ -38,17 +32,9 @@ class VoiceModule final : public Module {
     if (!blocks.empty()) {
       if (!load(cutter_.rate_hz(), context)) return;
       if (!heard_any_) context.sources.set("voice_id", {cutter_.sensor()}, "listening: no voice heard yet");
-      const auto level = context.thresholds.find("speech_level");
-      const double gate = level != context.thresholds.end() ? level->second : 0.01;
-      for (const Frame* block : blocks) cutter_.add(block->audio, gate);
+      cutter_.add_all(blocks, context.thresholds);
     }
-    if (recognizer_) {
-      const audio::SpeakerRecognizer* recognizer = &*recognizer_;
-      const double rate_hz = cutter_.rate_hz();
-      worker_.start_next(cutter_.closed(), [recognizer, rate_hz](const std::vector<float>& samples) {
-        return recognizer->recognize(samples.data(), samples.size(), rate_hz);
-      });
-    }
+    worker_.recognise_next(cutter_, recognizer_ ? &*recognizer_ : nullptr);
   }
 
  private:
@@ -71,13 +57,7 @@ class VoiceModule final : public Module {
   }
 
   void collect_finished(ModuleContext& context) {
-    std::optional<audio::SpeakerRecognition> r;
-    try {
-      r = worker_.take_finished();
-    } catch (const std::exception& e) {
-      context.sources.set("voice_id", {cutter_.sensor()}, std::string("recognition failed: ") + e.what());
-      return;
-    }
+    const auto r = worker_.take_finished(context.sources, "voice_id", cutter_.sensor());
     if (r && r->success) heard_.push_back(*r);  // too few voiced frames (a click, a cough): no voice
   }
 

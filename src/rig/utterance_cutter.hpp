@@ -7,11 +7,13 @@
 #include <cmath>
 #include <deque>
 #include <future>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "rigsense/rig/primitive_evaluation.hpp"
 #include "rigsense/rig/stream_matcher.hpp"
 
 namespace rigsense::rig {
@@ -42,6 +44,13 @@ class UtteranceCutter {
       if (frame.sensor_id == sensor_) out.push_back(&frame);
     }
     return out;
+  }
+
+  /// Adds the blocks front_audio() gave, gated by the threshold "speech_level" (default 0.01 RMS).
+  void add_all(const std::vector<const Frame*>& blocks, const std::map<std::string, double>& thresholds) {
+    const auto level = thresholds.find("speech_level");
+    const double gate = level != thresholds.end() ? level->second : 0.01;
+    for (const Frame* block : blocks) add(block->audio, gate);
   }
 
   /// Mixes a (samples x channels) block to mono and grows or closes the current utterance.
@@ -112,6 +121,29 @@ class UtteranceWorker {
     auto samples = std::make_shared<std::vector<float>>(std::move(closed.front()));
     closed.pop_front();
     in_flight_ = std::async(std::launch::async, [work, samples] { return work(*samples); });
+  }
+
+  /// Recognises the oldest closed utterance of `cutter` with recognizer->recognize(samples,
+  /// count, rate_hz) when nothing is running (and a recogniser is loaded).
+  template <typename Recognizer>
+  void recognise_next(UtteranceCutter& cutter, Recognizer* recognizer) {
+    if (!recognizer) return;
+    const double rate_hz = cutter.rate_hz();
+    start_next(cutter.closed(), [recognizer, rate_hz](const std::vector<float>& samples) {
+      return recognizer->recognize(samples.data(), samples.size(), rate_hz);
+    });
+  }
+
+  /// The finished result, if one is ready; when the work threw, none, and `entry` of `sources`
+  /// says "recognition failed: ..." (the next utterances are still recognised).
+  std::optional<Result> take_finished(EntrySources& sources, const std::string& entry,
+                                      const std::string& sensor) {
+    try {
+      return take_finished();
+    } catch (const std::exception& e) {
+      sources.set(entry, {sensor}, std::string("recognition failed: ") + e.what());
+      return std::nullopt;
+    }
   }
 
   /// The finished result, if one is ready (rethrows what the work threw).

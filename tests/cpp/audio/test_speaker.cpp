@@ -1,5 +1,5 @@
-// MFCCs (exact properties of the definition) and speaker identification on synthetic voices: a
-// glottal pulse train at the speaker's pitch through the speaker's formant resonators.
+// MFCCs (exact properties of the definition) and speaker identification on synthetic voices
+// (tests/support/synthetic_voice.hpp: pulses at the speaker's pitch through its formants).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,43 +8,17 @@
 
 #include "rigsense/audio/mfcc.hpp"
 #include "rigsense/audio/speaker_recognizer.hpp"
+#include "synthetic_voice.hpp"
 
 namespace rigsense::audio {
 namespace {
 
 constexpr double kRate = 16000;
 
-struct Voice {
-  double pitch_hz;
-  std::vector<double> formants_hz;
-};
+using Voice = rigsense::testing::SyntheticVoice;
 
-/// `seconds` of a vowel-like sound: pulses at the pitch (+-3 % vibrato) through two-pole
-/// resonators (bandwidth 100 Hz) at the formants, with a little white noise; peak about 0.3.
 std::vector<float> speak(const Voice& voice, double seconds, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> noise(0, 1e-3);
-  std::uniform_real_distribution<double> jitter(-0.03, 0.03);
-  const std::size_t n = std::size_t(seconds * kRate);
-  std::vector<double> x(n, 0.0);
-  double next = 0;
-  while (next < double(n)) {
-    x[std::size_t(next)] = 1.0;
-    next += kRate / (voice.pitch_hz * (1 + jitter(rng)));
-  }
-  for (double f : voice.formants_hz) {
-    const double r = std::exp(-M_PI * 100 / kRate), c = 2 * r * std::cos(2 * M_PI * f / kRate);
-    double y1 = 0, y2 = 0;
-    for (double& v : x) {
-      const double y = v + c * y1 - r * r * y2;
-      y2 = y1, y1 = y, v = y;
-    }
-  }
-  double peak = 0;
-  for (double v : x) peak = std::max(peak, std::abs(v));
-  std::vector<float> out(n);
-  for (std::size_t i = 0; i < n; ++i) out[i] = float(0.3 * x[i] / peak + noise(rng));
-  return out;
+  return rigsense::testing::synthetic_speech(voice, seconds, seed, kRate);
 }
 
 const Voice kLow{110, {700, 1100, 2500}};
