@@ -18,12 +18,12 @@
 // An open set (the child, a therapist, a visitor): with the threshold face_id_min_probability
 // (default 0, settable over the control socket) a face whose identity probability is lower is
 // published as not identified, with the best label and its probability in the note.
-#include <algorithm>
 #include <cmath>
-#include <future>
 #include <optional>
 
+#include "background_task.hpp"
 #include "decimal_text.hpp"
+#include "module_face_frames.hpp"
 #include "rigsense/face/face_recognizer.hpp"
 #include "rigsense/rig/module.hpp"
 
@@ -44,15 +44,14 @@ cv::Rect face_region(const std::vector<Eigen::Vector2d>& points_px, const cv::Si
   return region & cv::Rect(cv::Point(0, 0), image_px);
 }
 
-/// One task (identity or expression): its model, its world entry and the last answer.
+/// One task (identity or expression): its world entry and its model.
 struct Recognition {
   const char* entry;  // "face_id" or "expression_id"
-  std::string model_path;
   std::optional<face::FaceRecognizer> recognizer;
   std::string load_error;
 
   /// Loads the model on first use; false (and the entry invalid, saying why) if it cannot.
-  bool ready(ModuleContext& context) {
+  bool ready(const std::string& model_path, ModuleContext& context) {
     if (model_path.empty())
       return false;  // this task is not configured: its primitive says "no module writes"
     if (!recognizer && load_error.empty()) {
@@ -81,14 +80,9 @@ class FaceRecognitionModule final : public Module {
  public:
   std::string name() const override { return "face_recognition"; }
 
-  ~FaceRecognitionModule() override {
-    if (in_flight_.valid()) in_flight_.wait();  // the worker uses the recognisers
-  }
-
   void process(const FrameSet& set, bool, ModuleContext& context) override {
-    identity_.model_path = context.identity_model;
-    expression_.model_path = context.expression_model;
-    const bool identity = identity_.ready(context), expression = expression_.ready(context);
+    const bool identity = identity_.ready(context.identity_model, context);
+    const bool expression = expression_.ready(context.expression_model, context);
     if (!identity && !expression) return;
     collect_finished(context);
     const auto snapshot = context.world.snapshot();
@@ -103,16 +97,14 @@ class FaceRecognitionModule final : public Module {
     const auto& sensor = context.rig.sensors.at(std::size_t(landmarks.value.camera));
     const bool due = !last_started_s_ || set.timestamp_s - *last_started_s_ >= kRecogniseEveryS ||
                      landmarks.value.camera != last_camera_;
-    if (!due || in_flight_.valid()) return;
-    const Frame* frame = nullptr;
-    for (const auto& [key, f] : set.frames) {
-      if (f.sensor_id == sensor.id && f.stream == StreamKind::colour && !f.corrupt && !f.image.empty())
-        frame = &f;
-    }
-    if (!frame) {
+    if (!due || task_.busy()) return;
+    const auto images = camera_images(set, context.rig);
+    const auto image = images.find(sensor.id);
+    if (image == images.end()) {
       invalidate(set.timestamp_s, "no usable frame from " + sensor.id, context);
       return;
     }
+    const Frame* frame = image->second;
     const cv::Rect region = face_region(landmarks.value.points_px, frame->image.size());
     if (region.width < 16 || region.height < 16) {
       invalidate(set.timestamp_s, "the face on " + sensor.id + " is too small to recognise", context);
@@ -128,7 +120,7 @@ class FaceRecognitionModule final : public Module {
              bool expression) {
     const face::FaceRecognizer* identity_model = identity ? &*identity_.recognizer : nullptr;
     const face::FaceRecognizer* expression_model = expression ? &*expression_.recognizer : nullptr;
-    in_flight_ = std::async(std::launch::async, [=] {
+    task_.start([=] {
       Recognised r;
       r.timestamp_s = timestamp_s;
       r.sensor = sensor;
@@ -139,21 +131,15 @@ class FaceRecognitionModule final : public Module {
   }
 
   void collect_finished(ModuleContext& context) {
-    if (!in_flight_.valid() || in_flight_.wait_for(std::chrono::seconds(0)) != std::future_status::ready)
-      return;
-    Recognised r;
-    try {
-      r = in_flight_.get();
-    } catch (const std::exception& e) {
-      for (const Recognition* task : {&identity_, &expression_}) {
-        if (task->usable())
-          context.sources.set(task->entry, {}, std::string("recognition failed: ") + e.what());
-      }
-      return;
+    std::vector<std::string> entries;
+    for (const Recognition* task : {&identity_, &expression_}) {
+      if (task->usable()) entries.push_back(task->entry);
     }
+    const std::optional<Recognised> found = task_.take_finished(context.sources, entries, {});
+    if (!found) return;
+    const Recognised& r = *found;
     if (r.identity) {
-      const auto threshold = context.thresholds.find("face_id_min_probability");
-      const double min_p = threshold != context.thresholds.end() ? threshold->second : 0.0;
+      const double min_p = context.threshold("face_id_min_probability", 0.0);
       if (!r.identity->success) {
         invalid(identity_, r.timestamp_s, "no face found by the recogniser on " + r.sensor, context);
       } else if (!(r.identity->probability >= min_p)) {
@@ -191,11 +177,12 @@ class FaceRecognitionModule final : public Module {
     last_started_s_.reset();  // recognise again as soon as a face is back
   }
 
-  Recognition identity_{"face_id", {}, {}, {}};
-  Recognition expression_{"expression_id", {}, {}, {}};
+  Recognition identity_{"face_id", {}, {}};
+  Recognition expression_{"expression_id", {}, {}};
   std::optional<double> last_started_s_;
   int last_camera_ = -1;
-  std::future<Recognised> in_flight_;
+  // Last: destroyed first, so it waits for the work that uses the recognisers.
+  BackgroundTask<Recognised> task_;
 };
 
 }  // namespace

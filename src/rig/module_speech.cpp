@@ -40,7 +40,7 @@ class SpeechModule final : public Module {
       if (!load(cutter_.rate_hz(), context)) return;
       if (!heard_any_)
         context.sources.set("speech", {cutter_.sensor()}, "listening: no phrase of the dictionary heard yet");
-      cutter_.add_all(blocks, context.thresholds);
+      cutter_.add_all(blocks, context.threshold("speech_level", 0.01));
     }
     worker_.recognise_next(cutter_, recognizer_ ? &*recognizer_ : nullptr);
   }
@@ -67,7 +67,7 @@ class SpeechModule final : public Module {
   }
 
   void collect_finished(ModuleContext& context) {
-    const auto hits = worker_.take_finished(context.sources, "speech", cutter_.sensor());
+    const auto hits = worker_.take_finished(context.sources, {"speech"}, {cutter_.sensor()});
     if (!hits) return;
     for (const auto& hit : *hits) {
       world::Speech speech;

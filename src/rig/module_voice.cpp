@@ -32,7 +32,7 @@ class VoiceModule final : public Module {
     if (!blocks.empty()) {
       if (!load(cutter_.rate_hz(), context)) return;
       if (!heard_any_) context.sources.set("voice_id", {cutter_.sensor()}, "listening: no voice heard yet");
-      cutter_.add_all(blocks, context.thresholds);
+      cutter_.add_all(blocks, context.threshold("speech_level", 0.01));
     }
     worker_.recognise_next(cutter_, recognizer_ ? &*recognizer_ : nullptr);
   }
@@ -57,15 +57,13 @@ class VoiceModule final : public Module {
   }
 
   void collect_finished(ModuleContext& context) {
-    const auto r = worker_.take_finished(context.sources, "voice_id", cutter_.sensor());
+    const auto r = worker_.take_finished(context.sources, {"voice_id"}, {cutter_.sensor()});
     if (r && r->success) heard_.push_back(*r);  // too few voiced frames (a click, a cough): no voice
   }
 
   void publish(double timestamp_s, const audio::SpeakerRecognition& r, ModuleContext& context) {
     heard_any_ = true;
-    const auto threshold = context.thresholds.find("voice_min_probability");
-    const double min_p = threshold != context.thresholds.end() ? threshold->second : 0.0;
-    if (!(r.probability >= min_p)) {
+    if (!(r.probability >= context.threshold("voice_min_probability", 0.0))) {
       context.world.invalidate("voice_id", timestamp_s);
       context.sources.set("voice_id", {},
                           "unknown voice: best " + std::to_string(r.label) + " with probability " +

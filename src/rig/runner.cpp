@@ -349,9 +349,8 @@ struct Runner::Impl {
     arguments.options.up_in_world = config.world_up;
     std::lock_guard<std::mutex> lock(thresholds_mutex);
     // sound_level: linear RMS re full scale (the seed's /threshold:i), 0.01 unless set.
-    const auto level = thresholds.find("sound_level");
     arguments.sound_threshold_db =
-        20 * std::log10(std::max(level != thresholds.end() ? level->second : 0.01, 1e-12));
+        20 * std::log10(std::max(threshold_or(thresholds, "sound_level", 0.01), 1e-12));
     return arguments;
   }
 

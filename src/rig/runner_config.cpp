@@ -97,24 +97,28 @@ void RunnerConfig::check() const {
   require(!robot_head_in_world || robot_head_in_world->allFinite(), "robot_head", "must be finite");
   require(pupil_distance_m >= 0.03 && pupil_distance_m <= 0.09, "pupil_distance_m",
           "must be in [0.03, 0.09] m, got ", pupil_distance_m);
-  if (std::find(modules.begin(), modules.end(), "speech") != modules.end()) {
+  // The model-based modules: their files must be named and readable.
+  const auto listed = [&](const char* name) {
+    return std::find(modules.begin(), modules.end(), name) != modules.end();
+  };
+  const auto readable = [](const char* field, const std::string& path) {
+    require(path.empty() || std::ifstream(path).good(), field, "cannot read '", path, "'");
+  };
+  if (listed("speech")) {
     require(!speech_dictionary.empty(), "speech_dictionary",
             "the \"speech\" module needs a keyword dictionary file (one \"[ID:] phrase\" per line)");
-    require(std::ifstream(speech_dictionary).good(), "speech_dictionary", "cannot read '", speech_dictionary,
-            "'");
+    readable("speech_dictionary", speech_dictionary);
   }
-  if (std::find(modules.begin(), modules.end(), "voice") != modules.end()) {
+  if (listed("voice")) {
     require(!voice_model.empty(), "voice_model",
             "the \"voice\" module needs a speaker model (rigsense.audio.SpeakerRecognizer.save)");
-    require(std::ifstream(voice_model).good(), "voice_model", "cannot read '", voice_model, "'");
+    readable("voice_model", voice_model);
   }
-  if (std::find(modules.begin(), modules.end(), "face_recognition") != modules.end()) {
+  if (listed("face_recognition")) {
     require(!identity_model.empty() || !expression_model.empty(), "identity_model",
             "the \"face_recognition\" module needs identity_model or expression_model (or both)");
-    for (const auto& [field, path] :
-         {std::pair{"identity_model", &identity_model}, std::pair{"expression_model", &expression_model}}) {
-      require(path->empty() || std::ifstream(*path).good(), field, "cannot read '", *path, "'");
-    }
+    readable("identity_model", identity_model);
+    readable("expression_model", expression_model);
   }
   // gaze and face_recognition read the landmarks (and head pose) camera_selection writes in the
   // same frame set.

@@ -3,17 +3,13 @@
 // reaches a frame set), mixed to mono, cut into utterances by energy. A 20 ms frame whose RMS is
 // at or above the gate starts one, with the 0.3 s before it (word onsets are soft); 0.5 s of quiet
 // ends it, and so does 8 s in all (noise that never stops).
-#include <chrono>
 #include <cmath>
 #include <deque>
-#include <future>
-#include <map>
 #include <memory>
-#include <optional>
 #include <string>
 #include <vector>
 
-#include "rigsense/rig/primitive_evaluation.hpp"
+#include "background_task.hpp"
 #include "rigsense/rig/stream_matcher.hpp"
 
 namespace rigsense::rig {
@@ -46,11 +42,9 @@ class UtteranceCutter {
     return out;
   }
 
-  /// Adds the blocks front_audio() gave, gated by the threshold "speech_level" (default 0.01 RMS).
-  void add_all(const std::vector<const Frame*>& blocks, const std::map<std::string, double>& thresholds) {
-    const auto level = thresholds.find("speech_level");
-    const double gate = level != thresholds.end() ? level->second : 0.01;
-    for (const Frame* block : blocks) add(block->audio, gate);
+  /// Adds the blocks front_audio() gave (the modules gate with the threshold speech_level).
+  void add_all(const std::vector<const Frame*>& blocks, double gate_rms) {
+    for (const Frame* block : blocks) add(block->audio, gate_rms);
   }
 
   /// Mixes a (samples x channels) block to mono and grows or closes the current utterance.
@@ -104,57 +98,22 @@ class UtteranceCutter {
   std::deque<std::vector<float>> closed_;
 };
 
-/// Recognition of closed utterances off the frame thread, one at a time in order: recognisers
-/// take a few tenths of a second per utterance, far more than a frame period.
+/// Recognition of closed utterances off the frame thread, one at a time and in order.
 template <typename Result>
-class UtteranceWorker {
+class UtteranceWorker : public BackgroundTask<Result> {
  public:
-  ~UtteranceWorker() { wait(); }
-  void wait() {
-    if (in_flight_.valid()) in_flight_.wait();  // the work uses the module's recogniser
-  }
-
-  /// Starts `work(samples)` on the oldest of `closed` when nothing is running.
-  template <typename Work>
-  void start_next(std::deque<std::vector<float>>& closed, Work work) {
-    if (in_flight_.valid() || closed.empty()) return;
-    auto samples = std::make_shared<std::vector<float>>(std::move(closed.front()));
-    closed.pop_front();
-    in_flight_ = std::async(std::launch::async, [work, samples] { return work(*samples); });
-  }
-
   /// Recognises the oldest closed utterance of `cutter` with recognizer->recognize(samples,
   /// count, rate_hz) when nothing is running (and a recogniser is loaded).
   template <typename Recognizer>
   void recognise_next(UtteranceCutter& cutter, Recognizer* recognizer) {
-    if (!recognizer) return;
+    if (!recognizer || this->busy() || cutter.closed().empty()) return;
+    auto samples = std::make_shared<std::vector<float>>(std::move(cutter.closed().front()));
+    cutter.closed().pop_front();
     const double rate_hz = cutter.rate_hz();
-    start_next(cutter.closed(), [recognizer, rate_hz](const std::vector<float>& samples) {
-      return recognizer->recognize(samples.data(), samples.size(), rate_hz);
+    this->start([recognizer, samples, rate_hz] {
+      return recognizer->recognize(samples->data(), samples->size(), rate_hz);
     });
   }
-
-  /// The finished result, if one is ready; when the work threw, none, and `entry` of `sources`
-  /// says "recognition failed: ..." (the next utterances are still recognised).
-  std::optional<Result> take_finished(EntrySources& sources, const std::string& entry,
-                                      const std::string& sensor) {
-    try {
-      return take_finished();
-    } catch (const std::exception& e) {
-      sources.set(entry, {sensor}, std::string("recognition failed: ") + e.what());
-      return std::nullopt;
-    }
-  }
-
-  /// The finished result, if one is ready (rethrows what the work threw).
-  std::optional<Result> take_finished() {
-    if (!in_flight_.valid() || in_flight_.wait_for(std::chrono::seconds(0)) != std::future_status::ready)
-      return std::nullopt;
-    return in_flight_.get();
-  }
-
- private:
-  std::future<Result> in_flight_;
 };
 
 }  // namespace rigsense::rig

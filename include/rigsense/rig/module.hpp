@@ -17,6 +17,13 @@
 
 namespace rigsense::rig {
 
+/// The named threshold (settable over the control socket), or `fallback` when none is set.
+inline double threshold_or(const std::map<std::string, double>& thresholds, const std::string& name,
+                           double fallback) {
+  const auto it = thresholds.find(name);
+  return it != thresholds.end() ? it->second : fallback;
+}
+
 struct ModuleContext {
   const geometry::Rig& rig;
   world::WorldState& world;
@@ -30,6 +37,10 @@ struct ModuleContext {
   std::string identity_model;     ///< face_recognition: a saved face::FaceRecognizer for V23 ("" = none)
   std::string expression_model;   ///< face_recognition: a saved face::FaceRecognizer for V24 ("" = none)
   std::string voice_model;        ///< voice: a saved audio::SpeakerRecognizer for V27
+
+  double threshold(const std::string& name, double fallback) const {
+    return threshold_or(thresholds, name, fallback);
+  }
 };
 
 class Module {
