@@ -3,7 +3,6 @@
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
-#include <cstring>
 
 #include <cmath>
 #include <memory>
@@ -126,20 +125,14 @@ void register_speaker(py::module_& m) {
           py::gil_scoped_release release;
           c = mfcc(x.data(), x.size(), options);
         }
-        py::array_t<double> out({py::ssize_t(c.rows), py::ssize_t(options.coefficients)});
-        if (c.rows > 0) std::memcpy(out.mutable_data(), c.ptr<double>(), sizeof(double) * c.total());
-        return out;
+        if (c.empty()) return py::array_t<double>(std::vector<py::ssize_t>{0, py::ssize_t(options.coefficients)});
+        return to_numpy<double>(std::move(c));
       },
       py::arg("samples"), py::arg("options") = MfccOptions{},
       "(frames, coefficients) float64 MFCCs of mono samples at options.sample_rate_hz.");
   m.def(
       "mel_filter_bank",
-      [](const MfccOptions& options) {
-        const cv::Mat bank = mel_filter_bank(options);
-        py::array_t<double> out({py::ssize_t(bank.rows), py::ssize_t(bank.cols)});
-        std::memcpy(out.mutable_data(), bank.ptr<double>(), sizeof(double) * bank.total());
-        return out;
-      },
+      [](const MfccOptions& options) { return to_numpy<double>(mel_filter_bank(options)); },
       py::arg("options") = MfccOptions{}, "The (mel_bands, fft_size/2 + 1) triangular filters.");
 
   py::class_<SpeakerRecognition>(m, "SpeakerRecognition",

@@ -51,6 +51,25 @@ void check_audio(const float* samples, std::size_t count, double rate_hz, const 
     require(std::isfinite(samples[i]), what.c_str(), "sample ", i, " is not finite");
 }
 
+/// The options a saved model carries, each with its name in the file: one list for save and load.
+/// (seed and max_iterations only matter when training.) `Options` is const when saving.
+template <typename Options, typename Visit>
+void visit_saved_options(Options& o, Visit visit) {
+  visit("sample_rate_hz", o.mfcc.sample_rate_hz);
+  visit("frame_s", o.mfcc.frame_s);
+  visit("hop_s", o.mfcc.hop_s);
+  visit("fft_size", o.mfcc.fft_size);
+  visit("mel_bands", o.mfcc.mel_bands);
+  visit("coefficients", o.mfcc.coefficients);
+  visit("low_hz", o.mfcc.low_hz);
+  visit("high_hz", o.mfcc.high_hz);
+  visit("pre_emphasis", o.mfcc.pre_emphasis);
+  visit("components", o.components);
+  visit("voiced_range_db", o.voiced_range_db);
+  visit("min_voiced_frames", o.min_voiced_frames);
+  visit("min_rms_dbfs", o.min_rms_dbfs);
+}
+
 }  // namespace
 
 void SpeakerRecognizer::train(const std::vector<std::vector<float>>& utterances,
@@ -114,14 +133,9 @@ void SpeakerRecognizer::save(const std::string& path) const {
   require(trained(), "path", "the recogniser is not trained");
   cv::FileStorage fs(path, cv::FileStorage::WRITE);
   if (!fs.isOpened()) throw FileError(path + ": cannot be written");
-  const MfccOptions& m = options_.mfcc;
   fs << "format"
      << "rigsense-speaker-1";
-  fs << "sample_rate_hz" << m.sample_rate_hz << "frame_s" << m.frame_s << "hop_s" << m.hop_s << "fft_size"
-     << m.fft_size << "mel_bands" << m.mel_bands << "coefficients" << m.coefficients << "low_hz" << m.low_hz
-     << "high_hz" << m.high_hz << "pre_emphasis" << m.pre_emphasis;
-  fs << "components" << options_.components << "voiced_range_db" << options_.voiced_range_db
-     << "min_voiced_frames" << options_.min_voiced_frames << "min_rms_dbfs" << options_.min_rms_dbfs;
+  visit_saved_options(options_, [&](const char* name, const auto& value) { fs << name << value; });
   fs << "classes" << classes_;
   for (std::size_t i = 0; i < classes_.size(); ++i) {
     fs << "model_" + std::to_string(i) << "{";
@@ -142,20 +156,7 @@ SpeakerRecognizer SpeakerRecognizer::load(const std::string& path) {
   if (std::string(fs["format"]) != "rigsense-speaker-1")
     throw FileError(path + ": not a rigsense speaker model (format rigsense-speaker-1)");
   SpeakerRecognizerOptions o;
-  MfccOptions& m = o.mfcc;
-  fs["sample_rate_hz"] >> m.sample_rate_hz;
-  fs["frame_s"] >> m.frame_s;
-  fs["hop_s"] >> m.hop_s;
-  fs["fft_size"] >> m.fft_size;
-  fs["mel_bands"] >> m.mel_bands;
-  fs["coefficients"] >> m.coefficients;
-  fs["low_hz"] >> m.low_hz;
-  fs["high_hz"] >> m.high_hz;
-  fs["pre_emphasis"] >> m.pre_emphasis;
-  fs["components"] >> o.components;
-  fs["voiced_range_db"] >> o.voiced_range_db;
-  fs["min_voiced_frames"] >> o.min_voiced_frames;
-  fs["min_rms_dbfs"] >> o.min_rms_dbfs;
+  visit_saved_options(o, [&](const char* name, auto& value) { fs[name] >> value; });
   SpeakerRecognizer r(o);
   fs["classes"] >> r.classes_;
   if (r.classes_.size() < 2) throw FileError(path + ": fewer than two speakers");
