@@ -85,7 +85,7 @@ def estimate_doa(samples, fs: float, mic_positions, **options) -> Tuple[float, f
         Microphone positions in metres, array frame (see the module docstring).
     **options
         Passed to :func:`estimate_doa_full` (frame_length, hop_length, onset_ratio, min_rms_dbfs,
-        noise_floor_percentile, noisy_onset_ratio, noise_limited_snr_db, ...).
+        noise_floor_percentile, noisy_onset_ratio, noise_limited_snr_db, coherence_memory, ...).
 
     Returns
     -------

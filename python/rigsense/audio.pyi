@@ -73,6 +73,7 @@ def estimate_doa_full(
     noise_floor_percentile: float = 20.0,
     noisy_onset_ratio: float = 4.0,
     noise_limited_snr_db: float = 4.0,
+    coherence_memory: float = 0.68,
 ) -> DoaEstimate: ...
 def gcc_phat(
     x_i: ArrayLike,

@@ -125,7 +125,8 @@ void register_speaker(py::module_& m) {
           py::gil_scoped_release release;
           c = mfcc(x.data(), x.size(), options);
         }
-        if (c.empty()) return py::array_t<double>(std::vector<py::ssize_t>{0, py::ssize_t(options.coefficients)});
+        if (c.empty())
+          return py::array_t<double>(std::vector<py::ssize_t>{0, py::ssize_t(options.coefficients)});
         return to_numpy<double>(std::move(c));
       },
       py::arg("samples"), py::arg("options") = MfccOptions{},
@@ -288,28 +289,29 @@ Read a WAV file (PCM int16/int24/int32 or float32) as ``(samples, sample_rate_hz
                ", confidence=" + std::to_string(e.confidence) + ")";
       });
 
-  const auto options_from = [](int frame_length, int hop_length, double min_frequency_hz,
-                               double max_frequency_hz, double onset_ratio, double min_rms_dbfs,
-                               double azimuth_min_deg, double azimuth_max_deg, double speed_of_sound_m_per_s,
-                               double source_distance_m, double noise_floor_percentile,
-                               double noisy_onset_ratio, double noise_limited_snr_db) {
-    DoaOptions o;
-    o.srp.noise_floor_percentile = noise_floor_percentile;
-    o.srp.noisy_onset_ratio = noisy_onset_ratio;
-    o.srp.noise_limited_snr_db = noise_limited_snr_db;
-    o.srp.source_distance_m = source_distance_m;
-    o.srp.frame_length = frame_length;
-    o.srp.hop_length = hop_length;
-    o.srp.min_frequency_hz = min_frequency_hz;
-    o.srp.max_frequency_hz = max_frequency_hz;
-    o.srp.onset_ratio = onset_ratio;
-    o.srp.azimuth_min_deg = azimuth_min_deg;
-    o.srp.azimuth_max_deg = azimuth_max_deg;
-    o.srp.speed_of_sound_m_per_s = speed_of_sound_m_per_s;
-    o.min_rms_dbfs = min_rms_dbfs;
-    o.check("options");
-    return o;
-  };
+  const auto options_from =
+      [](int frame_length, int hop_length, double min_frequency_hz, double max_frequency_hz,
+         double onset_ratio, double min_rms_dbfs, double azimuth_min_deg, double azimuth_max_deg,
+         double speed_of_sound_m_per_s, double source_distance_m, double noise_floor_percentile,
+         double noisy_onset_ratio, double noise_limited_snr_db, double coherence_memory) {
+        DoaOptions o;
+        o.srp.coherence_memory = coherence_memory;
+        o.srp.noise_floor_percentile = noise_floor_percentile;
+        o.srp.noisy_onset_ratio = noisy_onset_ratio;
+        o.srp.noise_limited_snr_db = noise_limited_snr_db;
+        o.srp.source_distance_m = source_distance_m;
+        o.srp.frame_length = frame_length;
+        o.srp.hop_length = hop_length;
+        o.srp.min_frequency_hz = min_frequency_hz;
+        o.srp.max_frequency_hz = max_frequency_hz;
+        o.srp.onset_ratio = onset_ratio;
+        o.srp.azimuth_min_deg = azimuth_min_deg;
+        o.srp.azimuth_max_deg = azimuth_max_deg;
+        o.srp.speed_of_sound_m_per_s = speed_of_sound_m_per_s;
+        o.min_rms_dbfs = min_rms_dbfs;
+        o.check("options");
+        return o;
+      };
 
   m.def(
       "estimate_doa_full",
@@ -317,14 +319,14 @@ Read a WAV file (PCM int16/int24/int32 or float32) as ``(samples, sample_rate_hz
                      int hop_length, double min_frequency_hz, double max_frequency_hz, double onset_ratio,
                      double min_rms_dbfs, double azimuth_min_deg, double azimuth_max_deg,
                      double speed_of_sound_m_per_s, double source_distance_m, double noise_floor_percentile,
-                     double noisy_onset_ratio, double noise_limited_snr_db) {
+                     double noisy_onset_ratio, double noise_limited_snr_db, double coherence_memory) {
         const Samples s = samples_from(samples, "samples");
         require(std::isfinite(fs) && fs > 0, "fs", "must be a positive sample rate, got ", fs);
         MicArray array = array_from_positions(mic_positions, fs, "mic_positions");
-        const DoaOptions o =
-            options_from(frame_length, hop_length, min_frequency_hz, max_frequency_hz, onset_ratio,
-                         min_rms_dbfs, azimuth_min_deg, azimuth_max_deg, speed_of_sound_m_per_s,
-                         source_distance_m, noise_floor_percentile, noisy_onset_ratio, noise_limited_snr_db);
+        const DoaOptions o = options_from(frame_length, hop_length, min_frequency_hz, max_frequency_hz,
+                                          onset_ratio, min_rms_dbfs, azimuth_min_deg, azimuth_max_deg,
+                                          speed_of_sound_m_per_s, source_distance_m, noise_floor_percentile,
+                                          noisy_onset_ratio, noise_limited_snr_db, coherence_memory);
         py::gil_scoped_release release;
         return estimate_doa(cached_srp(array, o.srp), s.data(), size_t(s.shape(0)), int(s.shape(1)), fs, o);
       },
@@ -334,9 +336,10 @@ Read a WAV file (PCM int16/int24/int32 or float32) as ``(samples, sample_rate_hz
       py::arg("azimuth_max_deg") = 90.0, py::arg("speed_of_sound_m_per_s") = 343.0,
       py::arg("source_distance_m") = 0.0, py::arg("noise_floor_percentile") = 20.0,
       py::arg("noisy_onset_ratio") = 4.0, py::arg("noise_limited_snr_db") = 4.0,
+      py::arg("coherence_memory") = 0.68,
       "SRP-PHAT with direct-path and noise-aware weighting on one block; returns a DoaEstimate "
       "(see rigsense.audio.estimate_doa; noise_floor_percentile=0 turns the noise-aware "
-      "weighting off).");
+      "weighting off, coherence_memory=0 its coherent-to-diffuse ratio weighting).");
 
   py::class_<StreamingDoa>(m, "StreamingDoa", R"doc(
 Live direction of arrival: push (N, C) buffers of any length, get a list of DoaEstimate, one per
@@ -347,7 +350,7 @@ with time constant ``history_s`` (0: each estimate stands alone).)doc")
                                    double noise_floor_percentile) {
              const DoaOptions o =
                  options_from(frame_length, hop_length, 200.0, 7000.0, onset_ratio, min_rms_dbfs, -90.0, 90.0,
-                              343.0, 0.0, noise_floor_percentile, 4.0, 4.0);
+                              343.0, 0.0, noise_floor_percentile, 4.0, 4.0, 0.68);
              return StreamingDoa(array, o, frames_per_estimate, history_s);
            }),
            py::arg("array"), py::arg("frames_per_estimate") = 1, py::arg("frame_length") = 512,

@@ -30,6 +30,13 @@
 //   onset   = S(t, f) > `noisy_onset_ratio` max(A(t - 1, f), N(f)),  A <- m A + (1 - m) S
 //   w(t, f) = onset(t, f) max(0, 1 - N(f) / power(t, f))      (spectral-subtraction gain)
 // and w = max(0, 1 - N / power) on all bins when fewer than `min_onset_bins` onsets remain.
+// Coherence weighting of those blocks (`coherence_memory` > 0): pair (i, j) weighs its bin by
+//   w_ij(t, f) = w(t, f) CDR_ij / (1 + CDR_ij),  CDR from G_x = S_ij / sqrt(S_ii S_jj),
+//   S_ij <- m S_ij + (1 - m) X_i X_j*,  diffuse model sin(k d_ij) / (k d_ij)
+// (the coherent-to-diffuse ratio of Schwarz & Kellermann 2015, IEEE/ACM TASLP 23(6), their
+// DOA-independent estimator): noise and late reverberation are incoherent between microphones,
+// the direct sound is not. Only on the onset bins: a block that falls back to the gain on all
+// bins keeps it alone (the estimator on every bin would cost more than the rest of the block).
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
@@ -66,6 +73,12 @@ struct SrpPhatOptions {
   /// A block whose median bin is less than this (dB) above its noise floor is noise-limited and
   /// gets the noise-aware weighting; others keep the plain onset weighting.
   double noise_limited_snr_db = 4.0;
+  /// Coherence weighting in noise-limited blocks: forgetting factor of the recursive cross- and
+  /// auto-spectra from which each pair's coherence, and from it the coherent-to-diffuse ratio
+  /// (Schwarz & Kellermann 2015, DOA-independent estimator), is read per frame and bin; the pair's
+  /// weight is multiplied by CDR / (1 + CDR) on the onset bins. 0: off (the noise-aware weighting
+  /// alone, as before).
+  double coherence_memory = 0.68;
   /// 0: far field (plane waves). > 0: spherical waves from this distance to the array origin,
   /// tau_ij = (|s - p_i| - |s - p_j|) / c with s = distance u(theta). The Kinect array is not
   /// symmetric, so a far-field model of a source at 1.5 m is biased by about +0.3 deg.
@@ -78,7 +91,7 @@ struct SrpPhatOptions {
                       x.speed_of_sound_m_per_s, x.azimuth_min_deg, x.azimuth_max_deg, x.coarse_step_deg,
                       x.refined_peaks, x.onset_ratio, x.onset_memory, x.min_onset_bins,
                       x.noise_floor_percentile, x.noisy_onset_ratio, x.noise_limited_snr_db,
-                      x.source_distance_m);
+                      x.coherence_memory, x.source_distance_m);
     };
     return fields(*this) == fields(o);
   }
@@ -115,6 +128,8 @@ struct SrpPhatOptions {
         argument, "noise_floor_percentile must be in [0, 100), got ", noise_floor_percentile);
     require(std::isfinite(noisy_onset_ratio) && noisy_onset_ratio >= 0, argument,
             "noisy_onset_ratio must be >= 0, got ", noisy_onset_ratio);
+    require(coherence_memory >= 0 && coherence_memory < 1, argument,
+            "coherence_memory must be in [0, 1), got ", coherence_memory);
     require(std::isfinite(noise_limited_snr_db), argument, "noise_limited_snr_db must be finite, got ",
             noise_limited_snr_db);
   }
@@ -153,10 +168,20 @@ class SrpPhat {
       for (int j = i + 1; j < m; ++j) pairs_.push_back({i, j, array_.positions_m[i] - array_.positions_m[j]});
     for (size_t p = 0; p < pairs_.size(); ++p)
       if (pairs_[p].baseline_m.norm() > pairs_[widest_pair_].baseline_m.norm()) widest_pair_ = p;
+    // Coherence of a spherically isotropic diffuse field between the pair's microphones:
+    // sin(k d) / (k d), k = 2 pi f / c (the noise model of the coherent-to-diffuse ratio).
+    diffuse_coherence_.resize(pairs_.size() * size_t(bins_));
+    for (size_t p = 0; p < pairs_.size(); ++p)
+      for (int b = 0; b < bins_; ++b) {
+        const double kd = 2 * M_PI * (first_bin_ + b) * fs / n / options_.speed_of_sound_m_per_s *
+                          pairs_[p].baseline_m.norm();
+        diffuse_coherence_[p * size_t(bins_) + size_t(b)] = kd > 1e-12 ? std::sin(kd) / kd : 1.0;
+      }
     frame_ = cv::Mat(m, n, CV_32F);
     spectra_ = cv::Mat(m, n, CV_32F);
     unit_re_.assign(size_t(m) * bins_, 0.f);
     unit_im_.assign(size_t(m) * bins_, 0.f);
+    magnitude_.assign(size_t(m) * bins_, 0.f);
     onset_mask_.assign(bins_, 0.f);
     power_.assign(bins_, 0.f);
     recent_power_.assign(bins_, 0.f);
@@ -190,6 +215,7 @@ class SrpPhat {
       const float* ccs = spectra_.ptr<float>(c);
       float* re = &unit_re_[size_t(c) * bins_];
       float* im = &unit_im_[size_t(c) * bins_];
+      float* magnitude = &magnitude_[size_t(c) * bins_];
       for (int b = 0; b < bins_; ++b) {
         const int k = first_bin_ + b;
         const float x = ccs[2 * k - 1], y = ccs[2 * k];
@@ -198,6 +224,7 @@ class SrpPhat {
         const float inverse = magnitude2 > 1e-30f ? 1.f / std::sqrt(magnitude2) : 0.f;
         re[b] = x * inverse;
         im[b] = y * inverse;
+        magnitude[b] = magnitude2 * inverse;
       }
     }
     const bool use_onsets = options_.onset_ratio > 0;
@@ -219,7 +246,7 @@ class SrpPhat {
     if (keep && block_frames_ >= kMaxBufferedFrames) {
       block_valid_ = false;  // too long to buffer: the plain onset weighting
       release_block();
-      block_power_ = {}, block_re_ = {}, block_im_ = {};
+      block_power_ = {}, block_re_ = {}, block_im_ = {}, block_magnitude_ = {};
     } else if (keep) {
       // The buffers only grow (by doubling) and are reused from block to block: no allocation
       // or zero-filling per block once they have reached a block's length.
@@ -229,10 +256,14 @@ class SrpPhat {
         block_power_.resize(frames * bins_);
         block_re_.resize(frames * stride);
         block_im_.resize(frames * stride);
+        if (coherence_weighted()) block_magnitude_.resize(frames * stride);
       }
       std::copy(power_.begin(), power_.end(), block_power_.begin() + long(size_t(block_frames_) * bins_));
       std::copy(unit_re_.begin(), unit_re_.end(), block_re_.begin() + long(size_t(block_frames_) * stride));
       std::copy(unit_im_.begin(), unit_im_.end(), block_im_.begin() + long(size_t(block_frames_) * stride));
+      if (coherence_weighted())
+        std::copy(magnitude_.begin(), magnitude_.end(),
+                  block_magnitude_.begin() + long(size_t(block_frames_) * stride));
       ++block_frames_;
     }
     // G_ij = u_i conj(u_j) with u = X / |X| (PHAT), summed over frames: all bins and onset bins.
@@ -438,30 +469,104 @@ class SrpPhat {
     noisy_re_.assign(pairs_.size() * bins, 0.0);
     noisy_im_.assign(pairs_.size() * bins, 0.0);
     // w G_ij summed over frames, G_ij = u_i conj(u_j) from the kept X / |X|, bins with w > 0 only
-    // (the onset mask keeps a few percent of them).
-    const size_t stride = unit_re_.size();
+    // (the onset mask keeps a few percent of them). With the coherence weighting (onset mask only),
+    // each pair's w is multiplied by CDR / (1 + CDR) of its smoothed coherence (coherent_weight()).
+    const bool coherent = coherence_weighted() && use_mask;
+    const size_t stride = unit_re_.size(), channels = size_t(array_.channels());
+    if (coherent) {
+      cross_re_.assign(pairs_.size() * bins, 0.f);
+      cross_im_.assign(pairs_.size() * bins, 0.f);
+      auto_power_.assign(channels * bins, 0.f);
+    }
+    const double memory_c = options_.coherence_memory;
+    double pair_weight = 0;  // sum over pairs of the weights actually used
     active_.resize(bins);
     for (int t = 0; t < frames; ++t) {
       const float* w = &weights_[size_t(t) * bins];
+      const float* ur = &block_re_[size_t(t) * stride];
+      const float* ui = &block_im_[size_t(t) * stride];
+      if (coherent) {  // S <- m S + (1 - m) X_i X_j* (the first frame seeds it), every bin
+        const float* magnitude = &block_magnitude_[size_t(t) * stride];
+        const float keep = t > 0 ? float(memory_c) : 0.f, add = 1 - keep;
+        smooth_auto(channels * bins, keep, add, magnitude, auto_power_.data());
+        for (size_t p = 0; p < pairs_.size(); ++p) {
+          const size_t i = size_t(pairs_[p].i) * bins, j = size_t(pairs_[p].j) * bins;
+          smooth_cross(bins, keep, add, ur + i, ui + i, magnitude + i, ur + j, ui + j, magnitude + j,
+                       &cross_re_[p * bins], &cross_im_[p * bins]);
+        }
+      }
       size_t count = 0;
       for (size_t b = 0; b < bins; ++b)
         if (w[b] > 0) active_[count++] = int(b);
       if (count == 0) continue;
-      const float* ur = &block_re_[size_t(t) * stride];
-      const float* ui = &block_im_[size_t(t) * stride];
       for (size_t p = 0; p < pairs_.size(); ++p) {
         const float *ar = ur + size_t(pairs_[p].i) * bins, *ai = ui + size_t(pairs_[p].i) * bins;
         const float *br = ur + size_t(pairs_[p].j) * bins, *bi = ui + size_t(pairs_[p].j) * bins;
         double* sr = &noisy_re_[p * bins];
         double* si = &noisy_im_[p * bins];
+        if (!coherent) {
+          for (size_t k = 0; k < count; ++k) {
+            const int b = active_[k];
+            sr[b] += double(w[b] * (ar[b] * br[b] + ai[b] * bi[b]));
+            si[b] += double(w[b] * (ai[b] * br[b] - ar[b] * bi[b]));
+          }
+          continue;
+        }
         for (size_t k = 0; k < count; ++k) {
           const int b = active_[k];
-          sr[b] += double(w[b] * (ar[b] * br[b] + ai[b] * bi[b]));
-          si[b] += double(w[b] * (ai[b] * br[b] - ar[b] * bi[b]));
+          const double wb = w[b] * coherent_weight(p, size_t(b));
+          sr[b] += wb * double(ar[b] * br[b] + ai[b] * bi[b]);
+          si[b] += wb * double(ai[b] * br[b] - ar[b] * bi[b]);
+          pair_weight += wb;
         }
       }
     }
+    if (coherent) weight = pair_weight / double(pairs_.size());
     return {weight, use_mask};
+  }
+
+  // S <- keep S + add |X|^2 and S <- keep S + add X_a X_b* (X = m u), as free functions with
+  // restrict-qualified arguments so that the compiler vectorises them.
+  static void smooth_auto(size_t n, float keep, float add, const float* __restrict magnitude,
+                          float* __restrict power) {
+    for (size_t i = 0; i < n; ++i) power[i] = keep * power[i] + add * magnitude[i] * magnitude[i];
+  }
+  static void smooth_cross(size_t n, float keep, float add, const float* __restrict ar,
+                           const float* __restrict ai, const float* __restrict ma, const float* __restrict br,
+                           const float* __restrict bi, const float* __restrict mb, float* __restrict cr,
+                           float* __restrict ci) {
+    for (size_t b = 0; b < n; ++b) {
+      const float scale = add * ma[b] * mb[b];
+      cr[b] = keep * cr[b] + scale * (ar[b] * br[b] + ai[b] * bi[b]);
+      ci[b] = keep * ci[b] + scale * (ai[b] * br[b] - ar[b] * bi[b]);
+    }
+  }
+
+  bool coherence_weighted() const { return options_.coherence_memory > 0; }
+
+  // CDR / (1 + CDR) of pair p at bin b from the smoothed spectra of noise_weighted_sums(): the
+  // coherence Gx = S_ij / sqrt(S_ii S_jj) and the DOA-independent estimator of Schwarz &
+  // Kellermann 2015 (their "proposed 3") with the pair's diffuse coherence Gn, r = Re Gx:
+  //   CDR = (Gn r - |Gx|^2 - sqrt(Gn^2 r^2 - Gn^2 |Gx|^2 + Gn^2 - 2 Gn r + |Gx|^2)) / (|Gx|^2 - 1),
+  // clipped at 0, |Gx| limited to 1 - 1e-10.
+  double coherent_weight(size_t p, size_t b) const {
+    const size_t bins = size_t(bins_);
+    const double power = double(auto_power_[size_t(pairs_[p].i) * bins + b]) *
+                         double(auto_power_[size_t(pairs_[p].j) * bins + b]);
+    if (!(power > 0)) return 0.0;
+    const double inverse = 1 / std::sqrt(power);
+    double re = cross_re_[p * bins + b] * inverse, im = cross_im_[p * bins + b] * inverse;
+    double magnitude2 = re * re + im * im;
+    constexpr double kLimit = 1 - 1e-10;
+    if (magnitude2 > kLimit * kLimit) {
+      const double shrink = kLimit / std::sqrt(magnitude2);
+      re *= shrink, im *= shrink, magnitude2 = kLimit * kLimit;
+    }
+    const double n = diffuse_coherence_[p * bins + b];
+    const double root =
+        std::sqrt(std::max(0.0, n * n * re * re - n * n * magnitude2 + n * n - 2 * n * re + magnitude2));
+    const double cdr = std::max(0.0, (n * re - magnitude2 - root) / (magnitude2 - 1));
+    return cdr / (1 + cdr);
   }
 
   struct Sums {
@@ -644,7 +749,12 @@ class SrpPhat {
   // The block's frames for the noise-aware weighting: power (frames x bins), X / |X| (frames x
   // channels x bins).
   std::vector<float> block_power_, block_re_, block_im_, noise_, column_, weights_, recent_signal_;
+  std::vector<float> magnitude_, block_magnitude_;  ///< |X| per channel and bin (coherence weighting)
   std::vector<double> noisy_re_, noisy_im_, column_snr_;
+  // Coherence weighting: smoothed cross-spectra (pairs x bins), auto-spectra (channels x bins), and
+  // the diffuse-field coherence of each pair (pairs x bins).
+  std::vector<float> cross_re_, cross_im_, auto_power_;
+  std::vector<double> diffuse_coherence_;
   std::vector<int> active_;
   int block_frames_ = 0;
   bool block_valid_ = true;  ///< false after decay() until clear(): frames no longer all count 1

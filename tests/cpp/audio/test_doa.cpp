@@ -217,6 +217,58 @@ TEST(SimulatedRoom, NoiseAwareWeightingAtTenDecibels) {
   EXPECT_LT(rmse, 0.8 * rmse_plain);
 }
 
+TEST(SimulatedRoom, CoherenceWeightingInNoisyRooms) {
+  // The coherent-to-diffuse ratio weighting of noise-limited blocks (SrpPhatOptions::
+  // coherence_memory; docs/audio.md, eq. 6c): each pair's weight times CDR / (1 + CDR) from its
+  // recursively smoothed coherence. The noise and the late tail of this simulator are independent
+  // per microphone, so their bins read a low coherence and lose weight; the direct sound keeps
+  // its. Against the noise-aware weighting alone (coherence_memory = 0, the previous default), on
+  // the project's simulator and the reference's espeak-ng sentence, 9 angles -80..80 deg.
+  const auto wav = rigsense::testing::reference_path("audio_sim/dry_speech16k.wav");
+  if (!wav) GTEST_SKIP() << "reference absent: audio_sim/dry_speech16k.wav";
+  const AudioClip dry = read_wav(wav->string());
+  ASSERT_EQ(dry.channels, 1);
+  double dry_energy = 0;
+  for (float v : dry.samples) dry_energy += double(v) * v;
+  dry_energy /= double(dry.samples.size());
+  const MicArray array = MicArray::kinect_v1();
+  DoaOptions without;
+  without.srp.coherence_memory = 0;
+  SrpPhat srp(array), srp_without(array, without.srp);
+  struct Case {
+    double rt60_s, snr_db, max_rmse_deg;
+  };
+  for (const Case c : {Case{0.3, 0, 5.8}, Case{0.6, 0, 9.6}}) {
+    double sum2 = 0, sum2_without = 0;
+    int blocks = 0;
+    for (double azimuth : {-80.0, -45.0, -20.0, -10.0, 0.0, 10.0, 20.0, 45.0, 80.0}) {
+      RoomOptions room;
+      room.rt60_s = c.rt60_s;
+      room.snr_db = c.snr_db;
+      room.seed = 31;
+      const AudioClip clip = simulate_room(dry.samples, array, azimuth, 1.5, room);
+      for (size_t start = 0; start + 8000 < clip.frames(); start += 8000) {
+        double energy = 0;  // the reference's speech-activity rule, on the dry signal
+        for (size_t i = start; i < start + 8000; ++i) energy += double(dry.samples[i]) * dry.samples[i];
+        if (energy / 8000 < 0.1 * dry_energy) continue;
+        const float* block = clip.samples.data() + start * 4;
+        const DoaEstimate e = estimate_doa(srp, block, 8000, 4, 16000, DoaOptions{});
+        const DoaEstimate w = estimate_doa(srp_without, block, 8000, 4, 16000, without);
+        ASSERT_TRUE(e.success && w.success);
+        sum2 += (e.azimuth_deg - azimuth) * (e.azimuth_deg - azimuth);
+        sum2_without += (w.azimuth_deg - azimuth) * (w.azimuth_deg - azimuth);
+        ++blocks;
+      }
+    }
+    const double rmse = std::sqrt(sum2 / blocks), rmse_without = std::sqrt(sum2_without / blocks);
+    std::printf(
+        "RT60 %.1f s, SNR %.0f dB, %d blocks: RMSE %.3f deg, without the coherence weighting %.3f deg\n",
+        c.rt60_s, c.snr_db, blocks, rmse, rmse_without);
+    EXPECT_LE(rmse, c.max_rmse_deg);
+    EXPECT_LT(rmse, rmse_without);
+  }
+}
+
 TEST(BadInput, ClearErrorsOrNoDirection) {
   const MicArray array = MicArray::kinect_v1();
   const AudioClip clip = simulated(20, 0.0, 30, 2, 0.5);
