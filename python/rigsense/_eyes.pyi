@@ -25,6 +25,8 @@ class ImprovedIdoOptions:
     glint_removal_radius_px: float
     centre_blur_sigma_px: float
     black_level_percentile: float
+    position_prior_weight: float
+    position_prior_sigma_per_region_size: float
     subpixel: bool
     min_contrast: float
     contrast_for_full_confidence: float

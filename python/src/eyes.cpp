@@ -76,6 +76,11 @@ void register_eye_centres(py::module_ m) {
       .def_readwrite("glint_removal_radius_px", &ImprovedIdoOptions::glint_removal_radius_px)
       .def_readwrite("centre_blur_sigma_px", &ImprovedIdoOptions::centre_blur_sigma_px)
       .def_readwrite("black_level_percentile", &ImprovedIdoOptions::black_level_percentile)
+      .def_readwrite("position_prior_weight", &ImprovedIdoOptions::position_prior_weight,
+                     "weight of the Gaussian position prior after eq 3-3 (0: plain eq 3-3)")
+      .def_readwrite("position_prior_sigma_per_region_size",
+                     &ImprovedIdoOptions::position_prior_sigma_per_region_size,
+                     "the prior's sigma as a share of the region's width and height")
       .def_readwrite("subpixel", &ImprovedIdoOptions::subpixel)
       .def_readwrite("min_contrast", &ImprovedIdoOptions::min_contrast)
       .def_readwrite("contrast_for_full_confidence", &ImprovedIdoOptions::contrast_for_full_confidence)

@@ -144,5 +144,6 @@ def test_fgnet_true_pupils_subset():
         hits += max(errors) / iod <= 0.05
         midpoint_hits += max(midpoint_errors) / iod <= 0.05
     assert len(rows) >= 30
-    assert hits / len(rows) >= 0.75, f"{hits} of {len(rows)}"
+    # measured 36 of 39 (92.3 %); without the position prior (min_contrast 0.02) 33 of 39
+    assert hits / len(rows) >= 0.88, f"{hits} of {len(rows)}"
     assert hits > midpoint_hits

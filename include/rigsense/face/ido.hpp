@@ -8,6 +8,9 @@
 // makes the peak independent of the illumination's gain; no smoothing over r is used.
 // Convolution runs directly (each ring is a few sparse taps: shift-and-add over the region) or
 // by FFT with the kernel spectra cached per DFT size; `automatic` picks the cheaper one.
+// One optional stage follows eq 3-3 (on by default, `position_prior_weight`): a Gaussian prior
+// on the centre's position in the region weighs the ratio, so between near-equal peaks of D the
+// one nearer the pupils' measured place wins (MAP instead of maximum likelihood).
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -46,8 +49,21 @@ struct ImprovedIdoOptions {
   /// Subtracts this percentile of the region's grey levels first (0: none), so the ratio of eq 3-3
   /// measures contrast above the eye's darkest level rather than above black.
   double black_level_percentile = 0;
-  bool subpixel = true;                        ///< parabola refinement of the peak in x, y and r
-  double min_contrast = 0.02;                  ///< below this peak contrast: success = false
+  /// An extra stage after eq 3-3 (0: none, the plain argmax of D_r): the centre maximises
+  /// log D_r(x, y) + position_prior_weight * log p(x, y), p a Gaussian on the position in the
+  /// region (centred, sigma = position_prior_sigma_per_region_size of its width and height). The
+  /// region from corners is placed on the pupils' measured median and sigma is their measured
+  /// spread (FG-NET subjects 001-033: 0.065 L along, 0.040 L across the corner line, i.e. 0.09 of
+  /// the 0.7 L x 0.45 L region); the weight is the one free number (tuned on 001-033, docs). It
+  /// decides between near-equal peaks of D (a lid fold or eye corner at the region's edge against
+  /// the iris nearer the middle); the sub-pixel step refines the same product.
+  double position_prior_weight = 0.01;
+  double position_prior_sigma_per_region_size = 0.09;
+  bool subpixel = true;  ///< parabola refinement of the peak in x, y and r
+  /// Below this peak contrast: success = false (the region's centre). 0.005, not more: with the
+  /// position prior the peaks of contrast 0.005-0.02 (blurred, grey scans) are mostly right and
+  /// beat the region's centre (tuning subjects, e <= 0.05: 95.5 % at 0.005, 94.3 % at 0.02).
+  double min_contrast = 0.005;
   double contrast_for_full_confidence = 0.15;  ///< adjacent rings 1 px apart see part of a blurred edge
   ConvolutionMode convolution = ConvolutionMode::automatic;
 
@@ -70,6 +86,11 @@ struct ImprovedIdoOptions {
             "must be positive, got ", denominator_offset);
     require(std::isfinite(pre_blur_sigma_px) && pre_blur_sigma_px >= 0, "pre_blur_sigma_px",
             "must be >= 0, got ", pre_blur_sigma_px);
+    require(std::isfinite(position_prior_weight) && position_prior_weight >= 0, "position_prior_weight",
+            "must be >= 0, got ", position_prior_weight);
+    require(std::isfinite(position_prior_sigma_per_region_size) && position_prior_sigma_per_region_size > 0,
+            "position_prior_sigma_per_region_size", "must be positive, got ",
+            position_prior_sigma_per_region_size);
     require(std::isfinite(min_contrast) && min_contrast >= 0 && min_contrast < 1, "min_contrast",
             "must be in [0, 1), got ", min_contrast);
     require(std::isfinite(contrast_for_full_confidence) && contrast_for_full_confidence > 0,
@@ -232,15 +253,18 @@ class ImprovedIdo {
     return spectra_.emplace(key, transformed).first->second;
   }
 
-  /// argmax of D_r = I'_{r+1} / (ring_r + w_c I) over the region and r_min..r_max, refined.
+  /// argmax of D_r = I'_{r+1} / (ring_r + w_c I) times the position prior over the region and
+  /// r_min..r_max, refined by parabolas through the same score.
   EyeCentreResult search(const std::vector<cv::Mat>& ring_means, const cv::Mat& centre,
                          const cv::Rect& region, int r_min, int r_max) const {
     const float w_c = float(options_.centre_weight), offset = float(options_.denominator_offset);
-    auto ratio_at = [&](int r, int x, int y) {
+    // The position prior is separable: D_r(x, y) p(x, y)^lambda = D_r(x, y) prior_x[x] prior_y[y].
+    const std::vector<float> prior_x = position_prior(region.width), prior_y = position_prior(region.height);
+    auto score_at = [&](int r, int x, int y) {
       const float inner = ring_means[r - r_min].at<float>(y, x) + w_c * centre.at<float>(y, x);
-      return ring_means[r + 1 - r_min].at<float>(y, x) / (inner + offset);
+      return ring_means[r + 1 - r_min].at<float>(y, x) / (inner + offset) * prior_x[x] * prior_y[y];
     };
-    float best = -1;
+    float best_score = -1;
     int best_r = r_min, best_x = 0, best_y = 0;
     for (int r = r_min; r <= r_max; ++r) {
       const cv::Mat& inner_ring = ring_means[r - r_min];
@@ -250,14 +274,15 @@ class ImprovedIdo {
         const float* outer = outer_ring.ptr<float>(y);
         const float* middle = centre.ptr<float>(y);
         for (int x = 0; x < region.width; ++x) {
-          const float ratio = outer[x] / (inner[x] + w_c * middle[x] + offset);
-          if (ratio > best) {
-            best = ratio;
+          const float score = outer[x] / (inner[x] + w_c * middle[x] + offset) * prior_x[x] * prior_y[y];
+          if (score > best_score) {
+            best_score = score;
             best_r = r, best_x = x, best_y = y;
           }
         }
       }
     }
+    const float best = score_at(best_r, best_x, best_y);
     // Contrast of the outer ring against the inner ring and centre, both as plain means.
     const float outer_mean = ring_means[best_r + 1 - r_min].at<float>(best_y, best_x);
     const float inner_mean =
@@ -269,16 +294,16 @@ class ImprovedIdo {
     double dx = 0, dy = 0, dr = 0;
     if (options_.subpixel) {
       if (best_x > 0 && best_x + 1 < region.width) {
-        dx = detail::parabola_offset(ratio_at(best_r, best_x - 1, best_y), best,
-                                     ratio_at(best_r, best_x + 1, best_y));
+        dx = detail::parabola_offset(score_at(best_r, best_x - 1, best_y), best,
+                                     score_at(best_r, best_x + 1, best_y));
       }
       if (best_y > 0 && best_y + 1 < region.height) {
-        dy = detail::parabola_offset(ratio_at(best_r, best_x, best_y - 1), best,
-                                     ratio_at(best_r, best_x, best_y + 1));
+        dy = detail::parabola_offset(score_at(best_r, best_x, best_y - 1), best,
+                                     score_at(best_r, best_x, best_y + 1));
       }
       if (best_r > r_min && best_r < r_max) {
-        dr = detail::parabola_offset(ratio_at(best_r - 1, best_x, best_y), best,
-                                     ratio_at(best_r + 1, best_x, best_y));
+        dr = detail::parabola_offset(score_at(best_r - 1, best_x, best_y), best,
+                                     score_at(best_r + 1, best_x, best_y));
       }
     }
     EyeCentreResult result;
@@ -287,6 +312,19 @@ class ImprovedIdo {
     result.radius_px = best_r + dr;
     result.confidence = std::clamp(contrast / options_.contrast_for_full_confidence, 0.0, 1.0);
     return result;
+  }
+
+  /// p(t)^lambda along one axis of `size` pixels: exp(-lambda (t - centre)^2 / (2 sigma^2)), all 1
+  /// when the weight is 0 (plain eq 3-3).
+  std::vector<float> position_prior(int size) const {
+    std::vector<float> factors(size, 1.f);
+    if (options_.position_prior_weight == 0) return factors;
+    const double sigma = std::max(1e-6, options_.position_prior_sigma_per_region_size * size);
+    for (int t = 0; t < size; ++t) {
+      const double offset = (t - 0.5 * (size - 1)) / sigma;
+      factors[t] = float(std::exp(-0.5 * options_.position_prior_weight * offset * offset));
+    }
+    return factors;
   }
 
   ImprovedIdoOptions options_;

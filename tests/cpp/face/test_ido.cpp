@@ -73,34 +73,67 @@ TEST(ImprovedIdo, ArgmaxMatchesADenseImplementationOfEq33) {
   eye.iris_centre_px = {76.3, 57.8};
   const cv::Mat gray = eye.render();
   const cv::Rect region(55, 45, 50, 28);
-  ImprovedIdoOptions options;
-  options.subpixel = false;
-  options.centre_weight = 0.4;  // exercise the centre weight too
-  options.pre_blur_sigma_px = 0;
-  options.r_min_px = 6, options.r_max_px = 16;
-  const EyeCentreResult found = improved_ido(gray, region, options);
-  ASSERT_TRUE(found.success);
-  // Dense oracle: filter2D with K_r (ring + centre weight) and K'_{r+1} on the whole image.
-  cv::Mat image;
-  gray.convertTo(image, CV_32F);
-  double best = -1;
-  cv::Point best_at;
-  int best_r = 0;
-  for (int r = 6; r <= 16; ++r) {
-    const int extent = r + 1;
-    cv::Mat inner, outer;
-    cv::filter2D(image, inner, CV_32F,
-                 detail::dense_ring_kernel(detail::make_ring_kernel(r, 1.0, CV_PI / 4), extent, 0.4f));
-    cv::filter2D(image, outer, CV_32F,
-                 detail::dense_ring_kernel(detail::make_ring_kernel(r + 1, 1.0, CV_PI / 4), extent));
-    const cv::Mat ratio = outer(region) / (inner(region) + 1.0);
-    double peak;
-    cv::Point at;
-    cv::minMaxLoc(ratio, nullptr, &peak, nullptr, &at);
-    if (peak > best) best = peak, best_at = at, best_r = r;
+  // Plain eq 3-3 (no position prior), then with the prior: D_r times p(x, y)^lambda.
+  for (double prior_weight : {0.0, 0.05}) {
+    ImprovedIdoOptions options;
+    options.subpixel = false;
+    options.centre_weight = 0.4;  // exercise the centre weight too
+    options.pre_blur_sigma_px = 0;
+    options.r_min_px = 6, options.r_max_px = 16;
+    options.position_prior_weight = prior_weight;
+    const EyeCentreResult found = improved_ido(gray, region, options);
+    ASSERT_TRUE(found.success);
+    // Dense oracle: filter2D with K_r (ring + centre weight) and K'_{r+1} on the whole image.
+    cv::Mat image;
+    gray.convertTo(image, CV_32F);
+    cv::Mat prior(region.size(), CV_32F);
+    const double sigma_x = 0.09 * region.width, sigma_y = 0.09 * region.height;
+    for (int y = 0; y < region.height; ++y) {
+      for (int x = 0; x < region.width; ++x) {
+        const double u = (x - 0.5 * (region.width - 1)) / sigma_x,
+                     v = (y - 0.5 * (region.height - 1)) / sigma_y;
+        prior.at<float>(y, x) = float(std::exp(-0.5 * prior_weight * (u * u + v * v)));
+      }
+    }
+    double best = -1;
+    cv::Point best_at;
+    int best_r = 0;
+    for (int r = 6; r <= 16; ++r) {
+      const int extent = r + 1;
+      cv::Mat inner, outer;
+      cv::filter2D(image, inner, CV_32F,
+                   detail::dense_ring_kernel(detail::make_ring_kernel(r, 1.0, CV_PI / 4), extent, 0.4f));
+      cv::filter2D(image, outer, CV_32F,
+                   detail::dense_ring_kernel(detail::make_ring_kernel(r + 1, 1.0, CV_PI / 4), extent));
+      const cv::Mat score = (outer(region) / (inner(region) + 1.0)).mul(prior);
+      double peak;
+      cv::Point at;
+      cv::minMaxLoc(score, nullptr, &peak, nullptr, &at);
+      if (peak > best) best = peak, best_at = at, best_r = r;
+    }
+    EXPECT_EQ(found.centre_px, cv::Point2d(region.x + best_at.x, region.y + best_at.y)) << prior_weight;
+    EXPECT_EQ(found.radius_px, best_r) << prior_weight;
   }
-  EXPECT_EQ(found.centre_px, cv::Point2d(region.x + best_at.x, region.y + best_at.y));
-  EXPECT_EQ(found.radius_px, best_r);
+}
+
+TEST(ImprovedIdo, PositionPriorPrefersTheDiscNearTheMiddleOverADarkerOneAtTheEdge) {
+  // Two dark discs of the searched radius on a bright ground: the "iris" 4 px right of the
+  // region's centre, a slightly darker one (an eye corner's shadow) at its left edge. Plain eq
+  // 3-3 takes the darker one; with the position prior (the default) the central one wins.
+  cv::Mat gray(120, 160, CV_8U, cv::Scalar(200));
+  const cv::Rect region(59, 49, 42, 27);  // centre (79.5, 62)
+  const cv::Point iris(84, 62), shadow(60, 62);
+  cv::circle(gray, iris, 12, cv::Scalar(80), cv::FILLED, cv::LINE_AA);
+  cv::circle(gray, shadow, 12, cv::Scalar(74), cv::FILLED, cv::LINE_AA);
+  ImprovedIdoOptions plain;
+  plain.position_prior_weight = 0;
+  const EyeCentreResult old_peak = improved_ido(gray, region, plain);
+  ASSERT_TRUE(old_peak.success);
+  EXPECT_LT(cv::norm(old_peak.centre_px - cv::Point2d(shadow)), 2.0) << "the darker disc wins eq 3-3";
+  const EyeCentreResult found = improved_ido(gray, region);
+  ASSERT_TRUE(found.success);
+  EXPECT_LT(cv::norm(found.centre_px - cv::Point2d(iris)), 1.0);
+  EXPECT_NEAR(found.radius_px, 12, 1.5);
 }
 
 TEST(ImprovedIdo, FindsSyntheticIrisCentresWithinAPixel) {
@@ -157,6 +190,12 @@ TEST(ImprovedIdo, BadInputGivesLowConfidenceNeverNaN) {
   EXPECT_THROW(improved_ido(uniform, {0, 0, 0, 10}), InvalidArgument);
   ImprovedIdoOptions bad;
   bad.centre_weight = -1;
+  EXPECT_THROW(bad.check(), InvalidArgument);
+  bad = {};
+  bad.position_prior_weight = -0.1;
+  EXPECT_THROW(bad.check(), InvalidArgument);
+  bad = {};
+  bad.position_prior_sigma_per_region_size = 0;
   EXPECT_THROW(bad.check(), InvalidArgument);
 }
 
@@ -233,8 +272,10 @@ TEST(ImprovedIdo, FgnetTruePupilsWithRegionsFromTrueCorners) {
   ASSERT_GT(n, 30);
   const double share_005 = double(within_005) / n, share_010 = double(within_010) / n;
   RecordProperty("share_e005", std::to_string(share_005));
-  EXPECT_GE(share_005, 0.80) << within_005 << " of " << n;
-  EXPECT_GE(share_010, 0.90) << within_010 << " of " << n;
+  // Measured 87.5 % / 97.9 % (48 images); plain eq 3-3 without the position prior and with the
+  // old min_contrast 0.02 scored 81.2 % / 93.8 % here and fails both.
+  EXPECT_GE(share_005, 0.85) << within_005 << " of " << n;
+  EXPECT_GE(share_010, 0.95) << within_010 << " of " << n;
   EXPECT_GT(share_005, double(midpoint_005) / n + 0.15) << "must beat the corners' midpoint";
 }
 
