@@ -1,8 +1,8 @@
 """rigsense.audio direction of arrival: the Python contract, the kinect_sim set against the numpy
-SRP-PHAT oracle on the same blocks, bad input, speed of a 0.5 s block."""
+SRP-PHAT oracle on the same blocks, bad input (the speed of a 0.5 s block is measured by
+scripts/eval-audio section 4 and bench/bench_audio_doa.cpp, not here)."""
 import importlib.util
 import math
-import time
 import wave
 
 import numpy as np
@@ -136,20 +136,3 @@ def test_truncated_and_mono_files(tmp_path):
     mono, fs = audio.read_wav(tmp_path / "mono.wav")
     with pytest.raises(ValueError, match="1 channel"):
         audio.estimate_doa(mono, fs, audio.MicArray.kinect_v1())
-
-
-def test_half_second_block_under_a_millisecond_of_cpu():
-    rng = np.random.default_rng(3)
-    x = (0.2 * rng.standard_normal((8000, 4))).astype(np.float32)
-    array = audio.MicArray.kinect_v1()
-    audio.estimate_doa(x, 16000, array)
-    times = []
-    for _ in range(7):
-        start = time.process_time()
-        for _ in range(20):
-            audio.estimate_doa(x, 16000, array)
-        times.append((time.process_time() - start) / 20)
-    median_ms = 1000 * float(np.median(times))
-    print(f"0.5 s block from Python: {median_ms:.3f} ms CPU (median of 7 x 20)")
-    # The goal is 1 ms; the bound here leaves room for a machine shared by many builds.
-    assert median_ms < 3.0
