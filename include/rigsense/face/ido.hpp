@@ -10,7 +10,8 @@
 // by FFT with the kernel spectra cached per DFT size; `automatic` picks the cheaper one.
 // One optional stage follows eq 3-3 (on by default, `position_prior_weight`): a Gaussian prior
 // on the centre's position in the region weighs the ratio, so between near-equal peaks of D the
-// one nearer the pupils' measured place wins (MAP instead of maximum likelihood).
+// one nearer the pupils' measured place wins (a MAP choice of the peak; the centre inside the
+// chosen peak is still eq 3-3's own maximum, so the prior does not bias gaze).
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -49,14 +50,16 @@ struct ImprovedIdoOptions {
   /// Subtracts this percentile of the region's grey levels first (0: none), so the ratio of eq 3-3
   /// measures contrast above the eye's darkest level rather than above black.
   double black_level_percentile = 0;
-  /// An extra stage after eq 3-3 (0: none, the plain argmax of D_r): the centre maximises
+  /// An extra stage after eq 3-3 (0: none, the plain argmax of D_r): the peak is chosen by maximising
   /// log D_r(x, y) + position_prior_weight * log p(x, y), p a Gaussian on the position in the
   /// region (centred, sigma = position_prior_sigma_per_region_size of its width and height). The
   /// region from corners is placed on the pupils' measured median and sigma is their measured
   /// spread (FG-NET subjects 001-033: 0.065 L along, 0.040 L across the corner line, i.e. 0.09 of
   /// the 0.7 L x 0.45 L region); the weight is the one free number (tuned on 001-033, docs). It
   /// decides between near-equal peaks of D (a lid fold or eye corner at the region's edge against
-  /// the iris nearer the middle); the sub-pixel step refines the same product.
+  /// the iris nearer the middle). It chooses the peak only: from the argmax of the product the
+  /// search climbs to the local maximum of D_r itself, and the sub-pixel step refines D_r, so a lone
+  /// peak is placed exactly as by eq 3-3 and no gaze is pulled towards straight ahead (docs).
   double position_prior_weight = 0.01;
   double position_prior_sigma_per_region_size = 0.09;
   bool subpixel = true;  ///< parabola refinement of the peak in x, y and r
@@ -260,10 +263,6 @@ class ImprovedIdo {
     const float w_c = float(options_.centre_weight), offset = float(options_.denominator_offset);
     // The position prior is separable: D_r(x, y) p(x, y)^lambda = D_r(x, y) prior_x[x] prior_y[y].
     const std::vector<float> prior_x = position_prior(region.width), prior_y = position_prior(region.height);
-    auto score_at = [&](int r, int x, int y) {
-      const float inner = ring_means[r - r_min].at<float>(y, x) + w_c * centre.at<float>(y, x);
-      return ring_means[r + 1 - r_min].at<float>(y, x) / (inner + offset) * prior_x[x] * prior_y[y];
-    };
     float best_score = -1;
     int best_r = r_min, best_x = 0, best_y = 0;
     for (int r = r_min; r <= r_max; ++r) {
@@ -282,7 +281,28 @@ class ImprovedIdo {
         }
       }
     }
-    const float best = score_at(best_r, best_x, best_y);
+    // The prior chooses the peak of D, not the point: from the argmax of S climb to the local
+    // maximum of D itself, so that the position inside the chosen peak is not pulled towards the
+    // region's centre (a pull that would bias every gaze towards straight ahead).
+    auto ratio_at = [&](int r, int x, int y) {
+      const float inner = ring_means[r - r_min].at<float>(y, x) + w_c * centre.at<float>(y, x);
+      return ring_means[r + 1 - r_min].at<float>(y, x) / (inner + offset);
+    };
+    if (options_.position_prior_weight > 0) {
+      for (bool moved = true; moved;) {
+        moved = false;
+        int next_r = best_r, next_x = best_x, next_y = best_y;
+        float next = ratio_at(best_r, best_x, best_y);
+        for (int r = std::max(r_min, best_r - 1); r <= std::min(r_max, best_r + 1); ++r)
+          for (int y = std::max(0, best_y - 1); y <= std::min(region.height - 1, best_y + 1); ++y)
+            for (int x = std::max(0, best_x - 1); x <= std::min(region.width - 1, best_x + 1); ++x)
+              if (ratio_at(r, x, y) > next)
+                next = ratio_at(r, x, y), next_r = r, next_x = x, next_y = y, moved = true;
+        best_r = next_r, best_x = next_x, best_y = next_y;
+      }
+    }
+    auto refine_at = ratio_at;
+    const float best = refine_at(best_r, best_x, best_y);
     // Contrast of the outer ring against the inner ring and centre, both as plain means.
     const float outer_mean = ring_means[best_r + 1 - r_min].at<float>(best_y, best_x);
     const float inner_mean =
@@ -294,16 +314,16 @@ class ImprovedIdo {
     double dx = 0, dy = 0, dr = 0;
     if (options_.subpixel) {
       if (best_x > 0 && best_x + 1 < region.width) {
-        dx = detail::parabola_offset(score_at(best_r, best_x - 1, best_y), best,
-                                     score_at(best_r, best_x + 1, best_y));
+        dx = detail::parabola_offset(refine_at(best_r, best_x - 1, best_y), best,
+                                     refine_at(best_r, best_x + 1, best_y));
       }
       if (best_y > 0 && best_y + 1 < region.height) {
-        dy = detail::parabola_offset(score_at(best_r, best_x, best_y - 1), best,
-                                     score_at(best_r, best_x, best_y + 1));
+        dy = detail::parabola_offset(refine_at(best_r, best_x, best_y - 1), best,
+                                     refine_at(best_r, best_x, best_y + 1));
       }
       if (best_r > r_min && best_r < r_max) {
-        dr = detail::parabola_offset(score_at(best_r - 1, best_x, best_y), best,
-                                     score_at(best_r + 1, best_x, best_y));
+        dr = detail::parabola_offset(refine_at(best_r - 1, best_x, best_y), best,
+                                     refine_at(best_r + 1, best_x, best_y));
       }
     }
     EyeCentreResult result;

@@ -98,6 +98,7 @@ TEST(ImprovedIdo, ArgmaxMatchesADenseImplementationOfEq33) {
     double best = -1;
     cv::Point best_at;
     int best_r = 0;
+    std::vector<cv::Mat> ratios;  // D_r over the region, r = 6..16
     for (int r = 6; r <= 16; ++r) {
       const int extent = r + 1;
       cv::Mat inner, outer;
@@ -105,11 +106,25 @@ TEST(ImprovedIdo, ArgmaxMatchesADenseImplementationOfEq33) {
                    detail::dense_ring_kernel(detail::make_ring_kernel(r, 1.0, CV_PI / 4), extent, 0.4f));
       cv::filter2D(image, outer, CV_32F,
                    detail::dense_ring_kernel(detail::make_ring_kernel(r + 1, 1.0, CV_PI / 4), extent));
-      const cv::Mat score = (outer(region) / (inner(region) + 1.0)).mul(prior);
+      ratios.push_back(outer(region) / (inner(region) + 1.0));
+      const cv::Mat score = ratios.back().mul(prior);
       double peak;
       cv::Point at;
       cv::minMaxLoc(score, nullptr, &peak, nullptr, &at);
       if (peak > best) best = peak, best_at = at, best_r = r;
+    }
+    // The prior picks the peak; the point is the local maximum of D_r reached from there.
+    for (bool moved = true; moved;) {
+      moved = false;
+      cv::Point next_at = best_at;
+      int next_r = best_r;
+      float next = ratios[best_r - 6].at<float>(best_at);
+      for (int r = std::max(6, best_r - 1); r <= std::min(16, best_r + 1); ++r)
+        for (int y = std::max(0, best_at.y - 1); y <= std::min(region.height - 1, best_at.y + 1); ++y)
+          for (int x = std::max(0, best_at.x - 1); x <= std::min(region.width - 1, best_at.x + 1); ++x)
+            if (ratios[r - 6].at<float>(y, x) > next)
+              next = ratios[r - 6].at<float>(y, x), next_at = {x, y}, next_r = r, moved = true;
+      best_at = next_at, best_r = next_r;
     }
     EXPECT_EQ(found.centre_px, cv::Point2d(region.x + best_at.x, region.y + best_at.y)) << prior_weight;
     EXPECT_EQ(found.radius_px, best_r) << prior_weight;
@@ -134,6 +149,27 @@ TEST(ImprovedIdo, PositionPriorPrefersTheDiscNearTheMiddleOverADarkerOneAtTheEdg
   ASSERT_TRUE(found.success);
   EXPECT_LT(cv::norm(found.centre_px - cv::Point2d(iris)), 1.0);
   EXPECT_NEAR(found.radius_px, 12, 1.5);
+}
+
+TEST(ImprovedIdo, PositionPriorChoosesThePeakButDoesNotPullTheCentre) {
+  // One iris well off the region's centre (a sideways gaze): the prior has nothing to choose
+  // between, so the centre, sub-pixel step included, must be plain eq 3-3's to the bit. A prior
+  // that weighted the whole map would pull it towards the middle, i.e. every gaze towards
+  // straight ahead (on the simulated session: mutual gaze 0.79 -> 0.65).
+  for (double dx : {-9.3, -4.6, 2.2, 8.8}) {
+    detail::SyntheticEye eye;
+    eye.iris_centre_px = {80.0 + dx, 60.4};
+    const cv::Mat gray = eye.render();
+    const cv::Rect region = eye_region_from_corners(eye.outer_corner_px(), eye.inner_corner_px());
+    ImprovedIdoOptions plain;
+    plain.position_prior_weight = 0;
+    const EyeCentreResult reference = improved_ido(gray, region, plain);
+    const EyeCentreResult found = improved_ido(gray, region);
+    ASSERT_TRUE(reference.success && found.success) << dx;
+    EXPECT_EQ(found.centre_px, reference.centre_px) << dx;
+    EXPECT_EQ(found.radius_px, reference.radius_px) << dx;
+    EXPECT_LT(cv::norm(found.centre_px - eye.iris_centre_px), 1.0) << dx;
+  }
 }
 
 TEST(ImprovedIdo, FindsSyntheticIrisCentresWithinAPixel) {
