@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <map>
+#include <optional>
+#include <vector>
 
 #include "data_path.hpp"
 #include "rigsense/audio/audio_clip.hpp"
@@ -169,52 +171,78 @@ TEST(SimulatedRoom, ConfidenceFallsAsConditionsGetWorse) {
   EXPECT_GT(rt3, rt6);
 }
 
+// The reference's espeak-ng sentence (dry, mono) with its mean power; nullopt when absent.
+struct DrySpeech {
+  AudioClip clip;
+  double mean_power = 0;
+};
+
+std::optional<DrySpeech> reference_dry_speech() {
+  const auto wav = rigsense::testing::reference_path("audio_sim/dry_speech16k.wav");
+  if (!wav) return std::nullopt;
+  DrySpeech dry{read_wav(wav->string())};
+  for (float v : dry.clip.samples) dry.mean_power += double(v) * v;
+  dry.mean_power /= double(dry.clip.samples.size());
+  return dry;
+}
+
+struct PairedRmse {
+  double rmse = 0, rmse_other = 0;
+  int blocks = 0, noise_weighted = 0;  ///< noise_weighted: blocks `srp` weighted by eq. 6b
+};
+
+// RMSE of two estimators on the same 0.5 s blocks: the sentence rendered by this project's
+// simulator (not the reference's; seed 31, 1.5 m) at 9 angles -80..80 deg, the blocks chosen by
+// the reference's speech-activity rule on the dry signal.
+PairedRmse paired_block_rmse(const DrySpeech& dry, double rt60_s, double snr_db, SrpPhat& srp,
+                             const DoaOptions& options, SrpPhat& other, const DoaOptions& other_options) {
+  const MicArray array = MicArray::kinect_v1();
+  const std::vector<float>& x = dry.clip.samples;
+  PairedRmse out;
+  double sum2 = 0, sum2_other = 0;
+  for (double azimuth : {-80.0, -45.0, -20.0, -10.0, 0.0, 10.0, 20.0, 45.0, 80.0}) {
+    RoomOptions room;
+    room.rt60_s = rt60_s;
+    room.snr_db = snr_db;
+    room.seed = 31;
+    const AudioClip clip = simulate_room(x, array, azimuth, 1.5, room);
+    for (size_t start = 0; start + 8000 < clip.frames(); start += 8000) {
+      double energy = 0;
+      for (size_t i = start; i < start + 8000; ++i) energy += double(x[i]) * x[i];
+      if (energy / 8000 < 0.1 * dry.mean_power) continue;
+      const float* block = clip.samples.data() + start * 4;
+      const DoaEstimate e = estimate_doa(srp, block, 8000, 4, 16000, options);
+      out.noise_weighted += srp.locate().noise_weighted;
+      const DoaEstimate o = estimate_doa(other, block, 8000, 4, 16000, other_options);
+      EXPECT_TRUE(e.success && o.success) << azimuth;
+      sum2 += (e.azimuth_deg - azimuth) * (e.azimuth_deg - azimuth);
+      sum2_other += (o.azimuth_deg - azimuth) * (o.azimuth_deg - azimuth);
+      ++out.blocks;
+    }
+  }
+  out.rmse = std::sqrt(sum2 / out.blocks);
+  out.rmse_other = std::sqrt(sum2_other / out.blocks);
+  return out;
+}
+
 TEST(SimulatedRoom, NoiseAwareWeightingAtTenDecibels) {
   // RT60 0.3 s, white noise at 10 dB below the mean speech power: most bins are noise-dominated
   // (speech has most of its energy below 2 kHz) and few pass the onset test. The noise-aware
   // weighting (noise floor per bin from the block's frames, onsets of the noise-subtracted
-  // power, spectral-subtraction gain) must beat the onset weighting alone. Dry speech: the
-  // reference's espeak-ng sentence, rendered by this project's simulator (not the reference's).
-  const auto wav = rigsense::testing::reference_path("audio_sim/dry_speech16k.wav");
-  if (!wav) GTEST_SKIP() << "reference absent: audio_sim/dry_speech16k.wav";
-  const AudioClip dry = read_wav(wav->string());
-  ASSERT_EQ(dry.channels, 1);
-  double dry_energy = 0;
-  for (float v : dry.samples) dry_energy += double(v) * v;
-  dry_energy /= double(dry.samples.size());
+  // power, spectral-subtraction gain) must beat the onset weighting alone.
+  const auto dry = reference_dry_speech();
+  if (!dry) GTEST_SKIP() << "reference absent: audio_sim/dry_speech16k.wav";
   const MicArray array = MicArray::kinect_v1();
   DoaOptions plain;
   plain.srp.noise_floor_percentile = 0;  // the onset weighting alone (before the noise-aware one)
   SrpPhat srp(array), srp_plain(array, plain.srp);
-  double sum2 = 0, sum2_plain = 0;
-  int blocks = 0, noise_weighted = 0;
-  for (double azimuth : {-80.0, -45.0, -20.0, -10.0, 0.0, 10.0, 20.0, 45.0, 80.0}) {
-    RoomOptions room;
-    room.rt60_s = 0.3;
-    room.snr_db = 10;
-    room.seed = 31;
-    const AudioClip clip = simulate_room(dry.samples, array, azimuth, 1.5, room);
-    for (size_t start = 0; start + 8000 < clip.frames(); start += 8000) {
-      double energy = 0;  // the reference's speech-activity rule, on the dry signal
-      for (size_t i = start; i < start + 8000; ++i) energy += double(dry.samples[i]) * dry.samples[i];
-      if (energy / 8000 < 0.1 * dry_energy) continue;
-      const float* block = clip.samples.data() + start * 4;
-      const DoaEstimate e = estimate_doa(srp, block, 8000, 4, 16000, DoaOptions{});
-      noise_weighted += srp.locate().noise_weighted;
-      const DoaEstimate p = estimate_doa(srp_plain, block, 8000, 4, 16000, plain);
-      ASSERT_TRUE(e.success && p.success);
-      sum2 += (e.azimuth_deg - azimuth) * (e.azimuth_deg - azimuth);
-      sum2_plain += (p.azimuth_deg - azimuth) * (p.azimuth_deg - azimuth);
-      ++blocks;
-    }
-  }
-  const double rmse = std::sqrt(sum2 / blocks), rmse_plain = std::sqrt(sum2_plain / blocks);
+  const PairedRmse r = paired_block_rmse(*dry, 0.3, 10, srp, DoaOptions{}, srp_plain, plain);
   std::printf(
       "RT60 0.3 s, SNR 10 dB, %d blocks (%d noise-weighted): RMSE %.3f deg, onset weighting alone %.3f deg\n",
-      blocks, noise_weighted, rmse, rmse_plain);
-  EXPECT_GT(noise_weighted, blocks / 2);
-  EXPECT_LE(rmse, 2.3);  // measured 1.92 (the onset weighting alone: 2.86)
-  EXPECT_LT(rmse, 0.8 * rmse_plain);
+      r.blocks, r.noise_weighted, r.rmse, r.rmse_other);
+  EXPECT_GT(r.noise_weighted, r.blocks / 2);
+  EXPECT_LE(r.rmse, 2.3);  // measured 1.92 (the onset weighting alone: 2.86)
+  EXPECT_LT(r.rmse, 0.8 * r.rmse_other);
 }
 
 TEST(SimulatedRoom, CoherenceWeightingInNoisyRooms) {
@@ -224,13 +252,8 @@ TEST(SimulatedRoom, CoherenceWeightingInNoisyRooms) {
   // per microphone, so their bins read a low coherence and lose weight; the direct sound keeps
   // its. Against the noise-aware weighting alone (coherence_memory = 0, the previous default), on
   // the project's simulator and the reference's espeak-ng sentence, 9 angles -80..80 deg.
-  const auto wav = rigsense::testing::reference_path("audio_sim/dry_speech16k.wav");
-  if (!wav) GTEST_SKIP() << "reference absent: audio_sim/dry_speech16k.wav";
-  const AudioClip dry = read_wav(wav->string());
-  ASSERT_EQ(dry.channels, 1);
-  double dry_energy = 0;
-  for (float v : dry.samples) dry_energy += double(v) * v;
-  dry_energy /= double(dry.samples.size());
+  const auto dry = reference_dry_speech();
+  if (!dry) GTEST_SKIP() << "reference absent: audio_sim/dry_speech16k.wav";
   const MicArray array = MicArray::kinect_v1();
   DoaOptions without;
   without.srp.coherence_memory = 0;
@@ -239,33 +262,12 @@ TEST(SimulatedRoom, CoherenceWeightingInNoisyRooms) {
     double rt60_s, snr_db, max_rmse_deg;
   };
   for (const Case c : {Case{0.3, 0, 5.8}, Case{0.6, 0, 9.6}}) {
-    double sum2 = 0, sum2_without = 0;
-    int blocks = 0;
-    for (double azimuth : {-80.0, -45.0, -20.0, -10.0, 0.0, 10.0, 20.0, 45.0, 80.0}) {
-      RoomOptions room;
-      room.rt60_s = c.rt60_s;
-      room.snr_db = c.snr_db;
-      room.seed = 31;
-      const AudioClip clip = simulate_room(dry.samples, array, azimuth, 1.5, room);
-      for (size_t start = 0; start + 8000 < clip.frames(); start += 8000) {
-        double energy = 0;  // the reference's speech-activity rule, on the dry signal
-        for (size_t i = start; i < start + 8000; ++i) energy += double(dry.samples[i]) * dry.samples[i];
-        if (energy / 8000 < 0.1 * dry_energy) continue;
-        const float* block = clip.samples.data() + start * 4;
-        const DoaEstimate e = estimate_doa(srp, block, 8000, 4, 16000, DoaOptions{});
-        const DoaEstimate w = estimate_doa(srp_without, block, 8000, 4, 16000, without);
-        ASSERT_TRUE(e.success && w.success);
-        sum2 += (e.azimuth_deg - azimuth) * (e.azimuth_deg - azimuth);
-        sum2_without += (w.azimuth_deg - azimuth) * (w.azimuth_deg - azimuth);
-        ++blocks;
-      }
-    }
-    const double rmse = std::sqrt(sum2 / blocks), rmse_without = std::sqrt(sum2_without / blocks);
+    const PairedRmse r = paired_block_rmse(*dry, c.rt60_s, c.snr_db, srp, DoaOptions{}, srp_without, without);
     std::printf(
         "RT60 %.1f s, SNR %.0f dB, %d blocks: RMSE %.3f deg, without the coherence weighting %.3f deg\n",
-        c.rt60_s, c.snr_db, blocks, rmse, rmse_without);
-    EXPECT_LE(rmse, c.max_rmse_deg);
-    EXPECT_LT(rmse, rmse_without);
+        c.rt60_s, c.snr_db, r.blocks, r.rmse, r.rmse_other);
+    EXPECT_LE(r.rmse, c.max_rmse_deg);
+    EXPECT_LT(r.rmse, r.rmse_other);
   }
 }
 
