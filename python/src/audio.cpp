@@ -348,9 +348,11 @@ with time constant ``history_s`` (0: each estimate stands alone).)doc")
       .def(py::init([options_from](const MicArray& array, int frames_per_estimate, int frame_length,
                                    int hop_length, double onset_ratio, double min_rms_dbfs, double history_s,
                                    double noise_floor_percentile) {
-             const DoaOptions o =
-                 options_from(frame_length, hop_length, 200.0, 7000.0, onset_ratio, min_rms_dbfs, -90.0, 90.0,
-                              343.0, 0.0, noise_floor_percentile, 4.0, 4.0, 0.68);
+             const SrpPhatOptions d;  // what StreamingDoa does not expose keeps the library's default
+             const DoaOptions o = options_from(
+                 frame_length, hop_length, d.min_frequency_hz, d.max_frequency_hz, onset_ratio, min_rms_dbfs,
+                 d.azimuth_min_deg, d.azimuth_max_deg, d.speed_of_sound_m_per_s, d.source_distance_m,
+                 noise_floor_percentile, d.noisy_onset_ratio, d.noise_limited_snr_db, d.coherence_memory);
              return StreamingDoa(array, o, frames_per_estimate, history_s);
            }),
            py::arg("array"), py::arg("frames_per_estimate") = 1, py::arg("frame_length") = 512,

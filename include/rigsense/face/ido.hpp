@@ -256,8 +256,9 @@ class ImprovedIdo {
     return spectra_.emplace(key, transformed).first->second;
   }
 
-  /// argmax of D_r = I'_{r+1} / (ring_r + w_c I) times the position prior over the region and
-  /// r_min..r_max, refined by parabolas through the same score.
+  /// The peak: argmax of D_r = I'_{r+1} / (ring_r + w_c I) times the position prior over the region
+  /// and r_min..r_max; the centre: the local maximum of D_r reached from it, refined by parabolas
+  /// through D_r.
   EyeCentreResult search(const std::vector<cv::Mat>& ring_means, const cv::Mat& centre,
                          const cv::Rect& region, int r_min, int r_max) const {
     const float w_c = float(options_.centre_weight), offset = float(options_.denominator_offset);
@@ -301,8 +302,7 @@ class ImprovedIdo {
         best_r = next_r, best_x = next_x, best_y = next_y;
       }
     }
-    auto refine_at = ratio_at;
-    const float best = refine_at(best_r, best_x, best_y);
+    const float best = ratio_at(best_r, best_x, best_y);
     // Contrast of the outer ring against the inner ring and centre, both as plain means.
     const float outer_mean = ring_means[best_r + 1 - r_min].at<float>(best_y, best_x);
     const float inner_mean =
@@ -314,16 +314,16 @@ class ImprovedIdo {
     double dx = 0, dy = 0, dr = 0;
     if (options_.subpixel) {
       if (best_x > 0 && best_x + 1 < region.width) {
-        dx = detail::parabola_offset(refine_at(best_r, best_x - 1, best_y), best,
-                                     refine_at(best_r, best_x + 1, best_y));
+        dx = detail::parabola_offset(ratio_at(best_r, best_x - 1, best_y), best,
+                                     ratio_at(best_r, best_x + 1, best_y));
       }
       if (best_y > 0 && best_y + 1 < region.height) {
-        dy = detail::parabola_offset(refine_at(best_r, best_x, best_y - 1), best,
-                                     refine_at(best_r, best_x, best_y + 1));
+        dy = detail::parabola_offset(ratio_at(best_r, best_x, best_y - 1), best,
+                                     ratio_at(best_r, best_x, best_y + 1));
       }
       if (best_r > r_min && best_r < r_max) {
-        dr = detail::parabola_offset(refine_at(best_r - 1, best_x, best_y), best,
-                                     refine_at(best_r + 1, best_x, best_y));
+        dr = detail::parabola_offset(ratio_at(best_r - 1, best_x, best_y), best,
+                                     ratio_at(best_r + 1, best_x, best_y));
       }
     }
     EyeCentreResult result;
