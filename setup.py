@@ -4,6 +4,7 @@ Offline: `python3 -m venv --system-site-packages v && v/bin/pip install --no-bui
 The system packages (scripts/setup) provide CMake, the C++ libraries, pybind11 and numpy.
 """
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -32,6 +33,9 @@ class CMakeBuild(build_ext):
             f"-DRIGSENSE_PYTHON={sys.executable}",
             f"-DRIGSENSE_PYTHON_OUTPUT_DIR={out_dir}",
         ]
+        # Ninja, when installed, keeps every core busy across the module libraries' boundaries.
+        if shutil.which("ninja") and not os.environ.get("CMAKE_GENERATOR") and not (build_dir / "CMakeCache.txt").exists():
+            configure += ["-G", "Ninja"]
         subprocess.check_call(configure)
         jobs = os.environ.get("CMAKE_BUILD_PARALLEL_LEVEL", "2")
         subprocess.check_call(["cmake", "--build", str(build_dir), "--target", "rigsense_python", "-j", jobs])
