@@ -34,7 +34,8 @@ class CMakeBuild(build_ext):
             f"-DRIGSENSE_PYTHON_OUTPUT_DIR={out_dir}",
         ]
         # Ninja, when installed, keeps every core busy across the module libraries' boundaries.
-        if shutil.which("ninja") and not os.environ.get("CMAKE_GENERATOR") and not (build_dir / "CMakeCache.txt").exists():
+        new_build_dir = not (build_dir / "CMakeCache.txt").exists()
+        if shutil.which("ninja") and not os.environ.get("CMAKE_GENERATOR") and new_build_dir:
             configure += ["-G", "Ninja"]
         subprocess.check_call(configure)
         jobs = os.environ.get("CMAKE_BUILD_PARALLEL_LEVEL", "2")

@@ -26,12 +26,14 @@ class EPnPKernel {
   using Vector3 = Eigen::Matrix<Scalar, 3, 1>;
   using Matrix3 = Eigen::Matrix<Scalar, 3, 3>;
   using Betas = Eigen::Matrix<Scalar, NC, 1>;
-  // Dynamic-size matrices with the general case's maximum sizes, for both NC: the eigen-solver
+  // Dynamic-size matrices with the general case's maximum sizes (no heap), for both NC: the eigen-solver
   // and the LDLT are then instantiated once per scalar rather than once per NC and fixed size.
   // Those instances were most of this solver's compile time (Eigen's template instantiation:
   // 74 %): the float instances compile in 44 s instead of 90 s at -O1, side by side.
-  using SmallMatrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic, 0, 12, 12>;
-  using SmallVector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1, 0, 12, 1>;
+  static constexpr int kMaxSize = 12;  // kDim of the general case (NC = 4); kProducts <= 10
+  static_assert(kDim <= kMaxSize && kProducts <= kMaxSize, "the shared type must hold every NC's matrices");
+  using SmallMatrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxSize, kMaxSize>;
+  using SmallVector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1, 0, kMaxSize, 1>;
 
   /// `axes` columns: PCA directions, largest spread first; `scales`: sqrt(eigenvalue / n).
   EPnPKernel(const Scalar* points, const Scalar* normalised, int n, const Vector3& centroid,
@@ -49,7 +51,6 @@ class EPnPKernel {
   /// reprojection distances of the chosen solution.
   bool solve(const EPnPOptions& options, RigidTransform<Scalar>& cam_from_world, Scalar& cost) {
     accumulate_normal_matrix();
-    // Fixed maximum size, dynamic size: no heap, and far less template unrolling to compile.
     const Eigen::SelfAdjointEigenSolver<SmallMatrix> eigen{SmallMatrix(normal_matrix_)};
     if (eigen.info() != Eigen::Success) return false;
     // Eigenvalues ascend: the first NC eigenvectors span the (approximate) null space.
