@@ -48,6 +48,7 @@
 #include <utility>
 #include <vector>
 
+#include "rigsense/audio/detail/row_dft_plan.hpp"
 #include "rigsense/audio/mic_array.hpp"
 #include "rigsense/core/errors.hpp"
 
@@ -179,6 +180,7 @@ class SrpPhat {
       }
     frame_ = cv::Mat(m, n, CV_32F);
     spectra_ = cv::Mat(m, n, CV_32F);
+    frame_dft_ = detail::RowDftPlan(m, n);
     unit_re_.assign(size_t(m) * bins_, 0.f);
     unit_im_.assign(size_t(m) * bins_, 0.f);
     magnitude_.assign(size_t(m) * bins_, 0.f);
@@ -209,7 +211,7 @@ class SrpPhat {
       float* row = frame_.ptr<float>(c);
       for (int i = 0; i < n; ++i) row[i] = interleaved[size_t(i) * stride + size_t(c)] * window_[i];
     }
-    cv::dft(frame_, spectra_, cv::DFT_ROWS);  // CCS rows: Re0, Re1, Im1, Re2, Im2, ...
+    frame_dft_.apply(frame_, spectra_);  // CCS rows: Re0, Re1, Im1, Re2, Im2, ...
     std::fill(power_.begin(), power_.end(), 0.f);
     for (int c = 0; c < m; ++c) {
       const float* ccs = spectra_.ptr<float>(c);
@@ -743,6 +745,7 @@ class SrpPhat {
   std::vector<float> window_;
   std::vector<Pair> pairs_;
   cv::Mat frame_, spectra_, coarse_ccs_, coarse_corr_;
+  detail::RowDftPlan frame_dft_;          // frame_ -> spectra_, planned once
   std::vector<float> unit_re_, unit_im_;  ///< X / |X| per channel and bin
   std::vector<float> power_, recent_power_, onset_mask_;
   std::vector<double> onset_re_, onset_im_, all_re_, all_im_;  ///< summed G per pair and bin

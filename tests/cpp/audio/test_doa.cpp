@@ -342,6 +342,34 @@ TEST(Streaming, PerFrameAndBlockEstimatesFromOddSizedBuffers) {
   EXPECT_NEAR(smoothed, -12, 2.0);
 }
 
+TEST(SrpPhat, PlannedFrameTransformsEqualCvDftAndCopiesPlanTheirOwn) {
+  // The oracle: cv::dft with DFT_ROWS on the same rows, to the bit.
+  cv::Mat rows(4, 512, CV_32F), expected, planned(4, 512, CV_32F), copied(4, 512, CV_32F);
+  cv::randu(rows, -1.f, 1.f);
+  cv::dft(rows, expected, cv::DFT_ROWS);
+  detail::RowDftPlan plan(4, 512);
+  plan.apply(rows, planned);
+  EXPECT_EQ(cv::norm(planned, expected, cv::NORM_INF), 0.0);
+  const detail::RowDftPlan copy = plan;  // its own scratch buffers
+  copy.apply(rows, copied);
+  EXPECT_EQ(cv::norm(copied, expected, cv::NORM_INF), 0.0);
+  cv::Mat wrong(4, 256, CV_32F);
+  EXPECT_THROW(plan.apply(wrong, planned), InvalidArgument);
+  EXPECT_THROW(plan.apply(rows, rows), InvalidArgument);
+
+  // A copied SrpPhat (e.g. one per thread) estimates exactly as the original.
+  const AudioClip clip = simulated(17, 0.3, 20, 4, 1.0);
+  SrpPhat original(MicArray::kinect_v1());
+  SrpPhat duplicate = original;
+  original.add_block(clip.samples.data(), 8000);
+  duplicate.add_block(clip.samples.data(), 8000);
+  const SrpPeak a = original.locate(), b = duplicate.locate();
+  ASSERT_TRUE(a.success);
+  EXPECT_EQ(a.azimuth_rad, b.azimuth_rad);
+  EXPECT_EQ(a.confidence, b.confidence);
+  EXPECT_NEAR(a.azimuth_rad * 180 / M_PI, 17, 3.0);
+}
+
 TEST(Smoother, WeightsByConfidenceAndForgetsOverTime) {
   DoaSmoother smoother(1.0);
   DoaEstimate a;
