@@ -3,6 +3,7 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include <memory>
 #include <string>
 
 #include "module_common.hpp"
@@ -18,6 +19,19 @@ namespace rigsense::python {
 namespace {
 namespace py = pybind11;
 using namespace rigsense::face;
+
+// The eye cascade of the last path this thread asked for: loading it costs about 0.1 s, more
+// than locating both eyes, and detectMultiScale is not re-entrant, so one per thread.
+EyeCascadeRegions& cached_eye_cascade(const std::string& path) {
+  thread_local std::string cached_path;
+  thread_local std::unique_ptr<EyeCascadeRegions> cached;
+  if (!cached || cached_path != path) {
+    cached.reset();
+    cached = std::make_unique<EyeCascadeRegions>(path);
+    cached_path = path;
+  }
+  return *cached;
+}
 
 cv::Rect region_from(const py::sequence& region) {
   require(py::len(region) == 4, "region", "must be (x, y, w, h), got ", py::len(region), " values");
@@ -175,8 +189,7 @@ Both eye regions from a face box (x, y, w, h) by anthropometric ratios: (image-l
       [](const py::array& gray, const py::sequence& face_box, const std::string& method,
          const py::object& options, const std::optional<std::string>& eye_cascade_path) {
         require(gray.ndim() == 2, "gray", "must be a 2-D uint8 array, got ", gray.ndim(), " dimensions");
-        std::optional<EyeCascadeRegions> cascade;
-        if (eye_cascade_path) cascade.emplace(*eye_cascade_path);
+        EyeCascadeRegions* cascade = eye_cascade_path ? &cached_eye_cascade(*eye_cascade_path) : nullptr;
         const cv::Mat image = mat_view(gray, "gray", {CV_8U}, {1});
         const cv::Rect box = region_from(face_box);
         const EyeCentreMethod kind = eye_centre_method_from_name(method);
@@ -189,8 +202,7 @@ Both eye regions from a face box (x, y, w, h) by anthropometric ratios: (image-l
         std::pair<EyeCentreResult, EyeCentreResult> found;
         {
           py::gil_scoped_release release;
-          found = locate_eyes_in_face_box(image, box, kind, {}, ido, daugman, gradient,
-                                          cascade ? &*cascade : nullptr);
+          found = locate_eyes_in_face_box(image, box, kind, {}, ido, daugman, gradient, cascade);
         }
         return py::make_tuple(result_tuple(found.first), result_tuple(found.second));
       },

@@ -147,3 +147,40 @@ def test_fgnet_true_pupils_subset():
     # measured 36 of 39 (92.3 %); without the position prior (min_contrast 0.02) 33 of 39
     assert hits / len(rows) >= 0.88, f"{hits} of {len(rows)}"
     assert hits > midpoint_hits
+
+
+def test_eye_cascade_path_is_loaded_once_and_bad_paths_name_themselves():
+    """eye_centres_in_face with the eye cascade: repeated calls (one cached cascade per thread and
+    path) give the same centres as the first, near the true pupils; a missing file is a FileError
+    naming it, and the next call with a good path works."""
+    import cv2
+    import rigsense
+
+    eye_cascade = "/usr/share/opencv4/haarcascades/haarcascade_eye.xml"
+    if not __import__("os").path.exists(eye_cascade):
+        pytest.skip(f"{eye_cascade} absent (Debian's opencv-data)")
+    fgnet = data_path("landmarks/fgnet")
+    with open(fgnet / "eyes.csv") as f:
+        rows = [r for r in csv.DictReader(f) if int(r["image"][:3]) >= 34][::40]
+    checked = near = 0
+    for row in rows:
+        gray = cv2.imread(str(fgnet / "images" / row["image"]), cv2.IMREAD_GRAYSCALE)
+        faces = face.detect_faces(gray)
+        if not faces:
+            continue
+        box = max(faces, key=lambda b: b[2] * b[3])[:4]
+        first = face.eye_centres_in_face(gray, box, eye_cascade_path=eye_cascade)
+        assert face.eye_centres_in_face(gray, box, eye_cascade_path=eye_cascade) == first
+        v = {k: float(x) for k, x in row.items() if k != "image"}
+        iod = math.hypot(v["pupilA_x"] - v["pupilB_x"], v["pupilA_y"] - v["pupilB_y"])
+        truth = sorted([(v["pupilA_x"], v["pupilA_y"]), (v["pupilB_x"], v["pupilB_y"])])  # image-left first
+        errors = [math.hypot(c[0] - t[0], c[1] - t[1]) / iod for c, t in zip(first, truth)]
+        near += max(errors) <= 0.10
+        checked += 1
+    assert checked >= 7  # 8 of the 10 photographs have an alt2 face
+    assert near >= 0.8 * checked, f"{near} of {checked} within 0.10 IOD"  # measured 8 of 8
+    gray = np.full((200, 200), 128, np.uint8)
+    with pytest.raises(rigsense.FileError, match="no_such_cascade.xml"):
+        face.eye_centres_in_face(gray, (20, 20, 160, 160), eye_cascade_path="/nonexistent/no_such_cascade.xml")
+    x, y, _, _ = face.eye_centres_in_face(gray, (20, 20, 160, 160), eye_cascade_path=eye_cascade)[0]
+    assert math.isfinite(x) and math.isfinite(y)
