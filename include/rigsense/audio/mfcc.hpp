@@ -20,6 +20,7 @@
 #include <utility>
 #include <vector>
 
+#include "rigsense/audio/detail/row_dft_plan.hpp"
 #include "rigsense/core/errors.hpp"
 
 namespace rigsense::audio {
@@ -114,7 +115,8 @@ cv::Mat mfcc(const Sample* samples, std::size_t count, const MfccOptions& o,
       span[std::size_t(m)].second = k + 1;
     }
   }
-  cv::Mat buffer(1, o.fft_size, CV_64F), spectrum;
+  cv::Mat buffer(1, o.fft_size, CV_64F), spectrum(1, o.fft_size, CV_64F);
+  const detail::RowDftPlan dft(1, o.fft_size, CV_64F);  // planned once per call, not per frame
   std::vector<double> power(static_cast<std::size_t>(bins));
   std::vector<double> log_mel(static_cast<std::size_t>(o.mel_bands));
   for (int t = 0; t < frames; ++t) {
@@ -133,7 +135,7 @@ cv::Mat mfcc(const Sample* samples, std::size_t count, const MfccOptions& o,
     }
     if (frame_energy_db) (*frame_energy_db)[std::size_t(t)] = 10 * std::log10(energy + 1e-12);
     // Real input: OpenCV's packed (CCS) output Re0, Re1, Im1, ..., Re(K/2) for an even K.
-    cv::dft(buffer, spectrum);
+    dft.apply(buffer, spectrum);
     const double* x = spectrum.ptr<double>();
     const int K = o.fft_size;
     power[0] = x[0] * x[0] / K;

@@ -356,6 +356,14 @@ TEST(SrpPhat, PlannedFrameTransformsEqualCvDftAndCopiesPlanTheirOwn) {
   cv::Mat wrong(4, 256, CV_32F);
   EXPECT_THROW(plan.apply(wrong, planned), InvalidArgument);
   EXPECT_THROW(plan.apply(rows, rows), InvalidArgument);
+  // Double precision (the MFCC frames), one row.
+  cv::Mat row64(1, 512, CV_64F), expected64, planned64(1, 512, CV_64F);
+  cv::randu(row64, -1.0, 1.0);
+  cv::dft(row64, expected64, cv::DFT_ROWS);
+  detail::RowDftPlan(1, 512, CV_64F).apply(row64, planned64);
+  EXPECT_EQ(cv::norm(planned64, expected64, cv::NORM_INF), 0.0);
+  EXPECT_THROW(plan.apply(row64, planned64), InvalidArgument);
+  EXPECT_THROW(detail::RowDftPlan(1, 512, CV_8U), InvalidArgument);
 
   // A copied SrpPhat (e.g. one per thread) estimates exactly as the original.
   const AudioClip clip = simulated(17, 0.3, 20, 4, 1.0);
