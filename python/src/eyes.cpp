@@ -20,8 +20,9 @@ namespace {
 namespace py = pybind11;
 using namespace rigsense::face;
 
-// The eye cascade of the last path this thread asked for: loading it costs about 0.1 s, more
-// than locating both eyes, and detectMultiScale is not re-entrant, so one per thread.
+// The eye cascade of the last path this thread asked for: loading it on every call cost about
+// 2 ms per eye (scripts/eval-eyes --protocol b: 7.91 -> 5.99 ms per eye), and detectMultiScale
+// is not re-entrant, so one per thread.
 EyeCascadeRegions& cached_eye_cascade(const std::string& path) {
   thread_local std::string cached_path;
   thread_local std::unique_ptr<EyeCascadeRegions> cached;
