@@ -7,6 +7,7 @@ so a positive azimuth is the user's right (the SDK's SoundSourceAngle sign). See
 from __future__ import annotations
 
 import os
+import warnings
 import tempfile
 from typing import Iterable, List, Mapping, Tuple, Union
 
@@ -44,8 +45,11 @@ __all__ = [
 ]
 
 
-def read_wav(path) -> Tuple[np.ndarray, float]:
+def read_wav(path, allow_truncated: bool = False) -> Tuple[np.ndarray, float]:
     """Read a WAV file (PCM int16 / int24 / int32 or float32).
+
+    ``allow_truncated=True`` reads a recording that was cut off (its data chunk runs past the end
+    of the file) up to the cut, with a RuntimeWarning that says how much the header declared.
 
     Returns
     -------
@@ -55,9 +59,12 @@ def read_wav(path) -> Tuple[np.ndarray, float]:
     Raises
     ------
     rigsense.FileError
-        Missing, not RIFF/WAVE, unsupported encoding, or truncated.
+        Missing, not RIFF/WAVE, unsupported encoding, or truncated (without ``allow_truncated``).
     """
-    return _read_wav(os.fspath(path))
+    samples, fs, truncation = _read_wav(os.fspath(path), bool(allow_truncated))
+    if truncation:
+        warnings.warn(f"{os.fspath(path)}: {truncation}", RuntimeWarning, stacklevel=2)
+    return samples, fs
 
 
 def write_wav(path, samples, sample_rate_hz: float, format: str = "int16") -> None:

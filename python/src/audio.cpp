@@ -230,17 +230,20 @@ Azimuth is measured in the x-z plane from +z, positive towards +x.)doc")
 
   m.def(
       "read_wav",
-      [](const std::string& path) {
+      [](const std::string& path, bool allow_truncated) {
         AudioClip clip = [&] {
           py::gil_scoped_release release;
-          return read_wav(path);
+          return read_wav(path, allow_truncated);
         }();
         const double fs = clip.sample_rate_hz;
-        return py::make_tuple(clip_to_numpy(std::move(clip)), fs);
+        const std::string truncation = clip.truncation;
+        return py::make_tuple(clip_to_numpy(std::move(clip)), fs, truncation);
       },
-      py::arg("path"), R"doc(
-Read a WAV file (PCM int16/int24/int32 or float32) as ``(samples, sample_rate_hz)``, samples an
-(N, C) float32 array in [-1, 1]. Raises rigsense.FileError for a missing, malformed or truncated file.)doc");
+      py::arg("path"), py::arg("allow_truncated") = false, R"doc(
+Read a WAV file (PCM int16/int24/int32 or float32) as ``(samples, sample_rate_hz, truncation)``,
+samples an (N, C) float32 array in [-1, 1], truncation empty unless ``allow_truncated`` read a
+file cut off before the end of its data chunk. Raises rigsense.FileError for a missing, malformed
+or (without ``allow_truncated``) truncated file.)doc");
 
   m.def(
       "write_wav",

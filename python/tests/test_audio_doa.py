@@ -132,6 +132,12 @@ def test_truncated_and_mono_files(tmp_path):
     import rigsense
     with pytest.raises(rigsense.FileError, match="truncated"):
         audio.read_wav(tmp_path / "cut.wav")
+    # A recording cut off keeps everything before the cut, with a warning that says so.
+    with pytest.warns(RuntimeWarning, match="4000 frames"):
+        cut, fs = audio.read_wav(tmp_path / "cut.wav", allow_truncated=True)
+    whole_frames = (len(data) // 2 - 44) // 8
+    assert fs == 16000 and cut.shape == (whole_frames, 4)
+    assert np.max(np.abs(cut - x[:whole_frames])) <= 1 / 32768
     audio.write_wav(tmp_path / "mono.wav", x[:, 0], 16000)
     mono, fs = audio.read_wav(tmp_path / "mono.wav")
     with pytest.raises(ValueError, match="1 channel"):

@@ -75,9 +75,23 @@ TEST(WavFile, MissingNotRiffAndTruncatedFilesThrowFileError) {
     ADD_FAILURE() << "a truncated file was read";
   } catch (const FileError& e) {
     EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("allow_truncated"), std::string::npos) << e.what();
   }
-  std::filesystem::resize_file(path, 30);  // inside the header
+  // A recording cut off: with allow_truncated, every whole frame before the cut, as written.
+  const AudioClip whole = ramp_clip(4, 4000);
+  const AudioClip cut = read_wav(path.string(), true);
+  const size_t bytes_left = size_t(std::filesystem::file_size(path)) - 44 /* canonical header */;
+  EXPECT_EQ(cut.frames(), bytes_left / (4 * 2));
+  ASSERT_GT(cut.frames(), 0u);
+  EXPECT_EQ(cut.channels, 4);
+  EXPECT_EQ(cut.sample_rate_hz, whole.sample_rate_hz);
+  for (size_t i = 0; i < cut.samples.size(); ++i)
+    ASSERT_NEAR(cut.samples[i], whole.samples[i], 1.0 / 32768) << i;
+  EXPECT_NE(cut.truncation.find("4000 frames"), std::string::npos) << cut.truncation;
+  EXPECT_THROW(read_wav(path.string() + ".missing", true), FileError);  // still an error
+  std::filesystem::resize_file(path, 30);                               // inside the header
   EXPECT_THROW(read_wav(path.string()), FileError);
+  EXPECT_THROW(read_wav(path.string(), true), FileError);  // no samples at all: nothing to read
   std::filesystem::remove(path);
 }
 
