@@ -27,8 +27,7 @@ EyeCascadeRegions& cached_eye_cascade(const std::string& path) {
   thread_local std::string cached_path;
   thread_local std::unique_ptr<EyeCascadeRegions> cached;
   if (!cached || cached_path != path) {
-    cached.reset();
-    cached = std::make_unique<EyeCascadeRegions>(path);
+    cached = std::make_unique<EyeCascadeRegions>(path);  // a failed load keeps the old pair
     cached_path = path;
   }
   return *cached;

@@ -153,11 +153,13 @@ def test_eye_cascade_path_is_loaded_once_and_bad_paths_name_themselves():
     """eye_centres_in_face with the eye cascade: repeated calls (one cached cascade per thread and
     path) give the same centres as the first, near the true pupils; a missing file is a FileError
     naming it, and the next call with a good path works."""
+    import os
+
     import cv2
     import rigsense
 
     eye_cascade = "/usr/share/opencv4/haarcascades/haarcascade_eye.xml"
-    if not __import__("os").path.exists(eye_cascade):
+    if not os.path.exists(eye_cascade):
         pytest.skip(f"{eye_cascade} absent (Debian's opencv-data)")
     fgnet = data_path("landmarks/fgnet")
     with open(fgnet / "eyes.csv") as f:

@@ -74,24 +74,23 @@ AudioClip read_wav(const std::string& path, bool allow_truncated) {
       const size_t bytes_per_sample = bits / 8;
       if (block_align != channels * bytes_per_sample)
         fail(path, "block_align does not match channels x bits");
+      AudioClip clip;
       size_t data_size = size;
-      std::string truncation;
+      const size_t whole_frames_in_file = available - available % block_align;  // bytes
       // Streaming writers leave 0 or 0xFFFFFFFF as the size: read to the end of the file then.
       if (size == 0 || size == 0xFFFFFFFFu) {
-        data_size = available - available % block_align;
+        data_size = whole_frames_in_file;
       } else if (size > available) {
         const std::string what = "the data chunk declares " + std::to_string(size) + " bytes (" +
                                  std::to_string(size / block_align) + " frames), the file holds " +
                                  std::to_string(available);
         if (!allow_truncated)
           fail(path, "truncated: " + what + " (read_wav(..., allow_truncated=true) reads up to the cut)");
-        data_size = available - available % block_align;
-        truncation = "truncated: " + what + "; read the " + std::to_string(data_size / block_align) +
-                     " whole frames before the cut";
+        data_size = whole_frames_in_file;
+        clip.truncation = "truncated: " + what + "; read the " + std::to_string(data_size / block_align) +
+                          " whole frames before the cut";
       }
       if (data_size % block_align != 0) fail(path, "data chunk is not a whole number of frames");
-      AudioClip clip;
-      clip.truncation = truncation;
       clip.channels = channels;
       clip.sample_rate_hz = rate;
       const size_t count = data_size / bytes_per_sample;
