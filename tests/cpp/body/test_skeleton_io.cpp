@@ -8,15 +8,14 @@
 
 #include "data_path.hpp"
 #include "rigsense/body/skeleton_io.hpp"
+#include "scratch_dir.hpp"
 
 using namespace rigsense::body;
 namespace fs = std::filesystem;
 
 namespace {
 fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("rigsense_body_io_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir / name;
+  return rigsense::testing::process_scratch_dir("rigsense_body_io") / name;
 }
 void write_text(const fs::path& path, const std::string& text) {
   std::ofstream(path, std::ios::binary) << text;

@@ -22,6 +22,7 @@
 #include "rigsense/rig/skeleton_conversion.hpp"
 #include "rigsense/rig/synthetic_person.hpp"
 #include "rigsense/world/primitives.hpp"
+#include "scratch_dir.hpp"
 
 using namespace rigsense::rig;
 namespace fs = std::filesystem;
@@ -30,7 +31,7 @@ using nlohmann::json;
 namespace {
 
 fs::path fresh_dir(const std::string& name) {
-  const auto dir = fs::temp_directory_path() / ("rigsense_runner_test_" + std::to_string(::getpid())) / name;
+  const auto dir = rigsense::testing::process_scratch_dir("rigsense_runner_test") / name;
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;

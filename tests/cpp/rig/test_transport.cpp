@@ -16,15 +16,14 @@
 #include "rigsense/rig/primitive_topics.hpp"
 #include "rigsense/rig/publisher.hpp"
 #include "rigsense/rig/subscriber.hpp"
+#include "scratch_dir.hpp"
 
 using namespace rigsense::rig;
 namespace fs = std::filesystem;
 
 namespace {
 fs::path scratch(const std::string& name) {
-  const auto dir = fs::temp_directory_path() / ("rigsense_rig_test_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir / name;
+  return rigsense::testing::process_scratch_dir("rigsense_rig_test") / name;
 }
 
 Message sample(int number, double t) {
