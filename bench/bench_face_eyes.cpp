@@ -3,6 +3,9 @@
 // the improved IDO (direct and FFT convolution, and the automatic choice) against the classic
 // Daugman IDO at the same radius range and centre grid, and Timm-Barth's gradients.
 // Goals (issue 5): improved IDO <= 0.5 ms per region, >= 10x faster than Daugman (ratio <= 0.1).
+// The learned pupil refiner's two stages on the same eye, against the IDO that feeds it: what the
+// refinement adds per eye (its model is trained on synthetic eyes at start-up; the weights' values
+// do not change the cost).
 //   build-eyes/bench/bench_face_eyes --benchmark_min_time=0.05 --benchmark_repetitions=5
 #include <benchmark/benchmark.h>
 
@@ -11,6 +14,7 @@
 #include "rigsense/face/detail/eye_synthetic.hpp"
 #include "rigsense/face/eye_region.hpp"
 #include "rigsense/face/ido.hpp"
+#include "rigsense/face/pupil_refiner.hpp"
 #include "rigsense/face/timm_barth.hpp"
 
 namespace {
@@ -19,6 +23,7 @@ using namespace rigsense::face;
 struct EyeFixture {
   cv::Mat gray;
   cv::Rect region;
+  cv::Point2d outer, inner;
   explicit EyeFixture(int scale) {  // scale 1: the 120 px inter-ocular face of the goal
     detail::SyntheticEye eye;
     eye.image_size = {120 * scale, 90 * scale};
@@ -28,7 +33,8 @@ struct EyeFixture {
     eye.iris_radius_px = 11 * scale;
     eye.iris_centre_px = {63.5 * scale, 42.0 * scale};
     gray = eye.render();
-    region = eye_region_from_corners(eye.outer_corner_px(), eye.inner_corner_px());
+    outer = eye.outer_corner_px(), inner = eye.inner_corner_px();
+    region = eye_region_from_corners(outer, inner);
   }
 };
 const EyeFixture& fixture(int scale = 1) {
@@ -62,6 +68,32 @@ void BM_ImprovedIdoOneShot(benchmark::State& state) {  // no cache: kernels rebu
 }
 BENCHMARK(BM_ImprovedIdoOneShot);
 
+const PupilRefiner& synthetic_refiner() {
+  static const PupilRefiner refiner = [] {
+    std::vector<PupilTrainingEye> eyes;
+    for (int i = 0; i < 40; ++i) {
+      detail::SyntheticEye eye;
+      eye.iris_centre_px = eye.opening_centre_px + cv::Point2d(i % 9 - 4, i % 5 - 2);
+      eye.seed = uint64_t(i + 1);
+      eyes.push_back({eye.render(), eye.outer_corner_px(), eye.inner_corner_px(),
+                      eye.iris_centre_px + cv::Point2d(2, 0), eye.iris_centre_px});
+    }
+    PupilRefinerTrainingOptions options;
+    options.starts_per_eye = 2;
+    return PupilRefiner::train(eyes, options);
+  }();
+  return refiner;
+}
+
+void BM_PupilRefiner(benchmark::State& state) {
+  const PupilRefiner& refiner = synthetic_refiner();
+  ImprovedIdo ido;
+  const EyeFixture& f = fixture();
+  const cv::Point2d start = ido.locate(f.gray, f.region).centre_px;
+  for (auto _ : state) benchmark::DoNotOptimize(refiner.refine(f.gray, f.outer, f.inner, start));
+}
+BENCHMARK(BM_PupilRefiner);
+
 void BM_Daugman(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(daugman_ido(fixture().gray, fixture().region));
 }
@@ -86,5 +118,7 @@ int main(int argc, char** argv) {
        {"BM_ImprovedIdoLarge/fft", "BM_ImprovedIdoLarge/direct", 0, "FFT / direct, 360 px inter-ocular face"},
        {"BM_ImprovedIdoLarge/automatic", "BM_ImprovedIdoLarge/direct", 0,
         "the automatic choice / direct, 360 px face"},
-       {"BM_ImprovedIdo/automatic", "BM_TimmBarth", 0, "improved IDO vs Timm-Barth gradients"}});
+       {"BM_ImprovedIdo/automatic", "BM_TimmBarth", 0, "improved IDO vs Timm-Barth gradients"},
+       {"BM_PupilRefiner", "BM_ImprovedIdo/automatic", 0,
+        "the learned pupil refiner (2 stages) / the IDO it refines"}});
 }

@@ -1,11 +1,12 @@
 """Type stub of rigsense._eyes (re-exported by rigsense.face): eye centres, gaze, mutual gaze."""
-from typing import Optional, Sequence, Tuple, Union
+from typing import Any, Dict, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
 
 Region = Tuple[int, int, int, int]
 EyeCentre = Tuple[float, float, float, float]  # x, y, radius, confidence
+Point = Tuple[float, float]
 
 class ConvolutionMode:
     automatic: "ConvolutionMode"
@@ -127,3 +128,44 @@ class MutualGazeTracker:
     @property
     def last_angle_deg(self) -> float: ...
     def reset(self) -> None: ...
+
+class PupilRefinerGeometry:
+    corner_distance_px: float
+    patch_width_px: int
+    patch_height_px: int
+    hog_cell_px: int
+    intensity_width_px: int
+    intensity_height_px: int
+    max_shift_per_corner_distance: float
+    def __init__(self) -> None: ...
+    @property
+    def feature_count(self) -> int: ...
+    def check(self) -> None: ...
+
+class PupilRefinerTrainingOptions:
+    geometry: PupilRefinerGeometry
+    stages: int
+    starts_per_eye: int
+    start_jitter_px: float
+    ridge: float
+    seed: int
+    def __init__(self) -> None: ...
+    def check(self) -> None: ...
+
+class PupilRefiner:
+    def __init__(self) -> None: ...
+    @staticmethod
+    def train(
+        eyes: Sequence[Tuple[npt.ArrayLike, Point, Point, Point, Point]],
+        options: Union[None, PupilRefinerTrainingOptions, Dict[str, Any]] = None,
+    ) -> "PupilRefiner": ...
+    def refine(self, gray: npt.ArrayLike, outer_xy: Point, inner_xy: Point, start_xy: Point) -> Tuple[float, float]: ...
+    @property
+    def trained(self) -> bool: ...
+    @property
+    def stages(self) -> int: ...
+    @property
+    def geometry(self) -> PupilRefinerGeometry: ...
+    def save(self, path: str) -> None: ...
+    @staticmethod
+    def load(path: str) -> "PupilRefiner": ...

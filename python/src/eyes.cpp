@@ -14,6 +14,7 @@
 #include "rigsense/face/gaze_calibration.hpp"
 #include "rigsense/face/gaze_ray.hpp"
 #include "rigsense/face/mutual_gaze.hpp"
+#include "rigsense/face/pupil_refiner.hpp"
 
 namespace rigsense::python {
 namespace {
@@ -483,6 +484,90 @@ exit_tolerance_deg, a change after frames_to_switch agreeing frames.
       .def("reset", &MutualGazeTracker::reset);
 }
 
+void register_pupil_refiner(py::module_ m) {
+  py::class_<PupilRefinerGeometry>(m, "PupilRefinerGeometry",
+                                   "The eye's normalised frame and the features of the pupil refiner.")
+      .def(py::init<>())
+      .def_readwrite("corner_distance_px", &PupilRefinerGeometry::corner_distance_px)
+      .def_readwrite("patch_width_px", &PupilRefinerGeometry::patch_width_px)
+      .def_readwrite("patch_height_px", &PupilRefinerGeometry::patch_height_px)
+      .def_readwrite("hog_cell_px", &PupilRefinerGeometry::hog_cell_px)
+      .def_readwrite("intensity_width_px", &PupilRefinerGeometry::intensity_width_px)
+      .def_readwrite("intensity_height_px", &PupilRefinerGeometry::intensity_height_px)
+      .def_readwrite("max_shift_per_corner_distance", &PupilRefinerGeometry::max_shift_per_corner_distance)
+      .def_property_readonly("feature_count", &PupilRefinerGeometry::feature_count)
+      .def("check", &PupilRefinerGeometry::check, "Raises ValueError naming a bad field.");
+
+  py::class_<PupilRefinerTrainingOptions>(m, "PupilRefinerTrainingOptions",
+                                          "How the pupil refiner is learned.")
+      .def(py::init<>())
+      .def_readwrite("geometry", &PupilRefinerTrainingOptions::geometry)
+      .def_readwrite("stages", &PupilRefinerTrainingOptions::stages)
+      .def_readwrite("starts_per_eye", &PupilRefinerTrainingOptions::starts_per_eye)
+      .def_readwrite("start_jitter_px", &PupilRefinerTrainingOptions::start_jitter_px)
+      .def_readwrite("ridge", &PupilRefinerTrainingOptions::ridge)
+      .def_readwrite("seed", &PupilRefinerTrainingOptions::seed)
+      .def("check", &PupilRefinerTrainingOptions::check, "Raises ValueError naming a bad field.");
+
+  py::class_<PupilRefiner>(m, "PupilRefiner", R"doc(
+A learned refinement of an eye centre after the improved IDO: a two-stage cascade of ridge
+regressions on HOG and grey levels of a patch in the eye's corner-line frame (SDM for one point).
+See docs/eyes-and-gaze.md for the features, the training and the FG-NET figures.
+)doc")
+      .def(py::init<>())
+      .def_static(
+          "train",
+          [](const py::sequence& eyes, const py::object& options) {
+            std::vector<PupilTrainingEye> samples;
+            samples.reserve(py::len(eyes));
+            for (const py::handle item : eyes) {
+              const py::tuple eye = py::reinterpret_borrow<py::object>(item).cast<py::tuple>();
+              require(eye.size() == 5, "eyes", "each must be (gray, outer_xy, inner_xy, start_xy, truth_xy)");
+              const py::array gray = eye[0].cast<py::array>();
+              require(gray.ndim() == 2, "eyes.gray", "must be a 2-D uint8 array, got ", gray.ndim(),
+                      " dimensions");
+              samples.push_back({mat_view(gray, "eyes.gray", {CV_8U}, {1}),
+                                 point_from(eye[1].cast<py::sequence>(), "eyes.outer_xy"),
+                                 point_from(eye[2].cast<py::sequence>(), "eyes.inner_xy"),
+                                 point_from(eye[3].cast<py::sequence>(), "eyes.start_xy"),
+                                 point_from(eye[4].cast<py::sequence>(), "eyes.truth_xy")});
+            }
+            const auto training = options_from<PupilRefinerTrainingOptions>(options, "options");
+            py::gil_scoped_release release;  // the images are views into arrays `eyes` keeps alive
+            return PupilRefiner::train(samples, training);
+          },
+          py::arg("eyes"), py::arg("options") = py::none(), R"doc(
+Learns the refiner from eyes ``(gray, outer_xy, inner_xy, start_xy, truth_xy)``: a uint8 image,
+the eye's corners, where the locator put its centre, and the true pupil (image pixels).
+``options``: ``PupilRefinerTrainingOptions`` or a dict of its fields.
+)doc")
+      .def(
+          "refine",
+          [](const PupilRefiner& self, const py::array& gray, const py::sequence& outer_xy,
+             const py::sequence& inner_xy, const py::sequence& start_xy) {
+            require(gray.ndim() == 2, "gray", "must be a 2-D uint8 array, got ", gray.ndim(), " dimensions");
+            const cv::Mat image = mat_view(gray, "gray", {CV_8U}, {1});
+            const cv::Point2d outer = point_from(outer_xy, "outer_xy"),
+                              inner = point_from(inner_xy, "inner_xy");
+            const cv::Point2d start = point_from(start_xy, "start_xy");
+            cv::Point2d out;
+            {
+              py::gil_scoped_release release;
+              out = self.refine(image, outer, inner, start);
+            }
+            return py::make_tuple(out.x, out.y);
+          },
+          py::arg("gray"), py::arg("outer_xy"), py::arg("inner_xy"), py::arg("start_xy"),
+          "The refined centre (x, y) from ``start_xy`` (e.g. ``eye_centre``'s x, y) in the eye with these "
+          "corners.")
+      .def_property_readonly("trained", &PupilRefiner::trained)
+      .def_property_readonly("stages", &PupilRefiner::stages)
+      .def_property_readonly("geometry", &PupilRefiner::geometry)
+      .def("save", &PupilRefiner::save, py::arg("path"))
+      .def_static("load", &PupilRefiner::load, py::arg("path"),
+                  "Raises FileError naming the file and the fault.");
+}
+
 }  // namespace
 }  // namespace rigsense::python
 
@@ -492,4 +577,5 @@ PYBIND11_MODULE(_eyes, m) {
       "rigsense eyes compiled kernels: eye centres (improved IDO, Daugman, Timm-Barth), gaze, mutual gaze";
   rigsense::python::register_eye_centres(m);
   rigsense::python::register_gaze(m);
+  rigsense::python::register_pupil_refiner(m);
 }

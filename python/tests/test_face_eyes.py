@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from conftest import data_path
+import rigsense
 from rigsense import face
 
 
@@ -156,7 +157,6 @@ def test_eye_cascade_path_is_loaded_once_and_bad_paths_name_themselves():
     import os
 
     import cv2
-    import rigsense
 
     eye_cascade = "/usr/share/opencv4/haarcascades/haarcascade_eye.xml"
     if not os.path.exists(eye_cascade):
@@ -186,3 +186,59 @@ def test_eye_cascade_path_is_loaded_once_and_bad_paths_name_themselves():
         face.eye_centres_in_face(gray, (20, 20, 160, 160), eye_cascade_path="/nonexistent/no_such_cascade.xml")
     x, y, _, _ = face.eye_centres_in_face(gray, (20, 20, 160, 160), eye_cascade_path=eye_cascade)[0]
     assert math.isfinite(x) and math.isfinite(y)
+
+
+def _refiner_eyes(count, seed, bias_px=3.0):
+    """Synthetic eyes (corners at x = 50 and 110 on y = 60) with the iris somewhere in the opening,
+    every other one mirrored (the image-right eye), and a start 3 px towards the inner corner."""
+    rng = np.random.default_rng(seed)
+    eyes = []
+    for k in range(count):
+        truth = (80 + rng.uniform(-9, 9), 60 + rng.uniform(-3, 3))
+        gray = synthetic_eye(centre=truth, seed=int(rng.integers(1 << 30)))
+        outer, inner = (50.0, 60.0), (110.0, 60.0)
+        if k % 2:
+            gray = np.ascontiguousarray(gray[:, ::-1])
+            truth, outer, inner = (159 - truth[0], truth[1]), (109.0, 60.0), (49.0, 60.0)
+        along = np.sign(inner[0] - outer[0])
+        start = (truth[0] + along * bias_px + rng.normal(0, 1), truth[1] + rng.normal(0, 1))
+        eyes.append((gray, outer, inner, start, truth))
+    return eyes
+
+
+def test_pupil_refiner_learns_a_known_displacement_and_round_trips(tmp_path):
+    options = face.PupilRefinerTrainingOptions()
+    options.starts_per_eye = 3
+    refiner = face.PupilRefiner.train(_refiner_eyes(160, 1), options)
+    assert refiner.trained and refiner.stages == 2
+    test = _refiner_eyes(30, 2)
+    before = np.mean([math.dist(start, truth) for _, _, _, start, truth in test])
+    after = np.mean([math.dist(refiner.refine(g, o, i, s), t) for g, o, i, s, t in test])
+    assert before > 2.4 and after < 0.35 * before, (before, after)
+    path = tmp_path / "pupil.rsm"
+    refiner.save(str(path))
+    loaded = face.PupilRefiner.load(str(path))
+    g, o, i, s, _ = test[0]
+    assert loaded.refine(g, o, i, s) == refiner.refine(g, o, i, s)
+    path.write_bytes(path.read_bytes()[:-100])
+    with pytest.raises(rigsense.FileError, match="pupil.rsm"):
+        face.PupilRefiner.load(str(path))
+
+
+def test_pupil_refiner_bad_input_is_named():
+    gray = np.full((60, 80), 128, np.uint8)
+    with pytest.raises(ValueError, match="refiner"):
+        face.PupilRefiner().refine(gray, (10, 30), (50, 30), (30, 30))
+    refiner = face.PupilRefiner.train(_refiner_eyes(20, 3), {"starts_per_eye": 2, "stages": 1})
+    with pytest.raises(ValueError, match="corners"):
+        refiner.refine(gray, (10, 30), (10.5, 30), (30, 30))
+    with pytest.raises(ValueError, match="start"):
+        refiner.refine(gray, (10, 30), (50, 30), (float("nan"), 30))
+    with pytest.raises(ValueError, match="gray"):
+        refiner.refine(np.zeros((4, 4, 3), np.uint8), (10, 30), (50, 30), (30, 30))
+    with pytest.raises(ValueError, match="ridge"):
+        face.PupilRefiner.train(_refiner_eyes(4, 4), {"ridge": 0.0})
+    with pytest.raises(ValueError, match="unknown option 'stage'"):
+        face.PupilRefiner.train(_refiner_eyes(4, 4), {"stage": 1})
+    with pytest.raises(ValueError, match="eyes"):
+        face.PupilRefiner.train([(gray, (10, 30), (50, 30))])
