@@ -20,16 +20,21 @@ endif()
 
 add_custom_target(rigsense_python)
 
-# The committed landmark model goes inside the package (rigsense/models/landmarks/), where
-# LandmarkDetector.default() looks first, so a pip-installed rigsense has it too.
-set(RIGSENSE_LANDMARK_MODEL_FILE "${PROJECT_SOURCE_DIR}/models/landmarks/sdm_fgnet.rsm")
-if(EXISTS "${RIGSENSE_LANDMARK_MODEL_FILE}")
-  set(packaged_model "${package_dir}/models/landmarks/sdm_fgnet.rsm")
-  add_custom_command(OUTPUT "${packaged_model}"
-    COMMAND ${CMAKE_COMMAND} -E copy_if_different "${RIGSENSE_LANDMARK_MODEL_FILE}" "${packaged_model}"
-    DEPENDS "${RIGSENSE_LANDMARK_MODEL_FILE}"
-    COMMENT "Copying the landmark model into the Python package")
-  add_custom_target(rigsense_python_models ALL DEPENDS "${packaged_model}")
+# The committed models go inside the package (rigsense/models/<kind>/), where
+# LandmarkDetector.default() and PupilRefiner.default() look first, so a pip-installed rigsense
+# has them too.
+set(packaged_models "")
+foreach(model IN ITEMS landmarks/sdm_fgnet.rsm pupil/pupil_refiner_fgnet.rsm)
+  if(EXISTS "${PROJECT_SOURCE_DIR}/models/${model}")
+    add_custom_command(OUTPUT "${package_dir}/models/${model}"
+      COMMAND ${CMAKE_COMMAND} -E copy_if_different "${PROJECT_SOURCE_DIR}/models/${model}" "${package_dir}/models/${model}"
+      DEPENDS "${PROJECT_SOURCE_DIR}/models/${model}"
+      COMMENT "Copying models/${model} into the Python package")
+    list(APPEND packaged_models "${package_dir}/models/${model}")
+  endif()
+endforeach()
+if(packaged_models)
+  add_custom_target(rigsense_python_models ALL DEPENDS ${packaged_models})
   if(TARGET rigsense_python_package)
     add_dependencies(rigsense_python_models rigsense_python_package)
   endif()

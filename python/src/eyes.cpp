@@ -8,6 +8,7 @@
 
 #include "module_common.hpp"
 #include "numpy_views.hpp"
+#include "packaged_model.hpp"
 #include "rigsense/face/eye_centre.hpp"
 #include "rigsense/face/eye_region.hpp"
 #include "rigsense/face/gaze_angles.hpp"
@@ -565,7 +566,16 @@ the eye's corners, where the locator put its centre, and the true pupil (image p
       .def_property_readonly("geometry", &PupilRefiner::geometry)
       .def("save", &PupilRefiner::save, py::arg("path"))
       .def_static("load", &PupilRefiner::load, py::arg("path"),
-                  "Raises FileError naming the file and the fault.");
+                  "Raises FileError naming the file and the fault.")
+      .def_static(
+          "default",
+          [] {
+            return PupilRefiner::load(packaged_model_path(
+                "RIGSENSE_PUPIL_MODEL", "pupil/pupil_refiner_fgnet.rsm", default_pupil_refiner_path));
+          },
+          "The committed model ($RIGSENSE_PUPIL_MODEL, else models/pupil/pupil_refiner_fgnet.rsm), trained "
+          "on\n"
+          "FG-NET subjects 001-050 (research use only, as its data; models/pupil/README.md).");
 }
 
 }  // namespace

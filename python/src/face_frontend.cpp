@@ -9,6 +9,7 @@
 
 #include "module_common.hpp"
 #include "numpy_views.hpp"
+#include "packaged_model.hpp"
 #include "rigsense/face/camera_selector.hpp"
 #include "rigsense/face/face_detector.hpp"
 #include "rigsense/face/face_tracker.hpp"
@@ -134,17 +135,9 @@ PyLandmarkDetector load_sdm(const std::string& path) {
   return {sdm, sdm, path};
 }
 
-/// $RIGSENSE_LANDMARK_MODEL, else the model installed beside the package
-/// (rigsense/models/landmarks/), else the source tree's models/landmarks/ (C++ default).
 std::string default_model_path() {
-  namespace fs = std::filesystem;
-  const char* env = std::getenv("RIGSENSE_LANDMARK_MODEL");
-  if (!(env && *env)) {
-    const auto package = py::module_::import("rigsense").attr("__file__").cast<std::string>();
-    const fs::path beside = fs::path(package).parent_path() / "models" / "landmarks" / "sdm_fgnet.rsm";
-    if (fs::is_regular_file(beside)) return beside.string();
-  }
-  return default_landmark_model_path();
+  return packaged_model_path("RIGSENSE_LANDMARK_MODEL", "landmarks/sdm_fgnet.rsm",
+                             default_landmark_model_path);
 }
 
 cv::Rect box_from(const py::sequence& box) {

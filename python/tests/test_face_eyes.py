@@ -242,3 +242,31 @@ def test_pupil_refiner_bad_input_is_named():
         face.PupilRefiner.train(_refiner_eyes(4, 4), {"stage": 1})
     with pytest.raises(ValueError, match="eyes"):
         face.PupilRefiner.train([(gray, (10, 30), (50, 30))])
+
+
+def test_committed_pupil_refiner_raises_the_ido_on_unseen_subjects():
+    """PupilRefiner.default() (trained on FG-NET 001-050) on every 4th photograph of 051-066."""
+    fgnet = data_path("landmarks/fgnet")
+    import cv2
+
+    refiner = face.PupilRefiner.default()
+    assert refiner.stages == 2
+    with open(fgnet / "eyes.csv") as f:
+        rows = [r for r in csv.DictReader(f) if int(r["image"][:3]) >= 51][::4]
+    ido_hits = refined_hits = 0
+    for row in rows:
+        gray = cv2.imread(str(fgnet / "images" / row["image"]), cv2.IMREAD_GRAYSCALE)
+        v = {k: float(x) for k, x in row.items() if k != "image"}
+        iod = math.dist((v["pupilA_x"], v["pupilA_y"]), (v["pupilB_x"], v["pupilB_y"]))
+        e_ido = e_refined = 0.0
+        for side in ("A", "B"):
+            outer, inner = (v[f"eye{side}_outer_x"], v[f"eye{side}_outer_y"]), (v[f"eye{side}_inner_x"], v[f"eye{side}_inner_y"])
+            truth = (v[f"pupil{side}_x"], v[f"pupil{side}_y"])
+            x, y, _, _ = face.eye_centre(gray, face.eye_region_from_corners(outer, inner))
+            e_ido = max(e_ido, math.dist((x, y), truth) / iod)
+            e_refined = max(e_refined, math.dist(refiner.refine(gray, outer, inner, (x, y)), truth) / iod)
+        ido_hits += e_ido <= 0.05
+        refined_hits += e_refined <= 0.05
+    assert len(rows) == 44
+    # measured: the IDO 38 of 44, refined 41
+    assert refined_hits >= ido_hits + 2 and refined_hits >= 40, (ido_hits, refined_hits)

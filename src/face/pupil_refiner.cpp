@@ -10,6 +10,7 @@
 #include <random>
 #include <sstream>
 
+#include "committed_model.hpp"
 #include "model_file.hpp"
 #include "rigsense/core/errors.hpp"
 
@@ -271,6 +272,11 @@ PupilRefiner PupilRefiner::load(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw FileError(path + ": cannot open");
   return read(in, path);
+}
+
+std::string default_pupil_refiner_path() {
+  return detail::committed_model_path("RIGSENSE_PUPIL_MODEL", "pupil/pupil_refiner_fgnet.rsm",
+                                      "pupil refiner model");
 }
 
 }  // namespace rigsense::face

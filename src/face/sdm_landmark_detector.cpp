@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "committed_model.hpp"
 #include "model_file.hpp"
 #include "rigsense/face/landmark_detector.hpp"
 #include "sdm_features.hpp"
@@ -196,19 +197,7 @@ SdmLandmarkDetector SdmLandmarkDetector::load(const std::string& path) {
 }
 
 std::string default_landmark_model_path() {
-  namespace fs = std::filesystem;
-  if (const char* env = std::getenv("RIGSENSE_LANDMARK_MODEL"); env && *env) {
-    if (!fs::is_regular_file(env)) {
-      throw FileError(std::string("RIGSENSE_LANDMARK_MODEL=") + env + ": not a file");
-    }
-    return env;
-  }
-  // This file is src/face/<name>.cpp of the source tree; the model is committed beside it.
-  const fs::path source_tree = fs::path(__FILE__).parent_path().parent_path().parent_path();
-  const fs::path committed = source_tree / "models" / "landmarks" / "sdm_fgnet.rsm";
-  if (fs::is_regular_file(committed)) return committed.string();
-  throw FileError("landmark model " + committed.string() +
-                  ": not found (set RIGSENSE_LANDMARK_MODEL to a model file)");
+  return detail::committed_model_path("RIGSENSE_LANDMARK_MODEL", "landmarks/sdm_fgnet.rsm", "landmark model");
 }
 
 }  // namespace rigsense::face

@@ -81,4 +81,9 @@ class PupilRefiner {
   std::vector<cv::Mat> stages_;  ///< per stage: feature_count x 2, CV_64F (along u, along n)
 };
 
+/// The committed model: $RIGSENSE_PUPIL_MODEL when set, else models/pupil/pupil_refiner_fgnet.rsm
+/// of the source tree this library was built from (trained on FG-NET subjects 001-050; see
+/// models/pupil/README.md). Throws FileError naming what was tried.
+std::string default_pupil_refiner_path();
+
 }  // namespace rigsense::face

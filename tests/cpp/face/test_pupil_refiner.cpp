@@ -4,6 +4,7 @@
 // was not trained on.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
 #include <sstream>
@@ -161,55 +162,82 @@ TEST(PupilRefiner, BadInputIsNamed) {
   EXPECT_LE(cv::norm(centre - cv::Point2d(0, 0)), 2 * 0.3 * 40 + 1e-9);
 }
 
-TEST(PupilRefiner, RaisesTheImprovedIdoOnFgnetSubjectsItWasNotTrainedOn) {
-  RIGSENSE_REQUIRE_DATA(fgnet, "landmarks/fgnet/eyes.csv");
-  const auto rows = testing::read_fgnet_eyes(fgnet.string());
-  ASSERT_GT(rows.size(), 100u);
+struct FgnetEye {
+  PupilTrainingEye sample;  ///< start: the improved IDO's centre in the region from the true corners
+  double iod;
+};
+
+/// The eyes (two per photograph, in order) of the photographs `keep(subject, row index)` selects.
+template <typename Keep>
+std::vector<FgnetEye> fgnet_eyes(const std::filesystem::path& csv, Keep keep) {
+  const auto rows = testing::read_fgnet_eyes(csv.string());
   ImprovedIdo ido;
-  struct Eye {
-    PupilTrainingEye sample;
-    double iod;
-  };
-  std::vector<Eye> train, test;
-  // Trained on every other photograph of subjects 001-033, scored on every 4th of 034-066.
+  std::vector<FgnetEye> eyes;
   for (size_t i = 0; i < rows.size(); ++i) {
     const auto& row = rows[i];
-    const int subject = std::stoi(row.image.substr(0, 3));
-    const bool for_training = subject <= 33 && i % 2 == 0, for_test = subject >= 34 && i % 4 == 0;
-    if (!for_training && !for_test) continue;
+    if (!keep(std::stoi(row.image.substr(0, 3)), i)) continue;
     const cv::Mat gray =
-        cv::imread((fgnet.parent_path() / "images" / row.image).string(), cv::IMREAD_GRAYSCALE);
-    ASSERT_FALSE(gray.empty()) << row.image;
+        cv::imread((csv.parent_path() / "images" / row.image).string(), cv::IMREAD_GRAYSCALE);
+    if (gray.empty()) throw FileError(row.image + ": cannot read");
     const double iod = cv::norm(row.pupil_a - row.pupil_b);
     for (const auto& [outer, inner, truth] : {std::tuple{row.outer_a, row.inner_a, row.pupil_a},
                                               std::tuple{row.outer_b, row.inner_b, row.pupil_b}}) {
       const cv::Point2d start = ido.locate(gray, eye_region_from_corners(outer, inner)).centre_px;
-      (for_training ? train : test).push_back({{gray, outer, inner, start, truth}, iod});
+      eyes.push_back({{gray, outer, inner, start, truth}, iod});
     }
   }
-  std::vector<PupilTrainingEye> samples;
-  for (const Eye& e : train) samples.push_back(e.sample);
-  const PupilRefiner refiner = PupilRefiner::train(samples);
-  int images = 0, ido_hits = 0, refined_hits = 0;
-  for (size_t k = 0; k + 1 < test.size(); k += 2) {  // the two eyes of one photograph
+  return eyes;
+}
+
+/// Photographs whose worse eye is within 0.05 IOD: (the IDO's, refined).
+std::pair<int, int> hits_at_005(const std::vector<FgnetEye>& eyes, const PupilRefiner& refiner) {
+  int ido_hits = 0, refined_hits = 0;
+  for (size_t k = 0; k + 1 < eyes.size(); k += 2) {
     double e_ido = 0, e_refined = 0;
-    for (const Eye* e : {&test[k], &test[k + 1]}) {
+    for (const FgnetEye* e : {&eyes[k], &eyes[k + 1]}) {
       const auto& s = e->sample;
       e_ido = std::max(e_ido, cv::norm(s.start_px - s.truth_px) / e->iod);
       e_refined = std::max(
           e_refined,
           cv::norm(refiner.refine(s.gray, s.outer_px, s.inner_px, s.start_px) - s.truth_px) / e->iod);
     }
-    ++images;
     ido_hits += e_ido <= 0.05;
     refined_hits += e_refined <= 0.05;
   }
+  return {ido_hits, refined_hits};
+}
+
+TEST(PupilRefiner, RaisesTheImprovedIdoOnFgnetSubjectsItWasNotTrainedOn) {
+  RIGSENSE_REQUIRE_DATA(fgnet, "landmarks/fgnet/eyes.csv");
+  // Trained on every other photograph of subjects 001-033, scored on every 4th of 034-066.
+  const auto train = fgnet_eyes(fgnet, [](int subject, size_t i) { return subject <= 33 && i % 2 == 0; });
+  const auto test = fgnet_eyes(fgnet, [](int subject, size_t i) { return subject >= 34 && i % 4 == 0; });
+  std::vector<PupilTrainingEye> samples;
+  for (const FgnetEye& e : train) samples.push_back(e.sample);
+  const auto [ido_hits, refined_hits] = hits_at_005(test, PupilRefiner::train(samples));
+  const int images = int(test.size() / 2);
   ASSERT_GT(images, 80);
   RecordProperty("ido_e005", std::to_string(double(ido_hits) / images));
   RecordProperty("refined_e005", std::to_string(double(refined_hits) / images));
   // Measured here: the IDO 87 of 97 photographs (89.7 %), refined 92 (94.8 %).
   EXPECT_GE(refined_hits, ido_hits + 2) << ido_hits << " -> " << refined_hits << " of " << images;
   EXPECT_GE(double(refined_hits) / images, 0.92) << refined_hits << " of " << images;
+}
+
+TEST(PupilRefiner, TheCommittedModelRaisesTheIdoOnTheSubjectsItNeverSaw) {
+  RIGSENSE_REQUIRE_DATA(fgnet, "landmarks/fgnet/eyes.csv");
+  const PupilRefiner refiner = PupilRefiner::load(default_pupil_refiner_path());
+  EXPECT_EQ(refiner.stages(), 2);
+  // models/pupil/pupil_refiner_fgnet.rsm was trained on subjects 001-050; every 051-066 photograph.
+  const auto test = fgnet_eyes(fgnet, [](int subject, size_t) { return subject >= 51; });
+  const auto [ido_hits, refined_hits] = hits_at_005(test, refiner);
+  const int images = int(test.size() / 2);
+  ASSERT_EQ(images, 174);
+  RecordProperty("ido_e005", std::to_string(double(ido_hits) / images));
+  RecordProperty("refined_e005", std::to_string(double(refined_hits) / images));
+  // Measured: the IDO 159 of 174 photographs (91.4 %), refined 166 (95.4 %).
+  EXPECT_GE(refined_hits, ido_hits + 4) << ido_hits << " -> " << refined_hits << " of " << images;
+  EXPECT_GE(double(refined_hits) / images, 0.94) << refined_hits << " of " << images;
 }
 
 }  // namespace
