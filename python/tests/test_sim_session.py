@@ -228,3 +228,58 @@ def test_runner_replay_publishes_world_primitives_that_match_the_truth(session_d
     assert np.mean(mutual) >= MUTUAL_GAZE_MIN, np.mean(mutual)
     # Not-wired primitives say so.
     assert all("no module writes" in m.get("note", "") for m in by_function["identifyVoice"])
+
+
+def _replay_gaze(session_dir, out, config_dir, pupil_refiner):
+    """Replays the session flat out with camera_selection and gaze only, the given pupil refiner;
+    returns the runner's getEyeGaze messages."""
+    import json
+    import subprocess
+
+    from rigsense import rig as rs_rig
+    from rigsense.sim.scenario import ROBOT_HEAD, pupil_distance_m
+
+    from conftest import free_port, runner_path
+    config = config_dir / "gaze.json"
+    config.write_text(json.dumps({"sources": [{"id": "*", "kind": "replay", "uri": str(session_dir)}],
+                                  "modules": ["camera_selection", "gaze"],
+                                  "robot_head": [float(v) for v in ROBOT_HEAD],
+                                  "pupil_distance_m": pupil_distance_m(), "pupil_refiner_model": pupil_refiner}))
+    done = subprocess.run([str(runner_path()), str(config), "--fast",
+                           "--output", str(out), "--quiet", "--publish", f"tcp://127.0.0.1:{free_port()}",
+                           "--control", f"tcp://127.0.0.1:{free_port()}"],
+                          timeout=120, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    return [m for m in rs_rig.read_log(out / "primitives.jsonl") if m["function"] == "getEyeGaze"]
+
+
+def test_runner_gaze_with_the_committed_pupil_refiner(session_dir, tmp_path):
+    """pupil_refiner_model "default": the gaze module refines each IDO centre; on the rendered eyes
+    the eye gaze stays within this test's bound (measured: 96 valid sets, median 5.07 deg, against
+    5.86 deg with the IDO alone in the same replay; docs/eyes-and-gaze.md), and a model that does
+    not load is reported on every gaze message."""
+    from rigsense.score import _Truth
+
+    session = open_session(str(session_dir))
+    gt = _Truth(session.find_log("ground_truth/getEyeGaze"))
+    messages = _replay_gaze(session_dir, tmp_path / "refined", tmp_path, "default")
+    errors = []
+    for m in messages:
+        if m["state"] == 1:
+            a, b = np.asarray(m["vector"][:3]), gt.values[gt.at([m["timestamp_s"]])[0], :3]
+            errors.append(np.degrees(np.arctan2(np.linalg.norm(np.cross(a, b)), a.dot(b))))
+    assert len(errors) >= 80 and np.median(errors) < EYE_GAZE_MAX_DEG, (len(errors), np.median(errors))
+
+    broken = tmp_path / "broken.rsm"
+    shutil.copy(rigsense_default_pupil_model(), broken)
+    broken.write_bytes(broken.read_bytes()[:1000])
+    messages = _replay_gaze(session_dir, tmp_path / "broken", tmp_path, str(broken))
+    assert messages and all(m["state"] == 0 and "pupil refiner not loaded" in m.get("note", "")
+                            and "broken.rsm" in m.get("note", "") for m in messages), messages[:2]
+
+
+def rigsense_default_pupil_model():
+    import os
+
+    import rigsense
+    return os.path.join(os.path.dirname(rigsense.__file__), "models", "pupil", "pupil_refiner_fgnet.rsm")

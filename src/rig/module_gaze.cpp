@@ -6,9 +6,15 @@
 // wrote for this frame set, so it must come after it in the module list, and writes V4 (eyes) and
 // V7 (gaze). F1 checkMutualGaze compares V7 with V16, the robot head of the config.
 //
+// With the config's pupil_refiner_model, each IDO centre is refined by that face::PupilRefiner
+// (docs/eyes-and-gaze.md: on FG-NET's unseen subjects through this chain, 87.9 -> 90.2 % of
+// photographs within 0.05 IOD); the model is loaded on the first frame set, and a model that does
+// not load invalidates gaze and eyes with the reason instead of running unrefined.
+//
 // Gaze angles use GazeAngleParameters' defaults (gamma = epsilon = 2): uncalibrated, 5.4 deg median
 // error on the simulator (docs/eyes-and-gaze.md); a calibration from fixations would set them.
 #include <cmath>
+#include <optional>
 #include <opencv2/imgproc.hpp>
 
 #include "module_face_frames.hpp"
@@ -17,6 +23,7 @@
 #include "rigsense/face/eye_region.hpp"
 #include "rigsense/face/gaze_ray.hpp"
 #include "rigsense/face/landmarks.hpp"
+#include "rigsense/face/pupil_refiner.hpp"
 #include "rigsense/rig/module.hpp"
 
 namespace rigsense::rig {
@@ -28,9 +35,10 @@ struct EyeFound {
 };
 
 /// One eye's pupil and angles from its two corners, or nothing when the corners are too close for
-/// a region, the region leaves the image or the operator finds no centre.
+/// a region, the region leaves the image or the operator finds no centre. `refiner` (may be null)
+/// refines the operator's centre.
 std::optional<EyeFound> locate_eye(const cv::Mat& grey, const cv::Point2d& outer_px,
-                                   const cv::Point2d& inner_px) {
+                                   const cv::Point2d& inner_px, const face::PupilRefiner* refiner) {
   cv::Rect region;
   try {
     region = face::eye_region_from_corners(outer_px, inner_px);
@@ -39,7 +47,9 @@ std::optional<EyeFound> locate_eye(const cv::Mat& grey, const cv::Point2d& outer
   }
   const face::EyeCentreResult centre = face::locate_eye_centre(grey, region);
   if (!centre.success) return std::nullopt;
-  return EyeFound{centre.centre_px, face::gaze_angles(centre.centre_px, outer_px, inner_px)};
+  const cv::Point2d pupil_px =
+      refiner ? refiner->refine(grey, outer_px, inner_px, centre.centre_px) : centre.centre_px;
+  return EyeFound{pupil_px, face::gaze_angles(pupil_px, outer_px, inner_px)};
 }
 
 class GazeModule final : public Module {
@@ -47,6 +57,10 @@ class GazeModule final : public Module {
   std::string name() const override { return "gaze"; }
 
   void process(const FrameSet& set, bool, ModuleContext& context) override {
+    if (!load_refiner(context)) {
+      invalidate(set.timestamp_s, refiner_error_, context);
+      return;
+    }
     const auto snapshot = context.world.snapshot();
     const auto& landmarks = snapshot->face_landmarks;
     const auto& head = snapshot->head_pose;
@@ -76,7 +90,8 @@ class GazeModule final : public Module {
     std::vector<EyeFound> eyes;
     for (const auto& [outer, inner] : {std::pair{face::fgnet::outer_corner_a, face::fgnet::inner_corner_a},
                                        std::pair{face::fgnet::outer_corner_b, face::fgnet::inner_corner_b}}) {
-      if (auto eye = locate_eye(grey, point(outer), point(inner))) eyes.push_back(*eye);
+      if (auto eye = locate_eye(grey, point(outer), point(inner), refiner_ ? &*refiner_ : nullptr))
+        eyes.push_back(*eye);
     }
     if (eyes.empty()) {
       invalidate(set.timestamp_s, "no pupil found on " + sensor.id, context);
@@ -125,6 +140,20 @@ class GazeModule final : public Module {
   }
 
  private:
+  /// Loads the config's refiner once; false (with refiner_error_) when it does not load.
+  bool load_refiner(const ModuleContext& context) {
+    if (context.pupil_refiner_model.empty() || refiner_) return true;
+    if (refiner_error_.empty()) {
+      try {
+        refiner_.emplace(face::PupilRefiner::load(context.pupil_refiner_model));
+        return true;
+      } catch (const std::exception& e) {
+        refiner_error_ = std::string("pupil refiner not loaded: ") + e.what();
+      }
+    }
+    return false;
+  }
+
   void invalidate(double timestamp_s, const std::string& why, ModuleContext& context) {
     for (const char* entry : {"gaze", "eyes"}) {
       context.world.invalidate(entry, timestamp_s);
@@ -133,6 +162,8 @@ class GazeModule final : public Module {
   }
 
   cv::Mat grey_buffer_;
+  std::optional<face::PupilRefiner> refiner_;
+  std::string refiner_error_;
 };
 
 }  // namespace

@@ -313,7 +313,8 @@ struct Runner::Impl {
                           config.speech_dictionary,
                           config.identity_model,
                           config.expression_model,
-                          config.voice_model};
+                          config.voice_model,
+                          config.pupil_refiner_model};
     std::map<std::string, std::string> statuses;
     for (auto& m : modules) {
       m->process(set, detection, context);

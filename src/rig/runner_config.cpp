@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "rigsense/face/pupil_refiner.hpp"
 #include "rigsense/rig/module.hpp"
 
 namespace rigsense::rig {
@@ -17,6 +18,12 @@ std::string resolve(const std::string& path, const std::string& base_dir) {
   if (path.empty() || path.find("://") != std::string::npos) return path;
   const fs::path p(path);
   return p.is_absolute() ? path : (fs::path(base_dir) / p).lexically_normal().string();
+}
+
+/// "default": the committed model's path (FileError when it is not there); else a file resolved
+/// against the config's folder.
+std::string pupil_refiner_path(const std::string& value, const std::string& base_dir) {
+  return value == "default" ? face::default_pupil_refiner_path() : resolve(value, base_dir);
 }
 
 DropPolicy drop_policy_from(const std::string& name, const std::string& where) {
@@ -114,6 +121,11 @@ void RunnerConfig::check() const {
             "the \"voice\" module needs a speaker model (rigsense.audio.SpeakerRecognizer.save)");
     readable("voice_model", voice_model);
   }
+  if (!pupil_refiner_model.empty()) {
+    require(listed("gaze"), "pupil_refiner_model",
+            "refines the \"gaze\" module's pupils, which is not listed");
+    readable("pupil_refiner_model", pupil_refiner_model);
+  }
   if (listed("face_recognition")) {
     require(!identity_model.empty() || !expression_model.empty(), "identity_model",
             "the \"face_recognition\" module needs identity_model or expression_model (or both)");
@@ -166,6 +178,7 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
                                                  "identity_model",
                                                  "expression_model",
                                                  "voice_model",
+                                                 "pupil_refiner_model",
                                                  "node",
                                                  "nodes",
                                                  "fuse",
@@ -214,6 +227,7 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
     c.identity_model = resolve(root.value("identity_model", ""), base_dir);
     c.expression_model = resolve(root.value("expression_model", ""), base_dir);
     c.voice_model = resolve(root.value("voice_model", ""), base_dir);
+    c.pupil_refiner_model = pupil_refiner_path(root.value("pupil_refiner_model", ""), base_dir);
     if (root.contains("robot_head")) {
       const auto head = root["robot_head"].get<std::vector<double>>();
       if (head.size() != 3) throw InvalidArgument("robot_head: must be [x, y, z] in metres, world frame");
@@ -296,6 +310,9 @@ std::string runner_config_help() {
   voice_model     a saved speaker model (rigsense.audio.SpeakerRecognizer.save) for the "voice"
                   module: F21 identifyVoice gives the label of who spoke each utterance (cut as the
                   speech module cuts them); below thresholds.voice_min_probability it is unknown
+  pupil_refiner_model the gaze module's learned pupil refinement after the improved IDO
+                  (rigsense.face.PupilRefiner.save, docs/eyes-and-gaze.md): "default" for the committed
+                  model (trained on FG-NET, research use), a file, or unset for the IDO alone
   node            {id, simulated_clock_offset_s}                              (node mode)
   nodes           [{id, publish, control}]                                    (fuse mode)
   fuse            {node_timeout_s, clock_probe_every_s, rate_hz, tolerance_s, curve: {server_public,

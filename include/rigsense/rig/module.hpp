@@ -33,10 +33,11 @@ struct ModuleContext {
   /// The watched person's interpupillary distance: the face model is scaled to it, and the head's
   /// distance from a camera (no depth on the USB cameras) scales with it.
   double pupil_distance_m = 0.063;
-  std::string speech_dictionary;  ///< the speech module's keyword dictionary (RunnerConfig)
-  std::string identity_model;     ///< face_recognition: a saved face::FaceRecognizer for V23 ("" = none)
-  std::string expression_model;   ///< face_recognition: a saved face::FaceRecognizer for V24 ("" = none)
-  std::string voice_model;        ///< voice: a saved audio::SpeakerRecognizer for V27
+  std::string speech_dictionary;    ///< the speech module's keyword dictionary (RunnerConfig)
+  std::string identity_model;       ///< face_recognition: a saved face::FaceRecognizer for V23 ("" = none)
+  std::string expression_model;     ///< face_recognition: a saved face::FaceRecognizer for V24 ("" = none)
+  std::string voice_model;          ///< voice: a saved audio::SpeakerRecognizer for V27
+  std::string pupil_refiner_model;  ///< gaze: a face::PupilRefiner file after the IDO ("" = none)
 
   double threshold(const std::string& name, double fallback) const {
     return threshold_or(thresholds, name, fallback);

@@ -53,6 +53,9 @@ struct RunnerConfig {
   std::string expression_model;
   /// The voice module's speaker model (audio::SpeakerRecognizer::save); required with "voice".
   std::string voice_model;
+  /// The gaze module's learned pupil refinement after the IDO (face::PupilRefiner): "" for the IDO
+  /// alone, "default" for the committed model (face::default_pupil_refiner_path()), or a file.
+  std::string pupil_refiner_model;
   // node mode
   std::string node_id = "node";
   double simulated_clock_offset_s = 0;  ///< tests: the node's clock runs this far ahead

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "rigsense/core/errors.hpp"
+#include "rigsense/face/pupil_refiner.hpp"
 #include "rigsense/rig/module.hpp"
 #include "rigsense/rig/runner.hpp"
 
@@ -43,6 +44,7 @@ void print_help() {
       "  --mode M           run | node | fuse\n"
       "  --robot-head X,Y,Z the robot's head in the world frame, metres (F1 checkMutualGaze)\n"
       "  --pupil-distance M the watched person's interpupillary distance, metres (default 0.063)\n"
+      "  --pupil-refiner F  the gaze module's learned pupil refinement: a model file or 'default'\n"
       "  --quiet            no status line\n"
       "  --help             this text\n"
       "\n%s\n\nMODULES\n",
@@ -114,6 +116,9 @@ int main(int argc, char** argv) {
         config.robot_head_in_world = head;
       } else if (a == "--pupil-distance") {
         config.pupil_distance_m = std::stod(value());
+      } else if (a == "--pupil-refiner") {
+        const std::string path = value();
+        config.pupil_refiner_model = path == "default" ? rigsense::face::default_pupil_refiner_path() : path;
       } else {
         throw rigsense::InvalidArgument(a + ": unknown option (see --help)");
       }

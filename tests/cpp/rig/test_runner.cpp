@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "rigsense/body/features.hpp"
+#include "rigsense/face/pupil_refiner.hpp"
 #include "rigsense/rig/clock.hpp"
 #include "rigsense/rig/control.hpp"
 #include "rigsense/rig/primitive_topics.hpp"
@@ -332,6 +333,20 @@ TEST(RunnerConfig, ReadsTheRobotHeadAndPupilDistanceAndNeedsCameraSelectionBefor
   fails_naming(R"({"sources": [{"id": "c", "kind": "synthetic"}], "modules": ["gaze", "camera_selection"]})",
                "camera_selection");
   fails_naming(R"({"sources": [{"id": "c", "kind": "synthetic"}], "modules": ["gaze"]})", "camera_selection");
+}
+
+TEST(RunnerConfig, ThePupilRefinerIsTheCommittedModelOrAReadableFileForTheGazeModule) {
+  const auto c = parse_runner_config(
+      R"({"sources": [{"id": "c", "kind": "synthetic"}], "pupil_refiner_model": "default"})", "x.json",
+      "/tmp");
+  EXPECT_EQ(c.pupil_refiner_model, rigsense::face::default_pupil_refiner_path());
+  EXPECT_TRUE(parse_runner_config(R"({"sources": [{"id": "c", "kind": "synthetic"}]})", "x.json", "/tmp")
+                  .pupil_refiner_model.empty());
+  fails_naming(R"({"sources": [{"id": "c", "kind": "synthetic"}], "pupil_refiner_model": "absent.rsm"})",
+               "pupil_refiner_model");
+  fails_naming(R"({"sources": [{"id": "c", "kind": "synthetic"}], "modules": ["skeleton"],
+                   "pupil_refiner_model": "default"})",
+               "gaze");
 }
 
 TEST(RunnerConfig, TheSpeechModuleNeedsAReadableDictionaryResolvedFromTheConfigFolder) {
