@@ -192,16 +192,11 @@ KnnClassifier KnnClassifier::read(std::istream& in, const std::string& source_na
 
 void KnnClassifier::save(const std::string& path) const {
   require(trained(), "classifier", "is not trained; nothing to save");
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw FileError(path + ": cannot open for writing");
-  write(out);
-  if (!out) throw FileError(path + ": write failed");
+  serial::save_model_file(path, [&](std::ostream& out) { write(out); });
 }
 
 KnnClassifier KnnClassifier::load(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw FileError(path + ": cannot open");
-  return read(in, path);
+  return serial::load_model_file(path, &KnnClassifier::read);
 }
 
 }  // namespace rigsense::face

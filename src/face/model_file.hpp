@@ -150,6 +150,25 @@ class TemporaryFile {
   std::string path_;
 };
 
+/// Writes a model file through `write(std::ostream&)`; FileError naming the file when it cannot be
+/// opened or written.
+template <typename Write>
+void save_model_file(const std::string& path, Write&& write) {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw FileError(path + ": cannot open for writing");
+  write(out);
+  if (!out) throw FileError(path + ": write failed");
+}
+
+/// Reads a model file through `read(std::istream&, path)`; FileError naming the file when it
+/// cannot be opened (the reader names the file in its own errors).
+template <typename Read>
+auto load_model_file(const std::string& path, Read&& read) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FileError(path + ": cannot open");
+  return read(in, path);
+}
+
 inline std::string read_whole_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw FileError(path + ": cannot open");

@@ -262,16 +262,11 @@ PupilRefiner PupilRefiner::read(std::istream& in, const std::string& source_name
 }
 
 void PupilRefiner::save(const std::string& path) const {
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw FileError(path + ": cannot open for writing");
-  write(out);
-  if (!out) throw FileError(path + ": write failed");
+  serial::save_model_file(path, [&](std::ostream& out) { write(out); });
 }
 
 PupilRefiner PupilRefiner::load(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw FileError(path + ": cannot open");
-  return read(in, path);
+  return serial::load_model_file(path, &PupilRefiner::read);
 }
 
 std::string default_pupil_refiner_path() {
