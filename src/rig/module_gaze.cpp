@@ -14,8 +14,8 @@
 // Gaze angles use GazeAngleParameters' defaults (gamma = epsilon = 2): uncalibrated, 5.4 deg median
 // error on the simulator (docs/eyes-and-gaze.md); a calibration from fixations would set them.
 #include <cmath>
-#include <optional>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 
 #include "module_face_frames.hpp"
 #include "rigsense/core/errors.hpp"
