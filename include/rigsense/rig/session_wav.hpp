@@ -1,5 +1,6 @@
 #pragma once
-// Multichannel WAV (RIFF, PCM 16/32-bit integer or 32-bit float) for session audio streams.
+// Multichannel WAV (RIFF, PCM 16/24/32-bit integer or 32-bit float) for session audio streams; the
+// container itself (chunks, header, sample codes) is rigsense/core/wav_format.hpp, shared with audio.
 // The writer keeps the header's sizes current after every append, so a recording cut off at any
 // moment is a valid WAV up to its last complete block; the reader accepts a header whose sizes
 // exceed the file (it uses the complete sample frames present and says so).

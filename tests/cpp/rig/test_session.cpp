@@ -2,12 +2,13 @@
 // reported (file and line) while what is valid still replays.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
-#include <unistd.h>
 
+#include "rigsense/audio/audio_clip.hpp"
 #include "rigsense/rig/session.hpp"
 #include "rigsense/rig/session_wav.hpp"
 #include "rigsense/rig/session_writer.hpp"
@@ -210,6 +211,51 @@ TEST(Session, CutOffWavReadsTheCompleteFrames) {
   EXPECT_TRUE(has_issue(session, "audio.wav: header declares 64000 data bytes")) << issues_text(session);
   EXPECT_EQ(read_audio(*audio->audio).samples.rows, 1000);
   fs::remove_all(dir);
+}
+
+// A WAV built byte by byte (the oracle: the bytes, not a writer): WAVE_FORMAT_EXTENSIBLE with
+// int24 samples, an odd-sized chunk (padded) before the data, and a data size of 0 as a streaming
+// writer leaves it. Both readers, the session's and the audio module's, read the same samples.
+TEST(SessionWav, BothReadersReadAnExtensibleInt24FileWithAnOpenEndedDataChunk) {
+  auto put16 = [](std::string& b, int v) { b += char(v & 0xFF), b += char((v >> 8) & 0xFF); };
+  auto put32 = [&](std::string& b, uint32_t v) { put16(b, int(v & 0xFFFF)), put16(b, int(v >> 16)); };
+  std::string b = "RIFF";
+  put32(b, 0);  // the RIFF size is not read
+  b += "WAVE";
+  b += "LIST";
+  put32(b, 3);
+  b += std::string("abc") + '\0';  // odd size, one pad byte
+  b += "fmt ";
+  put32(b, 40);
+  put16(b, 0xFFFE), put16(b, 2), put32(b, 16000), put32(b, 16000 * 6), put16(b, 6), put16(b, 24);
+  put16(b, 22), put16(b, 24), put32(b, 3);  // cbSize, valid bits, channel mask
+  put16(b, 1);                              // sub-format GUID: PCM
+  b += std::string(14, '\x01');
+  b += "data";
+  put32(b, 0);                                                                        // open-ended
+  const std::vector<int32_t> values = {8388607, -8388608, 1, -1, 4194304, -4194304};  // 3 frames x 2
+  for (int32_t v : values) b += char(v & 0xFF), b += char((v >> 8) & 0xFF), b += char((v >> 16) & 0xFF);
+  b += char(7);  // a partial frame at the end
+  const fs::path path = fs::temp_directory_path() / ("rigsense_wav24_" + std::to_string(::getpid()) + ".wav");
+  std::ofstream(path, std::ios::binary) << b;
+
+  const rigsense::rig::WavInfo info = read_wav_info(path);
+  EXPECT_EQ(info.channels, 2);
+  EXPECT_EQ(info.sample_rate_hz, 16000);
+  EXPECT_EQ(info.bits_per_sample, 24);
+  EXPECT_FALSE(info.is_float);
+  EXPECT_EQ(info.frames, 3);
+  const cv::Mat session_samples = read_wav(path);
+  const rigsense::audio::AudioClip clip = rigsense::audio::read_wav(path.string());
+  fs::remove(path);
+  ASSERT_EQ(session_samples.rows, 3);
+  ASSERT_EQ(clip.samples.size(), 6u);
+  EXPECT_EQ(clip.channels, 2);
+  for (size_t i = 0; i < values.size(); ++i) {
+    const float expected = float(values[i]) / 8388608.0f;
+    EXPECT_EQ(clip.samples[i], expected) << i;
+    EXPECT_EQ(session_samples.at<float>(int(i / 2), int(i % 2)), expected) << i;
+  }
 }
 
 TEST(Session, UnknownVersionNamesFileAndLine) {
