@@ -47,8 +47,14 @@ std::optional<EyeFound> locate_eye(const cv::Mat& grey, const cv::Point2d& outer
   }
   const face::EyeCentreResult centre = face::locate_eye_centre(grey, region);
   if (!centre.success) return std::nullopt;
-  const cv::Point2d pupil_px =
-      refiner ? refiner->refine(grey, outer_px, inner_px, centre.centre_px) : centre.centre_px;
+  cv::Point2d pupil_px = centre.centre_px;
+  if (refiner) {
+    try {
+      pupil_px = refiner->refine(grey, outer_px, inner_px, centre.centre_px);
+    } catch (const InvalidArgument&) {
+      // The region's own checks come first, so this is not expected; the IDO's centre stands.
+    }
+  }
   return EyeFound{pupil_px, face::gaze_angles(pupil_px, outer_px, inner_px)};
 }
 
