@@ -5,7 +5,6 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
-#include <iterator>
 
 #include "rigsense/audio/audio_clip.hpp"
 #include "rigsense/core/wav_format.hpp"
@@ -46,7 +45,7 @@ AudioClip read_wav(const std::string& path, bool allow_truncated) {
   clip.samples.resize(count);
   const auto* src = reinterpret_cast<const unsigned char*>(bytes.data());
   for (size_t i = 0; i < count; ++i, src += bytes_per_sample)
-    clip.samples[i] = wav::decode_sample(src, layout);
+    clip.samples[i] = wav::decode_sample(src, layout.format == wav::kFormatFloat, layout.bits_per_sample);
   return clip;
 }
 

@@ -88,12 +88,11 @@ void features(const cv::Mat& patch, const PupilRefinerGeometry& g, const cv::HOG
   row[k] = 1.0;
 }
 
-/// The stage's move of a centre, in image pixels (clamped to the geometry's maximum).
+/// The stage's move of a centre, in image pixels (clamped to the geometry's maximum). `weights`:
+/// feature_count x 2, CV_64F.
 cv::Point2d stage_shift(const cv::Mat& weights, const cv::Mat& feature_row, const EyeFrame& frame,
                         const PupilRefinerGeometry& g) {
-  cv::Mat weights_64;
-  weights.convertTo(weights_64, CV_64F);
-  const cv::Mat local = feature_row * weights_64;  // 1 x 2, normalised px
+  const cv::Mat local = feature_row * weights;  // 1 x 2, normalised px
   cv::Point2d q(local.at<double>(0, 0), local.at<double>(0, 1));
   const double limit = g.max_shift_per_corner_distance * g.corner_distance_px, norm = std::hypot(q.x, q.y);
   if (norm > limit) q *= limit / norm;
@@ -182,12 +181,14 @@ PupilRefiner PupilRefiner::train(const std::vector<PupilTrainingEye>& eyes,
     cv::gemm(x, y, 1.0, cv::noArray(), 0.0, cross, cv::GEMM_1_T);
     gram += cv::Mat::eye(feature_count, feature_count, CV_64F) * (options.ridge * rows / 100.0);
     cv::solve(gram, cross, weights, cv::DECOMP_CHOLESKY);
+    // Rounded to float, as saved (float to double is exact), so a loaded model refines to the bit.
     cv::Mat weights_32;
-    weights.convertTo(weights_32, CV_32F);  // as saved, so a loaded model refines to the bit
-    model.stages_.push_back(weights_32);
+    weights.convertTo(weights_32, CV_32F);
+    weights_32.convertTo(weights, CV_64F);
+    model.stages_.push_back(weights);
     for (size_t i = 0; i < eyes.size(); ++i) {
       features(eye_patch(eyes[i].gray, frames[i], current[i], g), g, hog, row.ptr<double>());
-      current[i] += stage_shift(weights_32, row, frames[i], g);
+      current[i] += stage_shift(weights, row, frames[i], g);
     }
   }
   return model;
@@ -200,7 +201,7 @@ cv::Point2d PupilRefiner::refine(const cv::Mat& gray, const cv::Point2d& outer_p
   require_finite(start_px, "start");
   const EyeFrame frame = eye_frame(outer_px, inner_px);
   const cv::HOGDescriptor hog = hog_for(geometry_);
-  cv::Mat row(1, geometry_.feature_count(), CV_64F);
+  cv::Mat row(1, stages_.front().rows, CV_64F);
   cv::Point2d centre = start_px;
   for (const cv::Mat& weights : stages_) {
     features(eye_patch(gray, frame, centre, geometry_), geometry_, hog, row.ptr<double>());
@@ -223,7 +224,11 @@ void PupilRefiner::write(std::ostream& out) const {
          << "stages " << stages_.size() << "\n"
          << "features " << g.feature_count() << "\n";
   std::string blob;
-  for (const cv::Mat& weights : stages_) serial::append_floats(blob, weights.ptr<float>(), weights.total());
+  for (const cv::Mat& weights : stages_) {
+    cv::Mat weights_32;
+    weights.convertTo(weights_32, CV_32F);  // exact: the values were rounded to float in training
+    serial::append_floats(blob, weights_32.ptr<float>(), weights_32.total());
+  }
   serial::write_section(out, kHeaderSection, header.str());
   serial::write_section(out, "weights", blob);
 }
@@ -256,7 +261,8 @@ PupilRefiner PupilRefiner::read(std::istream& in, const std::string& source_name
     std::memcpy(weights.ptr<float>(), blob.data() + size_t(k) * weights.total() * sizeof(float),
                 weights.total() * sizeof(float));
     if (!cv::checkRange(weights)) throw FileError(source_name + ": pupil refiner weights are not finite");
-    model.stages_.push_back(weights);
+    model.stages_.emplace_back();
+    weights.convertTo(model.stages_.back(), CV_64F);
   }
   return model;
 }

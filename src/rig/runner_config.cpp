@@ -20,12 +20,6 @@ std::string resolve(const std::string& path, const std::string& base_dir) {
   return p.is_absolute() ? path : (fs::path(base_dir) / p).lexically_normal().string();
 }
 
-/// "default": the committed model's path (FileError when it is not there); else a file resolved
-/// against the config's folder.
-std::string pupil_refiner_path(const std::string& value, const std::string& base_dir) {
-  return value == "default" ? face::default_pupil_refiner_path() : resolve(value, base_dir);
-}
-
 DropPolicy drop_policy_from(const std::string& name, const std::string& where) {
   if (name == "drop_oldest") return DropPolicy::drop_oldest;
   if (name == "drop_newest") return DropPolicy::drop_newest;
@@ -227,7 +221,7 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
     c.identity_model = resolve(root.value("identity_model", ""), base_dir);
     c.expression_model = resolve(root.value("expression_model", ""), base_dir);
     c.voice_model = resolve(root.value("voice_model", ""), base_dir);
-    c.pupil_refiner_model = pupil_refiner_path(root.value("pupil_refiner_model", ""), base_dir);
+    c.pupil_refiner_model = pupil_refiner_model_path(root.value("pupil_refiner_model", ""), base_dir);
     if (root.contains("robot_head")) {
       const auto head = root["robot_head"].get<std::vector<double>>();
       if (head.size() != 3) throw InvalidArgument("robot_head: must be [x, y, z] in metres, world frame");
@@ -264,6 +258,11 @@ RunnerConfig load_runner_config(const std::string& path) {
   std::stringstream text;
   text << in.rdbuf();
   return parse_runner_config(text.str(), path, fs::absolute(path).parent_path().string());
+}
+
+std::string pupil_refiner_model_path(const std::string& value, const std::string& base_dir) {
+  if (value == "default") return face::default_pupil_refiner_path();
+  return base_dir.empty() ? value : resolve(value, base_dir);
 }
 
 std::string runner_config_help() {

@@ -1,4 +1,4 @@
-#include <cstring>
+#include <algorithm>
 #include <fstream>
 #include <vector>
 
@@ -52,11 +52,9 @@ cv::Mat read_wav(const std::filesystem::path& path, WavInfo* info_out) {
   std::vector<unsigned char> raw(count * bytes);
   if (!in.read(reinterpret_cast<char*>(raw.data()), std::streamsize(raw.size())))
     fail(path, "cannot read the samples");
-  wav::WavLayout encoding;
-  encoding.format = info.is_float ? wav::kFormatFloat : wav::kFormatPcm;
-  encoding.bits_per_sample = std::uint16_t(info.bits_per_sample);
   float* out = samples.ptr<float>();
-  for (std::size_t i = 0; i < count; ++i) out[i] = wav::decode_sample(&raw[i * bytes], encoding);
+  for (std::size_t i = 0; i < count; ++i)
+    out[i] = wav::decode_sample(&raw[i * bytes], info.is_float, info.bits_per_sample);
   return samples;
 }
 

@@ -104,15 +104,15 @@ inline WavLayout read_wav_layout(std::istream& in, std::int64_t file_size, const
   return layout;
 }
 
-/// One sample in [-1, 1] from its bytes in the layout's encoding.
-inline float decode_sample(const unsigned char* p, const WavLayout& layout) {
-  if (layout.format == kFormatFloat) {
+/// One sample in [-1, 1] from its bytes: IEEE float32, or PCM of `bits_per_sample` (16, 24, 32).
+inline float decode_sample(const unsigned char* p, bool is_float, int bits_per_sample) {
+  if (is_float) {
     float value;
     const std::uint32_t bits = le32(p);
     std::memcpy(&value, &bits, 4);
     return value;
   }
-  switch (layout.bits_per_sample) {
+  switch (bits_per_sample) {
     case 16:
       return float(std::int16_t(le16(p))) / 32768.0f;
     case 24:

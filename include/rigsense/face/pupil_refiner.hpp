@@ -78,7 +78,9 @@ class PupilRefiner {
 
  private:
   PupilRefinerGeometry geometry_;
-  std::vector<cv::Mat> stages_;  ///< per stage: feature_count x 2, CV_64F (along u, along n)
+  /// Per stage: feature_count x 2 (along u, along n), CV_64F holding float-representable values
+  /// (the file stores float32).
+  std::vector<cv::Mat> stages_;
 };
 
 /// The committed model: $RIGSENSE_PUPIL_MODEL when set, else models/pupil/pupil_refiner_fgnet.rsm

@@ -76,5 +76,9 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
 RunnerConfig load_runner_config(const std::string& path);
 /// The config reference printed by --help.
 std::string runner_config_help();
+/// The file a pupil_refiner_model value names: "default" is the committed model
+/// (face::default_pupil_refiner_path(), FileError when it is not there), "" stays "", any other
+/// relative path is taken from `base_dir` (the config's folder; "" for the working directory).
+std::string pupil_refiner_model_path(const std::string& value, const std::string& base_dir = "");
 
 }  // namespace rigsense::rig

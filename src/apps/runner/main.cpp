@@ -9,7 +9,6 @@
 #include <vector>
 
 #include "rigsense/core/errors.hpp"
-#include "rigsense/face/pupil_refiner.hpp"
 #include "rigsense/rig/module.hpp"
 #include "rigsense/rig/runner.hpp"
 
@@ -117,8 +116,7 @@ int main(int argc, char** argv) {
       } else if (a == "--pupil-distance") {
         config.pupil_distance_m = std::stod(value());
       } else if (a == "--pupil-refiner") {
-        const std::string path = value();
-        config.pupil_refiner_model = path == "default" ? rigsense::face::default_pupil_refiner_path() : path;
+        config.pupil_refiner_model = pupil_refiner_model_path(value());
       } else {
         throw rigsense::InvalidArgument(a + ": unknown option (see --help)");
       }
