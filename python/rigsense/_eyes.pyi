@@ -97,7 +97,12 @@ def gaze_angles(
     eye_height_px: float = 0.0,
 ) -> Tuple[float, float]: ...
 def calibrate_gaze(
-    displacements: npt.ArrayLike, true_angles_rad: npt.ArrayLike, fit_biases: bool = False
+    displacements: npt.ArrayLike,
+    true_angles_rad: npt.ArrayLike,
+    fit_biases: bool = False,
+    fit_gains: bool = True,
+    gamma: float = 2.0,
+    epsilon: float = 2.0,
 ) -> dict: ...
 def gaze_direction(angles_rad: Sequence[float], world_from_head: object = None) -> npt.NDArray[np.float64]: ...
 def gaze_ray(

@@ -353,7 +353,7 @@ Returns
       "calibrate_gaze",
       [](const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>>& displacements,
          const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>>& true_angles_rad,
-         bool fit_biases) {
+         bool fit_biases, bool fit_gains, double gamma, double epsilon) {
         std::vector<Eigen::Vector2d> d;
         std::vector<EyeAngles> t;
         for (Eigen::Index i = 0; i < displacements.rows(); ++i)
@@ -362,9 +362,13 @@ Returns
           t.push_back({true_angles_rad(i, 0), true_angles_rad(i, 1)});
         GazeCalibrationOptions options;
         options.fit_biases = fit_biases;
+        options.fit_gains = fit_gains;
+        options.fixed_gains.gamma = gamma;
+        options.fixed_gains.epsilon = epsilon;
         const GazeCalibrationResult r = calibrate_gaze(d, t, options);
         py::dict out;
         out["success"] = r.success;
+        out["message"] = r.message;
         out["gamma"] = r.parameters.gamma;
         out["epsilon"] = r.parameters.epsilon;
         out["theta_bias"] = r.parameters.theta_bias;
@@ -373,7 +377,8 @@ Returns
         out["rms_phi_rad"] = r.rms_phi_rad;
         return out;
       },
-      py::arg("displacements"), py::arg("true_angles_rad"), py::arg("fit_biases") = false, R"doc(
+      py::arg("displacements"), py::arg("true_angles_rad"), py::arg("fit_biases") = false,
+      py::arg("fit_gains") = true, py::arg("gamma") = 2.0, py::arg("epsilon") = 2.0, R"doc(
 Least-squares gamma and epsilon of eq 3-4 from fixations on known targets:
 ``tan(theta) = gamma u (+ theta_bias)``, ``tan(phi) = epsilon v (+ phi_bias)``.
 
@@ -381,6 +386,20 @@ Parameters
 ----------
 displacements : (N, 2) from ``pupil_displacement``
 true_angles_rad : (N, 2) the targets' (theta, phi) relative to the head
+fit_biases : also fit theta_bias, phi_bias
+fit_gains : False fits the biases alone at the given ``gamma``, ``epsilon`` (the offset or drift
+    correction; needs ``fit_biases``): what fixations support when the eyes barely turn in the head
+gamma, epsilon : the gains kept when ``fit_gains`` is False
+
+Returns
+-------
+dict: success, message (why it failed, else ''), gamma, epsilon, theta_bias, phi_bias,
+rms_theta_rad, rms_phi_rad.
+
+Raises
+------
+ValueError
+    mismatched lengths, non-finite input, angles beyond 60 deg, or nothing to fit.
 )doc");
 
   m.def(

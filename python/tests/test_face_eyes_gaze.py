@@ -25,6 +25,27 @@ def test_calibration_recovers_parameters():
     fit = face.calibrate_gaze(d, truth)
     assert fit["success"]
     assert fit["gamma"] == pytest.approx(2.2) and fit["epsilon"] == pytest.approx(2.9)
+    assert fit["message"] == ""
+
+
+def test_offset_calibration_where_the_gains_are_not_constrained():
+    # The eyes barely move; the truth is an offset plus a noise that turns against the pupil
+    # (a head-pose error): the fitted gain is <= 0, the offset alone is well defined.
+    rng = np.random.default_rng(3)
+    d = rng.normal(0, 0.01, (200, 2))
+    truth = np.column_stack([np.arctan(2 * d[:, 0] + math.tan(math.radians(-3))) - 6 * d[:, 0],
+                             np.arctan(2 * d[:, 1] + math.tan(math.radians(8)))])
+    truth += rng.normal(0, math.radians(4), truth.shape)
+    failed = face.calibrate_gaze(d, truth, fit_biases=True)
+    assert not failed["success"] and "fit_gains = false" in failed["message"]
+    fit = face.calibrate_gaze(d, truth, fit_biases=True, fit_gains=False, gamma=2.0, epsilon=2.0)
+    assert fit["success"] and (fit["gamma"], fit["epsilon"]) == (2.0, 2.0)
+    # The oracle: the mean residual of the tangents at the fixed gain.
+    assert fit["theta_bias"] == pytest.approx(np.mean(np.tan(truth[:, 0]) - 2 * d[:, 0]))
+    assert fit["phi_bias"] == pytest.approx(np.mean(np.tan(truth[:, 1]) - 2 * d[:, 1]))
+    assert math.degrees(math.atan(fit["phi_bias"])) == pytest.approx(8, abs=1.5)
+    with pytest.raises(ValueError, match="fit_gains"):
+        face.calibrate_gaze(d, truth, fit_biases=False, fit_gains=False)
 
 
 def test_gaze_direction_and_ray():

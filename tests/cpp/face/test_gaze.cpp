@@ -85,6 +85,58 @@ TEST(GazeCalibration, RecoversGammaEpsilonAndBiasesFromExactFixations) {
   EXPECT_THROW(calibrate_gaze({{0, 0}}, {}), InvalidArgument);
 }
 
+// The offset (drift) correction: the eyes barely turn, and the truth in the estimated head frame
+// is a fixed offset plus a noise larger than the eyes' own rotation (a head-pose error), so the
+// least-squares gain is not constrained (it comes out <= 0 here), while the offset is.
+TEST(GazeCalibration, FitsTheBiasesAloneWhereTheGainsAreNotConstrained) {
+  GazeAngleParameters truth;
+  truth.gamma = 2.0, truth.epsilon = 2.0, truth.theta_bias = std::tan(-3 * kDeg),
+  truth.phi_bias = std::tan(8 * kDeg);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> pupil(0, 0.01), head_pose_error(0, 4 * kDeg);
+  std::vector<Eigen::Vector2d> displacements;
+  std::vector<EyeAngles> angles;
+  for (int i = 0; i < 200; ++i) {
+    const Eigen::Vector2d d(pupil(rng), pupil(rng));
+    const EyeAngles exact = eye_angles_from_displacement(d, truth);
+    displacements.push_back(d);
+    // The head-pose error turns against the pupil (a turned face's landmarks lag): the slope of
+    // the truth on u is negative although the eye model's gain is 2.
+    angles.push_back(
+        {exact.theta_rad - 6 * d.x() + head_pose_error(rng), exact.phi_rad + head_pose_error(rng)});
+  }
+  GazeCalibrationOptions both;
+  both.fit_biases = true;
+  const GazeCalibrationResult failed = calibrate_gaze(displacements, angles, both);
+  EXPECT_FALSE(failed.success);
+  EXPECT_NE(failed.message.find("gamma"), std::string::npos) << failed.message;
+  EXPECT_NE(failed.message.find("fit_gains = false"), std::string::npos) << failed.message;
+
+  GazeCalibrationOptions offset_only = both;
+  offset_only.fit_gains = false;
+  offset_only.fixed_gains.gamma = offset_only.fixed_gains.epsilon = 2.0;
+  const GazeCalibrationResult fit = calibrate_gaze(displacements, angles, offset_only);
+  ASSERT_TRUE(fit.success) << fit.message;
+  EXPECT_TRUE(fit.message.empty());
+  EXPECT_EQ(fit.parameters.gamma, 2.0);
+  EXPECT_EQ(fit.parameters.epsilon, 2.0);
+  // The mean of 200 draws of sigma 4 deg: within 1.5 deg (about 5 standard errors).
+  EXPECT_NEAR(std::atan(fit.parameters.theta_bias), -3 * kDeg, 1.5 * kDeg);
+  EXPECT_NEAR(std::atan(fit.parameters.phi_bias), 8 * kDeg, 1.5 * kDeg);
+
+  // Exact fixations at a fixed gain: the biases to rounding, from a single fixation.
+  const EyeAngles one = eye_angles_from_displacement({0.05, -0.02}, truth);
+  const GazeCalibrationResult single = calibrate_gaze({{0.05, -0.02}}, {one}, offset_only);
+  ASSERT_TRUE(single.success) << single.message;
+  EXPECT_NEAR(single.parameters.theta_bias, truth.theta_bias, 1e-12);
+  EXPECT_NEAR(single.parameters.phi_bias, truth.phi_bias, 1e-12);
+
+  GazeCalibrationOptions nothing;
+  nothing.fit_gains = false;
+  EXPECT_THROW(calibrate_gaze(displacements, angles, nothing), InvalidArgument);
+  EXPECT_FALSE(calibrate_gaze({}, {}, offset_only).success);
+}
+
 // Renders an eye looking at (θ, φ): the iris moves by the eyeball radius times the sines
 // (orthographic view of a frontal eye), from a straight-ahead position above the midpoint.
 cv::Mat render_gaze(const EyeAngles& a, std::uint64_t seed, detail::SyntheticEye& eye) {
