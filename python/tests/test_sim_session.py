@@ -230,9 +230,9 @@ def test_runner_replay_publishes_world_primitives_that_match_the_truth(session_d
     assert all("no module writes" in m.get("note", "") for m in by_function["identifyVoice"])
 
 
-def _replay_gaze(session_dir, out, config_dir, pupil_refiner):
-    """Replays the session flat out with camera_selection and gaze only, the given pupil refiner;
-    returns the runner's getEyeGaze messages."""
+def _replay_gaze(session_dir, out, config_dir, pupil_refiner, gaze_calibration=None):
+    """Replays the session flat out with camera_selection and gaze only, the given pupil refiner
+    (and gaze_calibration when given); returns the runner's getEyeGaze messages."""
     import json
     import subprocess
 
@@ -241,10 +241,12 @@ def _replay_gaze(session_dir, out, config_dir, pupil_refiner):
 
     from conftest import free_port, runner_path
     config = config_dir / "gaze.json"
-    config.write_text(json.dumps({"sources": [{"id": "*", "kind": "replay", "uri": str(session_dir)}],
-                                  "modules": ["camera_selection", "gaze"],
-                                  "robot_head": [float(v) for v in ROBOT_HEAD],
-                                  "pupil_distance_m": pupil_distance_m(), "pupil_refiner_model": pupil_refiner}))
+    fields = {"sources": [{"id": "*", "kind": "replay", "uri": str(session_dir)}],
+              "modules": ["camera_selection", "gaze"], "robot_head": [float(v) for v in ROBOT_HEAD],
+              "pupil_distance_m": pupil_distance_m(), "pupil_refiner_model": pupil_refiner}
+    if gaze_calibration is not None:
+        fields["gaze_calibration"] = gaze_calibration
+    config.write_text(json.dumps(fields))
     done = subprocess.run([str(runner_path()), str(config), "--fast",
                            "--output", str(out), "--quiet", "--publish", f"tcp://127.0.0.1:{free_port()}",
                            "--control", f"tcp://127.0.0.1:{free_port()}"],
@@ -276,6 +278,29 @@ def test_runner_gaze_with_the_committed_pupil_refiner(session_dir, tmp_path):
     messages = _replay_gaze(session_dir, tmp_path / "broken", tmp_path, str(broken))
     assert messages and all(m["state"] == 0 and "pupil refiner not loaded" in m.get("note", "")
                             and "broken.rsm" in m.get("note", "") for m in messages), messages[:2]
+
+
+def test_runner_gaze_calibration_turns_the_gaze_by_its_biases(session_dir, tmp_path):
+    """gaze_calibration in the config reaches eq 3-4: a phi_bias of tan(10 deg) turns every eye
+    direction about 10 deg towards the chin (phi > 0 is down, eq 3-4's sign), so each calibrated
+    gaze is about 10 deg from the same frame set's uncalibrated one, and lower in the world (y up).
+    The calibration dict may carry calibrate_gaze's report keys. Measured: 96 paired sets, median
+    9.91 deg apart."""
+    plain = {m["timestamp_s"]: m for m in _replay_gaze(session_dir, tmp_path / "plain", tmp_path, "")
+             if m["state"] == 1}
+    calibration = {"success": True, "message": "", "gamma": 2.0, "epsilon": 2.0, "theta_bias": 0.0,
+                   "phi_bias": math.tan(math.radians(10)), "rms_theta_rad": 0.0, "rms_phi_rad": 0.0}
+    turned = [m for m in _replay_gaze(session_dir, tmp_path / "turned", tmp_path, "", calibration)
+              if m["state"] == 1 and m["timestamp_s"] in plain]
+    assert len(turned) >= 80, len(turned)
+    angles, drops = [], []
+    for m in turned:
+        a, b = np.asarray(plain[m["timestamp_s"]]["vector"][:3]), np.asarray(m["vector"][:3])
+        angles.append(np.degrees(np.arctan2(np.linalg.norm(np.cross(a, b)), a.dot(b))))
+        drops.append(b[1] / np.linalg.norm(b) - a[1] / np.linalg.norm(a))
+    # atan(2 v + tan 10) - atan(2 v) is 10 deg at v = 0 and a little less away from it.
+    assert 8.0 <= np.median(angles) <= 10.5, np.median(angles)
+    assert np.all(np.asarray(drops) < 0), max(drops)
 
 
 def rigsense_default_pupil_model():

@@ -11,8 +11,9 @@
 // photographs within 0.05 IOD); the model is loaded on the first frame set, and a model that does
 // not load invalidates gaze and eyes with the reason instead of running unrefined.
 //
-// Gaze angles use GazeAngleParameters' defaults (gamma = epsilon = 2): uncalibrated, 5.4 deg median
-// error on the simulator (docs/eyes-and-gaze.md); a calibration from fixations would set them.
+// Gaze angles use the config's gaze_calibration (a rigsense.face.calibrate_gaze fit for this child),
+// else GazeAngleParameters' defaults (gamma = epsilon = 2, no biases): uncalibrated, 5.4 deg median
+// error on the simulator (docs/eyes-and-gaze.md).
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <optional>
@@ -38,7 +39,8 @@ struct EyeFound {
 /// a region, the region leaves the image or the operator finds no centre. `refiner` (may be null)
 /// refines the operator's centre.
 std::optional<EyeFound> locate_eye(const cv::Mat& grey, const cv::Point2d& outer_px,
-                                   const cv::Point2d& inner_px, const face::PupilRefiner* refiner) {
+                                   const cv::Point2d& inner_px, const face::PupilRefiner* refiner,
+                                   const face::GazeAngleParameters& parameters) {
   cv::Rect region;
   try {
     region = face::eye_region_from_corners(outer_px, inner_px);
@@ -55,7 +57,7 @@ std::optional<EyeFound> locate_eye(const cv::Mat& grey, const cv::Point2d& outer
       // The region's own checks come first, so this is not expected; the IDO's centre stands.
     }
   }
-  return EyeFound{pupil_px, face::gaze_angles(pupil_px, outer_px, inner_px)};
+  return EyeFound{pupil_px, face::gaze_angles(pupil_px, outer_px, inner_px, parameters)};
 }
 
 class GazeModule final : public Module {
@@ -96,7 +98,8 @@ class GazeModule final : public Module {
     std::vector<EyeFound> eyes;
     for (const auto& [outer, inner] : {std::pair{face::fgnet::outer_corner_a, face::fgnet::inner_corner_a},
                                        std::pair{face::fgnet::outer_corner_b, face::fgnet::inner_corner_b}}) {
-      if (auto eye = locate_eye(grey, point(outer), point(inner), refiner_ ? &*refiner_ : nullptr))
+      if (auto eye = locate_eye(grey, point(outer), point(inner), refiner_ ? &*refiner_ : nullptr,
+                                context.gaze_parameters))
         eyes.push_back(*eye);
     }
     if (eyes.empty()) {

@@ -314,7 +314,8 @@ struct Runner::Impl {
                           config.identity_model,
                           config.expression_model,
                           config.voice_model,
-                          config.pupil_refiner_model};
+                          config.pupil_refiner_model,
+                          config.gaze_calibration.value_or(face::GazeAngleParameters{})};
     std::map<std::string, std::string> statuses;
     for (auto& m : modules) {
       m->process(set, detection, context);

@@ -120,6 +120,10 @@ void RunnerConfig::check() const {
             "refines the \"gaze\" module's pupils, which is not listed");
     readable("pupil_refiner_model", pupil_refiner_model);
   }
+  if (gaze_calibration) {
+    require(listed("gaze"), "gaze_calibration", "calibrates the \"gaze\" module, which is not listed");
+    gaze_calibration->check();
+  }
   if (listed("face_recognition")) {
     require(!identity_model.empty() || !expression_model.empty(), "identity_model",
             "the \"face_recognition\" module needs identity_model or expression_model (or both)");
@@ -140,6 +144,38 @@ void RunnerConfig::check() const {
             "each node needs id, publish and control endpoints");
   }
 }
+
+namespace {
+
+/// The "gaze_calibration" object: eq 3-4's parameters as rigsense.face.calibrate_gaze returns them.
+/// Its report-only keys (success, message, rms_*) may stay in; a failed calibration is refused.
+face::GazeAngleParameters gaze_calibration_from(const nlohmann::json& object) {
+  if (!object.is_object()) {
+    throw InvalidArgument("gaze_calibration: must be an object {gamma, epsilon, theta_bias, phi_bias}");
+  }
+  if (object.contains("success") && !object["success"].get<bool>()) {
+    throw InvalidArgument("gaze_calibration: the calibration it comes from failed (" +
+                          object.value("message", std::string("no message")) + ")");
+  }
+  face::GazeAngleParameters p;
+  for (const auto& [key, value] : object.items()) {
+    if (key == "gamma")
+      p.gamma = value.get<double>();
+    else if (key == "epsilon")
+      p.epsilon = value.get<double>();
+    else if (key == "theta_bias")
+      p.theta_bias = value.get<double>();
+    else if (key == "phi_bias")
+      p.phi_bias = value.get<double>();
+    else if (key != "success" && key != "message" && key != "rms_theta_rad" && key != "rms_phi_rad") {
+      throw InvalidArgument("gaze_calibration: unknown field '" + key +
+                            "' (gamma, epsilon, theta_bias, phi_bias)");
+    }
+  }
+  return p;
+}
+
+}  // namespace
 
 RunnerConfig parse_runner_config(const std::string& json_text, const std::string& origin,
                                  const std::string& base_dir) {
@@ -173,6 +209,7 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
                                                  "expression_model",
                                                  "voice_model",
                                                  "pupil_refiner_model",
+                                                 "gaze_calibration",
                                                  "node",
                                                  "nodes",
                                                  "fuse",
@@ -222,6 +259,8 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
     c.expression_model = resolve(root.value("expression_model", ""), base_dir);
     c.voice_model = resolve(root.value("voice_model", ""), base_dir);
     c.pupil_refiner_model = pupil_refiner_model_path(root.value("pupil_refiner_model", ""), base_dir);
+    if (root.contains("gaze_calibration"))
+      c.gaze_calibration = gaze_calibration_from(root["gaze_calibration"]);
     if (root.contains("robot_head")) {
       const auto head = root["robot_head"].get<std::vector<double>>();
       if (head.size() != 3) throw InvalidArgument("robot_head: must be [x, y, z] in metres, world frame");
@@ -312,6 +351,9 @@ std::string runner_config_help() {
   pupil_refiner_model the gaze module's learned pupil refinement after the improved IDO
                   (rigsense.face.PupilRefiner.save, docs/eyes-and-gaze.md): "default" for the committed
                   model (trained on FG-NET, research use), a file, or unset for the IDO alone
+  gaze_calibration the gaze module's eq 3-4 parameters for this child, {gamma, epsilon, theta_bias,
+                  phi_bias} as rigsense.face.calibrate_gaze returns them (unset: gamma = epsilon = 2,
+                  no biases, uncalibrated)
   node            {id, simulated_clock_offset_s}                              (node mode)
   nodes           [{id, publish, control}]                                    (fuse mode)
   fuse            {node_timeout_s, clock_probe_every_s, rate_hz, tolerance_s, curve: {server_public,

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "rigsense/face/gaze_angles.hpp"
 #include "rigsense/geometry/rig.hpp"
 #include "rigsense/rig/primitive_evaluation.hpp"
 #include "rigsense/rig/stream_matcher.hpp"
@@ -38,6 +39,8 @@ struct ModuleContext {
   std::string expression_model;     ///< face_recognition: a saved face::FaceRecognizer for V24 ("" = none)
   std::string voice_model;          ///< voice: a saved audio::SpeakerRecognizer for V27
   std::string pupil_refiner_model;  ///< gaze: a face::PupilRefiner file after the IDO ("" = none)
+  /// gaze: eq 3-4's gamma, epsilon and biases (defaults: uncalibrated; a calibrate_gaze fit).
+  face::GazeAngleParameters gaze_parameters;
 
   double threshold(const std::string& name, double fallback) const {
     return threshold_or(thresholds, name, fallback);

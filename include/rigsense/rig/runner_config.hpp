@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "rigsense/face/gaze_angles.hpp"
 #include "rigsense/rig/control.hpp"
 #include "rigsense/rig/publisher.hpp"
 #include "rigsense/rig/sources.hpp"
@@ -56,6 +57,10 @@ struct RunnerConfig {
   /// The gaze module's learned pupil refinement after the IDO (face::PupilRefiner): "" for the IDO
   /// alone, "default" for the committed model (face::default_pupil_refiner_path()), or a file.
   std::string pupil_refiner_model;
+  /// The gaze module's eq 3-4 parameters, from the config's "gaze_calibration" object (gamma,
+  /// epsilon, theta_bias, phi_bias: what rigsense.face.calibrate_gaze returns for this child);
+  /// unset fields keep face::GazeAngleParameters' uncalibrated defaults.
+  std::optional<face::GazeAngleParameters> gaze_calibration;
   // node mode
   std::string node_id = "node";
   double simulated_clock_offset_s = 0;  ///< tests: the node's clock runs this far ahead

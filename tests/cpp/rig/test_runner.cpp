@@ -349,6 +349,34 @@ TEST(RunnerConfig, ThePupilRefinerIsTheCommittedModelOrAReadableFileForTheGazeMo
                "gaze");
 }
 
+TEST(RunnerConfig, GazeCalibrationTakesWhatCalibrateGazeReturnsForTheGazeModule) {
+  const auto c = parse_runner_config(
+      R"({"sources": [{"id": "c", "kind": "synthetic"}], "gaze_calibration": {"success": true, "message": "",
+          "gamma": 2.5, "epsilon": 1.5, "theta_bias": -0.05, "phi_bias": 0.18, "rms_theta_rad": 0.01,
+          "rms_phi_rad": 0.02}})",
+      "x.json", "/tmp");
+  ASSERT_TRUE(c.gaze_calibration.has_value());
+  EXPECT_DOUBLE_EQ(c.gaze_calibration->gamma, 2.5);
+  EXPECT_DOUBLE_EQ(c.gaze_calibration->epsilon, 1.5);
+  EXPECT_DOUBLE_EQ(c.gaze_calibration->theta_bias, -0.05);
+  EXPECT_DOUBLE_EQ(c.gaze_calibration->phi_bias, 0.18);
+  // Unset fields keep the uncalibrated defaults; no object, no calibration.
+  const auto biases_only = parse_runner_config(
+      R"({"sources": [{"id": "c", "kind": "synthetic"}], "gaze_calibration": {"phi_bias": 0.1}})", "x.json",
+      "/tmp");
+  EXPECT_DOUBLE_EQ(biases_only.gaze_calibration->gamma, 2.0);
+  EXPECT_DOUBLE_EQ(biases_only.gaze_calibration->phi_bias, 0.1);
+  EXPECT_FALSE(parse_runner_config(R"({"sources": [{"id": "c", "kind": "synthetic"}]})", "x.json", "/tmp")
+                   .gaze_calibration.has_value());
+  const std::string sources = R"("sources": [{"id": "c", "kind": "synthetic"}], )";
+  fails_naming("{" + sources + R"("gaze_calibration": {"gamma": -1}})", "gamma");
+  fails_naming("{" + sources + R"("gaze_calibration": {"gama": 2}})", "gama");
+  fails_naming("{" + sources + R"("gaze_calibration": [2, 2]})", "gaze_calibration");
+  fails_naming("{" + sources + R"("gaze_calibration": {"success": false, "message": "gamma: <= 0"}})",
+               "gamma: <= 0");
+  fails_naming("{" + sources + R"("modules": ["skeleton"], "gaze_calibration": {"phi_bias": 0.1}})", "gaze");
+}
+
 TEST(RunnerConfig, TheSpeechModuleNeedsAReadableDictionaryResolvedFromTheConfigFolder) {
   fails_naming(R"({"sources": [{"id": "c", "kind": "synthetic"}], "modules": ["speech"]})",
                "speech_dictionary");
