@@ -10,9 +10,12 @@ nbclient = pytest.importorskip("nbclient")
 NOTEBOOK = Path(__file__).resolve().parents[2] / "examples" / "notebooks" / "session_walkthrough.ipynb"
 
 
-def test_notebook_executes(monkeypatch):
+def test_notebook_executes(monkeypatch, tmp_path):
     # A short session keeps the default test run fast; the notebook itself defaults to 20 s.
     monkeypatch.setenv("RIGSENSE_NOTEBOOK_SECONDS", "4")
+    # The notebook keeps its session under tempfile.mkdtemp() for its reader to look at; here the
+    # kernel's temporary folder is pytest's, so test runs do not pile sessions up in /tmp.
+    monkeypatch.setenv("TMPDIR", str(tmp_path))
     monkeypatch.setenv("RIGSENSE_NOTEBOOK_FPS", "5")
     # The kernel runs in the notebook's folder: make the package path absolute for it.
     paths = [str(Path(p).resolve()) for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
@@ -23,3 +26,4 @@ def test_notebook_executes(monkeypatch):
     client.execute(env=dict(os.environ))
     outputs = "".join(o.get("text", "") for cell in notebook.cells if cell.cell_type == "code" for o in cell.outputs)
     assert "frames;" in outputs and "median elevation error" in outputs
+    assert any(tmp_path.iterdir()), "the notebook's session was expected under the test's TMPDIR"
