@@ -320,13 +320,7 @@ def _score_camera_selection_and_gaze(session, truth, out, kernels, max_frames, g
     K_of = {c: np.asarray(session.rig.sensor(c).colour.K) for c in cameras}
     world_from = {c: _world_from(session.rig, c) for c in cameras}
     selector = rs_face.CameraSelector({index_of[c]: K_of[c] for c in cameras})
-    # No histogram equalisation: on the simulator's frames (a small face on a bright textured
-    # background) it stretches the background and the cascade loses most faces.
-    # A finer pyramid (1.05) finds the ~70 px faces in 99 of 100 frames of the most frontal camera
-    # (1.1: 93), measured on `python -m rigsense.sim --seconds 20 --seed 3 --fps 5`.
-    detector_options = rs_face.FaceDetectorOptions()
-    detector_options.equalize_histogram = False
-    detector_options.scale_factor = 1.05
+    detector_options = simulator_face_detector_options()
     # One detector per camera: a FaceDetector is not thread-safe, and building one per call (what
     # detect_faces with options does) reloads the cascade, ~50 ms, each time.
     face_detectors = {c: rs_face.FaceDetector(detector_options) for c in cameras}
@@ -392,6 +386,20 @@ def _score_camera_selection_and_gaze(session, truth, out, kernels, max_frames, g
     out["gaze_error_deg_median"] = _median(gaze_errors)
     out["gaze_frames"] = len(gaze_errors)
     out["mutual_gaze_accuracy"] = float(np.mean(mutual_hits)) if mutual_hits else None
+
+
+def simulator_face_detector_options():
+    """The FaceDetectorOptions for the simulator's camera frames (the scorer's, and the gaze and
+    head-pose evaluations'). No histogram equalisation: on these frames (a small face on a bright
+    textured background) it stretches the background and the cascade loses most faces. A finer
+    pyramid (1.05) finds the ~70 px faces in 99 of 100 frames of the most frontal camera (1.1: 93),
+    measured on `python -m rigsense.sim --seconds 20 --seed 3 --fps 5`."""
+    from rigsense import face as rs_face
+
+    options = rs_face.FaceDetectorOptions()
+    options.equalize_histogram = False
+    options.scale_factor = 1.05
+    return options
 
 
 def _gaze_in_world(rs_face, grey, landmarks, K, world_from_cam):

@@ -29,12 +29,12 @@ WavInfo read_wav_info(const std::filesystem::path& path) {
   info.data_offset = layout.data_offset;
   // A recording cut off (or a header never rewritten) still replays up to its last whole frame.
   std::int64_t bytes = layout.declared_data_bytes;
-  if (layout.open_ended() || bytes > layout.available_data_bytes) {
-    if (!layout.open_ended()) {
-      info.truncation = "header declares " + std::to_string(bytes) + " data bytes, the file holds " +
-                        std::to_string(layout.available_data_bytes) +
-                        " (cut off); reading the complete frames present";
-    }
+  if (layout.open_ended()) {
+    bytes = layout.whole_frames_in_file_bytes();
+  } else if (bytes > layout.available_data_bytes) {
+    info.truncation = "header declares " + std::to_string(bytes) + " data bytes, the file holds " +
+                      std::to_string(layout.available_data_bytes) +
+                      " (cut off); reading the complete frames present";
     bytes = layout.whole_frames_in_file_bytes();
   }
   info.frames = bytes / layout.block_align;
