@@ -12,6 +12,7 @@
 //    refine) vs detection (cascade + SDM fit + the KLT pyramid) on the same frames. Goal: the
 //    tracking stage under 10 ms per frame set.
 //  - detection at 1280x960 with max_detection_width_px = 640 vs the raw cascade at full size.
+//  - CheckedFaceDetector (alt2 cross-checked by the LBP frontal cascade) vs FaceDetector (alt2).
 // OpenCV runs single-threaded (cv::setNumThreads(1)): times are one core's.
 // The frames hold an FG-NET photo (a real face) when the data is present, else noise.
 //   build-face/bench/bench_face_frontend --benchmark_min_time=0.2 --benchmark_repetitions=5
@@ -23,6 +24,7 @@
 
 #include "data_path.hpp"
 #include "ratios.hpp"
+#include "rigsense/face/checked_face_detector.hpp"
 #include "rigsense/face/face_detector.hpp"
 #include "rigsense/face/face_tracker.hpp"
 #include "rigsense/face/landmark_detector.hpp"
@@ -102,6 +104,14 @@ void BM_FaceDetector(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(detector.detect(f.grey));
 }
 BENCHMARK(BM_FaceDetector)->Arg(640)->Arg(1280)->Unit(benchmark::kMillisecond);
+
+// alt2 cross-checked by the LBP frontal cascade (both run on every image) vs alt2 alone above.
+void BM_CheckedFaceDetector(benchmark::State& state) {
+  const Frame& f = frame(int(state.range(0)));
+  CheckedFaceDetector detector;
+  for (auto _ : state) benchmark::DoNotOptimize(detector.detect(f.grey));
+}
+BENCHMARK(BM_CheckedFaceDetector)->Arg(640)->Unit(benchmark::kMillisecond);
 
 void BM_RawCascade(benchmark::State& state) {
   const Frame& f = frame(int(state.range(0)));
@@ -239,6 +249,8 @@ int main(int argc, char** argv) {
       {{"BM_SdmFit", "BM_OpenCvHogSameDescriptors", 0,
         "SDM fit vs cv::HOGDescriptor on as many 32x32 windows (stages x 68)"},
        {"BM_FaceDetector/640", "BM_RawCascade/640", 0, "FaceDetector (with scores) vs raw cascade, 640x480"},
+       {"BM_CheckedFaceDetector/640", "BM_FaceDetector/640", 0,
+        "CheckedFaceDetector (alt2 + LBP cross-check) vs FaceDetector (alt2), 640x480"},
        {"BM_FaceDetector/1280", "BM_RawCascade/1280", 0,
         "FaceDetector (with scores) vs raw cascade, 1280x960"},
        {"BM_TrackingStage3x640", "BM_DetectionStage3x640", 0,

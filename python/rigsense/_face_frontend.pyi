@@ -28,6 +28,21 @@ def detect_faces(
     image: npt.NDArray[np.uint8], options: Optional[FaceDetectorOptions] = None
 ) -> List[Tuple[int, int, int, int, float]]: ...
 
+class CheckedFaceDetectorOptions:
+    primary: FaceDetectorOptions
+    checker: FaceDetectorOptions
+    checker_width_in_primary: float
+    checker_drop_in_primary: float
+    min_iou: float
+    keep_checker_only: bool
+    keep_primary_only: bool
+    def __init__(self) -> None: ...
+    def check(self) -> None: ...
+
+class CheckedFaceDetector:
+    def __init__(self, options: CheckedFaceDetectorOptions = ...) -> None: ...
+    def detect(self, image: npt.NDArray[np.uint8]) -> List[Tuple[int, int, int, int, float, str]]: ...
+
 Box = Sequence[float]  # (x, y, w, h) pixels
 
 class LandmarkDetector:

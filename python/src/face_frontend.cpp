@@ -11,6 +11,7 @@
 #include "numpy_views.hpp"
 #include "packaged_model.hpp"
 #include "rigsense/face/camera_selector.hpp"
+#include "rigsense/face/checked_face_detector.hpp"
 #include "rigsense/face/face_detector.hpp"
 #include "rigsense/face/face_tracker.hpp"
 #include "rigsense/face/head_pose.hpp"
@@ -121,6 +122,56 @@ ValueError
 rigsense.FileError
     the cascade file is missing or invalid.
 )doc");
+}
+
+void register_checked_detection(py::module_ m) {
+  py::class_<CheckedFaceDetectorOptions>(m, "CheckedFaceDetectorOptions", "Options of CheckedFaceDetector.")
+      .def(py::init<>())
+      .def_readwrite("primary", &CheckedFaceDetectorOptions::primary,
+                     "FaceDetectorOptions (frontalface_alt2)")
+      .def_readwrite("checker", &CheckedFaceDetectorOptions::checker,
+                     "FaceDetectorOptions (lbpcascade_frontalface_improved)")
+      .def_readwrite("checker_width_in_primary", &CheckedFaceDetectorOptions::checker_width_in_primary,
+                     "checker box width / primary box width of the same face (0.718, FG-NET 001-050)")
+      .def_readwrite("checker_drop_in_primary", &CheckedFaceDetectorOptions::checker_drop_in_primary,
+                     "checker box centre below the primary's, in primary widths (0.081)")
+      .def_readwrite("min_iou", &CheckedFaceDetectorOptions::min_iou)
+      .def_readwrite("keep_checker_only", &CheckedFaceDetectorOptions::keep_checker_only)
+      .def_readwrite("keep_primary_only", &CheckedFaceDetectorOptions::keep_primary_only)
+      .def("check", &CheckedFaceDetectorOptions::check);
+
+  py::class_<CheckedFaceDetector>(m, "CheckedFaceDetector", R"doc(
+Faces found by OpenCV's Haar alt2 cascade and cross-checked by its LBP frontal cascade.
+
+``detect`` returns faces in tiers: ``"both"`` (an alt2 box an LBP box confirms), then
+``"checker_only"`` (an LBP box alt2 missed, mapped into alt2's frame, the landmark model's), then
+``"primary_only"`` (alt2 boxes nothing confirms); the largest box first within a tier. For still
+photographs: on FG-NET subjects 001-050 its first face is right in more photographs than alt2's
+largest (docs/face-frontend.md). Not thread-safe; one detector per thread.
+)doc")
+      .def(py::init<const CheckedFaceDetectorOptions&>(), py::arg("options") = CheckedFaceDetectorOptions())
+      .def(
+          "detect",
+          [](CheckedFaceDetector& self, const py::array& image) {
+            const cv::Mat view = mat_view(image, "image", {CV_8U}, {1, 3, 4});
+            std::vector<CheckedFaceDetection> faces;
+            {
+              py::gil_scoped_release release;
+              faces = self.detect(view);
+            }
+            py::list out;
+            for (const auto& f : faces) {
+              const double score =
+                  f.evidence == FaceEvidence::checker_only ? f.checker_score : f.primary_score;
+              out.append(
+                  py::make_tuple(f.box.x, f.box.y, f.box.width, f.box.height, score, to_string(f.evidence)));
+            }
+            return out;
+          },
+          py::arg("image"), R"doc(
+List of (x, y, w, h, score, evidence): evidence "both", "checker_only" or "primary_only" (that
+order), the largest first within each; score is alt2's level weight, or LBP's for
+"checker_only". A "checker_only" box may extend past the image border.)doc");
 }
 
 /// Python's LandmarkDetector: the committed SDM model, a loaded one, or a wrapped callable.
@@ -493,6 +544,7 @@ PYBIND11_MODULE(_face_frontend, m) {
   rigsense::python::register_common(m);
   m.doc() = "rigsense face front end: detection, landmarks, head pose, camera scoring and selection";
   rigsense::python::register_detection(m);
+  rigsense::python::register_checked_detection(m);
   rigsense::python::register_landmarks(m);
   rigsense::python::register_pose(m);
   rigsense::python::register_selection(m);

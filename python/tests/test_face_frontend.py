@@ -12,9 +12,9 @@ from conftest import data_path
 CASCADE = "/usr/share/opencv4/haarcascades/haarcascade_frontalface_alt2.xml"
 
 
-def _oracle(grey):
+def _oracle(grey, path=CASCADE):
     """OpenCV's own detectMultiScale with the same settings (equalised grey, 1.1, 3, 30 px)."""
-    cascade = cv2.CascadeClassifier(CASCADE)
+    cascade = cv2.CascadeClassifier(path)
     boxes, _, weights = cascade.detectMultiScale3(cv2.equalizeHist(grey), scaleFactor=1.1, minNeighbors=3,
                                                   minSize=(30, 30), outputRejectLevels=True)
     return sorted((tuple(int(v) for v in b), float(w)) for b, w in zip(boxes, np.ravel(weights)))
@@ -59,6 +59,65 @@ def test_detect_faces_empty_and_bad_input():
     options.cascade = "/nonexistent/bad_cascade.xml"
     with pytest.raises(OSError, match="bad_cascade.xml"):
         face.detect_faces(np.zeros((50, 50), np.uint8), options)
+
+
+LBP_CASCADE = "/usr/share/opencv4/lbpcascades/lbpcascade_frontalface_improved.xml"
+
+
+def _checked_oracle(grey):
+    """CheckedFaceDetector's tiers from OpenCV's two cascades: LBP boxes mapped into alt2's frame
+    (width / 0.718, centre up 0.081 of that width), IoU >= 0.5 confirms, the largest first."""
+    alt2, lbp = _oracle(grey), _oracle(grey, LBP_CASCADE)
+    mapped = []
+    for (x, y, w, h), _ in lbp:
+        side = w / 0.718
+        mapped.append((x + w / 2 - side / 2, y + h / 2 - 0.081 * side - side / 2, side, side))
+
+    def iou(a, b):
+        ix = max(0.0, min(a[0] + a[2], b[0] + b[2]) - max(a[0], b[0]))
+        iy = max(0.0, min(a[1] + a[3], b[1] + b[3]) - max(a[1], b[1]))
+        return ix * iy / (a[2] * a[3] + b[2] * b[3] - ix * iy)
+
+    faces, used = [], set()
+    for box, _ in alt2:
+        matches = [i for i, m in enumerate(mapped) if iou(box, m) >= 0.5]
+        used.update(matches)
+        faces.append((0 if matches else 2, box))
+    faces += [(1, tuple(int(round(v)) for v in m)) for i, m in enumerate(mapped) if i not in used]
+    return faces
+
+
+def test_checked_face_detector_matches_the_two_opencv_cascades_on_fgnet():
+    folder = data_path("landmarks/fgnet/images")
+    tiers = {"both": 0, "checker_only": 1, "primary_only": 2}
+    detector = face.CheckedFaceDetector()
+    seen = set()
+    # 053A01: only the LBP cascade finds the face; 059A14: alt2's largest box is a false face.
+    for name in ["001A02.jpg", "015A03.jpg", "030A07.jpg", "049A06.jpg", "053A01.jpg", "059A14.jpg"]:
+        grey = cv2.imread(str(folder / name), cv2.IMREAD_GRAYSCALE)
+        ours = detector.detect(grey)
+        order = [(tiers[f[5]], -f[2] * f[3]) for f in ours]
+        assert order == sorted(order), name
+        theirs = _checked_oracle(grey)
+        assert sorted((tiers[f[5]], f[:4]) for f in ours) == sorted((t, tuple(b)) for t, b in theirs), name
+        seen.update(f[5] for f in ours)
+    assert seen == set(tiers), seen
+
+
+def test_checked_face_detector_options_are_checked():
+    options = face.CheckedFaceDetectorOptions()
+    options.min_iou = 1.5
+    with pytest.raises(ValueError, match="min_iou"):
+        face.CheckedFaceDetector(options)
+    options = face.CheckedFaceDetectorOptions()
+    options.checker.cascade = "/nonexistent/bad_checker.xml"
+    with pytest.raises(OSError, match="bad_checker.xml"):
+        face.CheckedFaceDetector(options)
+    options = face.CheckedFaceDetectorOptions()
+    options.keep_primary_only = False
+    assert face.CheckedFaceDetector(options).detect(np.full((240, 320), 128, np.uint8)) == []
+    with pytest.raises(ValueError, match="image"):
+        face.CheckedFaceDetector().detect(np.zeros((50, 50), np.float32))
 
 
 K = np.array([[800.0, 0, 320], [0, 800.0, 240], [0, 0, 1]])
