@@ -13,6 +13,7 @@
 //    tracking stage under 10 ms per frame set.
 //  - detection at 1280x960 with max_detection_width_px = 640 vs the raw cascade at full size.
 //  - CheckedFaceDetector (alt2 cross-checked by the LBP frontal cascade) vs FaceDetector (alt2).
+//  - head_pose_multi_view on three cameras vs the three single-view head poses it starts from.
 // OpenCV runs single-threaded (cv::setNumThreads(1)): times are one core's.
 // The frames hold an FG-NET photo (a real face) when the data is present, else noise.
 //   build-face/bench/bench_face_frontend --benchmark_min_time=0.2 --benchmark_repetitions=5
@@ -27,6 +28,7 @@
 #include "rigsense/face/checked_face_detector.hpp"
 #include "rigsense/face/face_detector.hpp"
 #include "rigsense/face/face_tracker.hpp"
+#include "rigsense/face/head_pose_multi_view.hpp"
 #include "rigsense/face/landmark_detector.hpp"
 
 namespace {
@@ -112,6 +114,47 @@ void BM_CheckedFaceDetector(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(detector.detect(f.grey));
 }
 BENCHMARK(BM_CheckedFaceDetector)->Arg(640)->Unit(benchmark::kMillisecond);
+
+// Head pose from three cameras around the head (the model projected with 1 px noise):
+// head_pose_multi_view (three single-view poses, then the joint fit) vs the three single-view
+// head_pose calls it starts from.
+std::vector<HeadPoseView> three_views() {
+  const FaceModel3D model = FaceModel3D::fgnet_generic();
+  const Eigen::Vector3d head_m(0.0, 0.0, 2.0);
+  const Eigen::Matrix3d world_from_head = rotation_from_euler(0.2, -0.1, 0.05);
+  rigsense::geometry::Intrinsics<double> K;
+  K.fx = K.fy = 600, K.cx = 320, K.cy = 240;
+  cv::RNG rng(5);
+  std::vector<HeadPoseView> views;
+  for (const double azimuth_rad : {-0.7, 0.0, 0.7}) {
+    const Eigen::Matrix3d turn = Eigen::AngleAxisd(azimuth_rad, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    const rigsense::geometry::RigidTransform<double> world_from_camera(
+        turn, head_m + turn * Eigen::Vector3d(0, 0, -1));
+    Landmarks pixels(model.size(), 2);
+    for (int i = 0; i < model.size(); ++i) {
+      const Eigen::Vector3d x = world_from_camera.inverse() *
+                                (world_from_head * model.points_in_head_m.row(i).transpose() + head_m);
+      pixels(i, 0) = K.fx * x.x() / x.z() + K.cx + rng.gaussian(1.0);
+      pixels(i, 1) = K.fy * x.y() / x.z() + K.cy + rng.gaussian(1.0);
+    }
+    views.push_back({pixels, K, world_from_camera});
+  }
+  return views;
+}
+
+void BM_HeadPoseMultiView3(benchmark::State& state) {
+  const auto views = three_views();
+  for (auto _ : state) benchmark::DoNotOptimize(head_pose_multi_view(views));
+}
+BENCHMARK(BM_HeadPoseMultiView3)->Unit(benchmark::kMicrosecond);
+
+void BM_HeadPoseSingle3(benchmark::State& state) {
+  const auto views = three_views();
+  for (auto _ : state) {
+    for (const auto& v : views) benchmark::DoNotOptimize(head_pose(v.landmarks, v.intrinsics));
+  }
+}
+BENCHMARK(BM_HeadPoseSingle3)->Unit(benchmark::kMicrosecond);
 
 void BM_RawCascade(benchmark::State& state) {
   const Frame& f = frame(int(state.range(0)));
@@ -251,6 +294,8 @@ int main(int argc, char** argv) {
        {"BM_FaceDetector/640", "BM_RawCascade/640", 0, "FaceDetector (with scores) vs raw cascade, 640x480"},
        {"BM_CheckedFaceDetector/640", "BM_FaceDetector/640", 0,
         "CheckedFaceDetector (alt2 + LBP cross-check) vs FaceDetector (alt2), 640x480"},
+       {"BM_HeadPoseMultiView3", "BM_HeadPoseSingle3", 0,
+        "head_pose_multi_view on three cameras vs the three single-view head poses it starts from"},
        {"BM_FaceDetector/1280", "BM_RawCascade/1280", 0,
         "FaceDetector (with scores) vs raw cascade, 1280x960"},
        {"BM_TrackingStage3x640", "BM_DetectionStage3x640", 0,

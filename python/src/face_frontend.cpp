@@ -15,6 +15,7 @@
 #include "rigsense/face/face_detector.hpp"
 #include "rigsense/face/face_tracker.hpp"
 #include "rigsense/face/head_pose.hpp"
+#include "rigsense/face/head_pose_multi_view.hpp"
 #include "rigsense/face/landmark_detector.hpp"
 
 namespace rigsense::python {
@@ -331,6 +332,57 @@ K : (3, 3) camera matrix
 Returns
 -------
 HeadPoseResult (success, yaw_rad, pitch_rad, roll_rad, rms_residual_px, R, t_m)
+)doc");
+  py::class_<MultiViewHeadPoseResult>(m, "MultiViewHeadPoseResult", "What head_pose_multi_view returns.")
+      .def_readonly("success", &MultiViewHeadPoseResult::success)
+      .def_readonly("world_from_head", &MultiViewHeadPoseResult::world_from_head,
+                    "(3, 3) rotation of the head frame (face_model_3d.hpp) in the world")
+      .def_readonly("view_used", &MultiViewHeadPoseResult::view_used)
+      .def_readonly("head_in_camera_m", &MultiViewHeadPoseResult::head_in_camera_m,
+                    "per view, the head's origin in that camera (NaN where the view was left out)")
+      .def_readonly("reference_view", &MultiViewHeadPoseResult::reference_view)
+      .def_readonly("views_used", &MultiViewHeadPoseResult::views_used)
+      .def_readonly("rms_residual_px", &MultiViewHeadPoseResult::rms_residual_px)
+      .def_readonly("iterations", &MultiViewHeadPoseResult::iterations)
+      .def_readonly("message", &MultiViewHeadPoseResult::message);
+  m.def(
+      "head_pose_multi_view",
+      [](const py::sequence& views, double max_view_disagreement_deg) {
+        std::vector<HeadPoseView> in;
+        for (size_t k = 0; k < py::len(views); ++k) {
+          const std::string name = "views[" + std::to_string(k) + "]";
+          const py::object view = views[k];
+          require(py::isinstance<py::sequence>(view) && py::len(view) == 3, name.c_str(),
+                  "must be (landmarks, K, world_from_camera)");
+          const py::sequence triple = view.cast<py::sequence>();
+          HeadPoseView v;
+          v.landmarks = landmarks_from(triple[0], (name + " landmarks").c_str());
+          v.intrinsics = intrinsics_from(triple[1].cast<Eigen::Matrix3d>(), (name + " K").c_str());
+          v.world_from_camera =
+              geometry::RigidTransform<double>::from_matrix(triple[2].cast<Eigen::Matrix4d>(), 1e-6);
+          in.push_back(std::move(v));
+        }
+        MultiViewHeadPoseOptions options;
+        options.max_view_disagreement_deg = max_view_disagreement_deg;
+        py::gil_scoped_release release;
+        return head_pose_multi_view(in, FaceModel3D::fgnet_generic(), options);
+      },
+      py::arg("views"), py::arg("max_view_disagreement_deg") = 30.0, R"doc(
+One head rotation in the world from the landmarks of several calibrated cameras
+(head_pose_multi_view.hpp): min over R, t_1..t_N of sum_k sum_i |pi(K_k (R_k R X_i + t_k)) - u_ki|^2,
+a position per camera, because the generic model's scale is not the face's.
+
+Parameters
+----------
+views : sequence of (landmarks (68, 2) or (11, 2), K (3, 3), world_from_camera (4, 4)), one per
+    camera that sees the face
+max_view_disagreement_deg : a view whose own face direction is further from the most frontal
+    view's is left out (a false face or failed fit)
+
+Returns
+-------
+MultiViewHeadPoseResult: success, world_from_head (3, 3), view_used, head_in_camera_m,
+reference_view (the most frontal, smallest |yaw|), views_used, rms_residual_px, message
 )doc");
   m.def(
       "euler_from_rotation",

@@ -166,6 +166,59 @@ def test_head_pose_bad_input():
         face.head_pose(np.zeros((11, 2)), np.eye(3) * 2)
 
 
+def _camera_around(azimuth_deg, head):
+    """world_from_camera (4, 4): 1 m from `head`, turned about the vertical (y) axis, looking at it."""
+    c, s = math.cos(math.radians(azimuth_deg)), math.sin(math.radians(azimuth_deg))
+    turn = np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = turn, head + turn @ np.array([0.0, 0.0, -1.0])
+    return T
+
+
+def _project_into(world_from_head, head, world_from_camera, noise_px, rng):
+    _, model = face.face_model_points()
+    camera_from_world = np.linalg.inv(world_from_camera)
+    x = (model @ world_from_head.T + head) @ camera_from_world[:3, :3].T + camera_from_world[:3, 3]
+    uv = (x @ K.T)[:, :2] / x[:, 2:3]
+    return uv + rng.normal(0, noise_px, uv.shape)
+
+
+def test_head_pose_multi_view_recovers_the_rotation_and_agrees_with_one_camera():
+    rng = np.random.default_rng(21)
+    head = np.array([0.1, -0.2, 2.0])
+    cameras = [_camera_around(a, head) for a in (-40, 0, 40)]
+    truth = face.rotation_from_euler(0.25, -0.1, 0.05)
+    views = [(_project_into(truth, head, T, 0.0, rng), K, T) for T in cameras]
+    joint = face.head_pose_multi_view(views)
+    assert joint.success and joint.views_used == 3, joint.message
+    assert np.degrees(np.arccos(np.clip((np.trace(np.asarray(joint.world_from_head).T @ truth) - 1) / 2, -1, 1))) < 1e-5
+    for T, t in zip(cameras, joint.head_in_camera_m):
+        np.testing.assert_allclose(t, (np.linalg.inv(T) @ np.append(head, 1))[:3], atol=1e-6)
+    # One noisy view: the joint fit is that camera's own pose (cv2.solvePnP's too), in the world.
+    uv = _project_into(truth, head, cameras[1], 1.0, rng)
+    one = face.head_pose_multi_view([(uv, K, cameras[1])])
+    _, model = face.face_model_points()
+    ok, rvec, _ = cv2.solvePnP(model, uv, K, None, flags=cv2.SOLVEPNP_ITERATIVE)
+    assert ok and one.success and one.reference_view == 0
+    np.testing.assert_allclose(np.asarray(one.world_from_head), cameras[1][:3, :3] @ cv2.Rodrigues(rvec)[0], atol=1e-4)
+
+
+def test_head_pose_multi_view_bad_input_and_a_disagreeing_view():
+    rng = np.random.default_rng(22)
+    head = np.array([0.0, 0.0, 2.0])
+    cameras = [_camera_around(a, head) for a in (-40, 0, 40)]
+    truth = face.rotation_from_euler(0.1, 0.0, 0.0)
+    views = [(_project_into(truth, head, T, 0.0, rng), K, T) for T in cameras]
+    views[0] = (_project_into(face.rotation_from_euler(1.2, 0, 0), head, cameras[0], 0.0, rng), K, cameras[0])
+    joint = face.head_pose_multi_view(views)
+    assert joint.success and joint.view_used == [False, True, True] and "views[0] left out" in joint.message
+    assert not face.head_pose_multi_view([]).success
+    with pytest.raises(ValueError, match=r"views\[1\]"):
+        face.head_pose_multi_view([views[1], (np.zeros((5, 2)), K, cameras[1])])
+    with pytest.raises(ValueError, match=r"views\[0\]"):
+        face.head_pose_multi_view([(views[1][0], K)])
+
+
 def test_camera_selector_contract():
     rng = np.random.default_rng(13)
     selector = face.CameraSelector({0: K, 1: K, 2: K})

@@ -1,0 +1,246 @@
+#pragma once
+// Head pose from several calibrated cameras at once: one head rotation in the world frame fitted
+// to the landmarks of every camera that sees the face, with one head position per camera,
+//   min_{R, t_1..t_N} sum_k sum_i || pi(K_k (R_k R X_i + t_k)) - u_ki ||^2,
+// R = world_from_head rotation, R_k = cam_k_from_world rotation (the rig's extrinsics), X_i the
+// generic face model (face_model_3d.hpp), u_ki the landmarks in camera k. Levenberg-Marquardt,
+// steps left-multiplied in the world frame, R <- exp(omega) R, with the analytic Jacobian
+//   d x_k / d omega = -R_k [R X_i]_x,   d x_k / d t_k = I.
+//
+// Why one rotation but a position per camera: the generic model is an adult's average face, so
+// each camera puts the head at a depth that is off by the face's scale against the model, and by
+// a different amount for each camera. A shared position forces those errors into the rotation.
+// Measured on the simulator (seed 3, 20 s): a shared position made the frames seen by two cameras
+// worse than the selected camera alone, 22.1 against 12.2 deg median. One position per camera
+// made them better, 9.4 deg. The rotation is what gaze needs.
+//
+// Why it helps: the SDM landmarks of a turned face are pulled towards a frontal shape (they halve
+// the yaw: scripts/eval-head-pose-sim), so each camera's pose leans towards looking into that
+// camera. Cameras on either side of the face lean in opposite directions and partly cancel in
+// the joint fit. docs/eyes-and-gaze.md has the simulator's numbers.
+//
+// Which views take part: each view's own head pose (head_pose.hpp) first; a view whose pose
+// fails is left out. The reference is the most frontal view, the smallest |yaw|, whose landmarks
+// are the least pulled. A view whose face direction differs from the reference's by more than
+// max_view_disagreement_deg is left out as a probable false face or failed fit. The reference's
+// rotation starts the fit.
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "rigsense/face/head_pose.hpp"
+#include "rigsense/geometry/rigid_transform.hpp"
+
+namespace rigsense::face {
+
+/// One camera's sight of the face.
+struct HeadPoseView {
+  Landmarks landmarks;  ///< 68 FG-NET points, or one row per model point (as head_pose takes)
+  geometry::Intrinsics<double> intrinsics;
+  geometry::RigidTransform<double> world_from_camera;  ///< the rig's extrinsics, metres
+};
+
+struct MultiViewHeadPoseOptions {
+  HeadPoseOptions single_view;              ///< each view's own pose (the start and the gate)
+  double max_view_disagreement_deg = 30.0;  ///< face directions further from the reference's: left out
+  int max_iterations = 50;
+  double initial_damping = 1e-3;  ///< Marquardt's lambda, relative to diag(J^T J)
+  double step_tolerance = 1e-12;  ///< stop when the step norm (rad, m) falls below
+
+  void check() const {
+    single_view.check();
+    require(std::isfinite(max_view_disagreement_deg) && max_view_disagreement_deg > 0 &&
+                max_view_disagreement_deg <= 180,
+            "max_view_disagreement_deg", "must be in (0, 180], got ", max_view_disagreement_deg);
+    require(max_iterations >= 0 && max_iterations <= 10000, "max_iterations", "must be in [0, 10000], got ",
+            max_iterations);
+    require(std::isfinite(initial_damping) && initial_damping > 0, "initial_damping",
+            "must be positive, got ", initial_damping);
+    require(step_tolerance >= 0, "step_tolerance", "must not be negative, got ", step_tolerance);
+  }
+};
+
+struct MultiViewHeadPoseResult {
+  bool success = false;
+  Eigen::Matrix3d world_from_head = Eigen::Matrix3d::Identity();  ///< the head's rotation in the world
+  std::vector<bool> view_used;                                    ///< per input view
+  std::vector<Eigen::Vector3d> head_in_camera_m;  ///< per input view: t_k (NaN where not used)
+  int reference_view = -1;                        ///< the most frontal view (the start)
+  int views_used = 0;
+  double rms_residual_px = std::numeric_limits<double>::quiet_NaN();  ///< over the used views' points
+  int iterations = 0;
+  std::string message;  ///< why success is false, or which views were left out and why
+};
+
+namespace detail {
+
+inline Eigen::Matrix3d skew_of(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d s;
+  s << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return s;
+}
+
+/// The model points' pixels in each used view (rows in model order).
+struct ViewObservations {
+  Eigen::Matrix3d camera_from_world;
+  geometry::Intrinsics<double> intrinsics;
+  geometry::PnPPixels<double> pixels;
+};
+
+/// Sum of squared residuals; +inf when a point is not in front of a camera.
+inline double multi_view_cost(const std::vector<ViewObservations>& views, const FaceModel3D& model,
+                              const Eigen::Matrix3d& world_from_head, const std::vector<Eigen::Vector3d>& t) {
+  double cost = 0;
+  for (size_t k = 0; k < views.size(); ++k) {
+    const auto& v = views[k];
+    const Eigen::Matrix3d camera_from_head = v.camera_from_world * world_from_head;
+    for (int i = 0; i < model.size(); ++i) {
+      const Eigen::Vector3d x = camera_from_head * model.points_in_head_m.row(i).transpose() + t[k];
+      if (!(x.z() > 1e-9)) return std::numeric_limits<double>::infinity();
+      const double u = v.intrinsics.fx * x.x() / x.z() + v.intrinsics.skew * x.y() / x.z() + v.intrinsics.cx;
+      const double w = v.intrinsics.fy * x.y() / x.z() + v.intrinsics.cy;
+      cost += (u - v.pixels(i, 0)) * (u - v.pixels(i, 0)) + (w - v.pixels(i, 1)) * (w - v.pixels(i, 1));
+    }
+  }
+  return cost;
+}
+
+}  // namespace detail
+
+/// The joint head pose of `views` (see the header comment). Throws InvalidArgument for bad
+/// options or a view's bad landmarks or intrinsics (naming the view); no view, or none whose own
+/// pose succeeds, is success = false with a message.
+inline MultiViewHeadPoseResult head_pose_multi_view(const std::vector<HeadPoseView>& views,
+                                                    const FaceModel3D& model = FaceModel3D::fgnet_generic(),
+                                                    const MultiViewHeadPoseOptions& options = {}) {
+  options.check();
+  MultiViewHeadPoseResult out;
+  const size_t n_views = views.size();
+  out.view_used.assign(n_views, false);
+  out.head_in_camera_m.assign(n_views, Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
+  if (views.empty()) {
+    out.message = "no views";
+    return out;
+  }
+  // Each view's own pose.
+  std::vector<HeadPoseResult> single(n_views);
+  for (size_t k = 0; k < n_views; ++k) {
+    try {
+      single[k] = head_pose(views[k].landmarks, views[k].intrinsics, model, options.single_view);
+    } catch (const InvalidArgument& e) {
+      throw InvalidArgument("views[" + std::to_string(k) + "]: " + e.what());
+    }
+    if (single[k].success &&
+        (!(out.reference_view >= 0) ||
+         std::abs(single[k].yaw_rad) < std::abs(single[size_t(out.reference_view)].yaw_rad))) {
+      out.reference_view = int(k);
+    }
+  }
+  if (out.reference_view < 0) {
+    out.message = "no view's own head pose succeeded: " + single.front().message;
+    return out;
+  }
+  const auto world_rotation_of = [&](size_t k) -> Eigen::Matrix3d {
+    return views[k].world_from_camera.rotation() * single[k].pose.R();
+  };
+  const Eigen::Matrix3d reference = world_rotation_of(size_t(out.reference_view));
+  // The face's direction is along the head frame's z axis (face_model_3d.hpp): the angle
+  // between two views' z axes in the world is the angle between their face directions.
+  const double cos_gate = std::cos(options.max_view_disagreement_deg * 3.14159265358979323846 / 180.0);
+  std::vector<detail::ViewObservations> used;
+  std::vector<size_t> used_index;
+  std::vector<Eigen::Vector3d> t;
+  for (size_t k = 0; k < n_views; ++k) {
+    if (!single[k].success) {
+      out.message += "views[" + std::to_string(k) + "] left out: " + single[k].message + "; ";
+      continue;
+    }
+    if (world_rotation_of(k).col(2).dot(reference.col(2)) < cos_gate) {
+      out.message += "views[" + std::to_string(k) + "] left out: its face direction is more than " +
+                     std::to_string(options.max_view_disagreement_deg) +
+                     " deg from the most frontal view's; ";
+      continue;
+    }
+    detail::ViewObservations v;
+    v.camera_from_world = views[k].world_from_camera.rotation().transpose();
+    v.intrinsics = views[k].intrinsics;
+    v.pixels.resize(model.size(), 2);
+    const Landmarks& l = views[k].landmarks;
+    for (int i = 0; i < model.size(); ++i) {
+      v.pixels.row(i) = l.rows() == model.size() ? l.row(i) : l.row(model.landmark_indices[size_t(i)]);
+    }
+    used.push_back(v);
+    used_index.push_back(k);
+    // The view's own position, taken into the joint frame: the start is the reference's rotation,
+    // so keep where the view put the head's origin.
+    t.push_back(single[k].pose.t());
+  }
+
+  // Levenberg-Marquardt on (omega, t_1..t_N).
+  Eigen::Matrix3d R = reference;
+  const int n_params = 3 + 3 * int(used.size());
+  double cost = detail::multi_view_cost(used, model, R, t);
+  double lambda = options.initial_damping;
+  for (out.iterations = 0; out.iterations < options.max_iterations && std::isfinite(cost); ++out.iterations) {
+    Eigen::MatrixXd JtJ = Eigen::MatrixXd::Zero(n_params, n_params);
+    Eigen::VectorXd Jtr = Eigen::VectorXd::Zero(n_params);
+    for (size_t k = 0; k < used.size(); ++k) {
+      const auto& v = used[k];
+      for (int i = 0; i < model.size(); ++i) {
+        const Eigen::Vector3d X_world = R * model.points_in_head_m.row(i).transpose();
+        const Eigen::Vector3d x = v.camera_from_world * X_world + t[k];
+        const double iz = 1.0 / x.z();
+        const auto& K = v.intrinsics;
+        Eigen::Matrix<double, 2, 3> dpix_dx;
+        dpix_dx << K.fx * iz, K.skew * iz, -(K.fx * x.x() + K.skew * x.y()) * iz * iz, 0, K.fy * iz,
+            -K.fy * x.y() * iz * iz;
+        Eigen::Matrix<double, 2, Eigen::Dynamic> J =
+            Eigen::Matrix<double, 2, Eigen::Dynamic>::Zero(2, n_params);
+        J.leftCols<3>() = dpix_dx * (-v.camera_from_world * detail::skew_of(X_world));
+        J.middleCols<3>(3 + 3 * int(k)) = dpix_dx;
+        const Eigen::Vector2d r(K.fx * x.x() * iz + K.skew * x.y() * iz + K.cx - v.pixels(i, 0),
+                                K.fy * x.y() * iz + K.cy - v.pixels(i, 1));
+        JtJ.noalias() += J.transpose() * J;
+        Jtr.noalias() += J.transpose() * r;
+      }
+    }
+    bool improved = false;
+    Eigen::VectorXd step;
+    for (int attempt = 0; attempt < 10 && !improved; ++attempt) {
+      Eigen::MatrixXd A = JtJ;
+      A.diagonal() += lambda * JtJ.diagonal().cwiseMax(1e-12);
+      step = -A.ldlt().solve(Jtr);
+      const Eigen::Vector3d omega = step.head<3>();
+      const Eigen::Matrix3d R_new =
+          omega.norm() > 0 ? Eigen::AngleAxisd(omega.norm(), omega.normalized()).toRotationMatrix() * R : R;
+      std::vector<Eigen::Vector3d> t_new = t;
+      for (size_t k = 0; k < used.size(); ++k) t_new[k] += step.segment<3>(3 + 3 * int(k));
+      const double new_cost = detail::multi_view_cost(used, model, R_new, t_new);
+      if (new_cost < cost) {
+        R = R_new, t = t_new, cost = new_cost, lambda = std::max(lambda / 10, 1e-12), improved = true;
+      } else {
+        lambda *= 10;
+      }
+    }
+    if (!improved || step.norm() < options.step_tolerance) break;
+  }
+  if (!std::isfinite(cost)) {
+    out.message += "the joint fit put a point behind a camera";
+    return out;
+  }
+  out.success = true;
+  out.world_from_head = R;
+  out.views_used = int(used.size());
+  for (size_t k = 0; k < used.size(); ++k) {
+    out.view_used[used_index[k]] = true;
+    out.head_in_camera_m[used_index[k]] = t[k];
+  }
+  out.rms_residual_px = std::sqrt(cost / double(used.size() * size_t(model.size())));
+  return out;
+}
+
+}  // namespace rigsense::face
