@@ -230,7 +230,7 @@ def test_runner_replay_publishes_world_primitives_that_match_the_truth(session_d
     assert all("no module writes" in m.get("note", "") for m in by_function["identifyVoice"])
 
 
-def _replay_gaze(session_dir, out, config_dir, pupil_refiner, gaze_calibration=None):
+def _replay_gaze(session_dir, out, config_dir, pupil_refiner, gaze_calibration=None, multi_view_head_pose=False):
     """Replays the session flat out with camera_selection and gaze only, the given pupil refiner
     (and gaze_calibration when given); returns the runner's getEyeGaze messages."""
     import json
@@ -243,7 +243,8 @@ def _replay_gaze(session_dir, out, config_dir, pupil_refiner, gaze_calibration=N
     config = config_dir / "gaze.json"
     fields = {"sources": [{"id": "*", "kind": "replay", "uri": str(session_dir)}],
               "modules": ["camera_selection", "gaze"], "robot_head": [float(v) for v in ROBOT_HEAD],
-              "pupil_distance_m": pupil_distance_m(), "pupil_refiner_model": pupil_refiner}
+              "pupil_distance_m": pupil_distance_m(), "pupil_refiner_model": pupil_refiner,
+              "multi_view_head_pose": multi_view_head_pose}
     if gaze_calibration is not None:
         fields["gaze_calibration"] = gaze_calibration
     config.write_text(json.dumps(fields))
@@ -278,6 +279,32 @@ def test_runner_gaze_with_the_committed_pupil_refiner(session_dir, tmp_path):
     messages = _replay_gaze(session_dir, tmp_path / "broken", tmp_path, str(broken))
     assert messages and all(m["state"] == 0 and "pupil refiner not loaded" in m.get("note", "")
                             and "broken.rsm" in m.get("note", "") for m in messages), messages[:2]
+
+
+def _eye_gaze_errors_deg(session_dir, messages):
+    from rigsense.score import _Truth
+
+    gt = _Truth(open_session(str(session_dir)).find_log("ground_truth/getEyeGaze"))
+    errors = []
+    for m in messages:
+        if m["state"] == 1:
+            a, b = np.asarray(m["vector"][:3]), gt.values[gt.at([m["timestamp_s"]])[0], :3]
+            errors.append(np.degrees(np.arctan2(np.linalg.norm(np.cross(a, b)), a.dot(b))))
+    return np.asarray(errors)
+
+
+def test_runner_multi_view_head_pose_fits_every_camera(session_dir, tmp_path):
+    """multi_view_head_pose: the head rotation is fitted to every camera that sees the face. On this
+    session, with the committed pupil refiner, the eye gaze was measured at a median of 4.35 deg,
+    against 5.07 deg with the selected camera's pose; with the IDO alone, 5.50 against 5.86 (96 sets
+    each). F11's head gaze gets worse, 6.96 -> 11.61 deg, which is why it is off by default
+    (docs/runner.md, docs/face-frontend.md). The test checks that the option takes effect as
+    measured: an eye-gaze gain of at least 0.3 deg with the refiner."""
+    single = _eye_gaze_errors_deg(session_dir, _replay_gaze(session_dir, tmp_path / "single", tmp_path, "default"))
+    joint = _eye_gaze_errors_deg(session_dir, _replay_gaze(session_dir, tmp_path / "joint", tmp_path, "default",
+                                                           multi_view_head_pose=True))
+    assert len(joint) >= 80 and len(joint) == len(single), (len(joint), len(single))
+    assert np.median(joint) < np.median(single) - 0.3, (np.median(joint), np.median(single))
 
 
 def test_runner_gaze_calibration_turns_the_gaze_by_its_biases(session_dir, tmp_path):

@@ -3,7 +3,9 @@
 // forward-backward KLT + one SDM refinement, re-detecting in the same frame when the tracking
 // confidence drops), every camera's landmarks scored by face::CameraSelector (the report's score:
 // detection confidence, head yaw, landmark shape, with hysteresis), and on the selected camera the
-// head pose (POSIT + LM on the landmarks, face::head_pose) that gives V5 and V11.
+// head pose (POSIT + LM on the landmarks, face::head_pose) that gives V5 and V11. With the config's
+// multi_view_head_pose, V5's rotation is fitted to every camera with a face instead
+// (face::head_pose_multi_view; off by default, docs/runner.md says why).
 //
 // Detection is the expensive stage (~20-40 ms per 640x480 camera, one core, against ~3 ms for
 // tracking), so the module never runs it on every camera at once: one camera per set at most, the
@@ -18,6 +20,7 @@
 #include "module_face_frames.hpp"
 #include "rigsense/face/camera_selector.hpp"
 #include "rigsense/face/face_tracker.hpp"
+#include "rigsense/face/head_pose_multi_view.hpp"
 #include "rigsense/face/landmark_detector.hpp"
 #include "rigsense/face/landmarks.hpp"
 #include "rigsense/rig/module.hpp"
@@ -156,8 +159,8 @@ class CameraSelectionModule final : public Module {
     // The generic model is an adult's (63 mm between the pupils); a child's face is smaller, and a
     // head pose from a model too large puts the head too far from the camera by the same ratio
     // (measured on the simulator's child, 51.5 mm: 24 % too far, eyes 0.26 m off, before this).
-    selector_.emplace(std::move(intrinsics), face::CameraSelectorOptions{},
-                      face_model_with_pupil_distance(pupil_distance_m));
+    model_ = face_model_with_pupil_distance(pupil_distance_m);
+    selector_.emplace(std::move(intrinsics), face::CameraSelectorOptions{}, model_);
   }
 
   /// The one camera that runs the detection stage this set, or -1: of the cameras in the set that
@@ -198,8 +201,12 @@ class CameraSelectionModule final : public Module {
       return;
     }
     const geometry::Pose<double>& cam_from_head = score.head_pose.pose;
-    const Eigen::Matrix3d world_from_head_R =
+    Eigen::Matrix3d world_from_head_R =
         sensor.world_from_sensor.rotation() * cam_from_head.R() * kModelHeadFromWorldHead;
+    if (context.multi_view_head_pose) {
+      if (const auto joint = multi_view_head_rotation(context.rig, selection.id))
+        world_from_head_R = *joint * kModelHeadFromWorldHead;
+    }
     const Eigen::Vector3d head_in_world = sensor.world_from_sensor * cam_from_head.t();
     world::HeadPose head;
     head.world_from_head = geometry::RigidTransformd(world_from_head_R, head_in_world);
@@ -224,6 +231,26 @@ class CameraSelectionModule final : public Module {
     for (const char* entry : kEntries) context.sources.set(entry, {sensor.id});
   }
 
+  /// The head rotation (model head frame in the world) fitted to the landmarks of every camera
+  /// with a face. Cameras other than the selected one may hold the last set's landmarks: they
+  /// track every kOtherCamerasPeriodS (about 30 ms of head motion at 30 fps). Nothing when the fit
+  /// fails: the selected camera's pose stands.
+  std::optional<Eigen::Matrix3d> multi_view_head_rotation(const geometry::Rig& rig,
+                                                          int selected_rig_index) const {
+    std::vector<face::HeadPoseView> views;
+    face::MultiViewHeadPoseOptions options;
+    for (const CameraTrack& camera : cameras_) {
+      if (!camera.last.has_face()) continue;
+      // The selector's camera is the reference: the others must agree with it.
+      if (camera.rig_index == selected_rig_index) options.reference_view = int(views.size());
+      const auto& sensor = rig.sensors[std::size_t(camera.rig_index)];
+      views.push_back({camera.last.landmarks, sensor.colour.intrinsics(), sensor.world_from_sensor});
+    }
+    const face::MultiViewHeadPoseResult joint = face::head_pose_multi_view(views, model_, options);
+    if (!joint.success) return std::nullopt;
+    return joint.world_from_head;
+  }
+
   void invalidate(double timestamp_s, const std::string& why, ModuleContext& context) {
     for (const char* entry : kEntries) {
       context.world.invalidate(entry, timestamp_s);
@@ -236,6 +263,7 @@ class CameraSelectionModule final : public Module {
   std::string load_error_;
   std::vector<CameraTrack> cameras_;
   std::optional<face::CameraSelector> selector_;
+  face::FaceModel3D model_;  ///< the generic model at the configured pupil distance
   std::string selected_;
   int selected_index_ = -1;  ///< rig index of the selected camera, -1: none
 };

@@ -315,7 +315,8 @@ struct Runner::Impl {
                           config.expression_model,
                           config.voice_model,
                           config.pupil_refiner_model,
-                          config.gaze_calibration.value_or(face::GazeAngleParameters{})};
+                          config.gaze_calibration.value_or(face::GazeAngleParameters{}),
+                          config.multi_view_head_pose};
     std::map<std::string, std::string> statuses;
     for (auto& m : modules) {
       m->process(set, detection, context);

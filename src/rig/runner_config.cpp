@@ -124,6 +124,10 @@ void RunnerConfig::check() const {
     require(listed("gaze"), "gaze_calibration", "calibrates the \"gaze\" module, which is not listed");
     gaze_calibration->check();
   }
+  if (multi_view_head_pose) {
+    require(listed("camera_selection"), "multi_view_head_pose",
+            "sets the \"camera_selection\" module's head pose, which is not listed");
+  }
   if (listed("face_recognition")) {
     require(!identity_model.empty() || !expression_model.empty(), "identity_model",
             "the \"face_recognition\" module needs identity_model or expression_model (or both)");
@@ -210,6 +214,7 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
                                                  "voice_model",
                                                  "pupil_refiner_model",
                                                  "gaze_calibration",
+                                                 "multi_view_head_pose",
                                                  "node",
                                                  "nodes",
                                                  "fuse",
@@ -261,6 +266,11 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
     c.pupil_refiner_model = pupil_refiner_model_path(root.value("pupil_refiner_model", ""), base_dir);
     if (root.contains("gaze_calibration"))
       c.gaze_calibration = gaze_calibration_from(root["gaze_calibration"]);
+    if (root.contains("multi_view_head_pose")) {
+      if (!root["multi_view_head_pose"].is_boolean())
+        throw InvalidArgument("multi_view_head_pose: must be true or false");
+      c.multi_view_head_pose = root["multi_view_head_pose"].get<bool>();
+    }
     if (root.contains("robot_head")) {
       const auto head = root["robot_head"].get<std::vector<double>>();
       if (head.size() != 3) throw InvalidArgument("robot_head: must be [x, y, z] in metres, world frame");
@@ -354,6 +364,8 @@ std::string runner_config_help() {
   gaze_calibration the gaze module's eq 3-4 parameters for this child, {gamma, epsilon, theta_bias,
                   phi_bias} as rigsense.face.calibrate_gaze returns them (unset: gamma = epsilon = 2,
                   no biases, uncalibrated)
+  multi_view_head_pose true: the head rotation is fitted to every camera that sees the face
+                  (rigsense.face.head_pose_multi_view), not the selected camera's alone (default false)
   node            {id, simulated_clock_offset_s}                              (node mode)
   nodes           [{id, publish, control}]                                    (fuse mode)
   fuse            {node_timeout_s, clock_probe_every_s, rate_hz, tolerance_s, curve: {server_public,

@@ -14,16 +14,20 @@
 // worse than the selected camera alone, 22.1 against 12.2 deg median. One position per camera
 // made them better, 9.4 deg. The rotation is what gaze needs.
 //
-// Why it helps: the SDM landmarks of a turned face are pulled towards a frontal shape (they halve
-// the yaw: scripts/eval-head-pose-sim), so each camera's pose leans towards looking into that
-// camera. Cameras on either side of the face lean in opposite directions and partly cancel in
-// the joint fit. docs/eyes-and-gaze.md has the simulator's numbers.
+// What it does and does not fix: the SDM landmarks of a turned face are pulled towards a frontal
+// shape (they halve the yaw: scripts/eval-head-pose-sim), so each camera's pose leans towards
+// looking into that camera. Where the face looks between two cameras, their leans are opposite
+// and partly cancel (synthetic: 1.7 against 8.8 deg). Where it looks past both, they lean the
+// same way, and the more turned camera leans further: the joint fit averages biased poses, it
+// does not remove the bias. On the simulator (docs/face-frontend.md) the head direction is no
+// better overall. In frames two cameras see, the elevation is about 3 deg better, and the
+// azimuth shifts by 8-10 deg in about half of them.
 //
 // Which views take part: each view's own head pose (head_pose.hpp) first; a view whose pose
-// fails is left out. The reference is the most frontal view, the smallest |yaw|, whose landmarks
-// are the least pulled. A view whose face direction differs from the reference's by more than
-// max_view_disagreement_deg is left out as a probable false face or failed fit. The reference's
-// rotation starts the fit.
+// fails is left out. The reference is the caller's (options.reference_view), else the most
+// frontal view, the smallest |yaw|, whose landmarks are the least pulled. A view whose face direction differs
+// from the reference's by more than max_view_disagreement_deg is left out as a probable false face or failed
+// fit. The reference's rotation starts the fit.
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -47,6 +51,11 @@ struct HeadPoseView {
 struct MultiViewHeadPoseOptions {
   HeadPoseOptions single_view;              ///< each view's own pose (the start and the gate)
   double max_view_disagreement_deg = 30.0;  ///< face directions further from the reference's: left out
+  /// The view that starts the fit and that the others must agree with; -1: the most frontal one
+  /// (smallest |yaw|). A caller that has chosen a camera already (the runner's selector, which
+  /// also weighs detection confidence and landmark shape) passes it, so that a drifting track on
+  /// another camera cannot become the reference.
+  int reference_view = -1;
   int max_iterations = 50;
   double initial_damping = 1e-3;  ///< Marquardt's lambda, relative to diag(J^T J)
   double step_tolerance = 1e-12;  ///< stop when the step norm (rad, m) falls below
@@ -61,6 +70,8 @@ struct MultiViewHeadPoseOptions {
     require(std::isfinite(initial_damping) && initial_damping > 0, "initial_damping",
             "must be positive, got ", initial_damping);
     require(step_tolerance >= 0, "step_tolerance", "must not be negative, got ", step_tolerance);
+    require(reference_view >= -1, "reference_view",
+            "must be -1 (the most frontal view) or a view index, got ", reference_view);
   }
 };
 
@@ -143,6 +154,17 @@ inline MultiViewHeadPoseResult head_pose_multi_view(const std::vector<HeadPoseVi
   if (out.reference_view < 0) {
     out.message = "no view's own head pose succeeded: " + single.front().message;
     return out;
+  }
+  if (options.reference_view >= 0) {
+    require(size_t(options.reference_view) < n_views, "reference_view", "is ", options.reference_view,
+            " for ", n_views, " views");
+    if (!single[size_t(options.reference_view)].success) {
+      out.message =
+          "the reference view's own head pose failed: " + single[size_t(options.reference_view)].message;
+      out.reference_view = -1;
+      return out;
+    }
+    out.reference_view = options.reference_view;
   }
   const auto world_rotation_of = [&](size_t k) -> Eigen::Matrix3d {
     return views[k].world_from_camera.rotation() * single[k].pose.R();

@@ -41,6 +41,8 @@ struct ModuleContext {
   std::string pupil_refiner_model;  ///< gaze: a face::PupilRefiner file after the IDO ("" = none)
   /// gaze: eq 3-4's gamma, epsilon and biases (defaults: uncalibrated; a calibrate_gaze fit).
   face::GazeAngleParameters gaze_parameters;
+  /// camera_selection: the head rotation from every camera that sees the face (RunnerConfig).
+  bool multi_view_head_pose = false;
 
   double threshold(const std::string& name, double fallback) const {
     return threshold_or(thresholds, name, fallback);

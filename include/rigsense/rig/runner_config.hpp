@@ -61,6 +61,9 @@ struct RunnerConfig {
   /// epsilon, theta_bias, phi_bias: what rigsense.face.calibrate_gaze returns for this child);
   /// unset fields keep face::GazeAngleParameters' uncalibrated defaults.
   std::optional<face::GazeAngleParameters> gaze_calibration;
+  /// camera_selection: the head rotation (V5) fitted to every camera that sees the face
+  /// (face::head_pose_multi_view) instead of the selected camera's alone.
+  bool multi_view_head_pose = false;
   // node mode
   std::string node_id = "node";
   double simulated_clock_offset_s = 0;  ///< tests: the node's clock runs this far ahead

@@ -180,6 +180,18 @@ TEST(HeadPoseMultiView, NoViewsOrBadInput) {
   } catch (const InvalidArgument& e) {
     EXPECT_NE(std::string(e.what()).find("views[1]"), std::string::npos) << e.what();
   }
+  MultiViewHeadPoseOptions chosen;
+  chosen.reference_view = 2;
+  const auto with_reference = head_pose_multi_view(rig.views(Eigen::Matrix3d::Identity()), rig.model, chosen);
+  ASSERT_TRUE(with_reference.success) << with_reference.message;
+  EXPECT_EQ(with_reference.reference_view, 2);
+  chosen.reference_view = 3;
+  try {
+    head_pose_multi_view(rig.views(Eigen::Matrix3d::Identity()), rig.model, chosen);
+    FAIL() << "a reference view past the views accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("reference_view"), std::string::npos) << e.what();
+  }
   MultiViewHeadPoseOptions options;
   options.max_view_disagreement_deg = 0;
   EXPECT_THROW(head_pose_multi_view(rig.views(Eigen::Matrix3d::Identity()), rig.model, options),

@@ -377,6 +377,16 @@ TEST(RunnerConfig, GazeCalibrationTakesWhatCalibrateGazeReturnsForTheGazeModule)
   fails_naming("{" + sources + R"("modules": ["skeleton"], "gaze_calibration": {"phi_bias": 0.1}})", "gaze");
 }
 
+TEST(RunnerConfig, MultiViewHeadPoseIsAFlagOfTheCameraSelectionModule) {
+  const std::string sources = R"("sources": [{"id": "c", "kind": "synthetic"}])";
+  EXPECT_FALSE(parse_runner_config("{" + sources + "}", "x.json", "/tmp").multi_view_head_pose);
+  EXPECT_TRUE(parse_runner_config("{" + sources + R"(, "multi_view_head_pose": true})", "x.json", "/tmp")
+                  .multi_view_head_pose);
+  fails_naming("{" + sources + R"(, "multi_view_head_pose": "yes"})", "multi_view_head_pose");
+  fails_naming("{" + sources + R"(, "modules": ["skeleton"], "multi_view_head_pose": true})",
+               "camera_selection");
+}
+
 TEST(RunnerConfig, TheSpeechModuleNeedsAReadableDictionaryResolvedFromTheConfigFolder) {
   fails_naming(R"({"sources": [{"id": "c", "kind": "synthetic"}], "modules": ["speech"]})",
                "speech_dictionary");
