@@ -22,7 +22,7 @@ std::pair<int, int> parse_subject_range(const std::string& text) {
 
 std::vector<LabelledImage> load_fgnet(const std::string& images_dir, const std::string& points_dir,
                                       std::pair<int, int> subjects,
-                                      std::vector<face::FaceDetector>& detectors, int stride) {
+                                      const std::vector<FaceBoxFinder>& detectors, int stride) {
   namespace fs = std::filesystem;
   if (!fs::is_directory(images_dir)) throw FileError(images_dir + ": not a folder of images");
   std::vector<fs::path> files;
@@ -41,22 +41,22 @@ std::vector<LabelledImage> load_fgnet(const std::string& images_dir, const std::
     if (image.empty()) throw FileError(files[i].string() + ": cannot decode");
     item.grey = image;
     item.truth = face::read_pts((fs::path(points_dir) / (item.name + ".pts")).string());
-    std::vector<face::FaceDetection> faces;
+    std::vector<cv::Rect> faces;
     for (size_t d = 0; d < detectors.size() && faces.empty(); ++d) {
-      faces = detectors[d].detect(image);
+      faces = detectors[d](image);
       if (!faces.empty()) {
         item.detected = true;
         item.detector = int(d);
-        item.box = faces.front().box;
+        item.box = faces.front();
       }
     }
-    for (const auto& face : faces) {
+    for (const auto& box : faces) {
       const auto inside = [&](int point) {
-        return face.box.contains(cv::Point(int(item.truth(point, 0)), int(item.truth(point, 1))));
+        return box.contains(cv::Point(int(item.truth(point, 0)), int(item.truth(point, 1))));
       };
       if (inside(face::fgnet::pupil_a) && inside(face::fgnet::pupil_b)) {
         item.has_pupil_box = true;
-        item.pupil_box = face.box;
+        item.pupil_box = box;
         break;
       }
     }

@@ -6,13 +6,17 @@
 //       [--cells 8,7,6,5,4] [--dims 24] [--ridge 3] [--perturbations 10] [--seed 4] [--mirror 1|0]
 //   rigsense-train-landmarks --evaluate --model M.rsm --subjects 051-066 [--per-image out.csv]
 //       [--fallback-cascade 1|0 (frontalface_default when alt2 finds no face; default 1)]
+//       [--face-detector alt2|checked (alt2's best-scoring face, the default; or CheckedFaceDetector's
+//        first face, alt2 cross-checked by the LBP cascade; the fallback after either)]
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
 #include <string>
 
 #include "evaluate.hpp"
 #include "fgnet_set.hpp"
+#include "rigsense/face/checked_face_detector.hpp"
 #include "rigsense/face/landmark_detector.hpp"
 
 namespace {
@@ -25,7 +29,7 @@ void usage() {
       "           [--dims 24] [--ridge 3] [--perturbations 10] [--seed 4] [--stride 1]\n"
       "           [--mirror 1|0]\n"
       "       rigsense-train-landmarks --evaluate --model MODEL --subjects 051-066 [--data DIR]\n"
-      "           [--per-image OUT.csv]\n"
+      "           [--per-image OUT.csv] [--fallback-cascade 1|0] [--face-detector alt2|checked]\n"
       "DIR holds images/*.jpg and points/*.pts (default: the FG-NET set under the data folder)\n");
 }
 
@@ -82,6 +86,7 @@ int main(int argc, char** argv) {
     data_dir = std::string(env) + "/landmarks/fgnet";
   std::string subjects = "001-050", out_path, model_path, per_image_path;
   bool evaluate = false, fallback = true;
+  std::string face_detector = "alt2";
   int stride = 1;
   face::SdmTrainingOptions options;
   for (int i = 1; i < argc; ++i) {
@@ -122,6 +127,8 @@ int main(int argc, char** argv) {
       options.seed = unsigned(std::atol(value.c_str()));
     else if (flag == "--fallback-cascade")
       fallback = value != "0";
+    else if (flag == "--face-detector")
+      face_detector = value;
     else if (flag == "--mirror")
       options.mirror = value != "0";
     else if (flag == "--stride")
@@ -141,12 +148,21 @@ int main(int argc, char** argv) {
     // The face detector's default cascade (frontalface_alt2), then, when it finds no face,
     // frontalface_default: its boxes match alt2's (width ratio 0.98 +- 0.04 on subjects 001-050),
     // so the same mean shape in the box initialises SDM.
-    std::vector<face::FaceDetector> detectors(1);
-    if (fallback) {
-      face::FaceDetectorOptions second;
-      second.cascade = "haarcascade_frontalface_default.xml";
-      detectors.emplace_back(second);
+    // --face-detector checked: CheckedFaceDetector's first face (checked_face_detector.hpp) first.
+    require(face_detector == "alt2" || face_detector == "checked", "--face-detector",
+            "must be alt2 or checked, got '", face_detector, "'");
+    face::FaceDetector alt2;
+    face::FaceDetectorOptions second;
+    second.cascade = "haarcascade_frontalface_default.xml";
+    face::FaceDetector fallback_detector(second);
+    std::optional<face::CheckedFaceDetector> checked;
+    std::vector<apps::FaceBoxFinder> detectors;
+    if (face_detector == "checked") {
+      detectors.push_back(apps::boxes_of(checked.emplace()));
+    } else {
+      detectors.push_back(apps::boxes_of(alt2));
     }
+    if (fallback) detectors.push_back(apps::boxes_of(fallback_detector));
     const auto images = apps::load_fgnet(data_dir + "/images", data_dir + "/points",
                                          apps::parse_subject_range(subjects), detectors, stride);
     std::printf("loaded %zu images of subjects %s from %s in %.1f s\n", images.size(), subjects.c_str(),
