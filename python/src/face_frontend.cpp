@@ -347,7 +347,7 @@ HeadPoseResult (success, yaw_rad, pitch_rad, roll_rad, rms_residual_px, R, t_m)
       .def_readonly("message", &MultiViewHeadPoseResult::message);
   m.def(
       "head_pose_multi_view",
-      [](const py::sequence& views, double max_view_disagreement_deg) {
+      [](const py::sequence& views, double max_view_disagreement_deg, int reference_view) {
         std::vector<HeadPoseView> in;
         for (size_t k = 0; k < py::len(views); ++k) {
           const std::string name = "views[" + std::to_string(k) + "]";
@@ -364,10 +364,11 @@ HeadPoseResult (success, yaw_rad, pitch_rad, roll_rad, rms_residual_px, R, t_m)
         }
         MultiViewHeadPoseOptions options;
         options.max_view_disagreement_deg = max_view_disagreement_deg;
+        options.reference_view = reference_view;
         py::gil_scoped_release release;
         return head_pose_multi_view(in, FaceModel3D::fgnet_generic(), options);
       },
-      py::arg("views"), py::arg("max_view_disagreement_deg") = 30.0, R"doc(
+      py::arg("views"), py::arg("max_view_disagreement_deg") = 30.0, py::arg("reference_view") = -1, R"doc(
 One head rotation in the world from the landmarks of several calibrated cameras
 (head_pose_multi_view.hpp): min over R, t_1..t_N of sum_k sum_i |pi(K_k (R_k R X_i + t_k)) - u_ki|^2,
 a position per camera, because the generic model's scale is not the face's.
@@ -376,8 +377,10 @@ Parameters
 ----------
 views : sequence of (landmarks (68, 2) or (11, 2), K (3, 3), world_from_camera (4, 4)), one per
     camera that sees the face
-max_view_disagreement_deg : a view whose own face direction is further from the most frontal
+max_view_disagreement_deg : a view whose own face direction is further from the reference
     view's is left out (a false face or failed fit)
+reference_view : the view that starts the fit and that the others must agree with (a camera
+    chosen already, e.g. by CameraSelector); -1: the most frontal (smallest |yaw|)
 
 Returns
 -------

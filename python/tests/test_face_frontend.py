@@ -213,6 +213,9 @@ def test_head_pose_multi_view_bad_input_and_a_disagreeing_view():
     joint = face.head_pose_multi_view(views)
     assert joint.success and joint.view_used == [False, True, True] and "views[0] left out" in joint.message
     assert not face.head_pose_multi_view([]).success
+    assert face.head_pose_multi_view(views, reference_view=2).reference_view == 2
+    with pytest.raises(ValueError, match="reference_view"):
+        face.head_pose_multi_view(views, reference_view=5)
     with pytest.raises(ValueError, match=r"views\[1\]"):
         face.head_pose_multi_view([views[1], (np.zeros((5, 2)), K, cameras[1])])
     with pytest.raises(ValueError, match=r"views\[0\]"):

@@ -146,7 +146,7 @@ inline MultiViewHeadPoseResult head_pose_multi_view(const std::vector<HeadPoseVi
       throw InvalidArgument("views[" + std::to_string(k) + "]: " + e.what());
     }
     if (single[k].success &&
-        (!(out.reference_view >= 0) ||
+        (out.reference_view < 0 ||
          std::abs(single[k].yaw_rad) < std::abs(single[size_t(out.reference_view)].yaw_rad))) {
       out.reference_view = int(k);
     }
