@@ -64,15 +64,10 @@ inline Eigen::Matrix3d rotation_from_euler(double yaw_rad, double pitch_rad, dou
       .toRotationMatrix();
 }
 
-/// Head pose from `landmarks`: either all 68 FG-NET points (the model's indices are picked) or
-/// exactly one row per model point, in the model's order. Throws InvalidArgument for other
-/// shapes or non-finite input; an estimator failure is success = false with a message.
-inline HeadPoseResult head_pose(const Landmarks& landmarks, const geometry::Intrinsics<double>& intrinsics,
-                                const FaceModel3D& model = FaceModel3D::fgnet_generic(),
-                                const HeadPoseOptions& options = {}) {
-  options.check();
-  intrinsics.check();
-  require(model.size() >= 4, "model", "needs at least 4 points, got ", model.size());
+/// The model points' pixels, in the model's order, from `landmarks`: either all 68 FG-NET points
+/// (the model's indices are picked) or exactly one row per model point. Throws InvalidArgument
+/// for other shapes or non-finite input.
+inline geometry::PnPPixels<double> model_pixels(const Landmarks& landmarks, const FaceModel3D& model) {
   const int n = model.size();
   geometry::PnPPixels<double> pixels(n, 2);
   if (landmarks.rows() == fgnet::num_points && n != fgnet::num_points) {
@@ -83,6 +78,20 @@ inline HeadPoseResult head_pose(const Landmarks& landmarks, const geometry::Intr
     pixels = landmarks;
   }
   require(pixels.allFinite(), "landmarks", "must be finite");
+  return pixels;
+}
+
+/// Head pose from `landmarks` (model_pixels: 68 FG-NET points or one row per model point). Throws
+/// InvalidArgument for other shapes or non-finite input; an estimator failure is success = false
+/// with a message.
+inline HeadPoseResult head_pose(const Landmarks& landmarks, const geometry::Intrinsics<double>& intrinsics,
+                                const FaceModel3D& model = FaceModel3D::fgnet_generic(),
+                                const HeadPoseOptions& options = {}) {
+  options.check();
+  intrinsics.check();
+  require(model.size() >= 4, "model", "needs at least 4 points, got ", model.size());
+  const int n = model.size();
+  const geometry::PnPPixels<double> pixels = model_pixels(landmarks, model);
   const geometry::PnPPoints<double> points = model.points_in_head_m;
 
   HeadPoseResult out;

@@ -80,7 +80,7 @@ struct MultiViewHeadPoseResult {
   Eigen::Matrix3d world_from_head = Eigen::Matrix3d::Identity();  ///< the head's rotation in the world
   std::vector<bool> view_used;                                    ///< per input view
   std::vector<Eigen::Vector3d> head_in_camera_m;  ///< per input view: t_k (NaN where not used)
-  int reference_view = -1;                        ///< the most frontal view (the start)
+  int reference_view = -1;  ///< the view that started the fit: the caller's, else the most frontal
   int views_used = 0;
   double rms_residual_px = std::numeric_limits<double>::quiet_NaN();  ///< over the used views' points
   int iterations = 0;
@@ -102,19 +102,24 @@ struct ViewObservations {
   geometry::PnPPixels<double> pixels;
 };
 
+/// Pixel residual of a camera-frame point against model point i's pixel (distortion-free).
+inline Eigen::Vector2d pixel_residual(const ViewObservations& v, const Eigen::Vector3d& x_in_camera, int i) {
+  const auto& K = v.intrinsics;
+  const double iz = 1.0 / x_in_camera.z();
+  return {K.fx * x_in_camera.x() * iz + K.skew * x_in_camera.y() * iz + K.cx - v.pixels(i, 0),
+          K.fy * x_in_camera.y() * iz + K.cy - v.pixels(i, 1)};
+}
+
 /// Sum of squared residuals; +inf when a point is not in front of a camera.
 inline double multi_view_cost(const std::vector<ViewObservations>& views, const FaceModel3D& model,
                               const Eigen::Matrix3d& world_from_head, const std::vector<Eigen::Vector3d>& t) {
   double cost = 0;
   for (size_t k = 0; k < views.size(); ++k) {
-    const auto& v = views[k];
-    const Eigen::Matrix3d camera_from_head = v.camera_from_world * world_from_head;
+    const Eigen::Matrix3d camera_from_head = views[k].camera_from_world * world_from_head;
     for (int i = 0; i < model.size(); ++i) {
       const Eigen::Vector3d x = camera_from_head * model.points_in_head_m.row(i).transpose() + t[k];
       if (!(x.z() > 1e-9)) return std::numeric_limits<double>::infinity();
-      const double u = v.intrinsics.fx * x.x() / x.z() + v.intrinsics.skew * x.y() / x.z() + v.intrinsics.cx;
-      const double w = v.intrinsics.fy * x.y() / x.z() + v.intrinsics.cy;
-      cost += (u - v.pixels(i, 0)) * (u - v.pixels(i, 0)) + (w - v.pixels(i, 1)) * (w - v.pixels(i, 1));
+      cost += pixel_residual(views[k], x, i).squaredNorm();
     }
   }
   return cost;
@@ -183,18 +188,13 @@ inline MultiViewHeadPoseResult head_pose_multi_view(const std::vector<HeadPoseVi
     }
     if (world_rotation_of(k).col(2).dot(reference.col(2)) < cos_gate) {
       out.message += "views[" + std::to_string(k) + "] left out: its face direction is more than " +
-                     std::to_string(options.max_view_disagreement_deg) +
-                     " deg from the most frontal view's; ";
+                     std::to_string(options.max_view_disagreement_deg) + " deg from the reference view's; ";
       continue;
     }
     detail::ViewObservations v;
     v.camera_from_world = views[k].world_from_camera.rotation().transpose();
     v.intrinsics = views[k].intrinsics;
-    v.pixels.resize(model.size(), 2);
-    const Landmarks& l = views[k].landmarks;
-    for (int i = 0; i < model.size(); ++i) {
-      v.pixels.row(i) = l.rows() == model.size() ? l.row(i) : l.row(model.landmark_indices[size_t(i)]);
-    }
+    v.pixels = model_pixels(views[k].landmarks, model);  // checked by head_pose above
     used.push_back(v);
     used_index.push_back(k);
     // The view's own position, taken into the joint frame: the start is the reference's rotation,
@@ -224,8 +224,7 @@ inline MultiViewHeadPoseResult head_pose_multi_view(const std::vector<HeadPoseVi
             Eigen::Matrix<double, 2, Eigen::Dynamic>::Zero(2, n_params);
         J.leftCols<3>() = dpix_dx * (-v.camera_from_world * detail::skew_of(X_world));
         J.middleCols<3>(3 + 3 * int(k)) = dpix_dx;
-        const Eigen::Vector2d r(K.fx * x.x() * iz + K.skew * x.y() * iz + K.cx - v.pixels(i, 0),
-                                K.fy * x.y() * iz + K.cy - v.pixels(i, 1));
+        const Eigen::Vector2d r = detail::pixel_residual(v, x, i);
         JtJ.noalias() += J.transpose() * J;
         Jtr.noalias() += J.transpose() * r;
       }
