@@ -24,7 +24,7 @@ add_custom_target(rigsense_python)
 # LandmarkDetector.default() and PupilRefiner.default() look first, so a pip-installed rigsense
 # has them too.
 set(packaged_models "")
-foreach(model IN ITEMS landmarks/sdm_fgnet.rsm pupil/pupil_refiner_fgnet.rsm)
+foreach(model IN ITEMS landmarks/sdm_fgnet.rsm landmarks/sdm_fgnet_turned.rsm pupil/pupil_refiner_fgnet.rsm)
   if(EXISTS "${PROJECT_SOURCE_DIR}/models/${model}")
     add_custom_command(OUTPUT "${package_dir}/models/${model}"
       COMMAND ${CMAKE_COMMAND} -E copy_if_different "${PROJECT_SOURCE_DIR}/models/${model}" "${package_dir}/models/${model}"

@@ -192,6 +192,11 @@ std::string default_model_path() {
                              default_landmark_model_path);
 }
 
+std::string turned_model_path() {
+  return packaged_model_path("RIGSENSE_TURNED_LANDMARK_MODEL", "landmarks/sdm_fgnet_turned.rsm",
+                             turned_landmark_model_path);
+}
+
 cv::Rect box_from(const py::sequence& box) {
   require(py::len(box) == 4, "box", "must be (x, y, w, h), got ", py::len(box), " values");
   const double x = box[0].cast<double>(), y = box[1].cast<double>();
@@ -214,8 +219,24 @@ similarity-normalised frame. ``default()`` loads the committed model (FG-NET sub
       .def_static(
           "default", [] { return load_sdm(default_model_path()); },
           "The committed model: $RIGSENSE_LANDMARK_MODEL, else models/landmarks/sdm_fgnet.rsm.")
+      .def_static(
+          "turned", [] { return load_sdm(turned_model_path()); },
+          "The committed model also trained on turned faces (FG-NET 001-050 turned by +-15 and +-30 deg of\n"
+          "yaw): a better head pose from side cameras, but uncalibrated gaze is worse with it (use it with\n"
+          "calibrate_gaze; docs/face-frontend.md). $RIGSENSE_TURNED_LANDMARK_MODEL, else\n"
+          "models/landmarks/sdm_fgnet_turned.rsm.")
       .def_static("load", &load_sdm, py::arg("path"),
                   "Reads an SDM model file; rigsense.FileError naming the file when it cannot.")
+      .def_static(
+          "named",
+          [](const std::string& name_or_file) {
+            if (name_or_file == "default") return load_sdm(default_model_path());
+            if (name_or_file == "turned") return load_sdm(turned_model_path());
+            return load_sdm(name_or_file);
+          },
+          py::arg("name_or_file"),
+          "'default' or 'turned' (the committed models), else a model file: what the runner's\n"
+          "landmark_model setting and the eval scripts' --landmark-model take.")
       .def_static(
           "from_function",
           [](py::function function) {

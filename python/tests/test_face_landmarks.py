@@ -96,3 +96,60 @@ def test_landmarks_from_elsewhere_plug_in():
     wrong = face.LandmarkDetector.from_function(lambda image, box: np.zeros((5, 2)))
     with pytest.raises(ValueError, match="68"):
         wrong.fit(np.zeros((50, 60), np.uint8), (10, 20, 30, 40))
+
+
+def _yaws_on_the_simulators_face(detector, yaws_deg):
+    """The simulator's face rendered alone 1 m in front of camera0, turned by each yaw (pitch 0);
+    -> (true, estimated) yaws seen from the camera (atan2(x, -z) of the face's forward axis), the
+    estimate from head_pose on `detector`'s landmarks, as scripts/eval-head-pose-sim measures it."""
+    import math
+
+    from rigsense.score import _GAZE_HEAD_FROM_MODEL_HEAD, simulator_face_detector_options
+    from rigsense.sim import render, rig, scenario
+
+    K = rig.intrinsics("camera0")
+    width, height = rig.image_size("camera0")
+    finder = face.FaceDetector(simulator_face_detector_options())
+    facing_camera = np.array([[-1.0, 0, 0], [0, 1, 0], [0, 0, -1]])
+    def yaw_seen_deg(forward):
+        return math.degrees(math.atan2(forward[0], -forward[2]))
+
+    true, estimated = [], []
+    for yaw in yaws_deg:
+        R = np.asarray(face.rotation_from_euler(math.radians(yaw), 0.0, 0.0)) @ facing_camera
+        image = np.full((height, width, 3), 128, np.uint8)
+        assert render.draw_face(image, scenario.posed_face(R, np.array([0.0, 0.0, 1.0])), np.eye(4), K)
+        grey = image.mean(axis=2).astype(np.uint8)
+        found = finder.detect(grey)
+        assert found, f"no face at yaw {yaw}"
+        x, y, w, h, _ = max(found, key=lambda f: f[2] * f[3])
+        pose = face.head_pose(detector.fit(grey, (x, y, w, h)), K)
+        assert pose.success
+        true.append(yaw_seen_deg(R[:, 2]))
+        estimated.append(yaw_seen_deg((np.asarray(pose.R) @ _GAZE_HEAD_FROM_MODEL_HEAD)[:, 2]))
+    return np.asarray(true), np.asarray(estimated)
+
+
+def test_turned_model_follows_a_turned_face_further():
+    """The committed model learned from FG-NET's mostly frontal photographs halves a turned face's
+    yaw; the one also trained on turned copies of them does less so. Oracle: the rendered face's
+    true yaw. Measured on these six poses: slope 0.56 (default) against 0.76 (turned); over
+    scripts/eval-head-pose-sim's 27 poses, 0.56 against 0.71."""
+    slope = {}
+    for name in ("default", "turned"):
+        true, estimated = _yaws_on_the_simulators_face(face.LandmarkDetector.named(name), (-40, -30, -20, 20, 30, 40))
+        slope[name] = np.polyfit(true, estimated, 1)[0]
+    assert slope["turned"] >= 0.65 and slope["turned"] >= slope["default"] + 0.1, slope
+
+
+def test_named_models_and_the_turned_models_override(tmp_path, monkeypatch):
+    grey = np.zeros((120, 120), np.uint8)
+    box = (20, 20, 80, 80)
+    for name, loader in (("default", face.LandmarkDetector.default), ("turned", face.LandmarkDetector.turned)):
+        np.testing.assert_array_equal(face.LandmarkDetector.named(name).fit(grey, box), loader().fit(grey, box))
+    assert face.LandmarkDetector.turned().num_stages == 6 and face.LandmarkDetector.default().num_stages == 5
+    with pytest.raises(OSError, match="no_such.rsm"):
+        face.LandmarkDetector.named(str(tmp_path / "no_such.rsm"))
+    monkeypatch.setenv("RIGSENSE_TURNED_LANDMARK_MODEL", str(tmp_path / "missing.rsm"))
+    with pytest.raises(OSError, match="RIGSENSE_TURNED_LANDMARK_MODEL"):
+        face.LandmarkDetector.turned()

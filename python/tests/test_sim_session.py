@@ -7,6 +7,7 @@ import cv2
 import numpy as np
 import pytest
 
+import rigsense.face as face
 from rigsense.world import open_session, primitives, read_colour
 from rigsense.sim import rig, simulate
 from rigsense.score import REQUIRED, score
@@ -230,9 +231,10 @@ def test_runner_replay_publishes_world_primitives_that_match_the_truth(session_d
     assert all("no module writes" in m.get("note", "") for m in by_function["identifyVoice"])
 
 
-def _replay_gaze(session_dir, out, config_dir, pupil_refiner, gaze_calibration=None, multi_view_head_pose=False):
+def _replay_gaze(session_dir, out, config_dir, pupil_refiner, gaze_calibration=None, multi_view_head_pose=False,
+                 landmark_model=None, function="getEyeGaze"):
     """Replays the session flat out with camera_selection and gaze only, the given pupil refiner
-    (and gaze_calibration when given); returns the runner's getEyeGaze messages."""
+    (and gaze_calibration, landmark_model when given); returns the runner's `function` messages."""
     import json
     import subprocess
 
@@ -247,13 +249,15 @@ def _replay_gaze(session_dir, out, config_dir, pupil_refiner, gaze_calibration=N
               "multi_view_head_pose": multi_view_head_pose}
     if gaze_calibration is not None:
         fields["gaze_calibration"] = gaze_calibration
+    if landmark_model is not None:
+        fields["landmark_model"] = landmark_model
     config.write_text(json.dumps(fields))
     done = subprocess.run([str(runner_path()), str(config), "--fast",
                            "--output", str(out), "--quiet", "--publish", f"tcp://127.0.0.1:{free_port()}",
                            "--control", f"tcp://127.0.0.1:{free_port()}"],
                           timeout=120, capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
-    return [m for m in rs_rig.read_log(out / "primitives.jsonl") if m["function"] == "getEyeGaze"]
+    return [m for m in rs_rig.read_log(out / "primitives.jsonl") if m["function"] == function]
 
 
 def test_runner_gaze_with_the_committed_pupil_refiner(session_dir, tmp_path):
@@ -281,10 +285,10 @@ def test_runner_gaze_with_the_committed_pupil_refiner(session_dir, tmp_path):
                             and "broken.rsm" in m.get("note", "") for m in messages), messages[:2]
 
 
-def _eye_gaze_errors_deg(session_dir, messages):
+def _gaze_errors_deg(session_dir, messages, truth="getEyeGaze"):
     from rigsense.score import _Truth
 
-    gt = _Truth(open_session(str(session_dir)).find_log("ground_truth/getEyeGaze"))
+    gt = _Truth(open_session(str(session_dir)).find_log(f"ground_truth/{truth}"))
     errors = []
     for m in messages:
         if m["state"] == 1:
@@ -300,11 +304,33 @@ def test_runner_multi_view_head_pose_fits_every_camera(session_dir, tmp_path):
     each). F11's head gaze gets worse, 6.96 -> 11.61 deg, which is why it is off by default
     (docs/runner.md, docs/face-frontend.md). The test checks that the option takes effect as
     measured: an eye-gaze gain of at least 0.3 deg with the refiner."""
-    single = _eye_gaze_errors_deg(session_dir, _replay_gaze(session_dir, tmp_path / "single", tmp_path, "default"))
-    joint = _eye_gaze_errors_deg(session_dir, _replay_gaze(session_dir, tmp_path / "joint", tmp_path, "default",
+    single = _gaze_errors_deg(session_dir, _replay_gaze(session_dir, tmp_path / "single", tmp_path, "default"))
+    joint = _gaze_errors_deg(session_dir, _replay_gaze(session_dir, tmp_path / "joint", tmp_path, "default",
                                                            multi_view_head_pose=True))
     assert len(joint) >= 80 and len(joint) == len(single), (len(joint), len(single))
     assert np.median(joint) < np.median(single) - 0.3, (np.median(joint), np.median(single))
+
+
+def test_runner_turned_landmark_model_gives_a_better_head_gaze(session_dir, tmp_path):
+    """landmark_model "turned": camera_selection's landmarks come from the model also trained on
+    turned faces. It follows a turned head further (docs/face-frontend.md), so F11's head gaze gets
+    better: measured on this session 6.96 -> 5.78 deg (101 sets each; 6.79 -> 5.66 and 7.12 ->
+    5.58 on seeds 7 and 8). The test asks for at least 0.5 deg. (Its uncalibrated eye gaze is worse,
+    5.86 -> 8.73 deg: with it the gaze module wants a gaze_calibration, docs/runner.md.)"""
+    default, turned = (_gaze_errors_deg(session_dir, _replay_gaze(session_dir, tmp_path / name, tmp_path, "",
+                                                                      landmark_model=name, function="getHeadGaze2"),
+                                            truth="getHeadGaze")
+                       for name in ("default", "turned"))
+    assert len(turned) >= 90 and len(default) >= 90, (len(turned), len(default))
+    assert np.median(turned) < np.median(default) - 0.5, (np.median(turned), np.median(default))
+
+    broken = tmp_path / "broken_landmarks.rsm"
+    with open(face.LandmarkDetector.named("turned").path, "rb") as model:
+        broken.write_bytes(model.read(5000))
+    messages = _replay_gaze(session_dir, tmp_path / "broken", tmp_path, "", landmark_model=str(broken),
+                            function="selectedCamera")
+    assert messages and all(m["state"] == 0 and "face front end unavailable" in m.get("note", "")
+                            and "broken_landmarks.rsm" in m.get("note", "") for m in messages), messages[:2]
 
 
 def test_runner_gaze_calibration_turns_the_gaze_by_its_biases(session_dir, tmp_path):

@@ -200,4 +200,15 @@ std::string default_landmark_model_path() {
   return detail::committed_model_path("RIGSENSE_LANDMARK_MODEL", "landmarks/sdm_fgnet.rsm", "landmark model");
 }
 
+std::string turned_landmark_model_path() {
+  return detail::committed_model_path("RIGSENSE_TURNED_LANDMARK_MODEL", "landmarks/sdm_fgnet_turned.rsm",
+                                      "turned-face landmark model");
+}
+
+std::string landmark_model_path(const std::string& name_or_file) {
+  if (name_or_file.empty() || name_or_file == "default") return default_landmark_model_path();
+  if (name_or_file == "turned") return turned_landmark_model_path();
+  return name_or_file;
+}
+
 }  // namespace rigsense::face

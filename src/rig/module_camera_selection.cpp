@@ -88,8 +88,8 @@ class CameraSelectionModule final : public Module {
   void process(const FrameSet& set, bool detection_stage, ModuleContext& context) override {
     const std::map<std::string, const Frame*> images = camera_images(set, context.rig);
     if (images.empty()) return;  // no camera frame in this set: the entries keep their last values
-    if (!initialised_)
-      initialise(context.rig, context.pupil_distance_m);  // the model loads with the first camera frame
+    // The landmark model loads with the first camera frame.
+    if (!initialised_) initialise(context.rig, context.pupil_distance_m, context.landmark_model);
     if (!load_error_.empty()) {
       invalidate(set.timestamp_s, load_error_, context);
       return;
@@ -136,12 +136,12 @@ class CameraSelectionModule final : public Module {
   }
 
  private:
-  void initialise(const geometry::Rig& rig, double pupil_distance_m) {
+  void initialise(const geometry::Rig& rig, double pupil_distance_m, const std::string& landmark_model) {
     initialised_ = true;
     std::map<int, geometry::Intrinsics<double>> intrinsics;
     try {
       const auto model = std::make_shared<const face::SdmLandmarkDetector>(
-          face::SdmLandmarkDetector::load(face::default_landmark_model_path()));
+          face::SdmLandmarkDetector::load(face::landmark_model_path(landmark_model)));
       for (std::size_t i = 0; i < rig.sensors.size(); ++i) {
         if (rig.sensors[i].kind != "camera") continue;
         cameras_.push_back(

@@ -315,6 +315,7 @@ struct Runner::Impl {
                           config.expression_model,
                           config.voice_model,
                           config.pupil_refiner_model,
+                          config.landmark_model,
                           config.gaze_calibration.value_or(face::GazeAngleParameters{}),
                           config.multi_view_head_pose};
     std::map<std::string, std::string> statuses;

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "rigsense/face/landmark_detector.hpp"
 #include "rigsense/face/pupil_refiner.hpp"
 #include "rigsense/rig/module.hpp"
 
@@ -120,6 +121,11 @@ void RunnerConfig::check() const {
             "refines the \"gaze\" module's pupils, which is not listed");
     readable("pupil_refiner_model", pupil_refiner_model);
   }
+  if (!landmark_model.empty()) {
+    require(listed("camera_selection"), "landmark_model",
+            "sets the \"camera_selection\" module's landmarks, which is not listed");
+    readable("landmark_model", landmark_model);
+  }
   if (gaze_calibration) {
     require(listed("gaze"), "gaze_calibration", "calibrates the \"gaze\" module, which is not listed");
     gaze_calibration->check();
@@ -213,6 +219,7 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
                                                  "expression_model",
                                                  "voice_model",
                                                  "pupil_refiner_model",
+                                                 "landmark_model",
                                                  "gaze_calibration",
                                                  "multi_view_head_pose",
                                                  "node",
@@ -264,6 +271,7 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
     c.expression_model = resolve(root.value("expression_model", ""), base_dir);
     c.voice_model = resolve(root.value("voice_model", ""), base_dir);
     c.pupil_refiner_model = pupil_refiner_model_path(root.value("pupil_refiner_model", ""), base_dir);
+    c.landmark_model = landmark_model_setting_path(root.value("landmark_model", ""), base_dir);
     if (root.contains("gaze_calibration"))
       c.gaze_calibration = gaze_calibration_from(root["gaze_calibration"]);
     if (root.contains("multi_view_head_pose")) {
@@ -314,6 +322,12 @@ std::string pupil_refiner_model_path(const std::string& value, const std::string
   return base_dir.empty() ? value : resolve(value, base_dir);
 }
 
+std::string landmark_model_setting_path(const std::string& value, const std::string& base_dir) {
+  if (value.empty()) return value;
+  if (value == "default" || value == "turned") return face::landmark_model_path(value);
+  return base_dir.empty() ? value : resolve(value, base_dir);
+}
+
 std::string runner_config_help() {
   return R"(CONFIG FILE (JSON; relative paths are relative to the file; docs/runner.md has the details)
   mode            "run" (sensors -> modules -> primitives), "node" (publish this machine's sensor
@@ -361,6 +375,10 @@ std::string runner_config_help() {
   pupil_refiner_model the gaze module's learned pupil refinement after the improved IDO
                   (rigsense.face.PupilRefiner.save, docs/eyes-and-gaze.md): "default" for the committed
                   model (trained on FG-NET, research use), a file, or unset for the IDO alone
+  landmark_model  the camera_selection module's SDM landmarks (rigsense.face.LandmarkDetector files):
+                  unset or "default" for the committed model, "turned" for the one also trained on
+                  turned faces (a better head pose from side cameras; use it with gaze_calibration,
+                  docs/runner.md), or a file
   gaze_calibration the gaze module's eq 3-4 parameters for this child, {gamma, epsilon, theta_bias,
                   phi_bias} as rigsense.face.calibrate_gaze returns them (unset: gamma = epsilon = 2,
                   no biases, uncalibrated)

@@ -96,6 +96,16 @@ class SdmLandmarkDetector final : public LandmarkDetector {
 /// The committed model: $RIGSENSE_LANDMARK_MODEL when set, else models/landmarks/sdm_fgnet.rsm
 /// of the source tree this library was built from. Throws FileError naming what was tried.
 std::string default_landmark_model_path();
+/// The committed model trained with synthetic turned faces added (FG-NET 001-050 as they are and
+/// turned by ±15 and ±30 deg of yaw; models/landmarks/README.md): $RIGSENSE_TURNED_LANDMARK_MODEL
+/// when set, else models/landmarks/sdm_fgnet_turned.rsm. For cameras that see the face from the
+/// side: it halves a turned face's yaw less than the default model (slope 0.71 against 0.56 on the
+/// simulator's face), but its head pitch no longer cancels the pupils' place above the eye
+/// corners, so uncalibrated eq 3-4 gaze is worse with it (docs/face-frontend.md, "Turned faces").
+std::string turned_landmark_model_path();
+/// What a landmark_model setting names: "" or "default" -> default_landmark_model_path(),
+/// "turned" -> turned_landmark_model_path(), anything else is taken as a model file as it is.
+std::string landmark_model_path(const std::string& name_or_file);
 
 // --- training --------------------------------------------------------------------------------
 

@@ -39,6 +39,8 @@ struct ModuleContext {
   std::string expression_model;     ///< face_recognition: a saved face::FaceRecognizer for V24 ("" = none)
   std::string voice_model;          ///< voice: a saved audio::SpeakerRecognizer for V27
   std::string pupil_refiner_model;  ///< gaze: a face::PupilRefiner file after the IDO ("" = none)
+  /// camera_selection: the SDM model file of every camera's landmarks ("" = the default model).
+  std::string landmark_model;
   /// gaze: eq 3-4's gamma, epsilon and biases (defaults: uncalibrated; a calibrate_gaze fit).
   face::GazeAngleParameters gaze_parameters;
   /// camera_selection: the head rotation from every camera that sees the face (RunnerConfig).

@@ -57,6 +57,9 @@ struct RunnerConfig {
   /// The gaze module's learned pupil refinement after the IDO (face::PupilRefiner): "" for the IDO
   /// alone, "default" for the committed model (face::default_pupil_refiner_path()), or a file.
   std::string pupil_refiner_model;
+  /// camera_selection's landmark model (face::SdmLandmarkDetector file): "" for the default model,
+  /// else a file; the config's "default" and "turned" name the committed ones (landmark_model_path).
+  std::string landmark_model;
   /// The gaze module's eq 3-4 parameters, from the config's "gaze_calibration" object (gamma,
   /// epsilon, theta_bias, phi_bias: what rigsense.face.calibrate_gaze returns for this child);
   /// unset fields keep face::GazeAngleParameters' uncalibrated defaults.
@@ -88,5 +91,9 @@ std::string runner_config_help();
 /// (face::default_pupil_refiner_path(), FileError when it is not there), "" stays "", any other
 /// relative path is taken from `base_dir` (the config's folder; "" for the working directory).
 std::string pupil_refiner_model_path(const std::string& value, const std::string& base_dir = "");
+/// The file a landmark_model value names: "" stays "" (the default model), "default" and "turned"
+/// are the committed models (face::landmark_model_path, FileError when not there), any other
+/// relative path is taken from `base_dir`.
+std::string landmark_model_setting_path(const std::string& value, const std::string& base_dir = "");
 
 }  // namespace rigsense::rig

@@ -8,6 +8,7 @@ sounds come from scripted directions. `state_at(t)` is the ground truth of every
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from types import SimpleNamespace
 from typing import Dict, List, Optional, Tuple
 
 import numpy as np
@@ -91,6 +92,17 @@ def eyes_in_head() -> Dict[str, np.ndarray]:
 
 
 EYEBALL_RADIUS_M = 0.012
+
+
+def posed_face(world_from_head: np.ndarray, head_centre: np.ndarray) -> SimpleNamespace:
+    """The face alone at a given pose, looking straight ahead: what render.draw_face takes (head
+    centre and rotation, pupils, eyeball centres, the face point that decides visibility). For
+    rendering a face at chosen angles outside a session (scripts/eval-head-pose-sim, tests)."""
+    R, head = np.asarray(world_from_head, np.float64), np.asarray(head_centre, np.float64)
+    pupils = {side: head + R @ eye for side, eye in eyes_in_head().items()}
+    eyeballs = {side: pupil - EYEBALL_RADIUS_M * R[:, 2] for side, pupil in pupils.items()}
+    return SimpleNamespace(head_centre=head, world_from_head=R, pupils=pupils, eyeball_centres=eyeballs,
+                           face_point=head + R @ render.texture_to_head(*render.FACE_BOX_CENTRE_PX))
 
 
 def pupil_distance_m() -> float:

@@ -44,6 +44,7 @@ void print_help() {
       "  --robot-head X,Y,Z the robot's head in the world frame, metres (F1 checkMutualGaze)\n"
       "  --pupil-distance M the watched person's interpupillary distance, metres (default 0.063)\n"
       "  --pupil-refiner F  the gaze module's learned pupil refinement: a model file or 'default'\n"
+      "  --landmark-model F camera_selection's landmark model: a file, 'default' or 'turned'\n"
       "  --quiet            no status line\n"
       "  --help             this text\n"
       "\n%s\n\nMODULES\n",
@@ -117,6 +118,8 @@ int main(int argc, char** argv) {
         config.pupil_distance_m = std::stod(value());
       } else if (a == "--pupil-refiner") {
         config.pupil_refiner_model = pupil_refiner_model_path(value());
+      } else if (a == "--landmark-model") {
+        config.landmark_model = landmark_model_setting_path(value());
       } else {
         throw rigsense::InvalidArgument(a + ": unknown option (see --help)");
       }

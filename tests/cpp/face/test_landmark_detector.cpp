@@ -73,19 +73,28 @@ const SdmModel& tiny_model() {
   return model;
 }
 
+/// Mean NME over `samples` of the detector's fit and of its stage-0 mean shape in the same box.
+struct MeanNme {
+  double fitted = 0, mean_shape = 0;
+};
+MeanNme mean_nme(const SdmLandmarkDetector& detector, const std::vector<SdmTrainingSample>& samples) {
+  MeanNme nme;
+  for (const auto& s : samples) {
+    nme.mean_shape += normalised_mean_error(detector.initial_shape(s.box), s.truth);
+    nme.fitted += normalised_mean_error(detector.fit(s.grey, s.box), s.truth);
+  }
+  nme.fitted /= double(samples.size());
+  nme.mean_shape /= double(samples.size());
+  return nme;
+}
+
 TEST(SdmLandmarkDetector, TinyTrainingBeatsTheMeanShapeOnHeldOutSubjects) {
   RIGSENSE_REQUIRE_DATA(images, "landmarks/fgnet/images");
   RIGSENSE_REQUIRE_DATA(points, "landmarks/fgnet/points");
   const SdmLandmarkDetector detector(tiny_model());
   const auto held_out = load_samples(points, fgnet_images(images, 55, 60, 6));
   ASSERT_GE(held_out.size(), 8u);
-  double baseline = 0, fitted = 0;
-  for (const auto& s : held_out) {
-    baseline += normalised_mean_error(detector.initial_shape(s.box), s.truth);
-    fitted += normalised_mean_error(detector.fit(s.grey, s.box), s.truth);
-  }
-  baseline /= double(held_out.size());
-  fitted /= double(held_out.size());
+  const auto [fitted, baseline] = mean_nme(detector, held_out);
   RecordProperty("mean_nme_sdm", std::to_string(fitted));
   RecordProperty("mean_nme_mean_shape", std::to_string(baseline));
   EXPECT_LT(fitted, 0.8 * baseline) << "mean NME: SDM " << fitted << ", mean shape " << baseline;
@@ -201,22 +210,27 @@ TEST(FunctionLandmarkDetector, WrapsLandmarksFromElsewhereAndChecksThem) {
   EXPECT_THROW(FunctionLandmarkDetector(nullptr), InvalidArgument);
 }
 
-TEST(SdmLandmarkDetector, CommittedModelFitsTestSubjects) {
+TEST(SdmLandmarkDetector, BothCommittedModelsFitTestSubjects) {
   RIGSENSE_REQUIRE_DATA(images, "landmarks/fgnet/images");
   RIGSENSE_REQUIRE_DATA(points, "landmarks/fgnet/points");
-  const SdmLandmarkDetector detector = SdmLandmarkDetector::load(default_landmark_model_path());
   const auto samples = load_samples(points, fgnet_images(images, 51, 66, 20));
-  double baseline = 0, fitted = 0;
-  for (const auto& s : samples) {
-    baseline += normalised_mean_error(detector.initial_shape(s.box), s.truth);
-    fitted += normalised_mean_error(detector.fit(s.grey, s.box), s.truth);
+  for (const std::string name : {"default", "turned"}) {
+    SCOPED_TRACE(name);
+    const auto [fitted, baseline] = mean_nme(SdmLandmarkDetector::load(landmark_model_path(name)), samples);
+    RecordProperty("mean_nme_sdm_" + name, std::to_string(fitted));
+    RecordProperty("mean_nme_mean_shape", std::to_string(baseline));
+    EXPECT_LT(fitted, 0.08) << "mean shape " << baseline;
+    EXPECT_LT(fitted, baseline);
   }
-  baseline /= double(samples.size());
-  fitted /= double(samples.size());
-  RecordProperty("mean_nme_sdm", std::to_string(fitted));
-  RecordProperty("mean_nme_mean_shape", std::to_string(baseline));
-  EXPECT_LT(fitted, 0.08) << "mean shape " << baseline;
-  EXPECT_LT(fitted, baseline);
+}
+
+TEST(SdmLandmarkDetector, LandmarkModelPathNamesTheCommittedModelsOrTakesAFile) {
+  EXPECT_EQ(landmark_model_path(""), default_landmark_model_path());
+  EXPECT_EQ(landmark_model_path("default"), default_landmark_model_path());
+  EXPECT_EQ(landmark_model_path("turned"), turned_landmark_model_path());
+  EXPECT_NE(turned_landmark_model_path(), default_landmark_model_path());
+  EXPECT_EQ(landmark_model_path("/models/mine.rsm"), "/models/mine.rsm");
+  EXPECT_EQ(SdmLandmarkDetector::load(turned_landmark_model_path()).model().stages.size(), 6u);
 }
 
 }  // namespace

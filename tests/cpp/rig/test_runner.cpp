@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "rigsense/body/features.hpp"
+#include "rigsense/face/landmark_detector.hpp"
 #include "rigsense/face/pupil_refiner.hpp"
 #include "rigsense/rig/clock.hpp"
 #include "rigsense/rig/control.hpp"
@@ -333,6 +334,20 @@ TEST(RunnerConfig, ReadsTheRobotHeadAndPupilDistanceAndNeedsCameraSelectionBefor
   fails_naming(R"({"sources": [{"id": "c", "kind": "synthetic"}], "modules": ["gaze", "camera_selection"]})",
                "camera_selection");
   fails_naming(R"({"sources": [{"id": "c", "kind": "synthetic"}], "modules": ["gaze"]})", "camera_selection");
+}
+
+TEST(RunnerConfig, TheLandmarkModelIsACommittedOneOrAReadableFileForCameraSelection) {
+  const std::string sources = R"("sources": [{"id": "c", "kind": "synthetic"}])";
+  EXPECT_TRUE(parse_runner_config("{" + sources + "}", "x.json", "/tmp").landmark_model.empty());
+  EXPECT_EQ(parse_runner_config("{" + sources + R"(, "landmark_model": "turned"})", "x.json", "/tmp")
+                .landmark_model,
+            rigsense::face::turned_landmark_model_path());
+  EXPECT_EQ(parse_runner_config("{" + sources + R"(, "landmark_model": "default"})", "x.json", "/tmp")
+                .landmark_model,
+            rigsense::face::default_landmark_model_path());
+  fails_naming("{" + sources + R"(, "landmark_model": "absent.rsm"})", "landmark_model");
+  fails_naming("{" + sources + R"(, "modules": ["skeleton"], "landmark_model": "turned"})",
+               "camera_selection");
 }
 
 TEST(RunnerConfig, ThePupilRefinerIsTheCommittedModelOrAReadableFileForTheGazeModule) {
