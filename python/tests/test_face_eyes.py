@@ -270,3 +270,33 @@ def test_committed_pupil_refiner_raises_the_ido_on_unseen_subjects():
     assert len(rows) == 44
     # measured: the IDO 38 of 44, refined 41
     assert refined_hits >= ido_hits + 2 and refined_hits >= 40, (ido_hits, refined_hits)
+
+
+def test_fgnet_eyes_for_the_refiner_tools(tmp_path):
+    """rigsense.fgnet_eyes (scripts/train-pupil-refiner, scripts/cv-pupil-refiner): two eyes per
+    photograph, each the tuple PupilRefiner.train takes, the start the IDO's centre in the true
+    corners' region; the true pupils are eyes.csv's; a photograph that cannot be read is an
+    OSError naming it."""
+    import shutil
+
+    from rigsense.fgnet_eyes import ido_started_eyes
+
+    fgnet = data_path("landmarks/fgnet")
+    photos = ido_started_eyes(fgnet, 2, 3)
+    with open(fgnet / "eyes.csv") as f:
+        rows = {r["image"]: r for r in csv.DictReader(f) if r["image"][:3] in ("002", "003")}
+    assert [p.image for p in photos] == list(rows) and {p.subject for p in photos} == {2, 3}
+    for photo in photos[:4]:
+        row = {k: float(v) for k, v in rows[photo.image].items() if k != "image"}
+        assert len(photo.eyes) == 2
+        for (gray, outer, inner, start, truth), side in zip(photo.eyes, "AB"):
+            assert truth == (row[f"pupil{side}_x"], row[f"pupil{side}_y"])
+            assert start == face.eye_centre(gray, face.eye_region_from_corners(outer, inner))[:2]
+        assert photo.pupil_distance_px == pytest.approx(np.hypot(row["pupilA_x"] - row["pupilB_x"],
+                                                                 row["pupilA_y"] - row["pupilB_y"]))
+    assert face.PupilRefiner.train([e for p in photos for e in p.eyes]).stages == 2
+
+    (tmp_path / "images").mkdir()
+    shutil.copy(fgnet / "eyes.csv", tmp_path / "eyes.csv")
+    with pytest.raises(OSError, match=next(iter(rows))):
+        ido_started_eyes(tmp_path, 2, 2)
