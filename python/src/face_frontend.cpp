@@ -406,7 +406,8 @@ reference_view : the view that starts the fit and that the others must agree wit
 Returns
 -------
 MultiViewHeadPoseResult: success, world_from_head (3, 3), view_used, head_in_camera_m,
-reference_view (the most frontal, smallest |yaw|), views_used, rms_residual_px, message
+reference_view (the one that started the fit: the caller's, else the most frontal), views_used,
+rms_residual_px, message
 )doc");
   m.def(
       "euler_from_rotation",
