@@ -15,14 +15,21 @@
 namespace rigsense::python {
 namespace py = pybind11;
 
+/// numpy's own equivalence, not identity: an array that went through pickle, a copy or another
+/// process carries an equal but distinct dtype object, and a non-native byte order is refused.
+template <typename Element>
+bool dtype_is(const py::dtype& dtype) {
+  return py::detail::npy_api::get().PyArray_EquivTypes_(dtype.ptr(), py::dtype::of<Element>().ptr());
+}
+
 inline int cv_depth_of(const py::dtype& dtype) {
-  if (dtype.is(py::dtype::of<uint8_t>())) return CV_8U;
-  if (dtype.is(py::dtype::of<int8_t>())) return CV_8S;
-  if (dtype.is(py::dtype::of<uint16_t>())) return CV_16U;
-  if (dtype.is(py::dtype::of<int16_t>())) return CV_16S;
-  if (dtype.is(py::dtype::of<int32_t>())) return CV_32S;
-  if (dtype.is(py::dtype::of<float>())) return CV_32F;
-  if (dtype.is(py::dtype::of<double>())) return CV_64F;
+  if (dtype_is<uint8_t>(dtype)) return CV_8U;
+  if (dtype_is<int8_t>(dtype)) return CV_8S;
+  if (dtype_is<uint16_t>(dtype)) return CV_16U;
+  if (dtype_is<int16_t>(dtype)) return CV_16S;
+  if (dtype_is<int32_t>(dtype)) return CV_32S;
+  if (dtype_is<float>(dtype)) return CV_32F;
+  if (dtype_is<double>(dtype)) return CV_64F;
   return -1;
 }
 
