@@ -230,12 +230,13 @@ similarity-normalised frame. ``default()`` loads the committed model (FG-NET sub
       .def_static(
           "named",
           [](const std::string& name_or_file) {
-            if (name_or_file == "default") return load_sdm(default_model_path());
+            // "" is the default too, as for face::landmark_model_path and the runner's setting
+            if (name_or_file.empty() || name_or_file == "default") return load_sdm(default_model_path());
             if (name_or_file == "turned") return load_sdm(turned_model_path());
             return load_sdm(name_or_file);
           },
           py::arg("name_or_file"),
-          "'default' or 'turned' (the committed models), else a model file: what the runner's\n"
+          "'default' (or '') or 'turned' (the committed models), else a model file: what the runner's\n"
           "landmark_model setting and the eval scripts' --landmark-model take.")
       .def_static(
           "from_function",

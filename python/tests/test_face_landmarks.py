@@ -145,9 +145,11 @@ def test_turned_model_follows_a_turned_face_further():
 def test_named_models_and_the_turned_models_override(tmp_path, monkeypatch):
     grey = np.zeros((120, 120), np.uint8)
     box = (20, 20, 80, 80)
-    for name, loader in (("default", face.LandmarkDetector.default), ("turned", face.LandmarkDetector.turned)):
+    for name, loader in (("default", face.LandmarkDetector.default), ("", face.LandmarkDetector.default),
+                         ("turned", face.LandmarkDetector.turned)):
         np.testing.assert_array_equal(face.LandmarkDetector.named(name).fit(grey, box), loader().fit(grey, box))
     assert face.LandmarkDetector.turned().num_stages == 6 and face.LandmarkDetector.default().num_stages == 5
+    assert face.LandmarkDetector.named("").num_stages == 5  # "" is the default, as in C++ and the runner
     with pytest.raises(OSError, match="no_such.rsm"):
         face.LandmarkDetector.named(str(tmp_path / "no_such.rsm"))
     monkeypatch.setenv("RIGSENSE_TURNED_LANDMARK_MODEL", str(tmp_path / "missing.rsm"))
