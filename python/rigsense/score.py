@@ -53,13 +53,16 @@ def _world_from(rig, sensor: str) -> np.ndarray:
     return np.asarray(rig.sensor(sensor).world_from_sensor.matrix)
 
 
-def score(directory: str, max_frames: Optional[int] = None) -> Dict[str, object]:
+def score(directory: str, max_frames: Optional[int] = None, landmark_model: str = "default") -> Dict[str, object]:
     """Runs the primitives over the session in `directory`; returns the metrics (JSON-ready).
 
     Parameters
     ----------
     directory : a session folder (docs/session-format.md) with ground_truth/ logs
     max_frames : score only the first frames (for quick tests); None for all
+    landmark_model : the camera selection's and gaze's landmarks, as the runner's ``landmark_model``
+        setting: "default" (or ""), "turned" or a model file (LandmarkDetector.named). A model other
+        than the default that does not load is an OSError naming it, not a skipped kernel.
     """
     session = open_session(directory)
     truth = {s.name[len("ground_truth/"):]: _Truth(s) for s in session.streams
@@ -74,7 +77,7 @@ def score(directory: str, max_frames: Optional[int] = None) -> Dict[str, object]
     _score_sound(session, truth, out, kernels)
     _score_objects(session, truth, out, kernels, max_frames)
     _score_eyes(session, truth, out, kernels, max_frames)
-    _score_camera_selection_and_gaze(session, truth, out, kernels, max_frames)
+    _score_camera_selection_and_gaze(session, truth, out, kernels, max_frames, landmark_model=landmark_model)
     out["kernels"] = kernels
     return out
 
@@ -287,9 +290,9 @@ def _angle_deg(a, b) -> float:
 
 
 def _score_camera_selection_and_gaze(session, truth, out, kernels, max_frames, gaze_every: int = 3,
-                                     clear_margin_deg: float = 5.0):
+                                     clear_margin_deg: float = 5.0, landmark_model: str = "default"):
     """Report 001 §5.1 and §3.1 end to end on the cameras' images: every camera's face
-    (rigsense.face.FaceDetector) and landmarks (LandmarkDetector.default()), the selection among
+    (rigsense.face.FaceDetector) and landmarks (LandmarkDetector.named(landmark_model)), the selection among
     them (CameraSelector: landmark shape, detection score, head yaw, with hysteresis), and on the
     selected camera the head pose (head_pose), the pupils (eye_centre, improved IDO, in the eye
     regions the landmarks' corners give), the gaze (eq 3-4 composed with the head pose) and mutual
@@ -303,8 +306,10 @@ def _score_camera_selection_and_gaze(session, truth, out, kernels, max_frames, g
         return
     try:
         from . import face as rs_face
-        detector = rs_face.LandmarkDetector.default()
+        detector = rs_face.LandmarkDetector.named(landmark_model)
     except (ImportError, AttributeError, OSError, RuntimeError, ValueError) as e:
+        if landmark_model not in ("", "default"):
+            raise  # the caller asked for this model: its failure is the answer, not a skipped kernel
         kernels["camera_selection"] = None
         kernels["gaze"] = None
         out["camera_selection_unavailable"] = str(e)
@@ -375,7 +380,8 @@ def _score_camera_selection_and_gaze(session, truth, out, kernels, max_frames, g
         state = mutual.update(origin, direction, ROBOT_HEAD)
         mutual_hits.append(bool(state) == bool(gt_mutual.values[gt_mutual.at([t])[0], 0] > 0.5))
     workers.shutdown()
-    kernels["camera_selection"] = "rigsense.face.FaceDetector + LandmarkDetector.default() + CameraSelector"
+    kernels["camera_selection"] = ("rigsense.face.FaceDetector + LandmarkDetector.named(%r) + CameraSelector"
+                                   % (landmark_model or "default"))
     kernels["gaze"] = "head_pose + eye_centre (improved IDO) + gaze_angles + MutualGazeTracker"
     out["selected_camera_accuracy"] = float(np.mean(selection_hits)) if selection_hits else None
     out["selected_camera_accuracy_clear"] = float(np.mean(clear_hits)) if clear_hits else None
@@ -450,9 +456,12 @@ def main(argv=None) -> int:
     parser.add_argument("directory")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--max-frames", type=int, default=None)
+    parser.add_argument("--landmark-model", default="default",
+                        help="the landmarks for camera selection and gaze: default, turned or a model file "
+                             "(as the runner's landmark_model)")
     args = parser.parse_args(argv)
     try:
-        metrics = score(args.directory, args.max_frames)
+        metrics = score(args.directory, args.max_frames, args.landmark_model)
     except (ValueError, OSError) as e:
         print(f"rigsense.score: {e}", file=sys.stderr)
         return 2

@@ -41,3 +41,16 @@ def test_bad_arguments_fail_cleanly(tmp_path):
     assert done.returncode == 2 and "seconds" in done.stderr
     done = run("-m", "rigsense.score", str(tmp_path / "nothing"), "--json")
     assert done.returncode == 2 and "session.json" in done.stderr
+
+
+def test_score_landmark_model_is_used_and_a_bad_one_is_named(tmp_path):
+    out = tmp_path / "s"
+    assert run("-m", "rigsense.sim", "--out", str(out), "--seconds", "1", "--seed", "5", "--fps", "5").returncode == 0
+    scored = run("-m", "rigsense.score", str(out), "--json", "--landmark-model", "turned")
+    assert scored.returncode == 0, scored.stderr
+    metrics = json.loads(scored.stdout)
+    assert "LandmarkDetector.named('turned')" in metrics["kernels"]["camera_selection"]
+    assert metrics["gaze_frames"] >= 1
+    missing = tmp_path / "no_such_model.rsm"
+    done = run("-m", "rigsense.score", str(out), "--json", "--landmark-model", str(missing))
+    assert done.returncode == 2 and "no_such_model.rsm" in done.stderr
