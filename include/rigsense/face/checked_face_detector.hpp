@@ -112,8 +112,11 @@ class CheckedFaceDetector {
  public:
   /// Loads both cascades; throws FileError naming a cascade that cannot be loaded, and
   /// InvalidArgument naming a bad option.
-  explicit CheckedFaceDetector(const CheckedFaceDetectorOptions& options = {})
+  explicit CheckedFaceDetector(const CheckedFaceDetectorOptions& options)
       : options_((options.check(), options)), primary_(options.primary), checker_(options.checker) {}
+  /// The defaults. (Not a `= {}` default argument: GCC 12 warns -Wmaybe-uninitialized about the
+  /// strings of that temporary in every caller's `CheckedFaceDetector d;`, a false positive.)
+  CheckedFaceDetector() : CheckedFaceDetector(default_options()) {}
 
   const CheckedFaceDetectorOptions& options() const { return options_; }
 
@@ -172,6 +175,11 @@ class CheckedFaceDetector {
   }
 
  private:
+  static const CheckedFaceDetectorOptions& default_options() {
+    static const CheckedFaceDetectorOptions defaults;
+    return defaults;
+  }
+
   CheckedFaceDetectorOptions options_;
   FaceDetector primary_, checker_;
 };

@@ -50,8 +50,9 @@ TEST(CheckedFaceDetector, TiersAgreeWithTheTwoCascadesMatchedByHandOnFgnet) {
       const auto& face = faces[i];
       if (i > 0) {
         ASSERT_LE(int(faces[i - 1].evidence), int(face.evidence)) << name << ": tiers out of order";
-        if (faces[i - 1].evidence == face.evidence)
+        if (faces[i - 1].evidence == face.evidence) {  // braced: gtest's macro hides an if/else
           EXPECT_GE(faces[i - 1].box.area(), face.box.area()) << name;
+        }
       }
       if (face.evidence == FaceEvidence::checker_only) {
         ++n_checker_only;
@@ -136,19 +137,21 @@ TEST(CheckedFaceDetector, NoFaceAndBadInput) {
       EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
     }
   };
+  // Reset from a named copy: `options = {}` makes GCC 12 warn (falsely) about the temporary's strings.
+  const CheckedFaceDetectorOptions defaults;
   CheckedFaceDetectorOptions options;
   options.min_iou = 0;
   throws_naming(options, "min_iou");
-  options = {};
+  options = defaults;
   options.checker_width_in_primary = std::nan("");
   throws_naming(options, "checker_width_in_primary");
-  options = {};
+  options = defaults;
   options.checker_drop_in_primary = 2;
   throws_naming(options, "checker_drop_in_primary");
-  options = {};
+  options = defaults;
   options.checker.scale_factor = 1.0;
   throws_naming(options, "scale_factor");
-  options = {};
+  options = defaults;
   options.checker.cascade = "/nonexistent/no_such_checker.xml";
   try {
     CheckedFaceDetector{options};
