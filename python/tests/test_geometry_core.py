@@ -55,13 +55,15 @@ def test_arrays_that_went_through_pickle_are_accepted_and_a_swapped_byte_order_i
     # bindings once compared dtypes by identity and refused it ("must have dtype uint16, got uint16").
     import pickle
 
+    from rigsense import face
+
     depth = random_depth_mm(seed=3, shape=(6, 8))
     unpickled = pickle.loads(pickle.dumps(depth))
     assert unpickled.dtype is not depth.dtype
     np.testing.assert_array_equal(g.backproject(unpickled, K, depth_scale=1000.0),
                                   g.backproject(depth, K, depth_scale=1000.0))
     gray = pickle.loads(pickle.dumps(np.full((40, 60), 128, np.uint8)))
-    assert np.isfinite(rigsense.face.eye_centre(gray, (10, 10, 30, 20))[:3]).all()
+    assert np.isfinite(face.eye_centre(gray, (10, 10, 30, 20))[:3]).all()
     with pytest.raises(ValueError, match="depth: must have dtype uint16 or float32, got >u2"):
         g.backproject(depth.astype(">u2"), K, depth_scale=1000.0)
 
