@@ -11,7 +11,9 @@ namespace {
 constexpr double kDegPerRad = 180.0 / 3.14159265358979323846;
 
 void append(std::vector<double>& out, const Eigen::Vector3d& v) {
-  out.insert(out.end(), {v.x(), v.y(), v.z()});
+  // One at a time: insert(end(), {x, y, z}) into an empty vector draws GCC 12's false
+  // -Wstringop-overflow.
+  for (int k = 0; k < 3; ++k) out.push_back(v[k]);
 }
 
 double angle_between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {

@@ -66,7 +66,9 @@ inline std::pair<cv::Point2d, cv::Point2d> eye_corners_from_contour(
   require(contour_px.size() >= 2, "contour", "needs at least 2 points, got ", contour_px.size());
   for (const cv::Point2d& p : contour_px)
     require(std::isfinite(p.x) && std::isfinite(p.y), "contour", "must be finite");
-  std::pair<cv::Point2d, cv::Point2d> corners{contour_px[0], contour_px[1]};
+  // front/back, not [0]/[1]: GCC 12 cannot see that require() threw for one point and warns
+  // -Warray-bounds; the first pair (0, 1) replaces them in the loop anyway.
+  std::pair<cv::Point2d, cv::Point2d> corners{contour_px.front(), contour_px.back()};
   double widest = -1;
   for (size_t i = 0; i < contour_px.size(); ++i) {
     for (size_t j = i + 1; j < contour_px.size(); ++j) {
