@@ -462,7 +462,7 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     try:
         metrics = score(args.directory, args.max_frames, args.landmark_model)
-    except (ValueError, OSError) as e:
+    except (ValueError, OSError, ImportError) as e:  # ImportError: a --landmark-model without the face module
         print(f"rigsense.score: {e}", file=sys.stderr)
         return 2
     print(json.dumps(metrics, indent=None if args.json else 2) if args.json else format_table(metrics))
