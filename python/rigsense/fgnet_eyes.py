@@ -1,16 +1,23 @@
-"""FG-NET's eyes for training and cross-validating the pupil refiner (scripts/train-pupil-refiner,
-scripts/cv-pupil-refiner): each photograph's two eyes with their true corners and pupils (the
-data's eyes.csv), and the improved IDO's centre in the region of the true corners as the start
-(protocol (a) of docs/eyes-and-gaze.md). The data is read through a path, never copied."""
+"""FG-NET's eyes (the data's eyes.csv): each photograph's true eye corners and pupils
+(`true_eyes`, what scripts/eval-eyes scores against), and for training and cross-validating the
+pupil refiner (scripts/train-pupil-refiner, scripts/cv-pupil-refiner) both eyes with the improved
+IDO's centre in the region of the true corners as the start (protocol (a) of
+docs/eyes-and-gaze.md). The data is read through a path, never copied."""
 from __future__ import annotations
 
 import csv
 from pathlib import Path
-from typing import List, NamedTuple, Tuple
+from typing import List, Mapping, NamedTuple, Tuple
 
 import numpy as np
 
 Point = Tuple[float, float]
+
+
+class TrueEye(NamedTuple):
+    outer: Point
+    inner: Point
+    pupil: Point
 
 
 class EyePhoto(NamedTuple):
@@ -18,6 +25,15 @@ class EyePhoto(NamedTuple):
     image: str
     eyes: list  # [(gray, outer, inner, IDO start, true pupil)] for eye A then B: PupilRefiner.train's tuples
     pupil_distance_px: float
+
+
+def true_eyes(row: Mapping[str, str]) -> Tuple[TrueEye, TrueEye]:
+    """One row of eyes.csv (as csv.DictReader gives it) -> eye A's and eye B's true corners and
+    pupil, image pixels. Eye A is the one on the image's left."""
+    v = {k: float(x) for k, x in row.items() if k != "image"}
+    return tuple(TrueEye((v[f"eye{side}_outer_x"], v[f"eye{side}_outer_y"]),
+                         (v[f"eye{side}_inner_x"], v[f"eye{side}_inner_y"]),
+                         (v[f"pupil{side}_x"], v[f"pupil{side}_y"])) for side in ("A", "B"))
 
 
 def ido_started_eyes(fgnet_dir, first_subject: int = 1, last_subject: int = 66) -> List[EyePhoto]:
@@ -37,13 +53,11 @@ def ido_started_eyes(fgnet_dir, first_subject: int = 1, last_subject: int = 66) 
             gray = cv2.imread(str(fgnet_dir / "images" / row["image"]), cv2.IMREAD_GRAYSCALE)
             if gray is None:
                 raise OSError(f"{fgnet_dir / 'images' / row['image']}: cannot read the image")
-            v = {k: float(x) for k, x in row.items() if k != "image"}
+            truth = true_eyes(row)
             eyes = []
-            for side in ("A", "B"):
-                outer = (v[f"eye{side}_outer_x"], v[f"eye{side}_outer_y"])
-                inner = (v[f"eye{side}_inner_x"], v[f"eye{side}_inner_y"])
-                x, y, _, _ = face.eye_centre(gray, face.eye_region_from_corners(outer, inner))
-                eyes.append((gray, outer, inner, (x, y), (v[f"pupil{side}_x"], v[f"pupil{side}_y"])))
-            distance = float(np.hypot(v["pupilA_x"] - v["pupilB_x"], v["pupilA_y"] - v["pupilB_y"]))
+            for eye in truth:
+                x, y, _, _ = face.eye_centre(gray, face.eye_region_from_corners(eye.outer, eye.inner))
+                eyes.append((gray, eye.outer, eye.inner, (x, y), eye.pupil))
+            distance = float(np.hypot(truth[0].pupil[0] - truth[1].pupil[0], truth[0].pupil[1] - truth[1].pupil[1]))
             photos.append(EyePhoto(subject, row["image"], eyes, distance))
     return photos

@@ -279,7 +279,7 @@ def test_fgnet_eyes_for_the_refiner_tools(tmp_path):
     OSError naming it."""
     import shutil
 
-    from rigsense.fgnet_eyes import ido_started_eyes
+    from rigsense.fgnet_eyes import ido_started_eyes, true_eyes
 
     fgnet = data_path("landmarks/fgnet")
     photos = ido_started_eyes(fgnet, 2, 3)
@@ -289,8 +289,10 @@ def test_fgnet_eyes_for_the_refiner_tools(tmp_path):
     for photo in photos[:4]:
         row = {k: float(v) for k, v in rows[photo.image].items() if k != "image"}
         assert len(photo.eyes) == 2
-        for (gray, outer, inner, start, truth), side in zip(photo.eyes, "AB"):
-            assert truth == (row[f"pupil{side}_x"], row[f"pupil{side}_y"])
+        for (gray, outer, inner, start, truth), side, true_eye in zip(photo.eyes, "AB", true_eyes(rows[photo.image])):
+            assert truth == (row[f"pupil{side}_x"], row[f"pupil{side}_y"]) == true_eye.pupil
+            assert outer == (row[f"eye{side}_outer_x"], row[f"eye{side}_outer_y"]) == true_eye.outer
+            assert inner == (row[f"eye{side}_inner_x"], row[f"eye{side}_inner_y"]) == true_eye.inner
             assert start == face.eye_centre(gray, face.eye_region_from_corners(outer, inner))[:2]
         assert photo.pupil_distance_px == pytest.approx(np.hypot(row["pupilA_x"] - row["pupilB_x"],
                                                                  row["pupilA_y"] - row["pupilB_y"]))
