@@ -105,6 +105,68 @@ def evaluate(images, labels, folds, **recognizer_options):
     return {"accuracy": float(np.mean(predicted == labels)), "predicted": predicted, "no_face": no_face}
 
 
+# Protocol nested-loso: the settings the expression preset was chosen among (docs/lbp-recognition.md,
+# "Caveat"), searched again inside every outer fold. The first candidate is the report's R = 1.
+NESTED_SEARCH = {"radius": (1.0, 2.0), "C": (1.0, 10.0, 100.0), "grid": ((6, 6), (7, 7), (8, 8))}
+
+
+def search_candidates(search):
+    """Every combination of the searched settings, as recogniser-option overrides, in order."""
+    candidates = [{}]
+    for key, values in search.items():
+        candidates = [dict(c, **{key: v}) for c in candidates for v in values]
+    return candidates
+
+
+def nested_loso(images, labels, subjects, search=None, **recognizer_options):
+    """Leave-one-subject-out with the settings chosen inside each fold: for every held-out subject,
+    each candidate of `search` (default NESTED_SEARCH) is scored by leave-one-subject-out over the
+    other subjects alone, the best (ties: the earlier candidate) is trained on all of them and
+    predicts the held-out subject. An unbiased estimate of the whole procedure, selection
+    included, which plain LOSO of a setting chosen on the same images is not. Returns evaluate()'s
+    dict plus "chosen": the candidate chosen for each outer fold."""
+    candidates = search_candidates(NESTED_SEARCH if search is None else search)
+    _, folds = np.unique(subjects, return_inverse=True)
+    descriptors = {}  # descriptor settings -> (X, has_face): C does not change the descriptor
+    for candidate in candidates:
+        options = dict(recognizer_options, **candidate)
+        key = tuple(sorted((k, v) for k, v in options.items() if k != "C"))
+        if key not in descriptors:
+            recognizer = _lbp.FaceRecognizer(**options)
+            found = [recognizer.descriptor(image) for image in images]
+            length = next(len(d) for d in found if d is not None)
+            X = np.stack([d if d is not None else np.zeros(length, np.float32) for d in found])
+            descriptors[key] = (X, np.array([d is not None for d in found]))
+
+    def predict(options, train, test):
+        X, has_face = descriptors[tuple(sorted((k, v) for k, v in options.items() if k != "C"))]
+        out = np.full(int(np.sum(test)), -1)
+        train, usable = train & has_face, has_face[test]
+        model = _lbp.FaceRecognizer(**options)
+        model.fit_descriptors(X[train], labels[train])
+        if usable.any():
+            out[usable] = model.predict_descriptors(X[test & has_face])
+        return out
+
+    predicted = np.full(len(labels), -1)
+    chosen = []
+    for fold in np.unique(folds):
+        outer_train, outer_test = folds != fold, folds == fold
+        best, best_hits = None, -1
+        for candidate in candidates:
+            options = dict(recognizer_options, **candidate)
+            hits = sum(int(np.sum(predict(options, outer_train & (folds != inner), folds == inner)
+                                  == labels[folds == inner]))
+                       for inner in np.unique(folds[outer_train]))
+            if hits > best_hits:
+                best, best_hits = candidate, hits
+        chosen.append(best)
+        predicted[outer_test] = predict(dict(recognizer_options, **best), outer_train, outer_test)
+    no_face = [int(i) for i in np.flatnonzero(~descriptors[next(iter(descriptors))][1])]
+    return {"accuracy": float(np.mean(predicted == labels)), "predicted": predicted, "no_face": no_face,
+            "chosen": chosen}
+
+
 def lbph_accuracy(images, labels, folds, size=None):
     """OpenCV's LBPH recogniser (radius 1, 8 neighbours, 8x8 cells) under the same folds."""
     import cv2
@@ -150,7 +212,8 @@ def main(argv=None):
     parser.add_argument("--dataset", choices=sorted(DATASETS), help="a known data set under --data")
     parser.add_argument("--folder", help="a class-folder layout DIR/<label>/<image> instead of --dataset")
     parser.add_argument("--data", default=os.environ.get("RIGSENSE_DATA", str(Path.cwd().parent / "shared" / "data")))
-    parser.add_argument("--protocol", choices=["kfold", "loso", "both"])
+    parser.add_argument("--protocol", choices=["kfold", "loso", "both", "nested-loso"],
+                        help="nested-loso: LOSO with radius, C and grid chosen by an inner LOSO in every fold")
     parser.add_argument("--folds", type=int, default=10)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--classifier", choices=["svm", "knn"], default="svm")
@@ -184,6 +247,18 @@ def main(argv=None):
         options["grid"] = tuple(args.grid)
     print(f"{len(images)} images, {len(names)} classes, options {options}")
     protocols = ["kfold", "loso"] if args.protocol == "both" else [args.protocol or default_protocol]
+    if protocols == ["nested-loso"]:
+        started = time.perf_counter()
+        result = nested_loso(images, labels, subjects, **options)
+        print_report(f"nested-loso ({len(np.unique(subjects))} folds, {len(search_candidates(NESTED_SEARCH))} "
+                     f"candidates searched in each)", result, labels, names)
+        counts = {}
+        for candidate in result["chosen"]:
+            text = ", ".join(f"{k} {v}" for k, v in candidate.items())
+            counts[text] = counts.get(text, 0) + 1
+        print("  chosen per fold: " + "; ".join(f"{t} ({n}x)" for t, n in sorted(counts.items(), key=lambda x: -x[1])))
+        print(f"  ({time.perf_counter() - started:.1f} s)")
+        return 0
     for protocol in protocols:
         folds = folds_for(protocol, labels, subjects, args.folds, args.seed)
         started = time.perf_counter()

@@ -70,3 +70,30 @@ def test_bad_arguments():
         face.FaceRecognizer(classifier="tree")
     with pytest.raises(ValueError, match="not trained"):
         face.FaceRecognizer(input="cropped").predict(np.zeros((64, 64), np.uint8))
+
+
+def test_nested_loso_is_plain_loso_without_a_choice_and_never_sees_the_held_out_labels():
+    """rigsense.eval_faces.nested_loso (docs/lbp-recognition.md, the nested figure) on Yale
+    subjects 01-06: with one candidate there is nothing to choose, so it predicts exactly what plain
+    leave-one-subject-out of that setting predicts; with two, each fold's choice is one of them and
+    does not change when the held-out subject's own labels are changed (the choice is made on the
+    other subjects alone)."""
+    from rigsense.eval_faces import evaluate, folds_for, load_yale, nested_loso
+
+    images, labels, subjects, _ = load_yale(data_path("expressions/yalefaces"))
+    keep = np.flatnonzero(subjects <= 6)
+    images, labels, subjects = [images[i] for i in keep], labels[keep], subjects[keep]
+    options = dict(task="expression", input="detect", classifier="svm")
+    plain = evaluate(images, labels, folds_for("loso", labels, subjects, 0, 0), radius=1.0, **options)
+    one = nested_loso(images, labels, subjects, search={"radius": (1.0,)}, **options)
+    assert one["predicted"].tolist() == plain["predicted"].tolist()
+    assert one["accuracy"] == plain["accuracy"] and one["chosen"] == [{"radius": 1.0}] * 6
+
+    search = {"radius": (1.0, 2.0)}
+    two = nested_loso(images, labels, subjects, search=search, **options)
+    assert len(two["chosen"]) == 6 and all(c in ({"radius": 1.0}, {"radius": 2.0}) for c in two["chosen"])
+    relabelled = labels.copy()
+    first = subjects == subjects[0]
+    relabelled[first] = (labels[first] + 1) % 3  # the held-out subject of fold 0, every label wrong
+    changed = nested_loso(images, relabelled, subjects, search=search, **options)
+    assert changed["chosen"][0] == two["chosen"][0]
