@@ -1,6 +1,7 @@
 #pragma once
 // numpy <-> OpenCV without copies where the layout allows:
-//  - mat_view(): a cv::Mat header over a C-contiguous numpy array (the array must outlive it);
+//  - mat_view(): a cv::Mat header over a C-contiguous numpy array (the array must outlive it), or
+//    an owning copy of a view with strides;
 //  - to_numpy(): a numpy array that owns a cv::Mat (its buffer is handed over, not copied).
 // Bad dtypes and shapes raise ValueError naming the argument.
 #include <pybind11/numpy.h>
@@ -54,8 +55,11 @@ inline std::string depth_name(int depth) {
   }
 }
 
-/// A cv::Mat over `array` (H, W) or (H, W, C), no copy. `allowed` lists the accepted OpenCV
-/// depths (CV_8U, ...); `channels` the accepted channel counts (empty: any up to 4).
+/// A cv::Mat over `array` (H, W) or (H, W, C), no copy when it is C-contiguous. A view with
+/// strides (a crop, a step, rgb[:, :, ::-1]) is copied into a Mat that owns its pixels, as the
+/// bindings of point arrays convert theirs: kernels and OpenCV then see a plain image, and no
+/// caller has to write numpy.ascontiguousarray. `allowed` lists the accepted OpenCV depths
+/// (CV_8U, ...); `channels` the accepted channel counts (empty: any up to 4). Call it with the GIL.
 inline cv::Mat mat_view(const py::array& array, const char* argument, std::initializer_list<int> allowed,
                         std::initializer_list<int> channels = {}) {
   const int depth = cv_depth_of(array.dtype());
@@ -75,9 +79,13 @@ inline cv::Mat mat_view(const py::array& array, const char* argument, std::initi
   bool channels_ok = channels.size() == 0 ? (n_channels >= 1 && n_channels <= 4) : false;
   for (int c : channels) channels_ok = channels_ok || c == n_channels;
   require(channels_ok, argument, "has an unsupported channel count ", n_channels);
-  require(array.flags() & py::array::c_style, argument,
-          "must be C-contiguous (use numpy.ascontiguousarray); views with strides are not accepted");
-  return cv::Mat(rows, cols, CV_MAKETYPE(depth, n_channels), const_cast<void*>(array.data()));
+  const int type = CV_MAKETYPE(depth, n_channels);
+  if (!(array.flags() & py::array::c_style)) {
+    const py::array contiguous = py::array::ensure(array, py::array::c_style);
+    require(bool(contiguous), argument, "could not be copied into a C-contiguous array");
+    return cv::Mat(rows, cols, type, const_cast<void*>(contiguous.data())).clone();
+  }
+  return cv::Mat(rows, cols, type, const_cast<void*>(array.data()));
 }
 
 /// A numpy array owning `mat` (moved onto the heap; the buffer is shared, not copied).

@@ -68,6 +68,40 @@ def test_arrays_that_went_through_pickle_are_accepted_and_a_swapped_byte_order_i
         g.backproject(depth.astype(">u2"), K, depth_scale=1000.0)
 
 
+def test_image_views_with_strides_are_copied_and_give_what_their_contiguous_copies_give():
+    # A crop, a step, a channel flip (rgb[:, :, ::-1]) or Fortran order is not C-contiguous; the
+    # image bindings copy such a view, as the point-array bindings convert theirs, instead of
+    # refusing it. Reading the parent's buffer with the wrong step would give other numbers.
+    from rigsense import face
+
+    depth = random_depth_mm(seed=4, shape=(12, 16))
+    for view in (depth[::2, ::2], depth[2:10, 3:13], np.asfortranarray(depth)):
+        assert not view.flags["C_CONTIGUOUS"]
+        np.testing.assert_array_equal(g.backproject(view, K, depth_scale=1000.0),
+                                      g.backproject(np.ascontiguousarray(view), K, depth_scale=1000.0))
+    rng = np.random.default_rng(5)
+    gray = cv2_blur(rng.integers(0, 256, size=(90, 120), dtype=np.uint8))
+    crop = gray[7:77, 11:101]
+    assert face.eye_centre(crop, (15, 15, 50, 30)) == face.eye_centre(np.ascontiguousarray(crop), (15, 15, 50, 30))
+    assert face.eye_centre(crop, (15, 15, 50, 30)) != face.eye_centre(gray, (15, 15, 50, 30))
+    from rigsense import tracking
+
+    scene = np.full((120, 160, 3), 60, np.uint8)  # a white table with a red and a blue toy (BGR)
+    scene[30:100, 20:140] = 235
+    scene[50:65, 40:60] = (0, 0, 200)
+    scene[60:80, 90:110] = (200, 40, 0)
+    flipped = scene[:, :, ::-1]  # RGB <-> BGR: the toys change colour, the table does not
+    found, copied = tracking.detect_table_objects(flipped), tracking.detect_table_objects(np.ascontiguousarray(flipped))
+    assert found.table_found and np.array_equal(found.table_mask, copied.table_mask)
+    assert np.array_equal(found.object_mask, copied.object_mask) and np.array_equal(found.centres, copied.centres)
+
+
+def cv2_blur(image):
+    import cv2
+
+    return cv2.GaussianBlur(image, (0, 0), 2.0)
+
+
 def test_rigid_transform_frames_and_numpy():
     rng = np.random.default_rng(2)
     world_from_cam = g.RigidTransform.from_axis_angle(rng.normal(size=3), rng.normal(size=3))
@@ -115,7 +149,6 @@ def test_point_at_reference_depth_eq_5_4():
         (lambda: g.backproject(np.zeros((0, 4), np.uint16), K), "depth: is empty"),
         (lambda: g.backproject(np.zeros((4, 4), np.uint16), np.diag([np.nan, 1.0, 1.0])), "K"),
         (lambda: g.backproject(np.zeros((4, 4), np.uint16), K, depth_scale=0.0), "depth_scale"),
-        (lambda: g.backproject(np.zeros((8, 8), np.uint16)[::2, ::2], K), "C-contiguous"),
         (lambda: g.register_depth(np.zeros((4, 4), np.uint16), K, K, np.eye(4), (0, 4)), "color_size"),
         (lambda: g.register_depth(np.zeros((4, 4), np.uint16), K, K, np.ones((4, 4)), (4, 4)), "color_from_depth"),
         (lambda: g.RigidTransform(np.diag([1.0, 1.0, -1.0]), np.zeros(3)), "rotation"),
