@@ -1,10 +1,10 @@
 """Type stubs of rigsense._pose (re-exported by rigsense.geometry). See docs/pose.md."""
-from typing import Any, Dict, List, Optional
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
 
-from ._geometry import RigidTransform
+from .geometry import Rig, RigidTransform
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
@@ -64,3 +64,6 @@ def posit(points_model: npt.ArrayLike, pixels: npt.ArrayLike, K: npt.ArrayLike, 
 def p3p(points_world: npt.ArrayLike, bearings: npt.ArrayLike) -> List[RigidTransform]: ...
 def synthetic_pnp(num_points: int = ..., noise_sigma_px: float = ..., outlier_fraction: float = ...,
                   planar: bool = ..., seed: int = ...) -> Dict[str, Any]: ...
+def calibrate_rig(rig: Rig, depth: npt.NDArray[Any], pairs: Union[str, Sequence[Tuple[str, float, float, float, float]]],
+                  kinect_id: str = ..., method: str = ..., threshold_px: float = ..., seed: int = ...,
+                  depth_window_px: int = ...) -> Tuple[Rig, List[Dict[str, Any]], str]: ...
