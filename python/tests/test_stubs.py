@@ -94,11 +94,29 @@ def test_stub_names_exist_and_every_public_name_is_stubbed(stub):
     unstubbed = sorted(set(defined_here) - set(names))
     assert not unstubbed, f"rigsense.{stub.stem} defines what {stub.name} does not name: {unstubbed}"
     for name, node in names.items():
-        if not isinstance(node, ast.ClassDef):
-            continue
-        members = [b.name for b in node.body if isinstance(b, ast.FunctionDef)]
-        missing = [m for m in members if not hasattr(getattr(module, name), m)]
-        assert not missing, f"{stub.name}: {name} has no {missing} at run time"
+        if isinstance(node, ast.ClassDef):
+            check_class(stub, name, node, getattr(module, name))
+
+
+def check_class(stub, label, node, runtime):
+    """A stub class's methods and nested classes exist at run time, and so do the nested classes'
+    fields; the run time's nested classes are all in the stub (rigsense.world.primitives' results)."""
+    members = [b.name for b in node.body if isinstance(b, ast.FunctionDef)]
+    missing = [m for m in members if not hasattr(runtime, m)]
+    assert not missing, f"{stub.name}: {label} has no {missing} at run time"
+    nested = {b.name: b for b in node.body if isinstance(b, ast.ClassDef) and not b.name.startswith("_")}
+    runtime_nested = {n for n in dir(runtime) if not n.startswith("_") and inspect.isclass(getattr(runtime, n))}
+    assert not runtime_nested - set(nested), f"{stub.name}: {label} lacks {sorted(runtime_nested - set(nested))}"
+    private = {b.name: b for b in node.body if isinstance(b, ast.ClassDef) and b.name.startswith("_")}
+    for name, inner in nested.items():
+        assert hasattr(runtime, name), f"{stub.name}: {label}.{name} does not exist at run time"
+        fields = [f for c in [inner] + [private[b.id] for b in inner.bases if isinstance(b, ast.Name) and b.id in private]
+                  for f in [x.target.id for x in c.body if isinstance(x, ast.AnnAssign)]
+                  + [x.name for x in c.body if isinstance(x, ast.FunctionDef)]]
+        lacking = [f for f in fields if not hasattr(getattr(runtime, name), f)]
+        assert not lacking, f"{stub.name}: {label}.{name} has no {lacking} at run time"
+        extra = {a for a in dir(getattr(runtime, name)) if not a.startswith("_")} - set(fields)
+        assert not extra, f"{stub.name}: {label}.{name} does not name {sorted(extra)}"
 
 
 @pytest.mark.parametrize("stub", STUBS, ids=[s.stem for s in STUBS])
