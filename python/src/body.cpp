@@ -180,7 +180,7 @@ py::dict fused_to_dict(const FusedSkeleton& f) {
 
 std::vector<RigidTransformd> transforms_of(const py::sequence& world_from_sensor) {
   std::vector<RigidTransformd> out;
-  for (const py::handle& item : world_from_sensor) out.push_back(transform_of(item, "world_from_sensor"));
+  for (const py::object item : world_from_sensor) out.push_back(transform_of(item, "world_from_sensor"));
   return out;
 }
 

@@ -539,11 +539,18 @@ See docs/eyes-and-gaze.md for the features, the training and the FG-NET figures.
           "train",
           [](const py::sequence& eyes, const py::object& options) {
             std::vector<PupilTrainingEye> samples;
+            std::vector<py::array> images;  // the views' owners, for a sequence that makes its items
             samples.reserve(py::len(eyes));
-            for (const py::handle item : eyes) {
-              const py::tuple eye = py::reinterpret_borrow<py::object>(item).cast<py::tuple>();
-              require(eye.size() == 5, "eyes", "each must be (gray, outer_xy, inner_xy, start_xy, truth_xy)");
-              const py::array gray = eye[0].cast<py::array>();
+            // An object, not a handle: a sequence may make its items on access (a numpy array, a
+            // dataset class loading each eye), and a handle would outlive the only reference.
+            for (const py::object item : eyes) {
+              const bool is_sequence = py::isinstance<py::sequence>(item) && !py::isinstance<py::str>(item);
+              require(is_sequence && py::len(item) == 5, "eyes",
+                      "each must be (gray, outer_xy, inner_xy, start_xy, truth_xy), got ",
+                      is_sequence ? std::to_string(py::len(item)) + " items"
+                                  : "a " + std::string(py::str(py::type::of(item).attr("__name__"))));
+              const py::sequence eye = item.cast<py::sequence>();
+              const py::array gray = images.emplace_back(eye[0].cast<py::array>());
               require(gray.ndim() == 2, "eyes.gray", "must be a 2-D uint8 array, got ", gray.ndim(),
                       " dimensions");
               samples.push_back({mat_view(gray, "eyes.gray", {CV_8U}, {1}),
@@ -553,7 +560,7 @@ See docs/eyes-and-gaze.md for the features, the training and the FG-NET figures.
                                  point_from(eye[4].cast<py::sequence>(), "eyes.truth_xy")});
             }
             const auto training = options_from<PupilRefinerTrainingOptions>(options, "options");
-            py::gil_scoped_release release;  // the images are views into arrays `eyes` keeps alive
+            py::gil_scoped_release release;  // the images are views into the arrays `images` holds
             return PupilRefiner::train(samples, training);
           },
           py::arg("eyes"), py::arg("options") = py::none(), R"doc(

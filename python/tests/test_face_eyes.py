@@ -225,6 +225,34 @@ def test_pupil_refiner_learns_a_known_displacement_and_round_trips(tmp_path):
         face.PupilRefiner.load(str(path))
 
 
+def test_pupil_refiner_trains_from_a_sequence_that_makes_its_eyes_on_access():
+    """A dataset class whose __getitem__ builds each eye (a fresh tuple and a fresh image, as one
+    that loads from disk would) trains the same model as the list of those eyes. The binding once
+    held each item by a bare handle and each image by a view whose owner it let go: a use after
+    free on such a sequence. The strided images (the mirrored eyes as views) are copied."""
+
+    class LazyEyes:
+        def __init__(self, count, seed):
+            self.count, self.seed = count, seed
+
+        def __len__(self):
+            return self.count
+
+        def __getitem__(self, k):
+            if not 0 <= k < self.count:
+                raise IndexError(k)
+            gray, outer, inner, start, truth = _refiner_eyes(k + 1, self.seed)[k]
+            return (gray.copy()[:, ::-1][:, ::-1], outer, inner, start, truth)  # fresh, and a view
+
+    options = {"starts_per_eye": 2, "stages": 1}
+    lazy = face.PupilRefiner.train(LazyEyes(12, 7), options)
+    listed = face.PupilRefiner.train(_refiner_eyes(12, 7), options)
+    g, o, i, s, _ = _refiner_eyes(3, 8)[2]
+    assert lazy.refine(g, o, i, s) == listed.refine(g, o, i, s)
+    with pytest.raises(ValueError, match="eyes: each must be .* got a float64"):
+        face.PupilRefiner.train(np.zeros(3))
+
+
 def test_pupil_refiner_bad_input_is_named():
     gray = np.full((60, 80), 128, np.uint8)
     with pytest.raises(ValueError, match="refiner"):
