@@ -118,6 +118,8 @@ Rig parse_rig(const std::string& json_text, const std::string& origin) {
     root = json::parse(json_text);
   } catch (const json::parse_error& e) {
     fail(origin, "byte " + std::to_string(e.byte), std::string("not valid JSON: ") + e.what());
+  } catch (const json::exception& e) {  // a number out of range (1e309) is not a parse_error
+    fail(origin, "JSON", std::string("not valid JSON: ") + e.what());
   }
   Rig rig;
   rig.version = int(number(root, "version", origin, "rig"));

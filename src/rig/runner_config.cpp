@@ -192,7 +192,7 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
   json root;
   try {
     root = json::parse(json_text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, or out_of_range for a number like 1e309
     throw FileError(origin + ": not valid JSON: " + e.what());
   }
   if (!root.is_object()) throw FileError(origin + ": must be a JSON object");

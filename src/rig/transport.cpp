@@ -43,7 +43,7 @@ Message message_from_json(const std::string& payload) {
   json j;
   try {
     j = json::parse(payload);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, or out_of_range for a number like 1e309
     throw InvalidArgument(std::string("payload: not JSON: ") + e.what());
   }
   require(j.is_object(), "payload", "must be a JSON object");

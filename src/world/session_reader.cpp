@@ -280,6 +280,8 @@ Session open_session(const fs::path& directory, const SessionReadOptions& option
                                                                                 std::ptrdiff_t(text.size())),
                                         '\n'));
     fail(manifest_path, line, std::string("not valid JSON: ") + e.what());
+  } catch (const json::exception& e) {  // a number out of range (1e309) is not a parse_error
+    fail(manifest_path, 0, std::string("not valid JSON: ") + e.what());
   }
   if (!manifest.is_object()) fail(manifest_path, 1, "must be a JSON object");
   if (manifest.value("format", std::string()) != kSessionFormatName) {

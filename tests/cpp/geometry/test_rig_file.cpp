@@ -60,6 +60,7 @@ TEST(RigFile, ErrorsNameTheFileAndTheField) {
     }
   };
   expect_error("{not json", "not valid JSON");
+  expect_error(R"({"version": 1e309})", "not valid JSON");  // out_of_range, not a parse_error
   expect_error(R"({"version": 2, "sensors": []})", "unknown version 2");
   expect_error(R"({"version": 1})", "sensors");
   expect_error(

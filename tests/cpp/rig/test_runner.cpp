@@ -303,6 +303,12 @@ TEST(RunnerConfig, RejectsUnknownFieldsAndModulesNamingThem) {
   } catch (const rigsense::FileError& e) {
     EXPECT_NE(std::string(e.what()).find("telepathy"), std::string::npos);
   }
+  try {
+    parse_runner_config(R"({"sources": [], "period_s": 1e309})", "x.json", "/tmp");  // out_of_range
+    FAIL();
+  } catch (const rigsense::FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("x.json: not valid JSON"), std::string::npos) << e.what();
+  }
   const auto c = parse_runner_config(
       R"({"sources": [{"id": "s", "kind": "replay", "uri": "rel", "realtime": false}]})", "x.json", "/base");
   EXPECT_EQ(c.sources[0].uri, "/base/rel");

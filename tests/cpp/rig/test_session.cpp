@@ -276,5 +276,13 @@ TEST(Session, UnknownVersionNamesFileAndLine) {
     EXPECT_NE(message.find("unknown version 7"), std::string::npos) << message;
   }
   EXPECT_THROW(open_session(dir / "nothing_here"), FileError);
+  text.replace(at, 12, "\"version\": 1e309");  // a number out of range is not a parse_error
+  std::ofstream(dir / "session.json", std::ios::trunc) << text;
+  try {
+    open_session(dir);
+    FAIL() << "accepted version 1e309";
+  } catch (const FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("not valid JSON"), std::string::npos) << e.what();
+  }
   fs::remove_all(dir);
 }

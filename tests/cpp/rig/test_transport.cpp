@@ -65,6 +65,7 @@ TEST(Message, JsonRoundTripKeepsNanAsNull) {
   EXPECT_EQ(back.text, "hello robot");
   EXPECT_NEAR(back.latency_s, 0.004, 1e-12);
   EXPECT_THROW(message_from_json("{\"topic\": 1"), rigsense::InvalidArgument);
+  EXPECT_THROW(message_from_json("{\"timestamp_s\": 1e309}"), rigsense::InvalidArgument);  // out_of_range
   EXPECT_THROW(message_from_json("{\"topic\": \"x\"}"), rigsense::InvalidArgument);
 }
 
