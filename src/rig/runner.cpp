@@ -94,6 +94,7 @@ struct Runner::Impl {
   std::unique_ptr<Subscriber> node_subscriber;
   double last_fused_time_s = -1e300;
   std::string publish_endpoint, control_endpoint;
+  std::vector<std::string> reported_sessions, session_issues;
 
   double node_clock() const { return wall_time_s() + config.simulated_clock_offset_s; }
 
@@ -120,9 +121,23 @@ struct Runner::Impl {
     return out;
   }
 
+  /// What a replayed session's reader skipped (a cut-off last line, a missing frame file), said
+  /// once per folder in the events and the summary: the replay itself goes on up to the cut.
+  void report_session_issues(const std::string& uri) {
+    if (std::find(reported_sessions.begin(), reported_sessions.end(), uri) != reported_sessions.end()) return;
+    reported_sessions.push_back(uri);
+    SessionReadOptions options;
+    options.verify_last_frame = true;  // as ReplaySource reads it
+    for (const SessionIssue& issue : open_session(uri, options).issues) {
+      session_issues.push_back(issue.to_string());
+      event("replay session issue: " + issue.to_string());
+    }
+  }
+
   void prepare_sources() {
     for (const SourceConfig& s : config.sources) {
       if (s.kind == "replay" && rig.sensors.empty()) rig = open_session(s.uri).rig;
+      if (s.kind == "replay") report_session_issues(s.uri);
     }
     if (!config.rig_file.empty()) rig = geometry::load_rig(config.rig_file);
     for (const SourceConfig& s : config.sources) {
@@ -785,8 +800,12 @@ RunnerSummary Runner::finish() {
     summary.stream_fps[key] = span.second > span.first ? double(count - 1) / (span.second - span.first) : 0.0;
   }
   for (const auto& w : d.workers) {
-    for (const auto& [key, s] : w->stats().streams) summary.stream_dropped[key] = s.dropped;
+    for (const auto& [key, s] : w->stats().streams) {
+      summary.stream_dropped[key] = s.dropped;
+      summary.stream_corrupt[key] = s.corrupt;
+    }
   }
+  summary.session_issues = d.session_issues;
   summary.events = d.events;
   return summary;
 }

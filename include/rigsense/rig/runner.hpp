@@ -27,7 +27,10 @@ struct RunnerSummary {
   std::map<std::string, double> stream_fps;  ///< frames delivered / wall time, per stream
   std::map<std::string, std::int64_t> stream_frames;
   std::map<std::string, std::int64_t> stream_dropped;
-  std::vector<std::string> events;  ///< source state changes, node losses, ... in order
+  std::map<std::string, std::int64_t>
+      stream_corrupt;                       ///< frames that arrived unreadable (counted, passed on)
+  std::vector<std::string> session_issues;  ///< what a replayed session's reader skipped
+  std::vector<std::string> events;          ///< source state changes, node losses, ... in order
 };
 
 class Runner {

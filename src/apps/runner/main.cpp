@@ -162,11 +162,19 @@ int main(int argc, char** argv) {
         "rigsense-runner: %lld frame sets, %lld messages in %.1f s, latency median %.2f ms (p95 %.2f)\n",
         (long long)summary.frame_sets, (long long)summary.messages, summary.wall_s, summary.latency_median_ms,
         summary.latency_p95_ms);
+    const auto count_of = [](const std::map<std::string, std::int64_t>& counts, const std::string& key) {
+      const auto it = counts.find(key);
+      return (long long)(it == counts.end() ? 0 : it->second);
+    };
     for (const auto& [key, fps] : summary.stream_fps) {
-      std::fprintf(stderr, "  %-24s %8lld frames  %6.1f fps end to end  %lld dropped\n", key.c_str(),
-                   (long long)summary.stream_frames.at(key), fps,
-                   (long long)(summary.stream_dropped.count(key) ? summary.stream_dropped.at(key) : 0));
+      std::fprintf(stderr, "  %-24s %8lld frames  %6.1f fps end to end  %lld dropped", key.c_str(),
+                   (long long)summary.stream_frames.at(key), fps, count_of(summary.stream_dropped, key));
+      if (const long long corrupt = count_of(summary.stream_corrupt, key))
+        std::fprintf(stderr, "  %lld corrupt (unreadable, passed on as such)", corrupt);
+      std::fprintf(stderr, "\n");
     }
+    for (const std::string& issue : summary.session_issues)
+      std::fprintf(stderr, "  session issue (replayed up to it): %s\n", issue.c_str());
     return 0;
   } catch (const rigsense::FileError& e) {
     std::fprintf(stderr, "rigsense-runner: %s\n", e.what());

@@ -230,6 +230,26 @@ TEST(Runner, ReplaysASessionFlatOutWithoutLosingAFrameAndSurvivesACorruptImage) 
   std::ifstream status_file(out / "status.json");
   const json status = json::parse(status_file);
   EXPECT_EQ(status["streams"]["camera0/colour"]["corrupt"], 1);
+  EXPECT_EQ(summary.stream_corrupt.at("camera0/colour"), 1);
+  EXPECT_TRUE(summary.session_issues.empty());
+
+  // A recording cut off in its last skeleton line (a crash while writing): the replay goes on up
+  // to the cut and says what it skipped, in the summary and in events.jsonl.
+  const fs::path skeletons = session_dir / "kinect0" / "skeleton.csv";
+  std::string text;
+  {
+    std::ifstream in(skeletons);
+    text.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  ASSERT_GT(text.size(), 40u);
+  std::ofstream(skeletons, std::ios::trunc) << text.substr(0, text.size() - 20);
+  const RunnerSummary cut = run_to_end(c);
+  EXPECT_EQ(cut.stream_frames.at("kinect0/skeleton"), 44);
+  ASSERT_EQ(cut.session_issues.size(), 1u);
+  EXPECT_NE(cut.session_issues[0].find("skeleton.csv"), std::string::npos) << cut.session_issues[0];
+  std::ifstream events(out / "events.jsonl");
+  const std::string logged((std::istreambuf_iterator<char>(events)), {});
+  EXPECT_NE(logged.find("replay session issue: " + cut.session_issues[0]), std::string::npos) << logged;
 }
 
 TEST(Runner, ReadsAVideoFileThroughVideoCapture) {
