@@ -26,6 +26,12 @@ REQUIRED = ("selected_camera_accuracy", "sound_side_accuracy", "object_id_switch
             "mutual_gaze_accuracy", "arm_angle_error_deg_median")
 
 
+def _recorded(session, sensor: str, kind: str):
+    """The session's stream of `sensor` and `kind` when it holds anything, else None."""
+    stream = session.find(sensor, kind)
+    return stream if stream is not None and len(stream) > 0 else None
+
+
 class _Truth:
     """One ground-truth log: timestamps (N,), and a column by name."""
 
@@ -65,8 +71,10 @@ def score(directory: str, max_frames: Optional[int] = None, landmark_model: str 
         than the default that does not load is an OSError naming it, not a skipped kernel.
     """
     session = open_session(directory)
+    # A log or stream the reader skipped (a bad header, a cut-off file) is empty and named in
+    # session.issues: it is left out, and what it would have scored stays None.
     truth = {s.name[len("ground_truth/"):]: _Truth(s) for s in session.streams
-             if s.kind == "log" and s.name.startswith("ground_truth/")}
+             if s.kind == "log" and s.name.startswith("ground_truth/") and len(s) > 0}
     if not truth:
         raise ValueError(f"directory: {directory} has no ground_truth/ logs to score against")
     out: Dict[str, object] = {name: None for name in REQUIRED}
@@ -83,7 +91,7 @@ def score(directory: str, max_frames: Optional[int] = None, landmark_model: str 
 
 
 def _score_skeleton(session, truth, out, kernels, max_frames):
-    stream = session.find("kinect0", "skeleton")
+    stream = _recorded(session, "kinect0", "skeleton")
     if stream is None or "getArmAngle" not in truth:
         return
     T = _world_from(session.rig, "kinect0")
@@ -135,7 +143,7 @@ def _events(gt) -> List[tuple]:
 
 
 def _score_sound(session, truth, out, kernels):
-    stream = session.find("kinect0", "audio")
+    stream = _recorded(session, "kinect0", "audio")
     if stream is None or "getSoundDirection" not in truth:
         return
     try:
@@ -167,7 +175,7 @@ def _score_sound(session, truth, out, kernels):
 
 
 def _score_objects(session, truth, out, kernels, max_frames):
-    colour, depth = session.find("kinect1", "colour"), session.find("kinect1", "depth")
+    colour, depth = _recorded(session, "kinect1", "colour"), _recorded(session, "kinect1", "depth")
     if colour is None or depth is None or "trackObject" not in truth:
         return
     try:
@@ -252,7 +260,7 @@ def _score_eyes(session, truth, out, kernels, max_frames, every: int = 5):
     n = len(gt_cam.t) if not max_frames else min(max_frames, len(gt_cam.t))
     for row in range(0, n, every):
         camera = f"camera{int(gt_cam.values[row, 0])}"
-        stream = session.find(camera, "colour")
+        stream = _recorded(session, camera, "colour")
         if stream is None:
             continue
         t = gt_cam.t[row]
@@ -317,7 +325,7 @@ def _score_camera_selection_and_gaze(session, truth, out, kernels, max_frames, g
     from .sim.scenario import ROBOT_HEAD
 
     cameras = [sensor.id for sensor in session.rig.sensors if sensor.kind == "camera"]
-    streams = {c: session.find(c, "colour") for c in cameras}
+    streams = {c: _recorded(session, c, "colour") for c in cameras}
     cameras = [c for c in cameras if streams[c] is not None]
     if not cameras:
         return

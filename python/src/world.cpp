@@ -7,6 +7,7 @@
 
 #include "module_common.hpp"
 #include "numpy_views.hpp"
+#include "rigsense/core/printable_text.hpp"
 #include "rigsense/rig/session.hpp"
 #include "rigsense/rig/session_writer.hpp"
 #include "rigsense/world/primitives.hpp"
@@ -19,6 +20,14 @@ using namespace rigsense::world;
 using Vec3 = Eigen::Vector3d;
 using Points = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
 using JointsArray = Eigen::Matrix<double, kJointCount, 3, Eigen::RowMajor>;
+
+/// A path as Python's os functions take it: the filesystem encoding with surrogateescape
+/// (os.fsdecode), so a file name that is not UTF-8 still names its file instead of raising.
+py::str filesystem_text(const std::string& path) {
+  PyObject* text = PyUnicode_DecodeFSDefaultAndSize(path.data(), Py_ssize_t(path.size()));
+  if (!text) throw py::error_already_set();
+  return py::reinterpret_steal<py::str>(text);
+}
 constexpr double kPi = 3.14159265358979323846;
 
 Skeleton skeleton_from(const Eigen::Ref<const Points>& joints, bool tracked, const char* argument) {
@@ -545,9 +554,9 @@ vector layout, metres and degrees). See docs/primitives.md.
 void register_session(py::module_& m) {
   using namespace rigsense::rig;
   py::class_<SessionIssue>(m, "SessionIssue")
-      .def_readonly("file", &SessionIssue::file)
+      .def_property_readonly("file", [](const SessionIssue& i) { return filesystem_text(i.file); })
       .def_readonly("line", &SessionIssue::line)
-      .def_readonly("message", &SessionIssue::message)
+      .def_property_readonly("message", [](const SessionIssue& i) { return printable_text(i.message); })
       .def("__str__", &SessionIssue::to_string)
       .def("__repr__", [](const SessionIssue& i) { return "SessionIssue('" + i.to_string() + "')"; });
   py::class_<Stream>(m, "Stream", "One stream of a session (docs/session-format.md).")
@@ -568,11 +577,16 @@ void register_session(py::module_& m) {
           "(N,) per-frame / per-row timestamps (empty for audio).")
       .def_property_readonly("files",
                              [](const Stream& s) {
-                               std::vector<std::string> out;
-                               for (const auto& f : s.frames) out.push_back(f.file.string());
+                               py::list out;
+                               for (const auto& f : s.frames) out.append(filesystem_text(f.file.string()));
                                return out;
                              })
-      .def_readonly("columns", &Stream::columns)
+      .def_property_readonly("columns",
+                             [](const Stream& s) {
+                               std::vector<std::string> out;
+                               for (const auto& c : s.columns) out.push_back(printable_text(c));
+                               return out;
+                             })
       .def_property_readonly(
           "values",
           [](const Stream& s) {

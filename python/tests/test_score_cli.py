@@ -54,3 +54,39 @@ def test_score_landmark_model_is_used_and_a_bad_one_is_named(tmp_path):
     missing = tmp_path / "no_such_model.rsm"
     done = run("-m", "rigsense.score", str(out), "--json", "--landmark-model", str(missing))
     assert done.returncode == 2 and "no_such_model.rsm" in done.stderr
+
+
+def test_corrupted_bytes_give_readable_errors_and_the_score_goes_on(tmp_path):
+    """A corrupted session (found by flipping bytes in a copy): a bad byte in session.json is a
+    FileError whose message survives (it quoted the byte raw and reached Python empty); a bad byte
+    in a CSV line is an issue whose str() works (it raised UnicodeDecodeError); a colour index with
+    a broken header is skipped and the scorer scores the rest (it failed on the empty stream)."""
+    import shutil
+
+    import pytest
+
+    import rigsense
+    from rigsense.score import score
+    from rigsense.world import open_session
+
+    out = tmp_path / "s"
+    assert run("-m", "rigsense.sim", "--out", str(out), "--seconds", "1", "--seed", "6", "--fps", "5").returncode == 0
+    broken = tmp_path / "broken"
+    shutil.copytree(out, broken)
+    manifest = (broken / "session.json").read_bytes()
+    (broken / "session.json").write_bytes(manifest.replace(b'"version"', b'"vers\xe3\x80ion"', 1)[:-3])
+    with pytest.raises(rigsense.FileError, match=r"session\.json.*not valid JSON.*\\xe3\\x80"):
+        open_session(str(broken))
+
+    (broken / "session.json").write_bytes(manifest)
+    skeleton = broken / "kinect0" / "skeleton.csv"
+    lines = skeleton.read_bytes().split(b"\n")
+    lines[2] = b"\xff\xfe" + lines[2]
+    skeleton.write_bytes(b"\n".join(lines))
+    colour = broken / "camera0" / "colour.csv"
+    colour.write_bytes(b"frame,timestamp_s,fi\xc3le" + colour.read_bytes().split(b"\n", 1)[1])
+    issues = [str(issue) for issue in open_session(str(broken)).issues]
+    assert any("skeleton.csv:3" in text and "\\xff\\xfe" in text for text in issues), issues
+    assert any("camera0/colour.csv:1" in text and "stream skipped" in text for text in issues), issues
+    metrics = score(str(broken))
+    assert metrics["arm_angle_error_deg_median"] is not None and len(metrics["issues"]) == len(issues)

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "rigsense/core/errors.hpp"
+#include "rigsense/core/printable_text.hpp"
 #include "rigsense/rig/session.hpp"
 #include "rigsense/rig/session_wav.hpp"
 
@@ -25,7 +26,9 @@ StreamKind stream_kind_from_string(const std::string& text) {
 }
 
 std::string SessionIssue::to_string() const {
-  return line > 0 ? file + ":" + std::to_string(line) + ": " + message : file + ": " + message;
+  // printable: the message may quote a corrupted file's bytes
+  return printable_text(line > 0 ? file + ":" + std::to_string(line) + ": " + message
+                                 : file + ": " + message);
 }
 
 std::size_t Stream::size() const {

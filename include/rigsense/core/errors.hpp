@@ -12,18 +12,24 @@
 #include <string>
 #include <utility>
 
+#include "rigsense/core/printable_text.hpp"
+
 namespace rigsense {
 
 /// Bad input or configuration: the message names the argument and what was wrong with it.
+/// Messages are printable_text: what they quote from the input cannot make them unreadable.
 class InvalidArgument : public std::invalid_argument {
  public:
-  using std::invalid_argument::invalid_argument;
+  explicit InvalidArgument(const std::string& message) : std::invalid_argument(printable_text(message)) {}
+  explicit InvalidArgument(const char* message) : InvalidArgument(std::string(message)) {}
 };
 
 /// A file that cannot be read or parsed: the message names the file (and the line where known).
+/// Messages are printable_text: a corrupted file's bytes quoted in them are escaped.
 class FileError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit FileError(const std::string& message) : std::runtime_error(printable_text(message)) {}
+  explicit FileError(const char* message) : FileError(std::string(message)) {}
 };
 
 namespace detail {
