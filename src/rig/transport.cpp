@@ -15,6 +15,25 @@ using nlohmann::json;
 // JSON has no NaN: a missing number is null, and null reads back as NaN.
 json number_or_null(double value) { return std::isfinite(value) ? json(value) : json(nullptr); }
 double number_from(const json& value) { return value.is_number() ? value.get<double>() : std::nan(""); }
+
+/// The message in a parsed payload that has the required fields (json::type_error when one has the
+/// wrong type).
+Message message_fields(const json& j) {
+  Message m;
+  m.topic = j["topic"].get<std::string>();
+  m.function = j.value("function", std::string());
+  m.timestamp_s = number_from(j["timestamp_s"]);
+  for (const auto& v : j["vector"]) m.vector.push_back(number_from(v));
+  m.state = j["state"].get<int>();
+  m.text = j.value("text", std::string());
+  m.source = j.value("source", std::string());
+  m.sequence = j.value("seq", std::int64_t(0));
+  m.published_s = j.contains("published_s") ? number_from(j["published_s"]) : 0.0;
+  if (j.contains("latency_ms") && j["latency_ms"].is_number())
+    m.latency_s = j["latency_ms"].get<double>() / 1e3;
+  m.note = j.value("note", std::string());
+  return m;
+}
 }  // namespace
 
 std::string primitive_topic(int number) {
@@ -36,7 +55,9 @@ std::string to_json(const Message& message) {
             {"latency_ms", std::isfinite(message.latency_s) ? json(message.latency_s * 1e3) : json(nullptr)}};
   if (!message.text.empty()) j["text"] = message.text;
   if (!message.note.empty()) j["note"] = message.note;
-  return j.dump();
+  // A text that is not UTF-8 (a driver's or a recogniser's bytes) is sent with U+FFFD in place of
+  // the bad bytes; dump() would throw, and one message would stop the publisher.
+  return j.dump(-1, ' ', false, json::error_handler_t::replace);
 }
 
 Message message_from_json(const std::string& payload) {
@@ -51,20 +72,11 @@ Message message_from_json(const std::string& payload) {
     require(j.contains(key), "payload", "missing field '", key, "'");
   }
   require(j["vector"].is_array(), "payload", "'vector' must be an array");
-  Message m;
-  m.topic = j["topic"].get<std::string>();
-  m.function = j.value("function", std::string());
-  m.timestamp_s = number_from(j["timestamp_s"]);
-  for (const auto& v : j["vector"]) m.vector.push_back(number_from(v));
-  m.state = j["state"].get<int>();
-  m.text = j.value("text", std::string());
-  m.source = j.value("source", std::string());
-  m.sequence = j.value("seq", std::int64_t(0));
-  m.published_s = j.contains("published_s") ? number_from(j["published_s"]) : 0.0;
-  if (j.contains("latency_ms") && j["latency_ms"].is_number())
-    m.latency_s = j["latency_ms"].get<double>() / 1e3;
-  m.note = j.value("note", std::string());
-  return m;
+  try {
+    return message_fields(j);
+  } catch (const json::exception& e) {  // a field of the wrong type ("topic": 1, "state": "x")
+    throw InvalidArgument(std::string("payload: a field has the wrong type: ") + e.what());
+  }
 }
 
 bool is_loopback_endpoint(const std::string& endpoint) {

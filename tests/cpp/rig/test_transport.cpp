@@ -66,6 +66,17 @@ TEST(Message, JsonRoundTripKeepsNanAsNull) {
   EXPECT_NEAR(back.latency_s, 0.004, 1e-12);
   EXPECT_THROW(message_from_json("{\"topic\": 1"), rigsense::InvalidArgument);
   EXPECT_THROW(message_from_json("{\"timestamp_s\": 1e309}"), rigsense::InvalidArgument);  // out_of_range
+  // Fields of the wrong type are malformed messages too (they escaped as json::type_error).
+  EXPECT_THROW(message_from_json(R"({"topic": 1, "timestamp_s": 0, "vector": [], "state": 0})"),
+               rigsense::InvalidArgument);
+  EXPECT_THROW(message_from_json(R"({"topic": "t", "timestamp_s": 0, "vector": [], "state": "x"})"),
+               rigsense::InvalidArgument);
+  EXPECT_THROW(message_from_json(R"({"topic": "t", "timestamp_s": 0, "vector": [], "state": 0, "text": 5})"),
+               rigsense::InvalidArgument);
+  Message bytes;
+  bytes.topic = "/t";
+  bytes.text = "caf\xe9";  // Latin-1, not UTF-8
+  EXPECT_EQ(message_from_json(to_json(bytes)).text, "caf\xef\xbf\xbd");
   EXPECT_THROW(message_from_json("{\"topic\": \"x\"}"), rigsense::InvalidArgument);
 }
 
