@@ -128,7 +128,13 @@ struct Runner::Impl {
     reported_sessions.push_back(uri);
     SessionReadOptions options;
     options.verify_last_frame = true;  // as ReplaySource reads it
-    for (const SessionIssue& issue : open_session(uri, options).issues) {
+    Session session;
+    try {
+      session = open_session(uri, options);
+    } catch (const std::exception&) {
+      return;  // a folder that does not open is the replay source's failure, reported when it opens
+    }
+    for (const SessionIssue& issue : session.issues) {
       session_issues.push_back(issue.to_string());
       event("replay session issue: " + issue.to_string());
     }

@@ -252,6 +252,34 @@ TEST(Runner, ReplaysASessionFlatOutWithoutLosingAFrameAndSurvivesACorruptImage) 
   EXPECT_NE(logged.find("replay session issue: " + cut.session_issues[0]), std::string::npos) << logged;
 }
 
+TEST(Runner, AReplayFolderThatIsMissingIsReportedAndTheOtherSourcesGoOn) {
+  // The rig comes from the first replay's session; the second replay's folder is not there: that
+  // source fails when it opens (reported), and the first plays on.
+  const auto out = fresh_dir("missing_replay");
+  RunnerConfig c = base_config(out);
+  SourceConfig camera;
+  camera.id = "camera0";
+  camera.kind = "replay";
+  camera.uri = (fs::path(RIGSENSE_SOURCE_DIR) / "examples" / "sessions" / "sim-2s-seed1").string();
+  camera.realtime = false;
+  camera.worker.drop_policy = DropPolicy::block;
+  c.sources.push_back(camera);
+  SourceConfig kinect = camera;
+  kinect.id = "kinect0";
+  kinect.uri = (out / "no_such_session").string();
+  kinect.streams = {"skeleton"};
+  kinect.worker.max_reconnects = 0;
+  c.sources.push_back(kinect);
+  c.duration_s = 5.0;
+  const RunnerSummary summary = run_to_end(c);
+  EXPECT_EQ(summary.stream_frames.at("camera0/colour"), 10);
+  bool reported = false;
+  for (const auto& e : summary.events)
+    reported |= e.find("kinect0") != std::string::npos && e.find("no_such_session") != std::string::npos;
+  EXPECT_TRUE(reported);
+  EXPECT_TRUE(summary.session_issues.empty());
+}
+
 TEST(Runner, ReadsAVideoFileThroughVideoCapture) {
   const auto dir = fresh_dir("video");
   const auto file = (dir / "clip.avi").string();
