@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -94,7 +95,7 @@ struct Runner::Impl {
   std::unique_ptr<Subscriber> node_subscriber;
   double last_fused_time_s = -1e300;
   std::string publish_endpoint, control_endpoint;
-  std::vector<std::string> reported_sessions, session_issues;
+  std::vector<std::string> session_issues;  ///< what the replayed folders' readers skipped
 
   double node_clock() const { return wall_time_s() + config.simulated_clock_offset_s; }
 
@@ -121,34 +122,39 @@ struct Runner::Impl {
     return out;
   }
 
-  /// What a replayed session's reader skipped (a cut-off last line, a missing frame file), said
-  /// once per folder in the events and the summary: the replay itself goes on up to the cut.
-  void report_session_issues(const std::string& uri) {
-    if (std::find(reported_sessions.begin(), reported_sessions.end(), uri) != reported_sessions.end()) return;
-    reported_sessions.push_back(uri);
-    SessionReadOptions options;
-    options.verify_last_frame = true;  // as ReplaySource reads it
-    Session session;
-    try {
-      session = open_session(uri, options);
-    } catch (const std::exception&) {
-      return;  // a folder that does not open is the replay source's failure, reported when it opens
-    }
-    for (const SessionIssue& issue : session.issues) {
-      session_issues.push_back(issue.to_string());
-      event("replay session issue: " + issue.to_string());
-    }
-  }
-
   void prepare_sources() {
+    // Each replay folder is read once here, as ReplaySource reads it (the default options), for
+    // the rig, the "*" expansion and the recorded streams. What its reader skipped (a cut-off last
+    // line, a missing frame file) is said then, once per folder, in the events and the summary:
+    // the replay itself goes on up to the cut.
+    std::map<std::string, Session> sessions;
+    const auto session_at = [&](const std::string& uri) -> const Session& {
+      auto it = sessions.find(uri);
+      if (it == sessions.end()) {
+        it = sessions.emplace(uri, open_session(uri)).first;
+        for (const SessionIssue& issue : it->second.issues) {
+          session_issues.push_back(issue.to_string());
+          event("replay session issue: " + issue.to_string());
+        }
+      }
+      return it->second;
+    };
     for (const SourceConfig& s : config.sources) {
-      if (s.kind == "replay" && rig.sensors.empty()) rig = open_session(s.uri).rig;
-      if (s.kind == "replay") report_session_issues(s.uri);
+      if (s.kind != "replay") continue;
+      if (rig.sensors.empty()) {
+        rig = session_at(s.uri).rig;
+        continue;
+      }
+      try {
+        session_at(s.uri);
+      } catch (const std::exception&) {
+        // a folder that does not open is the replay source's failure, reported when it opens
+      }
     }
     if (!config.rig_file.empty()) rig = geometry::load_rig(config.rig_file);
     for (const SourceConfig& s : config.sources) {
       if (s.kind == "replay" && s.id == "*") {
-        const Session session = open_session(s.uri);
+        const Session& session = session_at(s.uri);
         double origin = std::numeric_limits<double>::infinity();
         for (const auto& stream : session.streams) {
           if (!stream.frames.empty()) origin = std::min(origin, stream.frames.front().timestamp_s);
@@ -164,7 +170,7 @@ struct Runner::Impl {
         }
       } else if (s.kind == "replay" && s.streams.empty()) {
         SourceConfig one = s;
-        one.streams = recorded_streams(open_session(s.uri), s.id);
+        one.streams = recorded_streams(session_at(s.uri), s.id);
         sources.push_back(one);
       } else {
         sources.push_back(s);
