@@ -81,19 +81,25 @@ def confusion(truth, predicted, n_classes):
     return matrix
 
 
+def descriptor_matrix(images, **recognizer_options):
+    """(X, has_face): one descriptor row per image of a FaceRecognizer built with
+    `recognizer_options`, zeros where no face was found, and which rows hold a face."""
+    recognizer = _lbp.FaceRecognizer(**recognizer_options)
+    descriptors = [recognizer.descriptor(image) for image in images]
+    length = next(len(d) for d in descriptors if d is not None)
+    X = np.stack([d if d is not None else np.zeros(length, np.float32) for d in descriptors])
+    return X, np.array([d is not None for d in descriptors])
+
+
 def evaluate(images, labels, folds, **recognizer_options):
     """Cross-validated predictions of a FaceRecognizer built with `recognizer_options`.
 
     Images without a detected face count as errors (predicted -1). Returns dict(accuracy,
     predicted, no_face).
     """
-    recognizer = _lbp.FaceRecognizer(**recognizer_options)
-    descriptors = [recognizer.descriptor(image) for image in images]
-    no_face = [i for i, d in enumerate(descriptors) if d is None]
-    length = next(len(d) for d in descriptors if d is not None)
-    X = np.stack([d if d is not None else np.zeros(length, np.float32) for d in descriptors])
+    X, has_face = descriptor_matrix(images, **recognizer_options)
+    no_face = [int(i) for i in np.flatnonzero(~has_face)]
     predicted = np.full(len(labels), -1)
-    has_face = np.array([d is not None for d in descriptors])
     for fold in np.unique(folds):
         train = (folds != fold) & has_face
         test = (folds == fold) & has_face
@@ -127,19 +133,16 @@ def nested_loso(images, labels, subjects, search=None, **recognizer_options):
     dict plus "chosen": the candidate chosen for each outer fold."""
     candidates = search_candidates(NESTED_SEARCH if search is None else search)
     _, folds = np.unique(subjects, return_inverse=True)
-    descriptors = {}  # descriptor settings -> (X, has_face): C does not change the descriptor
-    for candidate in candidates:
-        options = dict(recognizer_options, **candidate)
+    descriptors = {}  # descriptor settings -> (X, has_face), computed once: C does not change them
+
+    def descriptors_for(options):
         key = tuple(sorted((k, v) for k, v in options.items() if k != "C"))
         if key not in descriptors:
-            recognizer = _lbp.FaceRecognizer(**options)
-            found = [recognizer.descriptor(image) for image in images]
-            length = next(len(d) for d in found if d is not None)
-            X = np.stack([d if d is not None else np.zeros(length, np.float32) for d in found])
-            descriptors[key] = (X, np.array([d is not None for d in found]))
+            descriptors[key] = descriptor_matrix(images, **options)
+        return descriptors[key]
 
     def predict(options, train, test):
-        X, has_face = descriptors[tuple(sorted((k, v) for k, v in options.items() if k != "C"))]
+        X, has_face = descriptors_for(options)
         out = np.full(int(np.sum(test)), -1)
         train, usable = train & has_face, has_face[test]
         model = _lbp.FaceRecognizer(**options)
@@ -162,7 +165,7 @@ def nested_loso(images, labels, subjects, search=None, **recognizer_options):
                 best, best_hits = candidate, hits
         chosen.append(best)
         predicted[outer_test] = predict(dict(recognizer_options, **best), outer_train, outer_test)
-    no_face = [int(i) for i in np.flatnonzero(~descriptors[next(iter(descriptors))][1])]
+    no_face = [int(i) for i in np.flatnonzero(~descriptors_for(dict(recognizer_options, **candidates[0]))[1])]
     return {"accuracy": float(np.mean(predicted == labels)), "predicted": predicted, "no_face": no_face,
             "chosen": chosen}
 
