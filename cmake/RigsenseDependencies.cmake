@@ -1,7 +1,7 @@
 # Every dependency comes from a Debian 12 package through find_package (libsvm: find_library).
 include(GNUInstallDirs)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-set(RIGSENSE_OPENCV_COMPONENTS core imgproc imgcodecs videoio calib3d objdetect features2d video rgbd face ml)
+set(RIGSENSE_OPENCV_COMPONENTS core imgproc imgcodecs videoio calib3d objdetect features2d video rgbd face ml dnn)
 find_package(OpenCV 4 REQUIRED COMPONENTS ${RIGSENSE_OPENCV_COMPONENTS})
 set(RIGSENSE_OPENCV_LIBS ${OpenCV_LIBS})
 find_package(nlohmann_json 3 REQUIRED)

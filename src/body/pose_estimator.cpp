@@ -1,0 +1,434 @@
+// BlazePose person detector + landmark network by OpenCV dnn (include/rigsense/body/pose_estimator.hpp).
+// The constants are MediaPipe's (mediapipe/modules/pose_detection/pose_detection_cpu.pbtxt,
+// pose_detection_to_roi.pbtxt, pose_landmark/pose_landmarks_to_roi.pbtxt, as of @mediapipe/pose
+// 0.5.1675469404), cited where they are used.
+#include "rigsense/body/pose_estimator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <numeric>
+
+#include <opencv2/core/utility.hpp>
+#include <opencv2/dnn.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "rigsense/core/errors.hpp"
+
+namespace rigsense::body {
+namespace {
+namespace fs = std::filesystem;
+constexpr double kPi = 3.14159265358979323846;
+
+// pose_detection_cpu.pbtxt: SsdAnchorsCalculator and TensorsToDetectionsCalculator options.
+constexpr int kDetectorSize = 224;
+constexpr int kAnchors = 2254;
+constexpr int kCoords = 12;  // box (4) + 4 keypoints x 2
+constexpr int kLandmarkSize = 256;
+constexpr int kLandmarks = 39;  // 33 body + 6 auxiliary (33, 34: the next frame's ROI)
+constexpr int kBodyKeypoints = 33;
+
+double sigmoid(double x) { return 1.0 / (1.0 + std::exp(-x)); }
+
+double normalize_radians(double a) { return a - 2 * kPi * std::floor((a + kPi) / (2 * kPi)); }
+
+struct Anchor {
+  double x, y;  // centre, normalised; fixed_anchor_size: w = h = 1
+};
+
+std::vector<Anchor> ssd_anchors() {
+  // num_layers 5, strides 8 16 32 32 32, aspect_ratios [1.0], interpolated_scale_aspect_ratio 1.0
+  // (a second anchor per ratio), anchor_offset 0.5, fixed_anchor_size: two anchors per layer and
+  // cell, layers of the same stride sharing their cells.
+  const int strides[] = {8, 16, 32, 32, 32};
+  std::vector<Anchor> anchors;
+  int layer = 0;
+  while (layer < 5) {
+    int last = layer, per_cell = 0;
+    while (last < 5 && strides[last] == strides[layer]) {
+      per_cell += 2;
+      ++last;
+    }
+    const int cells = int(std::ceil(double(kDetectorSize) / strides[layer]));
+    for (int y = 0; y < cells; ++y)
+      for (int x = 0; x < cells; ++x)
+        for (int a = 0; a < per_cell; ++a) anchors.push_back({(x + 0.5) / cells, (y + 0.5) / cells});
+    layer = last;
+  }
+  RIGSENSE_ASSERT(int(anchors.size()) == kAnchors);
+  return anchors;
+}
+
+double iou(const cv::Rect2d& a, const cv::Rect2d& b) {
+  const double inter = (a & b).area();
+  const double uni = a.area() + b.area() - inter;
+  return uni > 0 ? inter / uni : 0.0;
+}
+
+/// The axis-aligned square of a region of interest, ignoring its rotation.
+cv::Rect2d square_of(const PoseRoi& r) {
+  return {r.centre_px.x() - r.size_px / 2, r.centre_px.y() - r.size_px / 2, r.size_px, r.size_px};
+}
+
+cv::dnn::Net load_net(const fs::path& path, const char* what) {
+  if (!fs::is_regular_file(path)) {
+    throw FileError(std::string(what) + " " + path.string() +
+                    ": not found (scripts/fetch-pose-model builds it; or set RIGSENSE_POSE_MODEL_DIR)");
+  }
+  try {
+    cv::dnn::Net net = cv::dnn::readNetFromONNX(path.string());
+    net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
+    net.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
+    return net;
+  } catch (const cv::Exception& e) {
+    throw FileError(std::string(what) + " " + path.string() + ": OpenCV dnn cannot read it: " + e.what());
+  }
+}
+
+/// Rotation and centre of an "alignment points" rect (MediaPipe's AlignmentPointsRectsCalculator):
+/// centred on `start`, side 2 |end - start|, turned so start -> end points up (target 90 deg).
+PoseRoi alignment_roi(const Eigen::Vector2d& start, const Eigen::Vector2d& end, double scale) {
+  PoseRoi roi;
+  roi.centre_px = start;
+  roi.size_px = 2.0 * (end - start).norm() * scale;
+  roi.rotation_rad = normalize_radians(kPi / 2 - std::atan2(-(end.y() - start.y()), end.x() - start.x()));
+  return roi;
+}
+
+cv::Mat as_bgr(const cv::Mat& image) {
+  require(!image.empty(), "image", "must not be empty");
+  require(image.depth() == CV_8U && (image.channels() == 3 || image.channels() == 1), "image",
+          "must be 8-bit BGR (CV_8UC3) or grey (CV_8UC1), got type ", image.type(), " with ",
+          image.channels(), " channels");
+  if (image.channels() == 3) return image;
+  cv::Mat bgr;
+  cv::cvtColor(image, bgr, cv::COLOR_GRAY2BGR);
+  return bgr;
+}
+
+}  // namespace
+
+PoseModelVariant pose_model_variant_from_name(const std::string& name, const char* argument) {
+  if (name == "lite") return PoseModelVariant::lite;
+  if (name == "full") return PoseModelVariant::full;
+  if (name == "heavy") return PoseModelVariant::heavy;
+  throw InvalidArgument(std::string(argument) + ": must be 'lite', 'full' or 'heavy', got '" + name + "'");
+}
+
+const char* pose_model_variant_name(PoseModelVariant variant) {
+  switch (variant) {
+    case PoseModelVariant::lite:
+      return "lite";
+    case PoseModelVariant::full:
+      return "full";
+    case PoseModelVariant::heavy:
+      return "heavy";
+  }
+  return "?";
+}
+
+void PoseEstimatorOptions::check() const {
+  require(variant == PoseModelVariant::lite || variant == PoseModelVariant::full ||
+              variant == PoseModelVariant::heavy,
+          "variant", "must be lite, full or heavy, got ", int(variant));
+  require(detection_threshold >= 0 && detection_threshold <= 1, "detection_threshold",
+          "must be in [0, 1], got ", detection_threshold);
+  require(presence_threshold >= 0 && presence_threshold <= 1, "presence_threshold", "must be in [0, 1], got ",
+          presence_threshold);
+  require(nms_iou > 0 && nms_iou <= 1, "nms_iou", "must be in (0, 1], got ", nms_iou);
+  require(std::isfinite(roi_scale) && roi_scale > 0, "roi_scale", "must be positive, got ", roi_scale);
+  require(max_people >= 1, "max_people", "must be at least 1, got ", max_people);
+  require(detection_passes >= 1, "detection_passes", "must be at least 1, got ", detection_passes);
+  require(redetect_interval >= 1, "redetect_interval", "must be at least 1, got ", redetect_interval);
+  require(threads >= 0, "threads", "must be >= 0 (0: leave OpenCV's setting), got ", threads);
+}
+
+const std::vector<std::string>& pose_keypoint_names() {
+  static const std::vector<std::string> names = {
+      "nose",        "left_eye_inner",  "left_eye",        "left_eye_outer", "right_eye_inner",
+      "right_eye",   "right_eye_outer", "left_ear",        "right_ear",      "mouth_left",
+      "mouth_right", "left_shoulder",   "right_shoulder",  "left_elbow",     "right_elbow",
+      "left_wrist",  "right_wrist",     "left_pinky",      "right_pinky",    "left_index",
+      "right_index", "left_thumb",      "right_thumb",     "left_hip",       "right_hip",
+      "left_knee",   "right_knee",      "left_ankle",      "right_ankle",    "left_heel",
+      "right_heel",  "left_foot_index", "right_foot_index"};
+  return names;
+}
+
+int pose_keypoint_index(const std::string& name) {
+  const auto& names = pose_keypoint_names();
+  const auto it = std::find(names.begin(), names.end(), name);
+  require(it != names.end(), "name", "is not a pose keypoint: '", name, "'");
+  return int(it - names.begin());
+}
+
+const std::vector<std::string>& DetectedPerson::names() const { return pose_keypoint_names(); }
+
+PoseRoi roi_from_box(const cv::Rect2d& box, double scale) {
+  PoseRoi roi;
+  roi.centre_px = {box.x + box.width / 2, box.y + box.height / 2};
+  roi.size_px = std::max(box.width, box.height) * scale;
+  return roi;
+}
+
+std::string default_pose_model_dir() {
+  if (const char* env = std::getenv("RIGSENSE_POSE_MODEL_DIR"); env && *env) {
+    if (!fs::is_directory(env))
+      throw FileError(std::string("RIGSENSE_POSE_MODEL_DIR=") + env + ": not a folder");
+    return env;
+  }
+  // This file is src/body/pose_estimator.cpp of the source tree.
+  const fs::path dir = fs::path(__FILE__).parent_path().parent_path().parent_path() / "models" / "pose";
+  if (fs::is_directory(dir)) return dir.string();
+  throw FileError("pose models " + dir.string() +
+                  ": not found (run scripts/fetch-pose-model, or set RIGSENSE_POSE_MODEL_DIR)");
+}
+
+std::string default_pose_model_path(PoseModelVariant variant) {
+  const fs::path path = fs::path(default_pose_model_dir()) /
+                        (std::string("pose_landmark_") + pose_model_variant_name(variant) + ".onnx");
+  if (!fs::is_regular_file(path)) {
+    throw FileError("pose landmark model " + path.string() + ": not found (run scripts/fetch-pose-model)");
+  }
+  return path.string();
+}
+
+struct PoseEstimator::Impl {
+  cv::dnn::Net detector, landmarks;
+  std::vector<Anchor> anchors = ssd_anchors();
+  std::vector<cv::String> detector_outputs{"Identity", "Identity_1"};
+  std::vector<cv::String> landmark_outputs{"Identity", "Identity_1"};
+  std::vector<PoseRoi> tracked;  // track(): the people's next_roi
+  int frames_since_detection = 0;
+};
+
+PoseEstimator::PoseEstimator(const PoseEstimatorOptions& options)
+    : options_((options.check(), options)), impl_(std::make_unique<Impl>()) {
+  const fs::path dir =
+      options_.model_dir.empty() ? fs::path(default_pose_model_dir()) : fs::path(options_.model_dir);
+  if (options_.threads > 0) cv::setNumThreads(options_.threads);
+  impl_->detector = load_net(dir / "pose_detection.onnx", "pose detector");
+  impl_->landmarks =
+      load_net(dir / (std::string("pose_landmark_") + pose_model_variant_name(options_.variant) + ".onnx"),
+               "pose landmark model");
+}
+
+PoseEstimator::~PoseEstimator() = default;
+PoseEstimator::PoseEstimator(PoseEstimator&&) noexcept = default;
+PoseEstimator& PoseEstimator::operator=(PoseEstimator&&) noexcept = default;
+
+std::vector<PersonDetection> PoseEstimator::detect_people(const cv::Mat& image) {
+  const cv::Mat bgr = as_bgr(image);
+  std::vector<PersonDetection> people = detect_in(bgr, cv::Rect(0, 0, bgr.cols, bgr.rows));
+  if (options_.detector_tiles && bgr.cols != bgr.rows) {
+    const int side = std::min(bgr.cols, bgr.rows), length = std::max(bgr.cols, bgr.rows);
+    const int tiles = std::max(2, int(std::ceil(2.0 * length / side)) - 1);
+    for (int t = 0; t < tiles; ++t) {
+      const int offset = int(std::lround(double(length - side) * t / (tiles - 1)));
+      const cv::Rect tile =
+          bgr.cols > bgr.rows ? cv::Rect(offset, 0, side, side) : cv::Rect(0, offset, side, side);
+      for (PersonDetection& d : detect_in(bgr, tile)) people.push_back(std::move(d));
+    }
+    // One person seen in several tiles: keep the best-scored region of interest.
+    std::stable_sort(people.begin(), people.end(),
+                     [](const auto& a, const auto& b) { return a.score > b.score; });
+    std::vector<PersonDetection> kept;
+    for (PersonDetection& d : people) {
+      const bool seen = std::any_of(kept.begin(), kept.end(), [&](const PersonDetection& k) {
+        return iou(square_of(d.roi), square_of(k.roi)) > 0.5;
+      });
+      if (!seen) kept.push_back(std::move(d));
+    }
+    people = std::move(kept);
+  }
+  if (int(people.size()) > options_.max_people) people.resize(std::size_t(options_.max_people));
+  return people;
+}
+
+std::vector<PersonDetection> PoseEstimator::detect_in(const cv::Mat& whole, const cv::Rect& region) {
+  const cv::Mat bgr = whole(region);
+  // Letterbox into 224 x 224 (keep_aspect_ratio, zero border), RGB in [-1, 1].
+  const double scale = double(kDetectorSize) / std::max(bgr.cols, bgr.rows);
+  const int rw = std::clamp(int(std::lround(bgr.cols * scale)), 1, kDetectorSize);
+  const int rh = std::clamp(int(std::lround(bgr.rows * scale)), 1, kDetectorSize);
+  const int left = (kDetectorSize - rw) / 2, top = (kDetectorSize - rh) / 2;
+  const double sx = double(rw) / bgr.cols, sy = double(rh) / bgr.rows;
+  cv::Mat resized, input;
+  cv::resize(bgr, resized, cv::Size(rw, rh), 0, 0, cv::INTER_AREA);
+  cv::copyMakeBorder(resized, input, top, kDetectorSize - rh - top, left, kDetectorSize - rw - left,
+                     cv::BORDER_CONSTANT, cv::Scalar::all(0));
+  impl_->detector.setInput(
+      cv::dnn::blobFromImage(input, 1.0 / 127.5, cv::Size(), cv::Scalar::all(127.5), true, false), "input");
+  std::vector<cv::Mat> out;
+  impl_->detector.forward(out, impl_->detector_outputs);
+  const float* raw = out[0].ptr<float>();
+  const float* logits = out[1].ptr<float>();
+  // TensorsToDetections: sigmoid score (clipped at +-100), boxes and keypoints relative to the
+  // anchor, in units of the 224-pixel input (reverse_output_order: x before y).
+  struct Candidate {
+    double score;
+    Eigen::Matrix<double, kCoords, 1> v;  // x_c, y_c, w, h, kp0x, kp0y, ... normalised
+  };
+  std::vector<Candidate> candidates;
+  for (int i = 0; i < kAnchors; ++i) {
+    const double score = sigmoid(std::clamp(double(logits[i]), -100.0, 100.0));
+    if (score < options_.detection_threshold) continue;
+    const float* r = raw + i * kCoords;
+    const Anchor& a = impl_->anchors[std::size_t(i)];
+    Candidate c{score, {}};
+    c.v(0) = r[0] / kDetectorSize + a.x;
+    c.v(1) = r[1] / kDetectorSize + a.y;
+    c.v(2) = r[2] / kDetectorSize;
+    c.v(3) = r[3] / kDetectorSize;
+    for (int k = 0; k < 4; ++k) {
+      c.v(4 + 2 * k) = r[4 + 2 * k] / kDetectorSize + a.x;
+      c.v(5 + 2 * k) = r[5 + 2 * k] / kDetectorSize + a.y;
+    }
+    candidates.push_back(c);
+  }
+  std::sort(candidates.begin(), candidates.end(),
+            [](const auto& a, const auto& b) { return a.score > b.score; });
+  auto box_of = [](const Candidate& c) {
+    return cv::Rect2d(c.v(0) - c.v(2) / 2, c.v(1) - c.v(3) / 2, c.v(2), c.v(3));
+  };
+  // Weighted non-maximum suppression (NonMaxSuppressionCalculator, WEIGHTED, IoU 0.3).
+  std::vector<PersonDetection> people;
+  std::vector<bool> used(candidates.size(), false);
+  for (std::size_t i = 0; i < candidates.size() && int(people.size()) < options_.max_people; ++i) {
+    if (used[i]) continue;
+    const cv::Rect2d best = box_of(candidates[i]);
+    Eigen::Matrix<double, kCoords, 1> sum = Eigen::Matrix<double, kCoords, 1>::Zero();
+    double weight = 0;
+    for (std::size_t j = i; j < candidates.size(); ++j) {
+      if (used[j] || iou(best, box_of(candidates[j])) <= options_.nms_iou) continue;
+      used[j] = true;
+      sum += candidates[j].score * candidates[j].v;
+      weight += candidates[j].score;
+    }
+    const Eigen::Matrix<double, kCoords, 1> v = sum / weight;
+    // Letterbox removal: tensor-normalised -> image pixels.
+    auto to_image = [&](double u, double w) {
+      return Eigen::Vector2d((u * kDetectorSize - left) / sx + region.x,
+                             (w * kDetectorSize - top) / sy + region.y);
+    };
+    PersonDetection p;
+    p.score = candidates[i].score;
+    const Eigen::Vector2d corner = to_image(v(0) - v(2) / 2, v(1) - v(3) / 2);
+    p.face_box = cv::Rect2d(corner.x(), corner.y(), v(2) * kDetectorSize / sx, v(3) * kDetectorSize / sy);
+    for (int k = 0; k < 4; ++k) p.keypoints[std::size_t(k)] = to_image(v(4 + 2 * k), v(5 + 2 * k));
+    // pose_detection_to_roi: hip centre -> full-body circle point, x 1.25, square.
+    p.roi = alignment_roi(p.keypoints[0], p.keypoints[1], options_.roi_scale);
+    people.push_back(p);
+  }
+  return people;
+}
+
+DetectedPerson PoseEstimator::landmarks_in(const cv::Mat& image, const PoseRoi& roi) {
+  const cv::Mat bgr = as_bgr(image);
+  require(std::isfinite(roi.size_px) && roi.size_px > 0 && roi.centre_px.allFinite() &&
+              std::isfinite(roi.rotation_rad),
+          "roi", "must have a finite centre and rotation and a positive size, got size ", roi.size_px);
+  // Crop pixel (u, v) samples the image at centre + R (s ((u + 0.5) / 256 - 0.5), s ((v + 0.5) / 256 - 0.5)).
+  const double c = std::cos(roi.rotation_rad), s = std::sin(roi.rotation_rad),
+               k = roi.size_px / kLandmarkSize;
+  const double o = roi.size_px * (0.5 / kLandmarkSize - 0.5);
+  cv::Mat m = (cv::Mat_<double>(2, 3) << k * c, -k * s, roi.centre_px.x() + c * o - s * o, k * s, k * c,
+               roi.centre_px.y() + s * o + c * o);
+  cv::Mat crop;
+  cv::warpAffine(bgr, crop, m, cv::Size(kLandmarkSize, kLandmarkSize),
+                 cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
+  impl_->landmarks.setInput(cv::dnn::blobFromImage(crop, 1.0 / 255, cv::Size(), cv::Scalar(), true, false),
+                            "input");
+  std::vector<cv::Mat> out;
+  impl_->landmarks.forward(out, impl_->landmark_outputs);
+  const float* lm = out[0].ptr<float>();  // 39 x (x, y, z, visibility logit, presence logit), crop pixels
+  DetectedPerson person;
+  person.roi = roi;
+  person.detection_score = 1;
+  person.score =
+      std::clamp(double(out[1].ptr<float>()[0]), 0.0, 1.0);  // the graph's LOGISTIC already applied
+  auto to_image = [&](int i) {
+    const double x = lm[i * 5] / kLandmarkSize - 0.5, y = lm[i * 5 + 1] / kLandmarkSize - 0.5;
+    return Eigen::Vector2d(roi.centre_px.x() + roi.size_px * (c * x - s * y),
+                           roi.centre_px.y() + roi.size_px * (s * x + c * y));
+  };
+  person.keypoints.resize(kBodyKeypoints, 3);
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  double ax0 = 1e300, ay0 = 1e300, ax1 = -1e300, ay1 = -1e300;
+  for (int i = 0; i < kBodyKeypoints; ++i) {
+    const Eigen::Vector2d p = to_image(i);
+    const double confidence = sigmoid(lm[i * 5 + 3]);
+    person.keypoints.row(i) << p.x(), p.y(), confidence;
+    ax0 = std::min(ax0, p.x()), ay0 = std::min(ay0, p.y()), ax1 = std::max(ax1, p.x()),
+    ay1 = std::max(ay1, p.y());
+    if (confidence >= 0.5) {
+      x0 = std::min(x0, p.x()), y0 = std::min(y0, p.y()), x1 = std::max(x1, p.x()), y1 = std::max(y1, p.y());
+    }
+  }
+  person.box = x1 >= x0 ? cv::Rect2d(x0, y0, x1 - x0, y1 - y0) : cv::Rect2d(ax0, ay0, ax1 - ax0, ay1 - ay0);
+  static_assert(kLandmarks == 39);
+  // pose_landmarks_to_roi: auxiliary landmarks 33 (hip centre) -> 34, x 1.25.
+  person.next_roi = alignment_roi(to_image(33), to_image(34), options_.roi_scale);
+  return person;
+}
+
+std::vector<DetectedPerson> PoseEstimator::detect(const cv::Mat& image) {
+  const cv::Mat bgr = as_bgr(image);
+  std::vector<DetectedPerson> people;
+  cv::Mat masked = bgr;
+  for (int pass = 0; pass < options_.detection_passes && int(people.size()) < options_.max_people; ++pass) {
+    std::size_t found = 0;
+    for (const PersonDetection& d : detect_people(masked)) {
+      if (int(people.size()) >= options_.max_people) break;
+      DetectedPerson p = landmarks_in(bgr, d.roi);
+      if (p.score < options_.presence_threshold) continue;
+      p.detection_score = d.score;
+      // Two detections of one person give one skeleton twice: keep the first (higher detector score).
+      const bool duplicate = std::any_of(people.begin(), people.end(),
+                                         [&](const DetectedPerson& q) { return iou(p.box, q.box) > 0.7; });
+      if (duplicate) continue;
+      people.push_back(std::move(p));
+      ++found;
+    }
+    if (found == 0 || pass + 1 == options_.detection_passes) break;
+    if (masked.data == bgr.data) masked = bgr.clone();
+    for (const DetectedPerson& p : people) {  // the keypoints' box, 10 % larger, mid grey (0 for the network)
+      const cv::Rect2d b = p.box;
+      const cv::Rect grown(cv::Point(int(b.x - 0.05 * b.width), int(b.y - 0.05 * b.height)),
+                           cv::Size(int(1.1 * b.width) + 1, int(1.1 * b.height) + 1));
+      masked(grown & cv::Rect(0, 0, masked.cols, masked.rows)).setTo(cv::Scalar::all(128));
+    }
+  }
+  return people;
+}
+
+std::vector<DetectedPerson> PoseEstimator::track(const cv::Mat& image) {
+  const cv::Mat bgr = as_bgr(image);
+  Impl& st = *impl_;
+  std::vector<DetectedPerson> people;
+  if (!st.tracked.empty() && st.frames_since_detection < options_.redetect_interval) {
+    for (const PoseRoi& roi : st.tracked) {
+      DetectedPerson p = landmarks_in(bgr, roi);
+      if (p.score < options_.presence_threshold) continue;
+      const bool duplicate = std::any_of(people.begin(), people.end(),
+                                         [&](const DetectedPerson& q) { return iou(p.box, q.box) > 0.7; });
+      if (!duplicate) people.push_back(std::move(p));
+    }
+    ++st.frames_since_detection;
+  }
+  if (people.empty()) {
+    people = detect(bgr);
+    st.frames_since_detection = 1;
+  }
+  st.tracked.clear();
+  for (const DetectedPerson& p : people) st.tracked.push_back(p.next_roi);
+  return people;
+}
+
+void PoseEstimator::reset_tracking() {
+  impl_->tracked.clear();
+  impl_->frames_since_detection = 0;
+}
+
+}  // namespace rigsense::body
