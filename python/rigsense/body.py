@@ -11,8 +11,11 @@ import numpy as np
 
 from . import _geometry  # noqa: F401  (RigidTransform, FileError)
 from ._body import (  # noqa: F401
+    DetectedPerson,
     FusionOptions,
     JointSet,
+    PoseEstimator,
+    PoseEstimatorOptions,
     PostureClassifier,
     PostureOptions,
     TimeAccounting,
@@ -24,11 +27,16 @@ from ._body import (  # noqa: F401
     arm_angles,
     body_centre,
     convert_joints,
+    default_pose_model_dir,
     fit_floor,
     joint_names,
+    lift_keypoints,
     load_utkinect,
+    pose_depth_offsets_m,
+    pose_keypoint_names,
     read_trajectory_log,
     relative_positions,
+    roi_from_box,
 )
 from . import _body
 
@@ -37,7 +45,8 @@ __all__ = [
     "TrajectoryLogWriter", "WaveDetector", "WaveOptions", "ZoneMap", "arm_angles", "body_centre",
     "convert_joints", "fit_floor", "joint_names", "load_utkinect", "read_trajectory_log",
     "relative_positions", "is_waving", "posture", "fuse", "fuse_streams", "time_per_category",
-    "hand_trajectories",
+    "hand_trajectories", "DetectedPerson", "PoseEstimator", "PoseEstimatorOptions", "default_pose_model_dir",
+    "lift_keypoints", "pose_depth_offsets_m", "pose_keypoint_names", "roi_from_box",
 ]
 
 _POSTURE_NAMES = np.array(["unknown", "sitting", "standing"])

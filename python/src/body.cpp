@@ -7,6 +7,7 @@
 
 #include <memory>
 
+#include "body_pose_bindings.hpp"
 #include "module_common.hpp"
 #include "numpy_views.hpp"
 #include "rigsense/body/body.hpp"
@@ -607,4 +608,5 @@ PYBIND11_MODULE(_body, m) {
   rigsense::python::register_common(m);
   m.doc() = "rigsense.body compiled kernels (use rigsense.body)";
   rigsense::python::register_body(m);
+  rigsense::python::pose_bindings::register_pose(m);
 }
