@@ -7,13 +7,14 @@ import numpy.typing as npt
 
 from ._geometry import RigidTransform
 
-JointSetName = str  # 'kinect_v1' | 'kinect_v2' | 'upper_body'
+JointSetName = str  # 'kinect_v1' | 'kinect_v2' | 'upper_body' | 'azure_kinect'
 Transform = Union[RigidTransform, npt.ArrayLike]
 
 class JointSet(Enum):
     kinect_v1: int
     kinect_v2: int
     upper_body: int
+    azure_kinect: int
 
 class TrackingState(Enum):
     not_tracked: int

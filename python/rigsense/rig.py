@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Dict, Iterable, Iterator, List, Optional, Sequence, Union
 
 from ._rig import *  # noqa: F401,F403
+from .body_sender import BodySender, play_skeleton, read_skeleton_file  # noqa: F401
 
 #: The 25 primitives (Table 2.1) and their topics, in F-number order.
 PRIMITIVE_TOPICS: List[str] = [
@@ -205,3 +206,56 @@ def write_report(run_dir: Union[str, Path], session_dir: Union[None, str, Path] 
     report = run_dir / "report.md"
     report.write_text("\n".join(lines) + "\n")
     return report
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """``python -m rigsense.rig play-skeleton FILE ...``: an external tracker from a recording."""
+    import argparse
+    import sys
+
+    parser = argparse.ArgumentParser(prog="python -m rigsense.rig",
+                                     description="Tools around the rig runner (docs/runner.md).")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND")
+    play = commands.add_parser(
+        "play-skeleton", help="play a recorded skeleton file into a runner's tracker source",
+        description="Plays a UTKinect-Action3D joints file, a session folder or a session's skeleton.csv "
+                    "into a runner's tracker source at recorded speed, as a live tracker would "
+                    "(docs/runner.md, 'External body trackers').")
+    play.add_argument("file", help="joints_sNN_eNN.txt, a session folder, or SESSION/SENSOR/skeleton.csv")
+    play.add_argument("--publish", default="tcp://127.0.0.1:5570", help="PUB endpoint to bind (the source's uri)")
+    play.add_argument("--sensor", default="kinect0", help="the rig's sensor id the bodies are seen by")
+    play.add_argument("--from-sensor", default=None, help="a session's sensor to read (default: the first)")
+    play.add_argument("--clock", default=None, help="also answer clock probes on this REP endpoint")
+    play.add_argument("--speed", type=float, default=1.0, help="playback speed factor (default 1)")
+    play.add_argument("--start-s", type=float, default=0.0, help="start this far into the recording")
+    play.add_argument("--duration-s", type=float, default=None, help="play only this long")
+    play.add_argument("--wait-s", type=float, default=10.0,
+                      help="wait this long for a runner to subscribe first (0: do not wait)")
+    play.add_argument("--quiet", action="store_true", help="no progress line")
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return 0
+    if not args.speed > 0:
+        parser.error(f"--speed must be positive, got {args.speed}")
+    tty = sys.stderr.isatty() and not args.quiet
+
+    def progress(done: int, total: int) -> None:
+        if tty:
+            print(f"\rsent {done}/{total}", end="", file=sys.stderr, flush=True)
+
+    try:
+        sent = play_skeleton(args.file, args.publish, args.sensor, args.speed, args.start_s, args.duration_s,
+                             args.clock, args.wait_s, args.from_sensor, progress)
+    except (ValueError, TimeoutError, OSError) as e:
+        print(f"python -m rigsense.rig play-skeleton: {e}", file=sys.stderr)
+        return 2
+    if tty:
+        print(file=sys.stderr)
+    if not args.quiet:
+        print(f"sent {sent} skeleton messages to {args.sensor} on {args.publish}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,6 +1,8 @@
 from pathlib import Path
 from typing import Dict, Iterator, List, Optional, Sequence, Union
 
+from .body_sender import BodySender as BodySender, play_skeleton as play_skeleton, read_skeleton_file as read_skeleton_file
+
 PRIMITIVE_TOPICS: List[str]
 
 def subscribe(address: str, topics: Union[None, str, Sequence[str]] = ..., timeout_s: Optional[float] = ...,
@@ -9,3 +11,4 @@ def control(address: str, cmd: str, timeout_s: float = ..., **fields: object) ->
 def read_log(path: Union[str, Path]) -> List[dict]: ...
 def write_report(run_dir: Union[str, Path], session_dir: Union[None, str, Path] = ...,
                  scores: Optional[dict] = ...) -> Path: ...
+def main(argv: Optional[Sequence[str]] = ...) -> int: ...

@@ -23,7 +23,7 @@ using StatesArray = py::array_t<std::uint8_t, py::array::c_style | py::array::fo
 JointSet joint_set_of(const py::object& value) {
   if (py::isinstance<JointSet>(value)) return value.cast<JointSet>();
   require(py::isinstance<py::str>(value), "joint_set",
-          "must be a str ('kinect_v1', 'kinect_v2', 'upper_body')");
+          "must be a str ('kinect_v1', 'kinect_v2', 'upper_body', 'azure_kinect')");
   return joint_set_from_name(value.cast<std::string>());
 }
 
@@ -189,7 +189,8 @@ void register_body(py::module_& m) {
   py::enum_<JointSet>(m, "JointSet")
       .value("kinect_v1", JointSet::kinect_v1)
       .value("kinect_v2", JointSet::kinect_v2)
-      .value("upper_body", JointSet::upper_body);
+      .value("upper_body", JointSet::upper_body)
+      .value("azure_kinect", JointSet::azure_kinect);
   py::enum_<TrackingState>(m, "TrackingState")
       .value("not_tracked", TrackingState::not_tracked)
       .value("inferred", TrackingState::inferred)

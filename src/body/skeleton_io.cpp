@@ -176,7 +176,8 @@ SkeletonSequence read_trajectory_log(const std::string& path) {
   const std::vector<std::string> header = split_commas(lines[0]);
   JointSet joint_set = JointSet::kinect_v1;
   bool known = false;
-  for (JointSet candidate : {JointSet::kinect_v1, JointSet::kinect_v2, JointSet::upper_body}) {
+  for (JointSet candidate :
+       {JointSet::kinect_v1, JointSet::kinect_v2, JointSet::upper_body, JointSet::azure_kinect}) {
     if (lines[0] == trajectory_log_header(candidate)) {
       joint_set = candidate;
       known = true;

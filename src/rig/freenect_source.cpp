@@ -150,7 +150,7 @@ class FreenectSource final : public Source {
     throw SourceError(config_.id +
                       ": device not found: this build has no libfreenect (install libfreenect-dev)");
   }
-  ReadResult read() override { return {ReadStatus::failed, {}, "no libfreenect"}; }
+  ReadResult read() override { return ReadResult::failure("no libfreenect"); }
   void close() override {}
 
  private:

@@ -143,7 +143,7 @@ class OpenNI2Source final : public Source {
   void open() override {
     throw SourceError(config_.id + ": device not found: this build has no OpenNI2 (install libopenni2-dev)");
   }
-  ReadResult read() override { return {ReadStatus::failed, {}, "no OpenNI2"}; }
+  ReadResult read() override { return ReadResult::failure("no OpenNI2"); }
   void close() override {}
 
  private:

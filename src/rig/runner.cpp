@@ -63,6 +63,10 @@ struct Runner::Impl {
   std::vector<SourceConfig> sources;
   std::vector<std::unique_ptr<SourceWorker>> workers;
   std::vector<SourceState> last_states;
+  /// Faults each source has reported so far, and when they were last said (at most once a second
+  /// per source, so a sender spraying garbage does not flood the event log).
+  std::vector<std::int64_t> faults_said;
+  std::vector<double> faults_said_at_s;
   std::mutex wake_mutex;
   std::condition_variable wake;
   std::atomic<std::uint64_t> wake_count{0};
@@ -237,6 +241,8 @@ struct Runner::Impl {
           wake.notify_one();
         }));
         last_states.push_back(SourceState::idle);
+        faults_said.push_back(0);
+        faults_said_at_s.push_back(-1e300);
         for (const char* stream : {"colour", "depth", "audio", "skeleton"}) {
           if (has_stream(s, stream) && s.kind != "video")
             matcher->add_stream(s.id + "/" + stream, std::string(stream) == "colour");
@@ -292,6 +298,15 @@ struct Runner::Impl {
         if (!stats.last_error.empty()) text += ": " + stats.last_error;
         event(text);
         last_states[i] = stats.state;
+      }
+      std::int64_t faults = 0;
+      for (const auto& [kind, n] : stats.faults) faults += n;
+      if (faults > faults_said[i] && monotonic_time_s() - faults_said_at_s[i] >= 1.0) {
+        std::string text = stats.id + " (" + stats.kind + "): input it could not use:";
+        for (const auto& [kind, n] : stats.faults) text += " " + std::to_string(n) + " " + kind;
+        event(text + "; latest: " + stats.last_fault);
+        faults_said[i] = faults;
+        faults_said_at_s[i] = monotonic_time_s();
       }
       // A source that has stopped producing may still have frames in its queue (backpressure
       // holds them there, or they came after this turn's drain): its streams are waited for until
@@ -690,10 +705,14 @@ struct Runner::Impl {
     json sources_json = json::object(), streams_json = json::object();
     for (const auto& w : workers) {
       const auto stats = w->stats();
-      sources_json[stats.id] = {{"kind", stats.kind},
+      // a sensor may have two sources (a Kinect's colour and depth, and its tracker's bodies)
+      const std::string key = sources_json.contains(stats.id) ? stats.id + " (" + stats.kind + ")" : stats.id;
+      sources_json[key] = {{"kind", stats.kind},
                                 {"state", source_state_name(stats.state)},
                                 {"reconnects", stats.reconnects},
-                                {"last_error", stats.last_error}};
+                                {"last_error", stats.last_error},
+                                {"faults", stats.faults},
+                                {"last_fault", stats.last_fault}};
       for (const auto& [key, s] : stats.streams) {
         streams_json[key] = {
             {"fps", s.fps}, {"frames", s.frames}, {"dropped", s.dropped}, {"corrupt", s.corrupt}};
@@ -812,10 +831,12 @@ RunnerSummary Runner::finish() {
     summary.stream_fps[key] = span.second > span.first ? double(count - 1) / (span.second - span.first) : 0.0;
   }
   for (const auto& w : d.workers) {
-    for (const auto& [key, s] : w->stats().streams) {
+    const SourceStats stats = w->stats();
+    for (const auto& [key, s] : stats.streams) {
       summary.stream_dropped[key] = s.dropped;
       summary.stream_corrupt[key] = s.corrupt;
     }
+    if (!stats.faults.empty()) summary.source_faults[stats.id] = stats.faults;
   }
   summary.session_issues = d.session_issues;
   summary.events = d.events;

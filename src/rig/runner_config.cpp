@@ -66,6 +66,11 @@ SourceConfig source_from(const json& j, const std::string& where, const std::str
   s.fail_after_frames = j.value("fail_after_frames", std::int64_t(0));
   s.corrupt_every = j.value("corrupt_every", std::int64_t(0));
   s.clock_offset_s = j.value("clock_offset_s", 0.0);
+  s.clock_endpoint = j.value("clock_endpoint", "");
+  s.lost_after_s = j.value("lost_after_s", s.lost_after_s);
+  s.clock_probe_every_s = j.value("clock_probe_every_s", s.clock_probe_every_s);
+  // A tracker that comes back is taken back within a few seconds (the backoff's cap), not eight.
+  if (s.kind == "tracker") s.worker.reconnect_max_s = 2.0;
   s.worker.queue_capacity = j.value("queue", s.worker.queue_capacity);
   // A replay never drops a recorded frame (if the pipeline falls behind, the replay slows);
   // live sensors keep the freshest.
@@ -340,6 +345,9 @@ std::string runner_config_help() {
                     openni2   {uri: ""} first device, or {uri: "rec.oni"}
                     replay    {id: "*" (every sensor) or a sensor id, uri: "session/", realtime: true|false, speed}
                     synthetic {fps, width, height, seed, streams, duration_s, fail_after_frames, corrupt_every}
+                    tracker   bodies from an external tracker (docs/runner.md, "External body trackers"):
+                              {uri: "tcp://host:5570" (its PUB), clock_endpoint: "tcp://host:5571" (its
+                              REP for clock probes; absent: clock from the messages), lost_after_s: 1}
                   common: queue (capacity, default 4), drop_policy (drop_oldest | drop_newest | block;
                   default drop_oldest, block for replay), reconnect_initial_s,
                   reconnect_max_s, max_reconnects (-1 = forever)

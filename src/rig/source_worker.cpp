@@ -122,6 +122,13 @@ void SourceWorker::count(const Frame& frame, bool kept) {
   while (!times.empty() && now - times.front() > options_.fps_window_s) times.pop_front();
 }
 
+void SourceWorker::count_faults(const ReadResult& result) {
+  if (result.faults.empty()) return;
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  for (const auto& [kind, n] : result.faults) stats_.faults[kind] += n;
+  if (!result.fault_note.empty()) stats_.last_fault = result.fault_note;
+}
+
 void SourceWorker::run() {
   double backoff_s = options_.reconnect_initial_s;
   int failures = 0;
@@ -160,6 +167,7 @@ void SourceWorker::run() {
         result.status = ReadStatus::failed;
         result.message = e.what();
       }
+      count_faults(result);
       switch (result.status) {
         case ReadStatus::frames:
           backoff_s = options_.reconnect_initial_s;

@@ -49,3 +49,35 @@ class ClockOffsetEstimator {
 };
 
 }  // namespace rigsense::rig
+
+namespace rigsense::rig {
+
+/// A sender's clock from its messages alone, for senders that answer no clock probe (an external
+/// body tracker without a clock endpoint). A message stamped `sent_s` on the sender's clock arrives
+/// at `received_s` on ours: sent - received = offset - latency, so the largest value over recent
+/// messages is the offset less the smallest latency seen. The estimate is late by that latency
+/// (under a millisecond on loopback, a few on a LAN), always in the same direction; with a clock
+/// endpoint ClockOffsetEstimator's round trips remove it.
+class OneWayClockOffset {
+ public:
+  explicit OneWayClockOffset(std::size_t window = 64) : window_(window) {}
+  void add(double sent_s, double received_s) {
+    differences_.push_back(sent_s - received_s);
+    while (differences_.size() > window_) differences_.pop_front();
+  }
+  bool valid() const { return !differences_.empty(); }
+  /// Sender clock minus local clock; NaN before the first message.
+  double offset_s() const {
+    if (differences_.empty()) return std::numeric_limits<double>::quiet_NaN();
+    double best = differences_.front();
+    for (const double d : differences_) best = d > best ? d : best;
+    return best;
+  }
+  double to_local(double sender_time_s) const { return sender_time_s - offset_s(); }
+
+ private:
+  std::size_t window_;
+  std::deque<double> differences_;
+};
+
+}  // namespace rigsense::rig

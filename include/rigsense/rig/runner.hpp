@@ -30,7 +30,10 @@ struct RunnerSummary {
   std::map<std::string, std::int64_t>
       stream_corrupt;                       ///< frames that arrived unreadable (counted, passed on)
   std::vector<std::string> session_issues;  ///< what a replayed session's reader skipped
-  std::vector<std::string> events;          ///< source state changes, node losses, ... in order
+  /// Input a source received and could not use, by source id and kind (a tracker's malformed or
+  /// out-of-order messages: SourceStats::faults).
+  std::map<std::string, std::map<std::string, std::int64_t>> source_faults;
+  std::vector<std::string> events;  ///< source state changes, node losses, ... in order
 };
 
 class Runner {

@@ -2,6 +2,8 @@
 // Every sensor behind one interface (issue 11): OpenCV VideoCapture, Kinect v1 (libfreenect),
 // OpenNI2, session replay and a synthetic source. A SourceWorker (source_worker.hpp) owns one on
 // its own thread; the source itself need not be thread-safe.
+#include <cstdint>
+#include <map>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -29,6 +31,18 @@ struct ReadResult {
   ReadStatus status = ReadStatus::timeout;
   std::vector<Frame> frames;
   std::string message;
+  /// Input the source received and could not use, counted by kind ("malformed", "out_of_order",
+  /// "partial", "lost_messages"), with the latest one's description: the worker adds them up in its
+  /// stats and the runner reports them (events, status, summary).
+  std::map<std::string, std::int64_t> faults;
+  std::string fault_note;
+
+  static ReadResult failure(std::string why) {
+    ReadResult r;
+    r.status = ReadStatus::failed;
+    r.message = std::move(why);
+    return r;
+  }
 };
 
 class Source {
@@ -36,7 +50,7 @@ class Source {
   virtual ~Source() = default;
   /// The sensor id in the rig file.
   virtual const std::string& id() const = 0;
-  /// "video", "freenect", "openni2", "replay", "synthetic".
+  /// "video", "freenect", "openni2", "replay", "synthetic", "tracker".
   virtual std::string kind() const = 0;
   /// Opens the device; throws SourceError (naming the device) when it is not there.
   virtual void open() = 0;

@@ -47,6 +47,8 @@ struct SourceStats {
   int reconnects = 0;
   std::string last_error;                      ///< empty while healthy
   std::map<std::string, StreamStats> streams;  ///< by stream key ("kinect0/depth")
+  std::map<std::string, std::int64_t> faults;  ///< input the source could not use, by kind (ReadResult)
+  std::string last_fault;                      ///< the latest one's description
 };
 
 class SourceWorker {
@@ -75,6 +77,7 @@ class SourceWorker {
   bool wait_or_stop(double seconds);
   void set_state(SourceState state, const std::string& error = {});
   void count(const Frame& frame, bool kept);
+  void count_faults(const ReadResult& result);
 
   std::unique_ptr<Source> source_;
   const SourceWorkerOptions options_;

@@ -5,6 +5,8 @@
 //   openni2    an OpenNI2 device (uri empty: the first one) or an .oni recording (uri: the file)
 //   replay     a recorded session folder (docs/session-format.md), at recorded speed or flat out
 //   synthetic  a deterministic test pattern and a walking skeleton, with fault injection
+//   tracker    bodies from an external tracker over ZeroMQ (body_message.hpp): uri is its PUB
+//              endpoint, clock_endpoint (optional) its REP for clock probes
 // Drivers report a missing device by throwing SourceError from open(), so the worker shows
 // "device not found" in status and retries with backoff.
 #include <cstdint>
@@ -20,9 +22,10 @@
 namespace rigsense::rig {
 
 struct SourceConfig {
-  std::string id;    ///< the sensor id in the rig file
-  std::string kind;  ///< video | freenect | openni2 | replay | synthetic
-  std::string uri;   ///< video: file or URL; openni2: .oni file ("" = first device); replay: session folder
+  std::string id;         ///< the sensor id in the rig file
+  std::string kind;       ///< video | freenect | openni2 | replay | synthetic | tracker
+  std::string uri;        ///< video: file or URL; openni2: .oni file ("" = first device); replay: session
+                          ///< folder; tracker: the sender's PUB endpoint
   int device_index = -1;  ///< video: camera index (>= 0 selects a device); freenect: device number
   bool realtime = true;   ///< files and replay: at recorded speed; false: as fast as possible
   double speed = 1.0;     ///< replay speed factor when realtime
@@ -46,6 +49,11 @@ struct SourceConfig {
   double clock_offset_s = 0;           ///< added to capture times: a node's skewed wall clock
   geometry::RigidTransform<double> world_from_sensor;  ///< where the synthetic skeleton is seen from
 
+  // tracker only
+  std::string clock_endpoint;  ///< the sender's REP answering {"cmd": "time"} ("": clock from the messages)
+  double lost_after_s = 1.0;   ///< no valid message for this long: the tracker is reported lost
+  double clock_probe_every_s = 0.5;
+
   void check() const;
 };
 
@@ -57,6 +65,7 @@ std::unique_ptr<Source> make_synthetic_source(const SourceConfig& config);
 std::unique_ptr<Source> make_freenect_source(const SourceConfig& config);
 std::unique_ptr<Source> make_openni2_source(const SourceConfig& config);
 std::unique_ptr<Source> make_replay_source(const SourceConfig& config);
+std::unique_ptr<Source> make_tracker_source(const SourceConfig& config);
 
 /// Which optional drivers this build has ("freenect", "openni2"), for --help and status.
 std::vector<std::string> compiled_drivers();

@@ -175,6 +175,11 @@ int main(int argc, char** argv) {
     }
     for (const std::string& issue : summary.session_issues)
       std::fprintf(stderr, "  session issue (replayed up to it): %s\n", issue.c_str());
+    for (const auto& [source, faults] : summary.source_faults) {
+      std::fprintf(stderr, "  %-24s input it could not use:", source.c_str());
+      for (const auto& [kind, n] : faults) std::fprintf(stderr, " %lld %s", (long long)n, kind.c_str());
+      std::fprintf(stderr, "\n");
+    }
     return 0;
   } catch (const rigsense::FileError& e) {
     std::fprintf(stderr, "rigsense-runner: %s\n", e.what());
