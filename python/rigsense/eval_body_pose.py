@@ -32,6 +32,7 @@ SCORED = UPPER + ["head"]
 class Person:
     joints: dict  # name -> (x, y), scored joints that are annotated
     head_size: float
+    box: tuple = None  # (x, y, w, h): the annotation's bbox, else the bounds of all its joints
 
 
 @dataclasses.dataclass
@@ -105,13 +106,19 @@ def load(people_dir: Path) -> list[Image]:
                 stem = im["file_name"].split("_")[0]
                 path = next((people_dir / "h36m" / stem).rglob(Path(im["file_name"]).name), path)
             anns = [x for x in a["annotations"] if x["image_id"] == im["id"]]
-            people = [_person(dataset, _kp(x["keypoints"], n)) for x in anns]
+            people = []
+            for x in anns:
+                p = _person(dataset, _kp(x["keypoints"], n))
+                p.box = tuple(x["bbox"])
+                people.append(p)
             scored = [p for p in people if p.joints and np.isfinite(p.head_size)]
             out.append(Image(dataset, path, scored, len(people) - len(scored)))
     for x in json.loads((people_dir / "mpii" / "test_mpii.json").read_text()):
         joints = np.asarray(x["joints"], float)
         k = {i: joints[i] for i in range(16) if x["joints_vis"][i] > 0}
         p = _person("mpii", k)
+        lo, hi = joints[list(k)].min(0), joints[list(k)].max(0)
+        p.box = (lo[0], lo[1], hi[0] - lo[0], hi[1] - lo[1])
         out.append(Image("mpii", people_dir / "mpii" / x["image"], [p] if p.joints and np.isfinite(p.head_size) else [],
                          0 if p.joints else 1))
     return out
@@ -175,7 +182,8 @@ def evaluate_image(image: Image, detections) -> ImageResult:
         scored += len(p.joints)
         for name in p.joints:
             per_joint[name][1] += 1
-    return ImageResult(image.dataset, image.path.name, len(image.people), len(detections), matched, correct, scored,
+    name = image.path.name if image.dataset != "jhmdb" else f"{image.path.parent.name}/{image.path.name}"
+    return ImageResult(image.dataset, name, len(image.people), len(detections), matched, correct, scored,
                        per_joint)
 
 
