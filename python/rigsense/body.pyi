@@ -140,6 +140,7 @@ class PoseEstimatorOptions:
     roi_scale: float
     max_people: int
     detector_tiles: bool
+    refine_from_heatmap: bool
     detection_passes: int
     redetect_interval: int
     threads: int

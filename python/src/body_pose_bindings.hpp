@@ -71,6 +71,7 @@ inline void register_pose(py::module_& m) {
       .def_readwrite("roi_scale", &PoseEstimatorOptions::roi_scale)
       .def_readwrite("max_people", &PoseEstimatorOptions::max_people)
       .def_readwrite("detector_tiles", &PoseEstimatorOptions::detector_tiles)
+      .def_readwrite("refine_from_heatmap", &PoseEstimatorOptions::refine_from_heatmap)
       .def_readwrite("detection_passes", &PoseEstimatorOptions::detection_passes)
       .def_readwrite("redetect_interval", &PoseEstimatorOptions::redetect_interval)
       .def_readwrite("threads", &PoseEstimatorOptions::threads)

@@ -115,3 +115,29 @@ def test_lift_keypoints_recovers_rendered_joint_centres():
         body.lift_keypoints(keypoints, depth.astype(np.float64), K)
     with pytest.raises(ValueError, match="^keypoints_xyc"):
         body.lift_keypoints(keypoints[:, :2], depth, K)
+
+
+def test_heatmap_refinement_when_the_model_has_the_heatmap(tmp_path):
+    """A landmark ONNX converted with the heatmap output (Identity_3) is refined as MediaPipe does
+    (7 x 7 weighted centroid); scripts/fetch-pose-model leaves the heatmap out (3 ms, no gain here)."""
+    import shutil
+    import subprocess
+    import sys
+    from conftest import ROOT
+    models = ROOT / "models" / "pose"
+    tflite = ROOT / ".models" / "node_modules" / "@mediapipe" / "pose" / "pose_landmark_lite.tflite"
+    if not (models / "pose_detection.onnx").exists() or not tflite.exists():
+        pytest.skip("pose models not fetched (run scripts/fetch-pose-model)")
+    shutil.copy(models / "pose_detection.onnx", tmp_path)
+    subprocess.run([sys.executable, str(ROOT / "scripts" / "pose_model" / "tflite_to_onnx.py"), str(tflite),
+                    str(tmp_path / "pose_landmark_lite.onnx"), "--outputs", "Identity", "Identity_1", "Identity_3"],
+                   check=True, capture_output=True)
+    bgr = cv2.imread(str(data_path("people/coco/000000000785.jpg")))
+    found = {}
+    for refine in (False, True):
+        found[refine] = estimator(model_dir=str(tmp_path), variant="lite", refine_from_heatmap=refine).detect(bgr)
+    plain = estimator(variant="lite").detect(bgr)
+    np.testing.assert_allclose(found[False][0].keypoints, plain[0].keypoints, atol=1e-4)
+    moved = np.linalg.norm(found[True][0].keypoints[:, :2] - plain[0].keypoints[:, :2], axis=1)
+    assert 0 < moved.max() < 15  # pixels: within about one heatmap cell of the ROI (442 / 64 = 7 px) x 2
+    assert np.count_nonzero(moved > 1e-3) >= 5

@@ -96,6 +96,34 @@ PoseRoi alignment_roi(const Eigen::Vector2d& start, const Eigen::Vector2d& end, 
   return roi;
 }
 
+/// MediaPipe's RefineLandmarksFromHeatmapCalculator (kernel 7, min_confidence_to_refine 0.5): each
+/// landmark moves to the sigmoid-weighted centroid of the 7 x 7 heatmap cells around it when the
+/// largest of them is at least 0.5. `heatmap` is (1, 64, 64, 39) logits; `lm` crop pixels.
+void refine_from_heatmap(const cv::Mat& heatmap, std::array<float, kLandmarks * 5>& lm) {
+  RIGSENSE_ASSERT(heatmap.dims == 4 && heatmap.size[3] == kLandmarks);
+  const int rows = heatmap.size[1], cols = heatmap.size[2];
+  const float* hm = heatmap.ptr<float>();
+  constexpr int offset = 3;
+  for (int i = 0; i < kLandmarks; ++i) {
+    const int centre_col = int(lm[std::size_t(i * 5)] / kLandmarkSize * cols);
+    const int centre_row = int(lm[std::size_t(i * 5 + 1)] / kLandmarkSize * rows);
+    if (centre_col < 0 || centre_col >= cols || centre_row < 0 || centre_row >= rows) continue;
+    double sum = 0, weighted_col = 0, weighted_row = 0, max_value = 0;
+    for (int r = std::max(0, centre_row - offset); r < std::min(rows, centre_row + offset + 1); ++r)
+      for (int c = std::max(0, centre_col - offset); c < std::min(cols, centre_col + offset + 1); ++c) {
+        const double confidence = sigmoid(hm[(r * cols + c) * kLandmarks + i]);
+        sum += confidence;
+        max_value = std::max(max_value, confidence);
+        weighted_col += c * confidence;
+        weighted_row += r * confidence;
+      }
+    if (max_value >= 0.5 && sum > 0) {
+      lm[std::size_t(i * 5)] = float(weighted_col / cols / sum * kLandmarkSize);
+      lm[std::size_t(i * 5 + 1)] = float(weighted_row / rows / sum * kLandmarkSize);
+    }
+  }
+}
+
 cv::Mat as_bgr(const cv::Mat& image) {
   require(!image.empty(), "image", "must not be empty");
   require(image.depth() == CV_8U && (image.channels() == 3 || image.channels() == 1), "image",
@@ -199,6 +227,7 @@ struct PoseEstimator::Impl {
   std::vector<Anchor> anchors = ssd_anchors();
   std::vector<cv::String> detector_outputs{"Identity", "Identity_1"};
   std::vector<cv::String> landmark_outputs{"Identity", "Identity_1"};
+  bool has_heatmap = false;      // the landmark ONNX has Identity_3 (1, 64, 64, 39)
   std::vector<PoseRoi> tracked;  // track(): the people's next_roi
   int frames_since_detection = 0;
 };
@@ -212,6 +241,9 @@ PoseEstimator::PoseEstimator(const PoseEstimatorOptions& options)
   impl_->landmarks =
       load_net(dir / (std::string("pose_landmark_") + pose_model_variant_name(options_.variant) + ".onnx"),
                "pose landmark model");
+  const std::vector<cv::String> names = impl_->landmarks.getUnconnectedOutLayersNames();
+  impl_->has_heatmap = std::find(names.begin(), names.end(), "Identity_3") != names.end();
+  if (impl_->has_heatmap && options_.refine_from_heatmap) impl_->landmark_outputs.push_back("Identity_3");
 }
 
 PoseEstimator::~PoseEstimator() = default;
@@ -342,7 +374,10 @@ DetectedPerson PoseEstimator::landmarks_in(const cv::Mat& image, const PoseRoi& 
                             "input");
   std::vector<cv::Mat> out;
   impl_->landmarks.forward(out, impl_->landmark_outputs);
-  const float* lm = out[0].ptr<float>();  // 39 x (x, y, z, visibility logit, presence logit), crop pixels
+  // 39 x (x, y, z, visibility logit, presence logit), crop pixels
+  std::array<float, kLandmarks * 5> lm;
+  std::copy(out[0].ptr<float>(), out[0].ptr<float>() + lm.size(), lm.begin());
+  if (out.size() > 2) refine_from_heatmap(out[2], lm);
   DetectedPerson person;
   person.roi = roi;
   person.detection_score = 1;

@@ -45,6 +45,9 @@ struct PoseEstimatorOptions {
   /// (BlazePose's detector is made for the one main person of an image: in a crowd it scores the
   /// others low). Stops early when a pass finds nobody new or max_people are found.
   int detection_passes = 1;
+  /// MediaPipe's heatmap refinement of the landmarks (7 x 7 cells of the network's 64 x 64
+  /// heatmap around each), when the landmark ONNX has the heatmap output (Identity_3).
+  bool refine_from_heatmap = true;
   /// track(): the detector runs again every this many frames (and whenever nobody is tracked).
   int redetect_interval = 15;
   /// OpenCV's (process-wide) thread count set when the estimator is made; 0 leaves it as it is.
