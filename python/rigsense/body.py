@@ -37,6 +37,7 @@ from ._body import (  # noqa: F401
     read_trajectory_log,
     relative_positions,
     roi_from_box,
+    skeleton_from_pose,
 )
 from . import _body
 
@@ -47,6 +48,7 @@ __all__ = [
     "relative_positions", "is_waving", "posture", "fuse", "fuse_streams", "time_per_category",
     "hand_trajectories", "DetectedPerson", "PoseEstimator", "PoseEstimatorOptions", "default_pose_model_dir",
     "lift_keypoints", "pose_depth_offsets_m", "pose_keypoint_names", "roi_from_box",
+    "skeleton_from_pose",
 ]
 
 _POSTURE_NAMES = np.array(["unknown", "sitting", "standing"])

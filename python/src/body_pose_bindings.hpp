@@ -15,6 +15,7 @@
 #include "numpy_views.hpp"
 #include "rigsense/body/lift_keypoints.hpp"
 #include "rigsense/body/pose_estimator.hpp"
+#include "rigsense/body/pose_skeleton.hpp"
 
 namespace rigsense::python {
 namespace pose_bindings {
@@ -138,6 +139,39 @@ inline void register_pose(py::module_& m) {
           py::arg("bgr"), py::arg("roi"))
       .def_property_readonly("options", &PoseEstimator::options);
 
+  m.def(
+      "skeleton_from_pose",
+      [](const py::array_t<double, py::array::c_style | py::array::forcecast>& joints,
+         const py::object& joint_set, double tracked_confidence, double min_confidence) {
+        require(joints.ndim() == 2 && joints.shape(1) == 4, "joints",
+                "must be a (33, 4) array (lift_keypoints)");
+        const JointSet set = py::isinstance<JointSet>(joint_set)
+                                 ? joint_set.cast<JointSet>()
+                                 : joint_set_from_name(joint_set.cast<std::string>());
+        PoseSkeletonOptions o;
+        o.tracked_confidence = tracked_confidence;
+        o.min_confidence = min_confidence;
+        const Skeleton s =
+            skeleton_from_pose(Eigen::Map<const Joints3dc>(joints.data(), joints.shape(0), 4), set, 0, 0, o);
+        py::array_t<double> xyz(std::vector<py::ssize_t>{s.size(), 3});
+        py::array_t<std::uint8_t> states(std::vector<py::ssize_t>{s.size()});
+        py::array_t<double> confidence(std::vector<py::ssize_t>{s.size()});
+        for (int j = 0; j < s.size(); ++j) {
+          for (int c = 0; c < 3; ++c) xyz.mutable_at(j, c) = s.usable(j) ? s.positions_m(j, c) : std::nan("");
+          states.mutable_at(j) = std::uint8_t(s.states[std::size_t(j)]);
+          confidence.mutable_at(j) = s.confidence(j);
+        }
+        py::dict out;
+        out["joints"] = xyz;
+        out["states"] = states;
+        out["confidence"] = confidence;
+        return out;
+      },
+      py::arg("joints"), py::arg("joint_set") = "upper_body", py::arg("tracked_confidence") = 0.5,
+      py::arg("min_confidence") = 0.1,
+      "(33, 4) lifted keypoints -> {'joints': (J, 3) m (NaN: not tracked), 'states': (J,) uint8, "
+      "'confidence': (J,)} "
+      "of a joint set (pose_skeleton.hpp).");
   m.def("pose_keypoint_names", &pose_keypoint_names,
         "The 33 keypoint names, COCO's where COCO has the joint.");
   m.def(

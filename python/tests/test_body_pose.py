@@ -141,3 +141,22 @@ def test_heatmap_refinement_when_the_model_has_the_heatmap(tmp_path):
     moved = np.linalg.norm(found[True][0].keypoints[:, :2] - plain[0].keypoints[:, :2], axis=1)
     assert 0 < moved.max() < 15  # pixels: within about one heatmap cell of the ROI (442 / 64 = 7 px) x 2
     assert np.count_nonzero(moved > 1e-3) >= 5
+
+
+def test_skeleton_from_pose_gives_the_upper_body_of_f4():
+    names = body.pose_keypoint_names()
+    joints = np.column_stack([np.arange(33) * 0.01, np.arange(33) * -0.02, 2 + np.arange(33) * 1e-3, np.full(33, 0.9)])
+    joints[names.index("right_wrist"), 3] = 0.3
+    joints[names.index("left_index"), :3] = np.nan
+    s = body.skeleton_from_pose(joints, "upper_body")
+    order = body.joint_names("upper_body")
+    assert s["joints"].shape == (10, 3) and s["states"].dtype == np.uint8
+    ls, rs = joints[names.index("left_shoulder"), :3], joints[names.index("right_shoulder"), :3]
+    np.testing.assert_allclose(s["joints"][order.index("ShoulderCenter")], (ls + rs) / 2)
+    le, re = joints[names.index("left_ear"), :3], joints[names.index("right_ear"), :3]
+    np.testing.assert_allclose(s["joints"][order.index("Head")], (le + re) / 2)
+    assert s["states"][order.index("WristRight")] == 1 and s["confidence"][order.index("WristRight")] == 0.3
+    assert s["states"][order.index("WristLeft")] == 2
+    assert np.isnan(s["joints"][order.index("HandLeft")]).all() and s["states"][order.index("HandLeft")] == 0
+    with pytest.raises(ValueError, match="^joints"):
+        body.skeleton_from_pose(joints[:, :3])
