@@ -94,6 +94,7 @@ const std::vector<std::string>& pose_keypoint_names();
 /// Index of a name in pose_keypoint_names(); throws InvalidArgument for an unknown one.
 int pose_keypoint_index(const std::string& name);
 
+/// Not thread-safe (the networks' buffers and track()'s state): one estimator per camera or thread.
 class PoseEstimator {
  public:
   /// Loads both networks; throws FileError naming the file when one is missing or unreadable.
