@@ -10,7 +10,7 @@
 
 # Modules whose compiled code uses another module's compiled code say so here.
 set(RIGSENSE_MODULE_DEPENDS_world "")
-set(RIGSENSE_MODULE_DEPENDS_rig "world;face;audio")
+set(RIGSENSE_MODULE_DEPENDS_rig "world;face;audio;body")
 
 function(rigsense_add_module_library module)
   file(GLOB sources CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/src/${module}/*.cpp")

@@ -11,14 +11,17 @@ import numpy as np
 
 from . import _geometry  # noqa: F401  (RigidTransform, FileError)
 from ._body import (  # noqa: F401
+    ChildSelector,
     DetectedPerson,
     FusionOptions,
     JointSet,
     PoseEstimator,
     PoseEstimatorOptions,
+    PersonTracker,
     PostureClassifier,
     PostureOptions,
     TimeAccounting,
+    TrackedPerson,
     TrackingState,
     TrajectoryLogWriter,
     WaveDetector,
@@ -42,6 +45,7 @@ from ._body import (  # noqa: F401
 from . import _body
 
 __all__ = [
+    "ChildSelector", "PersonTracker", "TrackedPerson",
     "FusionOptions", "JointSet", "PostureClassifier", "PostureOptions", "TimeAccounting", "TrackingState",
     "TrajectoryLogWriter", "WaveDetector", "WaveOptions", "ZoneMap", "arm_angles", "body_centre",
     "convert_joints", "fit_floor", "joint_names", "load_utkinect", "read_trajectory_log",

@@ -183,3 +183,28 @@ def skeleton_from_pose(joints: npt.ArrayLike, joint_set: Union[JointSetName, Joi
 def lift_keypoints(keypoints_xyc: npt.ArrayLike, depth_m: npt.ArrayLike, K: npt.ArrayLike,
                    depth_offset_m: Optional[Sequence[float]] = ..., window_radius_px: int = ...,
                    background_margin_m: float = ...) -> np.ndarray: ...
+
+class TrackedPerson:
+    id: int
+    joints_in_world: np.ndarray
+    torso_in_world: np.ndarray
+    velocity_m_s: np.ndarray
+    first_seen_s: float
+    last_seen_s: float
+    confirmed: bool
+    seen: bool
+
+class PersonTracker:
+    tracks: List[TrackedPerson]
+    def __init__(self, gate_m: float = ..., max_speed_m_s: float = ..., max_gate_m: float = ...,
+                 confirm_hits: int = ..., forget_after_s: float = ...) -> None: ...
+    def update(self, timestamp_s: float, people: Sequence[npt.ArrayLike],
+               joint_set: JointSetName = ...) -> List[TrackedPerson]: ...
+
+class ChildSelector:
+    child_id: int
+    def __init__(self, seat_min: Optional[npt.ArrayLike] = ..., seat_max: Optional[npt.ArrayLike] = ...,
+                 up: npt.ArrayLike = ..., switch_after_s: float = ...) -> None: ...
+    def update(self, timestamp_s: float, people: Sequence[TrackedPerson],
+               table_centre: Optional[npt.ArrayLike] = ...,
+               identified_child_id: int = ...) -> Tuple[int, str]: ...

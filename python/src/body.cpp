@@ -7,6 +7,7 @@
 
 #include <memory>
 
+#include "body_people_bindings.hpp"
 #include "body_pose_bindings.hpp"
 #include "module_common.hpp"
 #include "numpy_views.hpp"
@@ -610,4 +611,5 @@ PYBIND11_MODULE(_body, m) {
   m.doc() = "rigsense.body compiled kernels (use rigsense.body)";
   rigsense::python::register_body(m);
   rigsense::python::pose_bindings::register_pose(m);
+  rigsense::python::people_bindings::register_people(m);
 }

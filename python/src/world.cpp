@@ -264,7 +264,23 @@ void register_state(py::module_& m) {
           },
           py::arg("object_id"), "V26: (timestamps (N,), positions (N, 3)) of one object id, or None.")
       .def_property_readonly("skeleton_history_length",
-                             [](const WorldSnapshot& s) { return s.skeleton_history.size(); });
+                             [](const WorldSnapshot& s) { return s.skeleton_history.size(); })
+      .def_property_readonly(
+          "people",
+          [](const WorldSnapshot& s) {
+            return value_or_none(s.people, [](const std::vector<Person>& people) {
+              std::vector<py::dict> out;
+              for (const auto& p : people) {
+                py::dict d;
+                d["id"] = p.id;
+                d["is_child"] = p.is_child;
+                d["joints_in_world"] = joints_of(p.skeleton_in_world);
+                out.push_back(d);
+              }
+              return out;
+            });
+          },
+          "V30: everyone tracked, [{id, is_child, joints_in_world (10, 3)}], or None");
 
   py::class_<WorldState>(m, "WorldState", R"doc(
 The world state: report 001 §2's global buffer V1-V29, typed and timestamped, in the world frame
@@ -350,6 +366,22 @@ object_history_length, skeleton_history_length : samples kept in V26 / V29
           },
           py::arg("timestamp_s"), py::arg("joints_in_world"), py::arg("tracked") = true,
           "V20 (+ V29 history, V12 hands): (10, 3) joints in report 001 order (JOINT_NAMES).")
+      .def(
+          "set_people",
+          [](WorldState& w, double t, const std::vector<int>& ids, const std::vector<Points>& joints,
+             int child_id) {
+            require(ids.size() == joints.size(), "joints_in_world", "must have one (10, 3) array per id");
+            std::vector<Person> people;
+            for (std::size_t i = 0; i < ids.size(); ++i) {
+              people.push_back(
+                  {ids[i], ids[i] == child_id, skeleton_from(joints[i], true, "joints_in_world")});
+              people.back().skeleton_in_world.id = ids[i];
+            }
+            py::gil_scoped_release release;
+            w.set_people(t, people);
+          },
+          py::arg("timestamp_s"), py::arg("ids"), py::arg("joints_in_world"), py::arg("child_id") = -1,
+          "V30: everyone tracked (ids, one (10, 3) array each); child_id marks the child (-1: none).")
       .def(
           "set_objects",
           [](WorldState& w, double t, const std::vector<int>& ids,
@@ -617,6 +649,27 @@ void register_session(py::module_& m) {
                                for (const auto& k : s.skeletons) out.push_back(k.skeleton_in_sensor.tracked);
                                return out;
                              })
+      .def_property_readonly(
+          "bodies",
+          [](const Stream& s) {
+            py::list out;
+            for (const auto& k : s.skeletons) {
+              py::dict instant;
+              const auto& bodies = k.bodies_in_sensor.empty() ? std::vector<Skeleton>{k.skeleton_in_sensor}
+                                                              : k.bodies_in_sensor;
+              for (const auto& b : bodies) {
+                if (!b.tracked) continue;
+                py::array_t<double> joints({py::ssize_t(kJointCount), py::ssize_t(3)});
+                auto v = joints.mutable_unchecked<2>();
+                for (int j = 0; j < kJointCount; ++j)
+                  for (int c = 0; c < 3; ++c) v(j, c) = b.joints[std::size_t(j)](c);
+                instant[py::int_(b.id)] = joints;
+              }
+              out.append(instant);
+            }
+            return out;
+          },
+          "skeleton: per instant, a dict body id -> (10, 3) joints of every tracked body (sensor frame)")
       .def_property_readonly("audio_info", [](const Stream& s) -> py::object {
         if (!s.audio) return py::none();
         py::dict d;
@@ -746,8 +799,21 @@ name, colour_format ("jpg" | "png"), jpeg_quality, duration_s
       .def(
           "add_skeleton",
           [](SessionWriter& w, const std::string& sensor, double t, const Eigen::Ref<const Points>& joints,
-             bool tracked) { w.add_skeleton(sensor, t, skeleton_from(joints, tracked, "joints_in_sensor")); },
-          py::arg("sensor"), py::arg("timestamp_s"), py::arg("joints_in_sensor"), py::arg("tracked") = true)
+             bool tracked, int body_id, const std::vector<std::pair<int, Points>>& others) {
+            Skeleton primary = skeleton_from(joints, tracked, "joints_in_sensor");
+            primary.id = body_id;
+            std::vector<Skeleton> bodies;
+            for (const auto& [id, other] : others) {
+              require(id != body_id, "others", "an other body has the primary's id ", id);
+              bodies.push_back(skeleton_from(other, true, "others"));
+              bodies.back().id = id;
+            }
+            w.add_skeleton(sensor, t, primary, bodies);
+          },
+          py::arg("sensor"), py::arg("timestamp_s"), py::arg("joints_in_sensor"), py::arg("tracked") = true,
+          py::arg("body_id") = -1, py::arg("others") = std::vector<std::pair<int, Points>>{},
+          "One instant of a skeleton stream: the primary body (with its body id), then `others`, a list of "
+          "(body id, (10, 3) joints) of the other people the sensor sees.")
       .def("add_log", &SessionWriter::add_log, py::arg("name"), py::arg("timestamp_s"), py::arg("values"),
            py::arg("columns"))
       .def("set_duration", &SessionWriter::set_duration, py::arg("duration_s"))

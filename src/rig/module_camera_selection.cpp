@@ -210,11 +210,17 @@ class CameraSelectionModule final : public Module {
     const Eigen::Vector3d head_in_world = sensor.world_from_sensor * cam_from_head.t();
     world::HeadPose head;
     head.world_from_head = geometry::RigidTransformd(world_from_head_R, head_in_world);
-    std::vector<Eigen::Vector3d> faces_in_world;
+    // V6: one face per person. The cameras that see the child's face see one face, not several:
+    // views within 0.25 m of a face already listed are that face. The selected camera's comes first,
+    // so F23 (trackFace, the first face) follows the selected camera.
+    std::vector<Eigen::Vector3d> faces_in_world = {head_in_world};
     for (const auto& [id, s] : selection.scores) {
-      if (s.face && s.head_pose.success)
-        faces_in_world.push_back(context.rig.sensors[std::size_t(id)].world_from_sensor *
-                                 s.head_pose.pose.t());
+      if (!s.face || !s.head_pose.success || id == selection.id) continue;
+      const Eigen::Vector3d face =
+          context.rig.sensors[std::size_t(id)].world_from_sensor * s.head_pose.pose.t();
+      bool known = false;
+      for (const auto& f : faces_in_world) known |= (f - face).norm() < 0.25;
+      if (!known) faces_in_world.push_back(face);
     }
     world::FaceLandmarks landmarks;
     landmarks.camera = selection.id;

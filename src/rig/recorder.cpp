@@ -45,7 +45,7 @@ void Recorder::run() {
           writer_->add_audio(frame->sensor_id, t, frame->audio, frame->audio_rate_hz);
           break;
         case StreamKind::skeleton:
-          writer_->add_skeleton(frame->sensor_id, t, frame->skeleton_in_sensor);
+          writer_->add_skeleton(frame->sensor_id, t, frame->skeleton_in_sensor, frame->bodies_in_sensor);
           break;
         case StreamKind::log:
           break;

@@ -105,6 +105,7 @@ class ReplaySource final : public Source {
           break;
         case StreamKind::skeleton:
           frame.skeleton_in_sensor = stream.skeletons[event.index].skeleton_in_sensor;
+          frame.bodies_in_sensor = stream.skeletons[event.index].bodies_in_sensor;
           break;
         case StreamKind::audio:
           frame.audio_rate_hz = audio_.sample_rate_hz;

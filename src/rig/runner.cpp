@@ -359,7 +359,8 @@ struct Runner::Impl {
                           config.pupil_refiner_model,
                           config.landmark_model,
                           config.gaze_calibration.value_or(face::GazeAngleParameters{}),
-                          config.multi_view_head_pose};
+                          config.multi_view_head_pose,
+                          config.people};
     std::map<std::string, std::string> statuses;
     for (auto& m : modules) {
       m->process(set, detection, context);

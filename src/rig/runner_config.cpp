@@ -102,6 +102,7 @@ void RunnerConfig::check() const {
   require(stale_after_s > 0, "stale_after_s", "must be positive, got ", stale_after_s);
   require(world_up.allFinite() && world_up.norm() > 0, "world_up", "must be a non-zero vector");
   require(!robot_head_in_world || robot_head_in_world->allFinite(), "robot_head", "must be finite");
+  people.check();
   require(pupil_distance_m >= 0.03 && pupil_distance_m <= 0.09, "pupil_distance_m",
           "must be in [0.03, 0.09] m, got ", pupil_distance_m);
   // The model-based modules: their files must be named and readable.
@@ -190,6 +191,48 @@ face::GazeAngleParameters gaze_calibration_from(const nlohmann::json& object) {
   return p;
 }
 
+Eigen::Vector3d point_from(const json& value, const std::string& where) {
+  if (!value.is_array() || value.size() != 3 || !value[0].is_number() || !value[1].is_number() ||
+      !value[2].is_number())
+    throw InvalidArgument(where + ": must be [x, y, z] in metres, world frame");
+  return {value[0].get<double>(), value[1].get<double>(), value[2].get<double>()};
+}
+
+/// The "people" object: the person tracker's gates and the child's seat and table (people_options.hpp).
+PeopleOptions people_from(const json& object) {
+  if (!object.is_object()) throw InvalidArgument("people: must be an object");
+  PeopleOptions p;
+  for (const auto& [key, value] : object.items()) {
+    const std::string where = "people." + key;
+    if (key == "seat") {
+      if (!value.is_object() || !value.contains("min") || !value.contains("max") || value.size() != 2)
+        throw InvalidArgument(where +
+                              ": must be {\"min\": [x, y, z], \"max\": [x, y, z]} (world frame, metres)");
+      p.child_seat_in_world = Eigen::AlignedBox3d(point_from(value["min"], where + ".min"),
+                                                  point_from(value["max"], where + ".max"));
+    } else if (key == "table_centre") {
+      p.table_centre_in_world = point_from(value, where);
+    } else if (key == "child_switch_after_s") {
+      p.child_switch_after_s = value.get<double>();
+    } else if (key == "gate_m") {
+      p.tracker.gate_m = value.get<double>();
+    } else if (key == "max_gate_m") {
+      p.tracker.max_gate_m = value.get<double>();
+    } else if (key == "max_speed_m_s") {
+      p.tracker.max_speed_m_s = value.get<double>();
+    } else if (key == "confirm_hits") {
+      p.tracker.confirm_hits = value.get<int>();
+    } else if (key == "forget_after_s") {
+      p.tracker.forget_after_s = value.get<double>();
+    } else {
+      throw InvalidArgument("people: unknown field '" + key +
+                            "' (seat, table_centre, child_switch_after_s, gate_m, max_gate_m, max_speed_m_s, "
+                            "confirm_hits, forget_after_s)");
+    }
+  }
+  return p;
+}
+
 }  // namespace
 
 RunnerConfig parse_runner_config(const std::string& json_text, const std::string& origin,
@@ -227,6 +270,7 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
                                                  "landmark_model",
                                                  "gaze_calibration",
                                                  "multi_view_head_pose",
+                                                 "people",
                                                  "node",
                                                  "nodes",
                                                  "fuse",
@@ -284,6 +328,7 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
         throw InvalidArgument("multi_view_head_pose: must be true or false");
       c.multi_view_head_pose = root["multi_view_head_pose"].get<bool>();
     }
+    if (root.contains("people")) c.people = people_from(root["people"]);
     if (root.contains("robot_head")) {
       const auto head = root["robot_head"].get<std::vector<double>>();
       if (head.size() != 3) throw InvalidArgument("robot_head: must be [x, y, z] in metres, world frame");
@@ -366,6 +411,9 @@ std::string runner_config_help() {
   duration_s      stop after this many seconds (0: when the sources end, or on SIGINT/SIGTERM)
   stale_after_s   results older than this are published with state 0 (default 0.5)
   world_up        the world's up axis for arm angles and waving (default [0, 1, 0])
+  people          the skeleton module's people (docs/runner.md, "Several people"): {seat: {min: [x,y,z],
+                  max: [x,y,z]} the child's seat, world frame; table_centre: [x,y,z]; child_switch_after_s
+                  (1); gate_m (0.5), max_gate_m (1.2), max_speed_m_s (1.5), confirm_hits (1), forget_after_s (2)}
   robot_head      [x, y, z]: the robot's head in the world frame, metres (F1 checkMutualGaze; unset: F1
                   is published with state 0 and says so)
   pupil_distance_m the watched person's interpupillary distance (default 0.063, an adult's; a child's

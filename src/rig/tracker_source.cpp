@@ -8,9 +8,9 @@
 // socket does) the offset is measured by round trips (ClockOffsetEstimator, NTP's rule); without
 // one, or before the first probe answers, from the messages' own stamps (OneWayClockOffset).
 //
-// Until the world state holds several people (issue 26 part 3), the frame carries one body: the
-// one tracked before while the tracker still has it, else the one with the most usable upper-body
-// joints.
+// The frame carries every tracked body (bodies_in_sensor: upper body, the tracker's ids) and a
+// primary one (skeleton_in_sensor, what a recording keeps): the body delivered before while the
+// tracker still has it, else the one with the most usable joints.
 #include <zmq.hpp>
 
 #include "rigsense/rig/body_message.hpp"
@@ -163,30 +163,35 @@ class TrackerSource final : public Source {
         probes_.valid() ? probes_.to_local(message.time_s) : one_way_.to_local(message.time_s);
     frame.device_time_s = std::isfinite(message.device_time_s) ? message.device_time_s : message.time_s;
     frame.host_time_s = received_s;
-    frame.skeleton_in_sensor = primary_body(message);
+    for (const TrackedBody& b : message.bodies) {
+      if (b.tracking == body::TrackingState::not_tracked) continue;
+      world::Skeleton upper =
+          to_world_skeleton(body::convert(b.skeleton_in_sensor, body::JointSet::upper_body));
+      upper.id = b.id;
+      if (upper.tracked) frame.bodies_in_sensor.push_back(upper);
+    }
+    frame.skeleton_in_sensor = primary_body(frame.bodies_in_sensor);
     out.frames.push_back(std::move(frame));
   }
 
-  world::Skeleton primary_body(const BodyMessage& message) {
-    const TrackedBody* chosen = nullptr;
-    int chosen_joints = 0;
-    std::vector<body::Skeleton> upper(message.bodies.size());
-    for (std::size_t i = 0; i < message.bodies.size(); ++i) {
-      const TrackedBody& b = message.bodies[i];
-      if (b.tracking == body::TrackingState::not_tracked) continue;
-      upper[i] = body::convert(b.skeleton_in_sensor, body::JointSet::upper_body);
-      const int joints = upper[i].usable_count();
-      if (joints == 0) continue;
+  /// The body tracked before while the tracker still has it, else the one with the most joints.
+  world::Skeleton primary_body(const std::vector<world::Skeleton>& bodies) {
+    const auto joints = [](const world::Skeleton& s) {
+      int n = 0;
+      for (const auto& p : s.joints) n += p.allFinite() ? 1 : 0;
+      return n;
+    };
+    const world::Skeleton* chosen = nullptr;
+    for (const world::Skeleton& b : bodies) {
       const bool same_as_before = b.id == primary_id_;
       if (!chosen || (same_as_before && chosen->id != primary_id_) ||
-          ((chosen->id == primary_id_) == same_as_before && joints > chosen_joints)) {
+          ((chosen->id == primary_id_) == same_as_before && joints(b) > joints(*chosen))) {
         chosen = &b;
-        chosen_joints = joints;
       }
     }
     if (!chosen) return {};  // nobody tracked: an untracked skeleton
     primary_id_ = chosen->id;
-    return to_world_skeleton(upper[std::size_t(chosen - message.bodies.data())]);
+    return *chosen;
   }
 
   void probe_clock_if_due() {

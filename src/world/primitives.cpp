@@ -190,6 +190,21 @@ PairResult get_eyes(const WorldSnapshot& s) {
 
 PointsResult get_faces(const WorldSnapshot& s) {
   PointsResult r;
+  // One entry per person in the room: with people tracked (V30), each one's head, the child's
+  // first; otherwise the faces the cameras see (V6, one per person, the selected camera's first).
+  if (s.people.valid && !s.people.value.empty()) {
+    for (const bool child : {true, false}) {
+      for (const auto& p : s.people.value) {
+        const Eigen::Vector3d& head = p.skeleton_in_world[Joint::head];
+        if (p.is_child == child && p.skeleton_in_world.tracked && head.allFinite()) r.points.push_back(head);
+      }
+    }
+    if (!r.points.empty()) {
+      r.success = true;
+      r.timestamp_s = s.people.timestamp_s;
+      return r;
+    }
+  }
   r.success = s.faces_in_world.valid;
   r.timestamp_s = s.faces_in_world.timestamp_s;
   if (r.success) r.points = s.faces_in_world.value;

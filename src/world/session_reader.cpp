@@ -207,11 +207,16 @@ void read_frames(Stream& stream, const SessionReadOptions& options, std::vector<
 void read_skeletons(Stream& stream, std::vector<SessionIssue>& issues) {
   const auto table = read_csv(stream.index_file, issues);
   if (!table) return;
-  const std::size_t expected = 2 + 3 * world::kJointCount;
+  // Two layouts: "timestamp_s,tracked,<joints>" (one body per row, one row per instant) and, since
+  // several people are tracked, "timestamp_s,tracked,body_id,<joints>" (a row per body; the rows of
+  // one instant share its timestamp, the primary body first).
+  const bool with_ids = table->header.size() > 2 && table->header[2] == "body_id";
+  const std::size_t first_joint = with_ids ? 3 : 2;
+  const std::size_t expected = first_joint + 3 * world::kJointCount;
   if (table->header.size() != expected || table->header[0] != "timestamp_s" ||
       table->header[1] != "tracked") {
     issues.push_back({stream.index_file.string(), 1,
-                      "header must be 'timestamp_s,tracked' and 3 columns per joint (" +
+                      "header must be 'timestamp_s,tracked[,body_id]' and 3 columns per joint (" +
                           std::to_string(expected) + " in all); stream skipped"});
     return;
   }
@@ -220,13 +225,21 @@ void read_skeletons(Stream& stream, std::vector<SessionIssue>& issues) {
   for (const auto& [line, cells] : table->rows) {
     if (!numbers_of(stream.index_file, line, cells, expected, values, issues)) continue;
     if (!time_moves_forward(stream.index_file, line, values[0], last, issues)) continue;
+    world::Skeleton body;
+    body.tracked = values[1] != 0;
+    if (with_ids) body.id = int(values[2]);
+    for (int j = 0; j < world::kJointCount; ++j) {
+      const std::size_t c = first_joint + 3 * std::size_t(j);
+      body.joints[std::size_t(j)] = Eigen::Vector3d(values[c], values[c + 1], values[c + 2]);
+    }
+    if (with_ids && !stream.skeletons.empty() && stream.skeletons.back().timestamp_s == values[0]) {
+      stream.skeletons.back().bodies_in_sensor.push_back(body);  // another body of the same instant
+      continue;
+    }
     SkeletonSample sample;
     sample.timestamp_s = values[0];
-    sample.skeleton_in_sensor.tracked = values[1] != 0;
-    for (int j = 0; j < world::kJointCount; ++j) {
-      sample.skeleton_in_sensor.joints[j] =
-          Eigen::Vector3d(values[2 + 3 * j], values[3 + 3 * j], values[4 + 3 * j]);
-    }
+    sample.skeleton_in_sensor = body;
+    if (with_ids) sample.bodies_in_sensor.push_back(body);
     stream.skeletons.push_back(sample);
   }
 }

@@ -109,7 +109,7 @@ SessionWriter::OpenStream& SessionWriter::open_frame_stream(const std::string& s
   s->index.open(root_ / s->relative);
   if (!s->index) throw FileError((root_ / s->relative).string() + ": cannot create the stream index");
   if (kind == StreamKind::skeleton) {
-    s->index << "timestamp_s,tracked";
+    s->index << "timestamp_s,tracked,body_id";
     for (const auto& joint : world::kJointNames)
       s->index << ',' << joint << "_x," << joint << "_y," << joint << "_z";
     s->index << '\n';
@@ -188,17 +188,24 @@ void SessionWriter::add_audio(const std::string& sensor, double start_timestamp_
 }
 
 void SessionWriter::add_skeleton(const std::string& sensor, double timestamp_s,
-                                 const world::Skeleton& skeleton) {
+                                 const world::Skeleton& skeleton,
+                                 const std::vector<world::Skeleton>& bodies) {
   std::lock_guard<std::mutex> lock(mutex_);
   require(!closed_, "writer", "is closed");
   OpenStream& s = open_frame_stream(sensor, StreamKind::skeleton);
   require_increasing(s.last_timestamp_s, timestamp_s, s.name);
-  s.index << number_text(timestamp_s) << ',' << (skeleton.tracked ? 1 : 0);
-  for (const auto& joint : skeleton.joints) {
-    s.index << ',' << number_text(joint.x()) << ',' << number_text(joint.y()) << ','
-            << number_text(joint.z());
+  const auto row = [&](const world::Skeleton& body) {
+    s.index << number_text(timestamp_s) << ',' << (body.tracked ? 1 : 0) << ',' << body.id;
+    for (const auto& joint : body.joints) {
+      s.index << ',' << number_text(joint.x()) << ',' << number_text(joint.y()) << ','
+              << number_text(joint.z());
+    }
+    s.index << '\n';
+  };
+  row(skeleton);
+  for (const auto& body : bodies) {
+    if (body.id != skeleton.id) row(body);
   }
-  s.index << '\n';
   s.index.flush();
   ++s.count;
 }

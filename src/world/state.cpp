@@ -157,6 +157,13 @@ void WorldState::set_speech(double t, const Speech& speech) {
   update([&](WorldSnapshot& s) { put(s.speech, t, speech); });
 }
 
+void WorldState::set_people(double t, const std::vector<Person>& people) {
+  int children = 0;
+  for (const auto& p : people) children += p.is_child ? 1 : 0;
+  require(children <= 1, "people", "at most one person is the child, got ", children);
+  update([&](WorldSnapshot& s) { put(s.people, t, people); });
+}
+
 void WorldState::invalidate(const std::string& entry, double t) {
   const std::vector<std::pair<std::string, std::function<void(WorldSnapshot&)>>> entries = {
       {"selected_camera", [t](WorldSnapshot& s) { clear(s.selected_camera, t); }},
@@ -176,6 +183,7 @@ void WorldState::invalidate(const std::string& entry, double t) {
       {"expression_id", [t](WorldSnapshot& s) { clear(s.expression_id, t); }},
       {"voice_id", [t](WorldSnapshot& s) { clear(s.voice_id, t); }},
       {"speech", [t](WorldSnapshot& s) { clear(s.speech, t); }},
+      {"people", [t](WorldSnapshot& s) { clear(s.people, t); }},
   };
   std::string known;
   for (const auto& [name, apply] : entries) {

@@ -27,8 +27,12 @@ struct Frame {
   cv::Mat image;  ///< colour: CV_8UC3 BGR; depth: CV_16UC1 raw units (rig file's depth_scale)
   cv::Mat audio;  ///< CV_32FC1, samples x channels, in [-1, 1]
   int audio_rate_hz = 0;
-  /// skeleton: the 10 upper-body joints of report 001 §3.2 in the sensor frame, metres.
+  /// skeleton: the 10 upper-body joints of report 001 §3.2 in the sensor frame, metres: the
+  /// sensor's primary body (the one a session's skeleton stream records).
   world::Skeleton skeleton_in_sensor;
+  /// skeleton: every body the sensor sees (ids: the sensor's body ids), when the source knows more
+  /// than one (a tracker); empty means skeleton_in_sensor is all there is.
+  std::vector<world::Skeleton> bodies_in_sensor;
   bool corrupt = false;  ///< the source could not decode it; kept so the drop is counted, not hidden
 
   /// "kinect0/depth": the key streams are matched and reported by.

@@ -13,6 +13,7 @@
 
 #include "rigsense/face/gaze_angles.hpp"
 #include "rigsense/geometry/rig.hpp"
+#include "rigsense/rig/people_options.hpp"
 #include "rigsense/rig/primitive_evaluation.hpp"
 #include "rigsense/rig/stream_matcher.hpp"
 
@@ -45,6 +46,8 @@ struct ModuleContext {
   face::GazeAngleParameters gaze_parameters;
   /// camera_selection: the head rotation from every camera that sees the face (RunnerConfig).
   bool multi_view_head_pose = false;
+  /// skeleton: how people are tracked and the child told apart (RunnerConfig "people").
+  PeopleOptions people{};
 
   double threshold(const std::string& name, double fallback) const {
     return threshold_or(thresholds, name, fallback);

@@ -9,6 +9,7 @@
 
 #include "rigsense/face/gaze_angles.hpp"
 #include "rigsense/rig/control.hpp"
+#include "rigsense/rig/people_options.hpp"
 #include "rigsense/rig/publisher.hpp"
 #include "rigsense/rig/sources.hpp"
 #include "rigsense/rig/stream_matcher.hpp"
@@ -67,6 +68,8 @@ struct RunnerConfig {
   /// camera_selection: the head rotation (V5) fitted to every camera that sees the face
   /// (face::head_pose_multi_view) instead of the selected camera's alone.
   bool multi_view_head_pose = false;
+  /// skeleton: the people tracker and the child rule (the config's "people" object).
+  PeopleOptions people;
   // node mode
   std::string node_id = "node";
   double simulated_clock_offset_s = 0;  ///< tests: the node's clock runs this far ahead

@@ -69,10 +69,13 @@ struct AudioInfo {
   double start_timestamp_s = 0;  ///< session time of the first sample
 };
 
-/// One row of a skeleton stream: joints in the sensor's frame, metres.
+/// One instant of a skeleton stream: joints in the sensor's frame, metres. A stream with a
+/// body_id column holds one row per body seen at that instant; the first row is the primary body.
 struct SkeletonSample {
   double timestamp_s = 0;
-  world::Skeleton skeleton_in_sensor;
+  world::Skeleton skeleton_in_sensor;  ///< the primary body (the only one in a file without body ids)
+  std::vector<world::Skeleton> bodies_in_sensor;  ///< every body of the instant (ids from the file); empty
+                                                  ///< in a file without body ids
 };
 
 /// One row of a results log (or ground truth): values in the columns of the log.

@@ -46,7 +46,10 @@ class SessionWriter {
   void add_audio(const std::string& sensor, double start_timestamp_s, const cv::Mat& samples,
                  int sample_rate_hz);
   /// A skeleton in the sensor's frame.
-  void add_skeleton(const std::string& sensor, double timestamp_s, const world::Skeleton& skeleton_in_sensor);
+  /// One instant of a skeleton stream: the primary body, then every other body of `bodies_in_sensor`
+  /// (one row each, with its id; a body with the primary's id is the primary and not repeated).
+  void add_skeleton(const std::string& sensor, double timestamp_s, const world::Skeleton& skeleton_in_sensor,
+                    const std::vector<world::Skeleton>& bodies_in_sensor = {});
   /// A row of a results log (or ground truth) named e.g. "results/getArmAngle"; the first row fixes
   /// the columns, later rows must have as many values.
   void add_log(const std::string& name, double timestamp_s, const std::vector<double>& values,

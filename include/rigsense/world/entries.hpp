@@ -74,6 +74,14 @@ struct TablePoints {
   Eigen::Vector3d p0 = Eigen::Vector3d::Zero(), p1 = Eigen::Vector3d::Zero(), p2 = Eigen::Vector3d::Zero();
 };
 
+/// V30 (beyond report 001's V1-V29, which hold one child): a person in the room, tracked with a
+/// stable id; one of them is the child (body::ChildSelector), whose skeleton is also V20.
+struct Person {
+  int id = 0;
+  bool is_child = false;
+  Skeleton skeleton_in_world;
+};
+
 /// V21/V22/V25: one tracked object (toy) with its id.
 struct TrackedObject {
   int id = -1;

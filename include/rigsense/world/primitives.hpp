@@ -183,7 +183,8 @@ BodyPoseResult get_body_pose(const WorldSnapshot& s);
 PointResult get_eye_gaze(const WorldSnapshot& s);
 /// F6 getEyes (V4).
 PairResult get_eyes(const WorldSnapshot& s);
-/// F7 getFaces (V6).
+/// F7 getFaces: one point per person: the heads of the people tracked (V30), the child's first;
+/// without people, the faces of V6.
 PointsResult get_faces(const WorldSnapshot& s);
 /// F8 getGripLocation (V21, V22, V26): where the object was when it was last picked up (its last
 /// resting position before it rose more than lift_threshold_m above its lowest position in the

@@ -31,6 +31,8 @@ inline constexpr std::array<std::string_view, kJointCount> kJointNames = {
 struct Skeleton {
   std::array<Eigen::Vector3d, kJointCount> joints{};  ///< indexed by Joint
   bool tracked = false;
+  /// Whose: a sensor's body id in a sensor frame, a person id (world::Person) in the world; -1 unknown.
+  int id = -1;
 
   const Eigen::Vector3d& operator[](Joint joint) const { return joints[static_cast<int>(joint)]; }
   Eigen::Vector3d& operator[](Joint joint) { return joints[static_cast<int>(joint)]; }

@@ -45,6 +45,7 @@ struct WorldSnapshot {
   Timed<int> voice_id;                                 ///< V27
   Timed<Speech> speech;                                ///< V28
   std::deque<SkeletonSample> skeleton_history;         ///< V29, oldest first
+  Timed<std::vector<Person>> people;                   ///< V30: everyone tracked, the child marked
 
   /// The history of an object id (nullptr when never seen).
   const ObjectHistory* history_of(int object_id) const;
@@ -90,9 +91,12 @@ class WorldState {
   void set_expression_id(double timestamp_s, int expression_id);
   void set_voice_id(double timestamp_s, int voice_id);
   void set_speech(double timestamp_s, const Speech& speech);
+  /// V30; at most one person may be the child.
+  void set_people(double timestamp_s, const std::vector<Person>& people);
   /// Marks an entry as holding nothing at this time (e.g. no face found): name as in docs/world.md
   /// ("selected_camera", "eyes", "head_pose", "faces", "gaze", "head", "hands", "sound", "skeleton",
-  /// "objects", "face_id", "expression_id", "voice_id", "speech", "robot_head", "table", "landmarks").
+  /// "objects", "face_id", "expression_id", "voice_id", "speech", "robot_head", "table", "landmarks",
+  /// "people").
   void invalidate(const std::string& entry, double timestamp_s);
 
   const WorldStateOptions& options() const { return options_; }

@@ -5,14 +5,18 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <thread>
 #include <zmq.hpp>
 
 #include "rigsense/rig/body_message.hpp"
 #include "rigsense/rig/clock.hpp"
+#include "rigsense/rig/runner.hpp"
 #include "rigsense/rig/source_worker.hpp"
 #include "rigsense/rig/sources.hpp"
+#include "scratch_dir.hpp"
 
 using namespace rigsense;
 using namespace rigsense::rig;
@@ -392,4 +396,77 @@ TEST(TrackerSource, ASenderThatStopsIsReportedLostAndTakenBackWhenItResumes) {
   done = true;
   sender.join();
   worker.stop();
+}
+
+namespace {
+std::vector<json> read_jsonl(const std::string& path) {
+  std::vector<json> out;
+  std::ifstream in(path);
+  for (std::string line; std::getline(in, line);) out.push_back(json::parse(line));
+  return out;
+}
+}  // namespace
+
+TEST(TrackerSource, TwoPeopleInTheRunnerTheChildInItsSeatIsF4AndF7ListsBoth) {
+  // A therapist beside the child (report 000): the tracker sends both bodies, in an order and with
+  // ids that change halfway (the tracker lost and re-found them). F4 must stay the child's
+  // (the person in the seat region), F7 must list two people with the child's head first.
+  Tracker tracker;
+  const auto out = rigsense::testing::process_scratch_dir("rigsense_tracker_test") / "two_people";
+  std::filesystem::remove_all(out);
+  RunnerConfig c;
+  c.publish.bind.endpoint = "tcp://127.0.0.1:*";
+  c.control.endpoint = "tcp://127.0.0.1:*";
+  c.output_dir = out.string();
+  c.modules = {"skeleton"};
+  c.duration_s = 2.5;
+  SourceConfig s = tracker_config(tracker.endpoint);
+  c.sources.push_back(s);
+  c.people.child_seat_in_world =
+      Eigen::AlignedBox3d(Eigen::Vector3d(-0.4, -1, 1.5), Eigen::Vector3d(0.4, 1, 2.5));
+  const auto body_at = [](double x, double z, int id) {
+    json joints = json::object();
+    for (const auto& [name, j] : upper_joints_by_sdk_name("upper_body")) {
+      const Eigen::Vector3d p(x + 0.05 * (j % 3), 0.1 * j - 0.3, z);
+      joints[name] = {p.x(), p.y(), p.z()};
+    }
+    return json{{"id", id}, {"joints", joints}};
+  };
+  std::atomic<bool> done{false};
+  std::thread sender([&] {
+    for (std::int64_t k = 0; !done; ++k) {
+      const bool second_half = k >= 60;
+      json child = body_at(0.0, 2.0, second_half ? 11 : 1),
+           therapist = body_at(0.8, 2.2, second_half ? 10 : 2);
+      const json bodies = second_half ? json::array({therapist, child}) : json::array({child, therapist});
+      tracker.send(message("upper_body", wall_time_s(), k, bodies));
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  });
+  Runner runner(c);
+  std::atomic<bool> stop{false};
+  runner.run(stop);
+  const RunnerSummary summary = runner.finish();
+  done = true;
+  sender.join();
+  ASSERT_GT(summary.frame_sets, 40);
+  int poses = 0, faces = 0;
+  for (const auto& m : read_jsonl((out / "primitives.jsonl").string())) {
+    if (m["state"] != 1) continue;
+    const auto v = m["vector"].get<std::vector<double>>();
+    if (m["function"] == "getBodyPose") {
+      ++poses;
+      EXPECT_NEAR(v[3 * 1 + 0], 0.05, 1e-9);  // the child's head: x = 0 + 0.05 (joint 1)
+      EXPECT_NEAR(v[3 * 1 + 2], 2.0, 1e-9);
+    }
+    if (m["function"] == "getFaces") {
+      ++faces;
+      ASSERT_EQ(v.size(), 7u);
+      EXPECT_EQ(v[0], 2);
+      EXPECT_NEAR(v[1], 0.05, 1e-9);  // the child's head first
+      EXPECT_NEAR(v[4], 0.85, 1e-9);
+    }
+  }
+  EXPECT_GT(poses, 40);
+  EXPECT_EQ(faces, poses);
 }

@@ -1,0 +1,54 @@
+#pragma once
+// Which tracked person is the child (issue 26 part 3). A therapy session always has a therapist
+// beside the child (report 000; the DREAM dataset); every child-centred primitive must refer to the
+// child. The rules, first that applies:
+//   1. a face identity: the person the face module has identified as the child (the caller passes
+//      that person's id in `identified_child_id`);
+//   2. the child's seat: the person whose torso is inside the seat region of the config (world
+//      frame), the one nearest its centre when several are;
+//   3. the table: the person nearest the table's centre (horizontally, about `up`): the child sits
+//      at the table with the toys, the therapist beside or behind;
+//   4. nothing known of the room: the person nearest the world origin (the front Kinect, which in
+//      report 001's rig faces the child).
+// The child stays the child while tracked, until another person has been the rules' choice for
+// `switch_after_s` without a break: two people at nearly the same distance must not swap the
+// child every frame.
+#include <Eigen/Geometry>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "rigsense/body/person_tracker.hpp"
+
+namespace rigsense::body {
+
+struct ChildSelectorOptions {
+  std::optional<Eigen::AlignedBox3d> seat_in_world;  ///< the child's seat region (metres, world)
+  Eigen::Vector3d up_in_world = Eigen::Vector3d::UnitY();
+  double switch_after_s = 1.0;
+  void check() const;
+};
+
+struct ChildChoice {
+  int child_id = -1;  ///< -1: nobody tracked
+  std::string rule;   ///< "face identity", "seat", "table", "origin", or why there is none
+};
+
+class ChildSelector {
+ public:
+  explicit ChildSelector(const ChildSelectorOptions& options = {});
+  /// `people`: the tracked people now (PersonTracker::update's result); `table_centre_in_world`:
+  /// the table's centre when known; `identified_child_id`: the person a face model says is the child.
+  ChildChoice update(double timestamp_s, const std::vector<TrackedPerson>& people,
+                     const std::optional<Eigen::Vector3d>& table_centre_in_world = std::nullopt,
+                     int identified_child_id = -1);
+  int child_id() const { return child_id_; }
+
+ private:
+  ChildSelectorOptions options_;
+  int child_id_ = -1;
+  int challenger_id_ = -1;
+  double challenger_since_s_ = 0;
+};
+
+}  // namespace rigsense::body

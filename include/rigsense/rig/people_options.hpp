@@ -1,0 +1,35 @@
+#pragma once
+// The skeleton module's people: how bodies are tracked over time and which one is the child
+// (body::PersonTracker, body::ChildSelector). The runner config's "people" object.
+#include <Eigen/Geometry>
+#include <optional>
+
+#include "rigsense/body/child_selector.hpp"
+#include "rigsense/body/person_tracker.hpp"
+
+namespace rigsense::rig {
+
+struct PeopleOptions {
+  /// confirm_hits 1: a tracker (Kinect SDK) has confirmed its bodies already; raise it for a
+  /// detector that flickers.
+  body::PersonTrackerOptions tracker = [] {
+    body::PersonTrackerOptions o;
+    o.confirm_hits = 1;
+    return o;
+  }();
+  std::optional<Eigen::AlignedBox3d> child_seat_in_world;  ///< "seat": {"min": [x, y, z], "max": [x, y, z]}
+  std::optional<Eigen::Vector3d> table_centre_in_world;    ///< "table_centre": [x, y, z]
+  double child_switch_after_s = 1.0;
+
+  void check() const {
+    tracker.check();
+    body::ChildSelectorOptions child;
+    child.seat_in_world = child_seat_in_world;
+    child.switch_after_s = child_switch_after_s;
+    child.check();
+    require(!table_centre_in_world || table_centre_in_world->allFinite(), "people.table_centre",
+            "must be finite");
+  }
+};
+
+}  // namespace rigsense::rig
