@@ -31,9 +31,10 @@ std::vector<float> window_depths(const cv::Mat& depth, double u, double v, int r
   return out;
 }
 
-/// Step 3 on sorted samples: the median of the nearest cluster big enough, NaN if none.
-double nearest_cluster_depth(std::vector<float>& samples, const LiftOptions& o) {
-  if (int(samples.size()) < o.min_samples) return kNaN;
+/// Step 3 on sorted samples: the medians of the clusters big enough, nearest first.
+std::vector<double> cluster_depths(std::vector<float>& samples, const LiftOptions& o) {
+  std::vector<double> out;
+  if (int(samples.size()) < o.min_samples) return out;
   std::sort(samples.begin(), samples.end());
   const std::size_t needed = std::max<std::size_t>(
       std::size_t(o.min_samples), std::size_t(std::ceil(o.min_cluster_fraction * samples.size())));
@@ -42,13 +43,34 @@ double nearest_cluster_depth(std::vector<float>& samples, const LiftOptions& o) 
     if (i == samples.size() || samples[i] - samples[i - 1] > o.cluster_gap_m) {
       if (i - start >= needed) {
         const std::size_t n = i - start;
-        return n % 2 ? samples[start + n / 2]
-                     : 0.5 * (double(samples[start + n / 2 - 1]) + samples[start + n / 2]);
+        out.push_back(n % 2 ? samples[start + n / 2]
+                            : 0.5 * (double(samples[start + n / 2 - 1]) + samples[start + n / 2]));
       }
       start = i;
     }
   }
-  return kNaN;
+  return out;
+}
+
+double nearest_cluster_depth(std::vector<float>& samples, const LiftOptions& o) {
+  const std::vector<double> c = cluster_depths(samples, o);
+  return c.empty() ? kNaN : c.front();
+}
+
+struct Bone {
+  int parent, child;
+  bool leg;
+};
+
+/// Shoulder -> elbow -> wrist and hip -> knee -> ankle of the two layouts (parents first).
+std::vector<Bone> bones(int k) {
+  if (k == 33)
+    return {{11, 13, false}, {13, 15, false}, {12, 14, false}, {14, 16, false},
+            {23, 25, true},  {25, 27, true},  {24, 26, true},  {26, 28, true}};
+  if (k == 17)
+    return {{5, 7, false},  {7, 9, false},  {6, 8, false},  {8, 10, false},
+            {11, 13, true}, {13, 15, true}, {12, 14, true}, {14, 16, true}};
+  return {};
 }
 
 double median(std::vector<double> v) {
@@ -76,6 +98,8 @@ void LiftOptions::check() const {
   require(min_samples >= 1, "min_samples", "must be at least 1, got ", min_samples);
   require(std::isfinite(background_margin_m), "background_margin_m", "must be finite, got ",
           background_margin_m);
+  require(std::isfinite(max_arm_bone_m), "max_arm_bone_m", "must be finite, got ", max_arm_bone_m);
+  require(std::isfinite(max_leg_bone_m), "max_leg_bone_m", "must be finite, got ", max_leg_bone_m);
   for (double d : depth_offset_m) require(std::isfinite(d), "depth_offset_m", "must be finite, got ", d);
 }
 
@@ -138,21 +162,39 @@ Joints3dc lift_keypoints(const KeypointsXyc& keypoints, const cv::Mat& depth_m, 
   const double reference = median(torso);
 
   const Eigen::Matrix3d K_inv = K.inverse();
+  std::vector<int> parent(std::size_t(k), -1);
+  std::vector<double> max_bone(std::size_t(k), 0);
+  if (options.max_arm_bone_m > 0 || options.max_leg_bone_m > 0) {
+    for (const Bone& b : bones(k)) {
+      const double limit = b.leg ? options.max_leg_bone_m : options.max_arm_bone_m;
+      if (limit <= 0) continue;
+      parent[std::size_t(b.child)] = b.parent;
+      max_bone[std::size_t(b.child)] = limit;
+    }
+  }
   Joints3dc out(k, 4);
-  for (int i = 0; i < k; ++i) {
+  for (int i = 0; i < k; ++i) {  // parents have smaller indices than their children
     std::vector<float>& s = samples[std::size_t(i)];
     if (options.background_margin_m > 0 && std::isfinite(reference)) {
       const float limit = float(reference + options.background_margin_m);
       s.erase(std::remove_if(s.begin(), s.end(), [&](float d) { return d > limit; }), s.end());
     }
-    const double z = nearest_cluster_depth(s, options);
     out(i, 3) = keypoints(i, 2);
-    if (!std::isfinite(z)) {
-      out.row(i).head<3>().setConstant(kNaN);
-      continue;
+    out.row(i).head<3>().setConstant(kNaN);
+    const Eigen::Vector3d ray = K_inv * Eigen::Vector3d(keypoints(i, 0), keypoints(i, 1), 1.0);
+    auto centre = [&](double z) {
+      const Eigen::Vector3d surface = z * ray;
+      return Eigen::Vector3d(surface + offsets[std::size_t(i)] * surface.normalized());
+    };
+    // Step 5: the nearest cluster that keeps the bone to the lifted parent no longer than a bone.
+    const int p = parent[std::size_t(i)];
+    const bool check = p >= 0 && out.row(p).head<3>().allFinite();
+    for (double z : cluster_depths(s, options)) {
+      const Eigen::Vector3d c = centre(z);
+      if (check && (c - out.row(p).head<3>().transpose()).norm() > max_bone[std::size_t(i)]) continue;
+      out.row(i).head<3>() = c.transpose();
+      break;
     }
-    const Eigen::Vector3d surface = z * (K_inv * Eigen::Vector3d(keypoints(i, 0), keypoints(i, 1), 1.0));
-    out.row(i).head<3>() = (surface + offsets[std::size_t(i)] * surface.normalized()).transpose();
   }
   return out;
 }

@@ -11,7 +11,11 @@
 //     than `cluster_gap_m`; the first (nearest) cluster holding at least `min_cluster_fraction` of
 //     the samples (and `min_samples`) gives its median z_s (so a wrist in front of the torso keeps
 //     its own depth instead of a mean pulled back towards the torso);
-//  4. the surface point s = z_s K^-1 (u, v, 1) is moved `offset` metres further along its ray to
+//  4. (BlazePose's 33 and COCO's 17 keypoints) an elbow, wrist, knee or ankle takes the nearest
+//     cluster whose point (step 5) lies within `max_arm_bone_m` / `max_leg_bone_m` of its lifted
+//     parent (shoulder -> elbow -> wrist, hip -> knee -> ankle), NaN when none does: a wrist whose
+//     window sees the other hand in front, or a keypoint on something nearer, is not taken for it;
+//  5. the surface point s = z_s K^-1 (u, v, 1) is moved `offset` metres further along its ray to
 //     the joint centre: p = s + offset s / |s| (the keypoint is the joint seen from the camera; its
 //     centre lies about one limb radius behind the skin).
 // A keypoint that is not finite, outside the image, or with too few samples gets NaN x, y, z (its
@@ -35,7 +39,9 @@ struct LiftOptions {
   double min_cluster_fraction = 0.15;  ///< step 3: the nearest cluster must hold this share of samples
   int min_samples = 3;                 ///< fewer valid samples (after step 2) -> NaN
   double background_margin_m = 0.5;    ///< step 2; <= 0 switches the rejection off
-  /// Step 4, one per keypoint (metres); empty: pose_depth_offsets_m(K) (BlazePose's 33 or COCO's
+  double max_arm_bone_m = 0.45;        ///< step 4 (an adult's upper arm ~0.33, forearm ~0.27); <= 0: off
+  double max_leg_bone_m = 0.65;        ///< step 4 (thigh ~0.45, shin ~0.43); <= 0: off
+  /// Step 5, one per keypoint (metres); empty: pose_depth_offsets_m(K) (BlazePose's 33 or COCO's
   /// 17 keypoints; zeros for another count).
   std::vector<double> depth_offset_m;
   void check() const;

@@ -66,7 +66,7 @@ Scene seated_person(bool wrist_in_front) {
   s.joints[6] = {-0.18, -0.35, 2.25};
   s.joints[7] = {0.30, -0.10, 2.20};
   s.joints[8] = {-0.30, -0.10, 2.20};
-  s.joints[9] = wrist_in_front ? Eigen::Vector3d(0.05, -0.05, 1.80) : Eigen::Vector3d(0.40, 0.10, 2.00);
+  s.joints[9] = wrist_in_front ? Eigen::Vector3d(0.15, -0.05, 1.95) : Eigen::Vector3d(0.40, 0.10, 2.00);
   s.joints[10] = {-0.42, 0.12, 2.05};
   s.joints[11] = {0.12, 0.15, 2.27};
   s.joints[12] = {-0.12, 0.15, 2.27};
@@ -114,6 +114,29 @@ TEST(LiftKeypoints, WristInFrontOfTheTorsoKeepsItsOwnDepth) {
   EXPECT_GT(cv::mean(depth(window))[0] - s.joints[9].z(), 0.2);
 }
 
+TEST(LiftKeypoints, SomethingNearerThanABoneFromTheElbowIsNotTheWrist) {
+  Scene s = seated_person(false);
+  // a ball 0.6 m in front of the left wrist, 5 px to the right of its keypoint, half in its window
+  const Eigen::Vector3d w = s.joints[9];
+  const double z = w.z() - 0.6;
+  const Eigen::Vector3d ball =
+      kK.inverse() * Eigen::Vector3d(s.keypoints(9, 0) + 5, s.keypoints(9, 1), 1) * z;
+  std::vector<Sphere> spheres = s.spheres;
+  spheres.push_back({ball, 5 * z / 525});
+  const cv::Mat depth = render(spheres, 4.0);
+  const Joints3dc out = lift_keypoints(s.keypoints, depth, kK);
+  EXPECT_LT((out.row(9).head<3>().transpose() - w).norm(), 0.01);
+  LiftOptions unchecked;
+  unchecked.max_arm_bone_m = 0;
+  EXPECT_NEAR(lift_keypoints(s.keypoints, depth, kK, unchecked)(9, 2), ball.z(), 0.05);  // the ball
+  // the wrist hidden behind the ball altogether: NaN, not the ball
+  Scene hidden = seated_person(false);
+  const Eigen::Vector3d in_front = w * (z / w.z());
+  std::vector<Sphere> covered = hidden.spheres;
+  covered.push_back({in_front, 0.03});
+  EXPECT_TRUE(std::isnan(lift_keypoints(hidden.keypoints, render(covered, 4.0), kK)(9, 2)));
+}
+
 TEST(LiftKeypoints, KeypointOnTheBackgroundIsNaN) {
   Scene s = seated_person(false);
   const cv::Mat depth = render(s.spheres, 4.0);
@@ -123,6 +146,7 @@ TEST(LiftKeypoints, KeypointOnTheBackgroundIsNaN) {
   EXPECT_DOUBLE_EQ(out(10, 3), 0.8);
   LiftOptions no_rejection;
   no_rejection.background_margin_m = 0;
+  no_rejection.max_arm_bone_m = 0;  // else the wall, 2 m behind the elbow, is no wrist either
   EXPECT_NEAR(lift_keypoints(s.keypoints, depth, kK, no_rejection)(10, 2), 4.0, 0.05);
 }
 
