@@ -403,6 +403,36 @@ struct Runner::Impl {
 
   /// One message per primitive from one world snapshot: the result's vector, state 1 only when it
   /// succeeded, is fresh, and every sensor behind its inputs is healthy.
+  /// /rigsense/people:o (beyond the 25 primitives): everyone tracked (V30), [N, then per person
+  /// id, is_child (0/1), head x, y, z, shoulder centre x, y, z], metres, world frame.
+  Message people_message(const world::WorldSnapshot& snapshot, double timestamp_s,
+                         const std::string& source) {
+    Message m;
+    m.topic = "/rigsense/people:o";
+    m.function = "people";
+    m.timestamp_s = timestamp_s;
+    m.source = source;
+    const auto& people = snapshot.people;
+    const bool fresh = people.valid && std::abs(people.timestamp_s - timestamp_s) <= config.stale_after_s;
+    m.state = fresh ? 1 : 0;
+    if (!fresh) {
+      const auto origin = entry_sources.get("people");
+      m.note = origin && !origin->note.empty() ? origin->note : "no person tracked";
+      m.vector = {0};
+      return m;
+    }
+    m.vector = {double(people.value.size())};
+    for (const auto& p : people.value) {
+      // one value at a time: insert of a braced list draws GCC 12's false -Wstringop-overflow
+      m.vector.push_back(double(p.id));
+      m.vector.push_back(p.is_child ? 1.0 : 0.0);
+      for (const world::Joint j : {world::Joint::head, world::Joint::shoulder_centre}) {
+        for (int c = 0; c < 3; ++c) m.vector.push_back(p.skeleton_in_world[j](c));
+      }
+    }
+    return m;
+  }
+
   Message message_for(const EvaluatedPrimitive& p, double timestamp_s, const std::string& topic,
                       const std::string& source) {
     Message m;
@@ -457,6 +487,9 @@ struct Runner::Impl {
     Message camera = message_for(evaluated.back(), timestamp_s, "/cameraSelection/camID:o", source);
     camera.latency_s = wall_time_s() - frame_in_wall_s;
     publisher->publish(std::move(camera));
+    Message people = people_message(*snapshot, timestamp_s, source);
+    people.latency_s = wall_time_s() - frame_in_wall_s;
+    publisher->publish(std::move(people));
     record_latency((wall_time_s() - frame_in_wall_s) * 1e3);
     write_trajectory(*snapshot, timestamp_s);
   }
@@ -709,11 +742,11 @@ struct Runner::Impl {
       // a sensor may have two sources (a Kinect's colour and depth, and its tracker's bodies)
       const std::string key = sources_json.contains(stats.id) ? stats.id + " (" + stats.kind + ")" : stats.id;
       sources_json[key] = {{"kind", stats.kind},
-                                {"state", source_state_name(stats.state)},
-                                {"reconnects", stats.reconnects},
-                                {"last_error", stats.last_error},
-                                {"faults", stats.faults},
-                                {"last_fault", stats.last_fault}};
+                           {"state", source_state_name(stats.state)},
+                           {"reconnects", stats.reconnects},
+                           {"last_error", stats.last_error},
+                           {"faults", stats.faults},
+                           {"last_fault", stats.last_fault}};
       for (const auto& [key, s] : stats.streams) {
         streams_json[key] = {
             {"fps", s.fps}, {"frames", s.frames}, {"dropped", s.dropped}, {"corrupt", s.corrupt}};

@@ -450,7 +450,7 @@ TEST(TrackerSource, TwoPeopleInTheRunnerTheChildInItsSeatIsF4AndF7ListsBoth) {
   done = true;
   sender.join();
   ASSERT_GT(summary.frame_sets, 40);
-  int poses = 0, faces = 0;
+  int poses = 0, faces = 0, people = 0;
   for (const auto& m : read_jsonl((out / "primitives.jsonl").string())) {
     if (m["state"] != 1) continue;
     const auto v = m["vector"].get<std::vector<double>>();
@@ -458,6 +458,14 @@ TEST(TrackerSource, TwoPeopleInTheRunnerTheChildInItsSeatIsF4AndF7ListsBoth) {
       ++poses;
       EXPECT_NEAR(v[3 * 1 + 0], 0.05, 1e-9);  // the child's head: x = 0 + 0.05 (joint 1)
       EXPECT_NEAR(v[3 * 1 + 2], 2.0, 1e-9);
+    }
+    if (m["topic"] == "/rigsense/people:o") {
+      ++people;
+      ASSERT_EQ(v.size(), 1u + 2 * 8);
+      EXPECT_EQ(v[0], 2);
+      EXPECT_EQ(v[2] + v[10], 1);  // one child
+      const double child_head_x = v[2] == 1 ? v[3] : v[11];
+      EXPECT_NEAR(child_head_x, 0.05, 1e-9);
     }
     if (m["function"] == "getFaces") {
       ++faces;
@@ -469,4 +477,5 @@ TEST(TrackerSource, TwoPeopleInTheRunnerTheChildInItsSeatIsF4AndF7ListsBoth) {
   }
   EXPECT_GT(poses, 40);
   EXPECT_EQ(faces, poses);
+  EXPECT_EQ(people, poses);
 }
