@@ -190,7 +190,7 @@ inline void register_pose(py::module_& m) {
       [](const py::array_t<double, py::array::c_style | py::array::forcecast>& keypoints,
          const py::array& depth_m, const Eigen::Matrix3d& K,
          const std::optional<std::vector<double>>& depth_offset_m, int window_radius_px,
-         double background_margin_m) {
+         double background_margin_m, const std::optional<Eigen::Vector4d>& table_plane) {
         require(keypoints.ndim() == 2 && keypoints.shape(1) == 3, "keypoints_xyc", "must be a (K, 3) array");
         const cv::Mat depth = mat_view(depth_m, "depth_m", {CV_32F}, {1});
         KeypointsXyc k = Eigen::Map<const KeypointsXyc>(keypoints.data(), keypoints.shape(0), 3);
@@ -198,6 +198,7 @@ inline void register_pose(py::module_& m) {
         o.window_radius_px = window_radius_px;
         o.background_margin_m = background_margin_m;
         if (depth_offset_m) o.depth_offset_m = *depth_offset_m;
+        o.table_plane = table_plane;
         Joints3dc out;
         {
           py::gil_scoped_release release;
@@ -209,6 +210,7 @@ inline void register_pose(py::module_& m) {
       },
       py::arg("keypoints_xyc"), py::arg("depth_m"), py::arg("K"), py::arg("depth_offset_m") = py::none(),
       py::arg("window_radius_px") = 4, py::arg("background_margin_m") = 0.5,
+      py::arg("table_plane") = py::none(),
       R"doc(Keypoints (K, 3) x, y, confidence + a registered depth image (float32 metres, NaN/0 = none) + the
 pinhole K (3, 3) -> (K, 4) x, y, z metres in the camera frame + confidence, NaN where no depth.
 Nearest depth cluster in a window, background rejection, per-joint offset along the ray to the

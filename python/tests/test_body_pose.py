@@ -111,6 +111,13 @@ def test_lift_keypoints_recovers_rendered_joint_centres():
     err = np.linalg.norm(out[drawn, :3] - joints[drawn], axis=1)
     assert err.max() < 0.006, err  # the window median lies a little behind the cap's apex
     assert np.isnan(out[~drawn, :3]).all()  # background (4 m, beyond the torso + 0.5 m) or no depth
+    # a table top through the left wrist's surface point, n up: its samples go, so does the wrist
+    wrist = names.index("left_wrist")
+    surface = out[wrist, :3] * (1 - offsets[wrist] / np.linalg.norm(out[wrist, :3]))
+    table = [0, -1, 0, surface[1] + 1.0]  # 1 m below the wrist (under everyone): nothing removed
+    np.testing.assert_allclose(body.lift_keypoints(keypoints, depth, K, table_plane=table), out)
+    table = [0, -1, 0, surface[1] - 0.2]  # 20 cm above it: the wrist is under the table top
+    assert np.isnan(body.lift_keypoints(keypoints, depth, K, table_plane=table)[wrist, 2])
     with pytest.raises(ValueError, match="^depth_m"):
         body.lift_keypoints(keypoints, depth.astype(np.float64), K)
     with pytest.raises(ValueError, match="^keypoints_xyc"):

@@ -15,7 +15,10 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 /// Valid depths in the window around (u, v); empty when (u, v) is not finite or off the image.
-std::vector<float> window_depths(const cv::Mat& depth, double u, double v, int radius) {
+/// With a table plane (n . p + d, n up, camera frame), samples within `margin` above it or below
+/// it are dropped (step 1b).
+std::vector<float> window_depths(const cv::Mat& depth, double u, double v, int radius,
+                                 const Eigen::Matrix3d& K_inv, const Eigen::Vector4d* table, double margin) {
   std::vector<float> out;
   if (!std::isfinite(u) || !std::isfinite(v)) return out;
   const int cu = int(std::lround(u)), cv_ = int(std::lround(v));
@@ -25,8 +28,14 @@ std::vector<float> window_depths(const cv::Mat& depth, double u, double v, int r
   out.reserve(std::size_t((y1 - y0 + 1) * (x1 - x0 + 1)));
   for (int y = y0; y <= y1; ++y) {
     const float* row = depth.ptr<float>(y);
-    for (int x = x0; x <= x1; ++x)
-      if (std::isfinite(row[x]) && row[x] > 0) out.push_back(row[x]);
+    for (int x = x0; x <= x1; ++x) {
+      if (!(std::isfinite(row[x]) && row[x] > 0)) continue;
+      if (table) {
+        const Eigen::Vector3d p = double(row[x]) * (K_inv * Eigen::Vector3d(x, y, 1.0));
+        if (table->head<3>().dot(p) + (*table)(3) < margin) continue;
+      }
+      out.push_back(row[x]);
+    }
   }
   return out;
 }
@@ -98,6 +107,11 @@ void LiftOptions::check() const {
   require(min_samples >= 1, "min_samples", "must be at least 1, got ", min_samples);
   require(std::isfinite(background_margin_m), "background_margin_m", "must be finite, got ",
           background_margin_m);
+  if (table_plane) {
+    require(table_plane->allFinite() && table_plane->head<3>().norm() > 0, "table_plane",
+            "must be finite with a non-zero normal (n_x, n_y, n_z, d)");
+  }
+  require(std::isfinite(table_margin_m), "table_margin_m", "must be finite, got ", table_margin_m);
   require(std::isfinite(max_arm_bone_m), "max_arm_bone_m", "must be finite, got ", max_arm_bone_m);
   require(std::isfinite(max_leg_bone_m), "max_leg_bone_m", "must be finite, got ", max_leg_bone_m);
   for (double d : depth_offset_m) require(std::isfinite(d), "depth_offset_m", "must be finite, got ", d);
@@ -144,12 +158,18 @@ Joints3dc lift_keypoints(const KeypointsXyc& keypoints, const cv::Mat& depth_m, 
   require(int(offsets.size()) == k, "depth_offset_m", "has ", offsets.size(), " values for ", k,
           " keypoints");
 
+  const Eigen::Matrix3d K_inv = K.inverse();
+  Eigen::Vector4d table = Eigen::Vector4d::Zero();
+  if (options.table_plane) {  // normalised: n unit, pointing up
+    table = *options.table_plane / options.table_plane->head<3>().norm();
+  }
   // Steps 1 + 3 without the background rejection, for the torso's depth.
   std::vector<std::vector<float>> samples(static_cast<std::size_t>(k));
   std::vector<double> first(static_cast<std::size_t>(k), kNaN);
   for (int i = 0; i < k; ++i) {
     samples[std::size_t(i)] =
-        window_depths(depth_m, keypoints(i, 0), keypoints(i, 1), options.window_radius_px);
+        window_depths(depth_m, keypoints(i, 0), keypoints(i, 1), options.window_radius_px, K_inv,
+                      options.table_plane ? &table : nullptr, options.table_margin_m);
     std::vector<float> copy = samples[std::size_t(i)];
     first[std::size_t(i)] = nearest_cluster_depth(copy, options);
   }
@@ -161,7 +181,6 @@ Joints3dc lift_keypoints(const KeypointsXyc& keypoints, const cv::Mat& depth_m, 
       if (std::isfinite(d)) torso.push_back(d);
   const double reference = median(torso);
 
-  const Eigen::Matrix3d K_inv = K.inverse();
   std::vector<int> parent(std::size_t(k), -1);
   std::vector<double> max_bone(std::size_t(k), 0);
   if (options.max_arm_bone_m > 0 || options.max_leg_bone_m > 0) {

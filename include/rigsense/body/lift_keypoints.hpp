@@ -4,6 +4,8 @@
 //
 // For each keypoint (u, v) with confidence c:
 //  1. the valid depths (finite, > 0) in a (2 r + 1)^2 window around (u, v), clipped to the image;
+//     with a `table_plane`, those whose 3-D point is less than `table_margin_m` above it (or below
+//     it) are dropped: a keypoint on the table top is not taken for a hand;
 //  2. samples farther than the person's torso depth + `background_margin_m` are dropped (the wall
 //     or floor behind an arm: the torso depth is the median of the shoulders' and hips' step-3
 //     depths, else of all joints');
@@ -20,6 +22,7 @@
 //     centre lies about one limb radius behind the skin).
 // A keypoint that is not finite, outside the image, or with too few samples gets NaN x, y, z (its
 // confidence is kept). Depth NaN or 0 means no reading.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -39,8 +42,12 @@ struct LiftOptions {
   double min_cluster_fraction = 0.15;  ///< step 3: the nearest cluster must hold this share of samples
   int min_samples = 3;                 ///< fewer valid samples (after step 2) -> NaN
   double background_margin_m = 0.5;    ///< step 2; <= 0 switches the rejection off
-  double max_arm_bone_m = 0.45;        ///< step 4 (an adult's upper arm ~0.33, forearm ~0.27); <= 0: off
-  double max_leg_bone_m = 0.65;        ///< step 4 (thigh ~0.45, shin ~0.43); <= 0: off
+  /// Step 1: the table top in the camera frame, n . p + d = 0 with n pointing up (towards the
+  /// people; any length); none: no table rejection.
+  std::optional<Eigen::Vector4d> table_plane;
+  double table_margin_m = 0.015;  ///< step 1: samples less than this above the table are dropped
+  double max_arm_bone_m = 0.45;   ///< step 4 (an adult's upper arm ~0.33, forearm ~0.27); <= 0: off
+  double max_leg_bone_m = 0.65;   ///< step 4 (thigh ~0.45, shin ~0.43); <= 0: off
   /// Step 5, one per keypoint (metres); empty: pose_depth_offsets_m(K) (BlazePose's 33 or COCO's
   /// 17 keypoints; zeros for another count).
   std::vector<double> depth_offset_m;

@@ -137,6 +137,34 @@ TEST(LiftKeypoints, SomethingNearerThanABoneFromTheElbowIsNotTheWrist) {
   EXPECT_TRUE(std::isnan(lift_keypoints(hidden.keypoints, render(covered, 4.0), kK)(9, 2)));
 }
 
+TEST(LiftKeypoints, TheTableTopIsNotAHand) {
+  // a table top at y = 0.3 m (camera y down) from z = 1.5 to 2.6 m, a wrist sphere resting on it
+  const Eigen::Vector3d wrist(0.1, 0.3 - 0.025, 2.0);
+  cv::Mat depth = render({{wrist, 0.025}}, 4.0);
+  const Eigen::Matrix3d K_inv = kK.inverse();
+  for (int v = 0; v < depth.rows; ++v)
+    for (int u = 0; u < depth.cols; ++u) {
+      const Eigen::Vector3d ray = K_inv * Eigen::Vector3d(u, v, 1);
+      if (ray.y() <= 0) continue;
+      const double t = 0.3 / ray.y();
+      if (t >= 1.5 && t <= 2.6 && t < depth.at<float>(v, u)) depth.at<float>(v, u) = float(t);
+    }
+  const Eigen::Vector2d uv = project(wrist);
+  KeypointsXyc k(2, 3);
+  k << uv.x(), uv.y(), 0.9,          // the wrist
+      uv.x() + 30, uv.y() + 5, 0.6;  // a hand keypoint beside it, on the table top
+  LiftOptions o;
+  o.depth_offset_m = {0.025, 0.01};
+  const Joints3dc plain = lift_keypoints(k, depth, kK, o);
+  EXPECT_TRUE(std::isfinite(plain(1, 2)));         // the table
+  o.table_plane = Eigen::Vector4d(0, -2, 0, 0.6);  // n up (-y), any length: -y + 0.3 = 0
+  const Joints3dc out = lift_keypoints(k, depth, kK, o);
+  EXPECT_LT((out.row(0).head<3>().transpose() - wrist).norm(), 0.01);
+  EXPECT_TRUE(std::isnan(out(1, 2)));
+  o.table_plane = Eigen::Vector4d(0, 0, 0, 1);
+  EXPECT_THROW(lift_keypoints(k, depth, kK, o), rigsense::InvalidArgument);
+}
+
 TEST(LiftKeypoints, KeypointOnTheBackgroundIsNaN) {
   Scene s = seated_person(false);
   const cv::Mat depth = render(s.spheres, 4.0);
