@@ -10,7 +10,7 @@
 #include <cmath>
 #include <optional>
 
-#include "rigsense/geometry/register_depth.hpp"
+#include "depth_on_colour.hpp"
 #include "rigsense/rig/module.hpp"
 #include "rigsense/tracking/table_tracker.hpp"
 
@@ -36,7 +36,7 @@ class ObjectsModule final : public Module {
       fail(set.timestamp_s, "corrupt table Kinect frame", sensors, context);
       return;
     }
-    const cv::Mat depth_m = depth_on_colour_grid(sensor, depth->image, colour->image.size());
+    const cv::Mat depth_m = depth_.metres(sensor, depth->image, colour->image.size());
     if (depth_m.empty()) {
       fail(set.timestamp_s,
            "depth is not on the colour grid and the rig file has no depth camera / colour_from_depth",
@@ -72,36 +72,6 @@ class ObjectsModule final : public Module {
     return nullptr;
   }
 
-  cv::Mat depth_on_colour_grid(const geometry::SensorCalibration& sensor, const cv::Mat& raw,
-                               cv::Size colour_size) {
-    if (sensor.depth && sensor.colour_from_depth) {
-      if (!registration_) {
-        geometry::RegistrationOptions options;
-        options.encoding = sensor.depth_encoding;
-        registration_.emplace(*sensor.depth, sensor.colour, *sensor.colour_from_depth, colour_size, options);
-      }
-      return registration_->register_depth(raw);
-    }
-    if (raw.size() != colour_size) return {};
-    cv::Mat metres(raw.size(), CV_32FC1);
-    if (raw.type() == CV_16UC1) {
-      const geometry::RawDepthRange range(sensor.depth_encoding);
-      for (int v = 0; v < raw.rows; ++v) {
-        const auto* in = raw.ptr<std::uint16_t>(v);
-        auto* out = metres.ptr<float>(v);
-        for (int u = 0; u < raw.cols; ++u) out[u] = range.metres(in[u]);
-      }
-    } else {
-      for (int v = 0; v < raw.rows; ++v) {
-        const auto* in = raw.ptr<float>(v);
-        auto* out = metres.ptr<float>(v);
-        for (int u = 0; u < raw.cols; ++u)
-          out[u] = geometry::valid_depth_or_nan(in[u], sensor.depth_encoding);
-      }
-    }
-    return metres;
-  }
-
   /// V19: where the rays through the colour image's centre and two points 40 px from it meet the
   /// fitted table plane (camera frame), moved into the world.
   static world::TablePoints table_points(const tracking::TablePlane& plane,
@@ -124,7 +94,7 @@ class ObjectsModule final : public Module {
   }
 
   tracking::TableObjectTracker tracker_;
-  std::optional<geometry::DepthToColourRegistration> registration_;
+  DepthOnColour depth_;
   double confidence_ = 1;
 };
 

@@ -5,7 +5,9 @@
 // disagreeing joints, thesis §2.4); the people tracked over time with stable ids
 // (body::PersonTracker) and the child told apart (body::ChildSelector: seat, table, origin). The
 // world state gets everyone (V30) and the child's skeleton (V20; its history V29 and the hands V12
-// follow from it), so every child-centred primitive refers to the child.
+// follow from it), so every child-centred primitive refers to the child. Skeletons come from the
+// sensors' skeleton streams (a tracker, a replay) and from the body_pose module (the pose network
+// on a Kinect's colour + depth).
 #include <sstream>
 
 #include "rigsense/body/child_selector.hpp"
@@ -32,8 +34,13 @@ class SkeletonModule final : public Module {
     }
     std::vector<body::BodyView> views;
     std::vector<std::string> sensors;
+    std::vector<const Frame*> frames;  // the sensors' own skeletons, then those body_pose made from images
     for (const auto& [key, frame] : set.frames) {
-      if (frame.stream != StreamKind::skeleton) continue;
+      if (frame.stream == StreamKind::skeleton) frames.push_back(&frame);
+    }
+    for (const Frame& frame : context.skeletons_from_images) frames.push_back(&frame);
+    for (const Frame* frame_pointer : frames) {
+      const Frame& frame = *frame_pointer;
       const int sensor = int(sensors.size());
       sensors.push_back(frame.sensor_id);
       if (frame.corrupt) continue;

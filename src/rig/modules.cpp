@@ -12,6 +12,7 @@ std::unique_ptr<Module> make_objects_module();
 std::unique_ptr<Module> make_speech_module();
 std::unique_ptr<Module> make_face_recognition_module();
 std::unique_ptr<Module> make_voice_module();
+std::unique_ptr<Module> make_body_pose_module();
 
 std::vector<std::pair<std::string, std::string>> known_modules() {
   return {
@@ -27,6 +28,10 @@ std::vector<std::pair<std::string, std::string>> known_modules() {
        "Kinect skeletons to the world frame, fused across sensors (body kernels): F2 getArmAngle, F3 "
        "getBody, "
        "F4 getBodyPose, F9 getHands, F20 identifyTrajectory (waving), F24 trackHand"},
+      {"body_pose",
+       "skeletons from each Kinect's colour + registered depth by a pretrained pose network (BlazePose in "
+       "OpenCV dnn, lifted with depth) for the skeleton module, where a Kinect has no tracker: every "
+       "person; before skeleton"},
       {"sound",
        "the front Kinect's 4 microphones through streaming SRP-PHAT (audio kernels): F16 getSoundDirection, "
        "gated by the sound_level threshold"},
@@ -58,6 +63,7 @@ std::unique_ptr<Module> make_module(const std::string& name) {
   if (name == "speech") return make_speech_module();
   if (name == "face_recognition") return make_face_recognition_module();
   if (name == "voice") return make_voice_module();
+  if (name == "body_pose") return make_body_pose_module();
   std::string known;
   for (const auto& [n, what] : known_modules()) known += (known.empty() ? "" : ", ") + n;
   throw InvalidArgument("modules: unknown module '" + name + "' (known: " + known + ")");

@@ -360,7 +360,8 @@ struct Runner::Impl {
                           config.landmark_model,
                           config.gaze_calibration.value_or(face::GazeAngleParameters{}),
                           config.multi_view_head_pose,
-                          config.people};
+                          config.people,
+                          config.body_pose};
     std::map<std::string, std::string> statuses;
     for (auto& m : modules) {
       m->process(set, detection, context);

@@ -103,6 +103,11 @@ void RunnerConfig::check() const {
   require(world_up.allFinite() && world_up.norm() > 0, "world_up", "must be a non-zero vector");
   require(!robot_head_in_world || robot_head_in_world->allFinite(), "robot_head", "must be finite");
   people.check();
+  body_pose.check();
+  const auto module_at = [&](const char* name) { return std::find(modules.begin(), modules.end(), name); };
+  require(module_at("body_pose") == modules.end() || module_at("skeleton") == modules.end() ||
+              module_at("body_pose") < module_at("skeleton"),
+          "modules", "body_pose must come before skeleton (the skeleton module uses its bodies)");
   require(pupil_distance_m >= 0.03 && pupil_distance_m <= 0.09, "pupil_distance_m",
           "must be in [0.03, 0.09] m, got ", pupil_distance_m);
   // The model-based modules: their files must be named and readable.
@@ -233,6 +238,29 @@ PeopleOptions people_from(const json& object) {
   return p;
 }
 
+/// The "body_pose" object: the pose network's variant, rate and models (people_options.hpp).
+BodyPoseOptions body_pose_from(const json& object, const std::string& base_dir) {
+  if (!object.is_object()) throw InvalidArgument("body_pose: must be an object");
+  BodyPoseOptions p;
+  for (const auto& [key, value] : object.items()) {
+    if (key == "variant") {
+      p.estimator.variant = body::pose_model_variant_from_name(value.get<std::string>(), "body_pose.variant");
+    } else if (key == "every") {
+      p.every = value.get<int>();
+    } else if (key == "redetect_interval") {
+      p.estimator.redetect_interval = value.get<int>();
+    } else if (key == "max_people") {
+      p.estimator.max_people = value.get<int>();
+    } else if (key == "model_dir") {
+      p.estimator.model_dir = resolve(value.get<std::string>(), base_dir);
+    } else {
+      throw InvalidArgument("body_pose: unknown field '" + key +
+                            "' (variant, every, redetect_interval, max_people, model_dir)");
+    }
+  }
+  return p;
+}
+
 }  // namespace
 
 RunnerConfig parse_runner_config(const std::string& json_text, const std::string& origin,
@@ -271,6 +299,7 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
                                                  "gaze_calibration",
                                                  "multi_view_head_pose",
                                                  "people",
+                                                 "body_pose",
                                                  "node",
                                                  "nodes",
                                                  "fuse",
@@ -329,6 +358,7 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
       c.multi_view_head_pose = root["multi_view_head_pose"].get<bool>();
     }
     if (root.contains("people")) c.people = people_from(root["people"]);
+    if (root.contains("body_pose")) c.body_pose = body_pose_from(root["body_pose"], base_dir);
     if (root.contains("robot_head")) {
       const auto head = root["robot_head"].get<std::vector<double>>();
       if (head.size() != 3) throw InvalidArgument("robot_head: must be [x, y, z] in metres, world frame");
@@ -414,6 +444,9 @@ std::string runner_config_help() {
   people          the skeleton module's people (docs/runner.md, "Several people"): {seat: {min: [x,y,z],
                   max: [x,y,z]} the child's seat, world frame; table_centre: [x,y,z]; child_switch_after_s
                   (1); gate_m (0.5), max_gate_m (1.2), max_speed_m_s (1.5), confirm_hits (1), forget_after_s (2)}
+  body_pose       the body_pose module's pose network (docs/runner.md, "Skeletons from colour + depth"):
+                  {variant: "full" | "lite" | "heavy", every: 1, redetect_interval: 15, max_people: 3,
+                  model_dir: "" (scripts/fetch-pose-model's)}
   robot_head      [x, y, z]: the robot's head in the world frame, metres (F1 checkMutualGaze; unset: F1
                   is published with state 0 and says so)
   pupil_distance_m the watched person's interpupillary distance (default 0.063, an adult's; a child's

@@ -48,6 +48,11 @@ struct ModuleContext {
   bool multi_view_head_pose = false;
   /// skeleton: how people are tracked and the child told apart (RunnerConfig "people").
   PeopleOptions people{};
+  /// body_pose: the pose network's options (RunnerConfig "body_pose").
+  BodyPoseOptions body_pose{};
+  /// Skeleton frames a module made from images in this set (body_pose), for the skeleton module
+  /// after it: every body the network found, in the sensor's frame.
+  std::vector<Frame> skeletons_from_images{};
 
   double threshold(const std::string& name, double fallback) const {
     return threshold_or(thresholds, name, fallback);

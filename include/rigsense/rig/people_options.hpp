@@ -6,6 +6,7 @@
 
 #include "rigsense/body/child_selector.hpp"
 #include "rigsense/body/person_tracker.hpp"
+#include "rigsense/body/pose_estimator.hpp"
 
 namespace rigsense::rig {
 
@@ -29,6 +30,24 @@ struct PeopleOptions {
     child.check();
     require(!table_centre_in_world || table_centre_in_world->allFinite(), "people.table_centre",
             "must be finite");
+  }
+};
+
+/// The body_pose module: skeletons from a Kinect's colour + registered depth by the pose network
+/// (body::PoseEstimator, lift_keypoints, skeleton_from_pose). The runner config's "body_pose".
+struct BodyPoseOptions {
+  body::PoseEstimatorOptions estimator = [] {
+    body::PoseEstimatorOptions o;
+    o.max_people = 3;        // a child, a therapist and one more (a parent, a second therapist)
+    o.detection_passes = 2;  // BlazePose's detector scores all but the main person low: look again
+    o.threads = 0;           // leave OpenCV's threads to the runner (1 would set them for the process)
+    return o;
+  }();
+  int every = 1;  ///< run on every n-th frame set of a Kinect (the skeleton keeps its last state between)
+
+  void check() const {
+    estimator.check();
+    require(every >= 1, "body_pose.every", "must be >= 1, got ", every);
   }
 };
 

@@ -70,6 +70,8 @@ struct RunnerConfig {
   bool multi_view_head_pose = false;
   /// skeleton: the people tracker and the child rule (the config's "people" object).
   PeopleOptions people;
+  /// body_pose: the pose network (the config's "body_pose" object).
+  BodyPoseOptions body_pose;
   // node mode
   std::string node_id = "node";
   double simulated_clock_offset_s = 0;  ///< tests: the node's clock runs this far ahead

@@ -1,0 +1,79 @@
+"""Skeletons from colour + depth in the runner (issue 26 part 2): the body_pose module on real
+photographs of people. Each Human3.6M photograph (../shared/data/people/h36m) becomes a short
+session of a Kinect whose colour is the photograph and whose depth is rendered from the annotated
+3-D joints by the annotated camera (test_body_pose_h36m.render: capsules along the bones); the
+runner replays it with modules body_pose + skeleton, and F4's arm joints are compared with the
+annotated 3-D joints. Measured 2026-12-23: 21 of the 24 arm joints found, median 3.8 cm, 79 % of
+the 24 within 10 cm (the kernels alone, detect() on each photograph: 24 found, median 5.0 cm,
+test_body_pose_h36m)."""
+import json
+import pickle
+
+import cv2
+import numpy as np
+import pytest
+
+from conftest import data_path, run_runner
+from rigsense import body, geometry, world
+from test_body_pose_h36m import ARMS, render
+
+# F4's upper-body order: shoulder centre, head, left shoulder, elbow, wrist, hand, right ...
+F4_INDEX = {"left_shoulder": 2, "left_elbow": 3, "left_wrist": 4, "right_shoulder": 6, "right_elbow": 7,
+            "right_wrist": 8}
+
+
+def kinect_rig(K, width, height):
+    intrinsics = {"width": width, "height": height, "fx": K[0, 0], "fy": K[1, 1], "cx": K[0, 2], "cy": K[1, 2]}
+    return {"version": 1, "world_frame": "kinect0", "sensors": [{
+        "id": "kinect0", "kind": "kinect_v1", "intrinsics": intrinsics, "depth_scale": 1000.0,
+        "world_from_sensor": {"R": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "t": [0, 0, 0]}}]}
+
+
+def test_body_pose_module_gives_f4_arm_joints_of_real_photographs(tmp_path):
+    folder = data_path("people/h36m")
+    try:
+        body.PoseEstimator.default()
+    except OSError as e:
+        pytest.skip(f"pose models not fetched (run scripts/fetch-pose-model): {e}")
+    d = np.load(folder / "test_h36m_body3d.npz")
+    cameras = pickle.load(open(folder / "cameras.pkl", "rb"))
+    errors = []
+    for n, image in enumerate(d["imgname"]):
+        subject, camera = image.split("/")[0], image.split(".")[1].split("/")[0]
+        c = cameras[(subject, camera)]
+        K = np.array([[c["f"][0, 0], 0, c["c"][0, 0]], [0, c["f"][1, 0], c["c"][1, 0]], [0, 0, 1]])
+        S = d["S"][n, :, :3]
+        bgr = cv2.imread(str(folder / image))
+        h, w = bgr.shape[:2]
+        depth_mm = np.clip(np.round(render(S, K, h, w).astype(np.float64) * 1000), 0, 65535).astype(np.uint16)
+        rig_path = tmp_path / f"rig{n}.json"
+        rig_path.write_text(json.dumps(kinect_rig(K, w, h)))
+        session = tmp_path / f"session{n}"
+        with world.SessionWriter(str(session), geometry.load_rig(str(rig_path)), colour_format="png") as writer:
+            for k in range(3):
+                writer.add_colour("kinect0", k / 10, bgr)
+                writer.add_depth("kinect0", k / 10, depth_mm)
+        log = run_runner({"modules": ["body_pose", "skeleton"], "sources": [
+            {"id": "*", "kind": "replay", "uri": str(session), "realtime": False}]}, tmp_path, f"run{n}")
+        poses = [m for m in log if m["function"] == "getBodyPose" and m["state"] == 1]
+        assert len(poses) == 3, image
+        joints = np.array(poses[-1]["vector"], dtype=float).reshape(10, 3)
+        errors += [np.linalg.norm(joints[F4_INDEX[name]] - S[i]) for name, i in ARMS.items()]
+    errors = np.array(errors)
+    found = np.isfinite(errors)
+    # A joint the network barely sees (confidence under 0.1, skeleton_from_pose) is left out of F4:
+    # measured 21 of the 24 found, median 3.8 cm, 79 % of all 24 within 10 cm.
+    assert len(errors) == 24 and found.sum() >= 20, np.round(errors, 3)
+    assert np.median(errors[found]) < 0.06, np.round(errors, 3)
+    assert np.mean(np.where(found, errors, np.inf) < 0.10) >= 0.65, np.round(errors, 3)
+
+
+def test_body_pose_must_come_before_skeleton(tmp_path):
+    from conftest import runner_path
+    import subprocess
+
+    config = tmp_path / "bad.json"
+    config.write_text(json.dumps({"modules": ["skeleton", "body_pose"],
+                                  "sources": [{"id": "kinect0", "kind": "synthetic"}]}))
+    done = subprocess.run([str(runner_path()), str(config)], capture_output=True, text=True, timeout=30)
+    assert done.returncode == 2 and "body_pose must come before skeleton" in done.stderr

@@ -1,0 +1,111 @@
+// Skeletons from colour + depth, in the runner itself (issue 26 part 2): a Kinect v1 has no body
+// tracker in libfreenect or OpenNI2, so on a live rig without an external tracker the bodies come
+// from the images. For every Kinect of the rig with colour and depth in the set and no skeleton
+// stream of its own, the pose network finds every person in the colour image (body::PoseEstimator:
+// BlazePose's detector, then its landmark network on each person's region, tracked from frame to
+// frame with the detector every redetect_interval frames), the keypoints are lifted with the depth
+// registered to the colour image (body::lift_keypoints: the nearest depth cluster in a window,
+// background rejection, the surface-to-centre offset per joint) into the colour camera's frame,
+// which is the sensor's frame of the rig file, and become upper-body skeletons
+// (body::skeleton_from_pose). They go to the skeleton module as skeleton frames of that sensor
+// (ModuleContext::skeletons_from_images), which tracks the people and tells the child apart.
+#include <sstream>
+
+#include "depth_on_colour.hpp"
+#include "rigsense/body/lift_keypoints.hpp"
+#include "rigsense/body/pose_estimator.hpp"
+#include "rigsense/body/pose_skeleton.hpp"
+#include "rigsense/rig/module.hpp"
+#include "rigsense/rig/skeleton_conversion.hpp"
+
+namespace rigsense::rig {
+namespace {
+
+class BodyPoseModule final : public Module {
+ public:
+  std::string name() const override { return "body_pose"; }
+
+  void process(const FrameSet& set, bool, ModuleContext& context) override {
+    for (const auto& sensor : context.rig.sensors) {
+      if (sensor.kind.rfind("kinect", 0) != 0 && sensor.kind != "openni") continue;
+      const Frame* colour = set.find(sensor.id, StreamKind::colour);
+      const Frame* depth = set.find(sensor.id, StreamKind::depth);
+      if (!colour || !depth || set.find(sensor.id, StreamKind::skeleton)) continue;  // a tracker's is better
+      Camera& camera = cameras_[sensor.id];
+      if (camera.sets++ % std::uint64_t(context.body_pose.every) != 0) continue;
+      if (!camera.estimator && !load(camera, context)) continue;
+      Frame out;
+      out.sensor_id = sensor.id;
+      out.stream = StreamKind::skeleton;
+      out.sequence = colour->sequence;
+      out.capture_time_s = colour->capture_time_s;
+      out.device_time_s = colour->device_time_s;
+      out.host_time_s = colour->host_time_s;
+      if (colour->corrupt || depth->corrupt || colour->image.empty() || depth->image.empty()) {
+        out.corrupt = true;
+        context.skeletons_from_images.push_back(std::move(out));
+        continue;
+      }
+      const cv::Mat depth_m = camera.depth.metres(sensor, depth->image, colour->image.size());
+      if (depth_m.empty()) {
+        camera.status = "depth is not on the colour grid and the rig file cannot register it";
+        continue;
+      }
+      const auto people = camera.estimator->track(colour->image);
+      const Eigen::Matrix3d K = sensor.colour.intrinsics().matrix();
+      for (std::size_t i = 0; i < people.size(); ++i) {
+        const body::Joints3dc lifted = body::lift_keypoints(people[i].keypoints, depth_m, K);
+        world::Skeleton upper = to_world_skeleton(
+            body::skeleton_from_pose(lifted, body::JointSet::upper_body, colour->capture_time_s, int(i)));
+        upper.id = int(i);
+        if (upper.tracked) out.bodies_in_sensor.push_back(upper);
+      }
+      if (!out.bodies_in_sensor.empty()) out.skeleton_in_sensor = out.bodies_in_sensor.front();
+      camera.people = int(out.bodies_in_sensor.size());
+      camera.status = "running";
+      context.skeletons_from_images.push_back(std::move(out));
+    }
+  }
+
+  std::map<std::string, std::string> status() const override {
+    std::map<std::string, std::string> out;
+    for (const auto& [id, camera] : cameras_) {
+      std::ostringstream text;
+      text << camera.status << ", " << camera.people << " people";
+      out["body_pose." + id] = text.str();
+    }
+    return out;
+  }
+
+ private:
+  struct Camera {
+    std::unique_ptr<body::PoseEstimator> estimator;
+    DepthOnColour depth;
+    std::uint64_t sets = 0;
+    int people = 0;
+    bool failed = false;
+    std::string status = "starting";
+  };
+
+  /// The estimator of one Kinect, made at its first frame; a missing model is said once in the
+  /// module's status and the Kinect gives no bodies (the rest of the rig goes on).
+  bool load(Camera& camera, const ModuleContext& context) {
+    if (camera.failed) return false;
+    try {
+      camera.estimator = std::make_unique<body::PoseEstimator>(context.body_pose.estimator);
+      return true;
+    } catch (const std::exception& e) {
+      camera.failed = true;
+      camera.status = std::string("no pose model: ") + e.what();
+      return false;
+    }
+  }
+
+  std::map<std::string, Camera> cameras_;
+};
+
+}  // namespace
+
+std::unique_ptr<Module> make_body_pose_module() { return std::make_unique<BodyPoseModule>(); }
+
+}  // namespace rigsense::rig
