@@ -134,29 +134,82 @@ def read_log(path: Union[str, Path]) -> List[dict]:
         return [json.loads(line) for line in lines if line.strip()]
 
 
-def _time_per_category(t, head, up_axis: int = 1, zone_axis: int = 0, sit_below_m: Optional[float] = None):
-    """Seconds per zone (sign of ``zone_axis``) and per posture (head below/above ``sit_below_m`` on
-    ``up_axis``), thesis §VI.C; each sample counts its gap to the next (gaps over 1 s are dropped)."""
+def _child_ids(log: List[dict]) -> Dict[int, int]:
+    """Per person id, in how many frame sets ``/rigsense/people:o`` marked it the child."""
+    counts: Dict[int, int] = {}
+    for m in log:
+        if m.get("topic") != "/rigsense/people:o" or m.get("state") != 1:
+            continue
+        v = m["vector"]
+        for k in range(int(v[0])):
+            if v[2 + 8 * k] == 1:
+                pid = int(v[1 + 8 * k])
+                counts[pid] = counts.get(pid, 0) + 1
+    return counts
+
+
+def people_time_per_category(run_dir: Union[str, Path], rig=None, floor_y: Optional[float] = None,
+                             up=(0.0, 1.0, 0.0), max_gap_s: float = 2.0) -> Dict[int, dict]:
+    """Per tracked person of a run (``OUTPUT/people.csv``), the seconds per zone and per posture.
+
+    Thesis §VI.C with the library's kernels: zones are the two halves of the floor split at the
+    midpoint between the rig's first two Kinects (``body.ZoneMap.split_between``; without a rig or
+    a second Kinect, at x = 0), postures come from ``body.PostureClassifier`` on the upper body (head
+    height above the floor at ``floor_y``; without it posture is not reported), seconds from
+    ``body.TimeAccounting`` (an interval goes to the first frame's category, gaps over ``max_gap_s``
+    are dropped). Returns ``{person id: {"frames", "first_s", "last_s", "child_sets", "zones",
+    "posture"}}``.
+    """
     import numpy as np
 
-    dt = np.diff(t, append=t[-1])
-    dt[dt > 1.0] = 0.0
-    if sit_below_m is None:  # midway between the lowest and highest head seen
-        sit_below_m = float(np.nanmin(head[:, up_axis]) + np.nanmax(head[:, up_axis])) / 2
-    zones = {"left half": float(dt[head[:, zone_axis] < 0].sum()), "right half": float(dt[head[:, zone_axis] >= 0].sum())}
-    posture = {"sitting": float(dt[head[:, up_axis] < sit_below_m].sum()),
-               "standing": float(dt[head[:, up_axis] >= sit_below_m].sum())}
-    return zones, posture, sit_below_m
+    from . import body
+
+    run_dir = Path(run_dir)
+    path = run_dir / "people.csv"
+    if not path.exists():
+        raise ValueError(f"run_dir: no people.csv in {run_dir} (a runner run with the skeleton module writes it)")
+    people = body.read_trajectory_log(str(path))
+    joints, times, ids = people["joints"], people["timestamps_s"], people["body_ids"]
+    kinects = [s for s in (rig.sensors if rig is not None else []) if s.kind.startswith("kinect")]
+    up = np.asarray(up, dtype=float)
+    if len(kinects) >= 2:
+        a, b = kinects[0], kinects[1]
+        zones = body.ZoneMap.split_between(f"near {a.id}", np.asarray(a.world_from_sensor.t), f"near {b.id}",
+                                           np.asarray(b.world_from_sensor.t), up)
+    else:
+        zones = body.ZoneMap.split_between("x < 0", [-1.0, 0.0, 0.0], "x >= 0", [1.0, 0.0, 0.0], up)
+    log = read_log(run_dir / "primitives.jsonl") if (run_dir / "primitives.jsonl").exists() else []
+    child_sets = _child_ids(log)
+    out: Dict[int, dict] = {}
+    for pid in sorted(set(int(i) for i in ids)):
+        rows = np.flatnonzero(ids == pid)
+        t, j = times[rows], joints[rows]
+        torso = np.nanmean(j[:, [0, 2, 6]], axis=1)  # shoulder centre and shoulders, as the tracker's torso
+        zone_time = body.TimeAccounting(max_gap_s)
+        for when, name in zip(t, zones.zone_names(torso)):
+            zone_time.add(float(when), name)
+        entry = {"frames": int(len(rows)), "first_s": float(t[0]), "last_s": float(t[-1]),
+                 "child_sets": child_sets.get(pid, 0), "zones": dict(zone_time.seconds), "posture": None}
+        if floor_y is not None:
+            classifier = body.PostureClassifier("upper_body", body.PostureOptions(floor_y=float(floor_y), up=up))
+            posture_time = body.TimeAccounting(max_gap_s)
+            for when, frame in zip(t, j):
+                posture_time.add(float(when), classifier.push(frame, float(when), "upper_body"))
+            entry["posture"] = dict(posture_time.seconds)
+        out[pid] = entry
+    return out
 
 
 def write_report(run_dir: Union[str, Path], session_dir: Union[None, str, Path] = None,
-                 scores: Optional[dict] = None) -> Path:
+                 scores: Optional[dict] = None, floor_y: Optional[float] = None) -> Path:
     """Write ``report.md`` and its PNGs into ``run_dir`` from a runner's outputs.
 
-    Reads ``status.json`` (per-stream fps, drops, latency), ``trajectory.csv`` (head per frame, the
-    thesis's CSV log) and ``primitives.jsonl``; draws the thesis's pie charts (time per zone and per
-    posture, §VI.C, Fig. 24) and the trajectory plot (Fig. 25) with ``rigsense.plots``; includes the
-    scorer's table when ``scores`` (``rigsense.score`` JSON) is given. Returns the report's path.
+    Reads ``status.json`` (per-stream fps, drops, latency), ``trajectory.csv`` (the child's head per
+    frame, the thesis's CSV log), ``people.csv`` (every tracked person) and ``primitives.jsonl``;
+    tabulates time per zone and per posture for each person (:func:`people_time_per_category`: the
+    library's ZoneMap, PostureClassifier and TimeAccounting; posture needs ``floor_y``), draws the
+    child's pie charts (§VI.C, Fig. 24) and trajectory (Fig. 25) with ``rigsense.plots``; includes
+    the scorer's table when ``scores`` (``rigsense.score`` JSON) is given. Returns the report's path.
     """
     import numpy as np
 
@@ -195,14 +248,39 @@ def write_report(run_dir: Union[str, Path], session_dir: Union[None, str, Path] 
         from . import plots
 
         t, head = rows[:, 0], rows[:, 1:4]
-        plots.trajectory_scatter(head, horizontal=("x", "z"), colour_by=t - t[0], title="Head trajectory",
+        plots.trajectory_scatter(head, horizontal=("x", "z"), colour_by=t - t[0], title="The child's head",
                                  path=run_dir / "trajectory.png")
-        zones, posture, threshold = _time_per_category(t, head)
-        plots.time_pie(zones, title="Time per zone", path=run_dir / "pie_zones.png")
-        plots.time_pie(posture, title="Sitting / standing", path=run_dir / "pie_posture.png")
-        lines += ["", "## Trajectory and time per category (thesis §VI)", "",
-                  f"Zones split at x = 0; sitting when the head is below y = {threshold:.2f} m.", "",
-                  "![trajectory](trajectory.png) ![zones](pie_zones.png) ![posture](pie_posture.png)"]
+        lines += ["", "## The child's trajectory (thesis §VI.B)", "", "![trajectory](trajectory.png)"]
+    if (run_dir / "people.csv").exists():
+        from . import plots, world
+
+        rig = None
+        if session_dir is not None:
+            try:
+                rig = world.open_session(str(session_dir)).rig
+            except Exception:  # the report goes on without the rig's zones
+                rig = None
+        people = people_time_per_category(run_dir, rig, floor_y)
+        lines += ["", "## Time per category, per person (thesis §VI.C)", "",
+                  "Zones: the floor split midway between the first two Kinects (x = 0 without a rig); posture: "
+                  + (f"head height above the floor at y = {floor_y} m." if floor_y is not None
+                     else "not reported (write_report(floor_y=...) gives the floor)."), "",
+                  "| person | child in sets | frames | seen | zones (s) | posture (s) |", "|---|---|---|---|---|---|"]
+        for pid, p in people.items():
+            zones_text = ", ".join(f"{k} {v:.1f}" for k, v in sorted(p["zones"].items()))
+            posture_text = ", ".join(f"{k} {v:.1f}" for k, v in sorted(p["posture"].items())) if p["posture"] else "-"
+            lines.append(f"| {pid} | {p['child_sets']} | {p['frames']} | {p['first_s']:.2f}-{p['last_s']:.2f} s | "
+                         f"{zones_text} | {posture_text} |")
+        if people:
+            child = max(people, key=lambda k: people[k]["child_sets"])
+            plots.time_pie(people[child]["zones"], title=f"Time per zone, person {child}",
+                           path=run_dir / "pie_zones.png")
+            figures = "![zones](pie_zones.png)"
+            if people[child]["posture"]:
+                plots.time_pie(people[child]["posture"], title=f"Sitting / standing, person {child}",
+                               path=run_dir / "pie_posture.png")
+                figures += " ![posture](pie_posture.png)"
+            lines += ["", f"The child (person {child}, the most sets marked child):", "", figures]
     report = run_dir / "report.md"
     report.write_text("\n".join(lines) + "\n")
     return report

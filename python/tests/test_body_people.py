@@ -6,16 +6,16 @@ import numpy as np
 import pytest
 
 from conftest import run_runner
-from rigsense import body, geometry, world
+from rigsense import body, geometry, rig, world
 
 SEAT = ([-0.4, -1.0, 1.5], [0.4, 1.0, 2.5])
 
 
-def upper_body_at(x, z, lift=0.0):
-    """An upper body (report 001 order) standing at (x, z), y up."""
+def upper_body_at(x, z, lift=0.0, shoulders_y=1.0):
+    """An upper body (report 001 order) at (x, z), shoulders at `shoulders_y`, y up."""
     offsets = np.array([[0, 0, 0], [0, 0.25, 0], [-0.18, 0, 0], [-0.2, -0.28, 0], [-0.2, -0.5, 0], [-0.2, -0.58, 0],
                         [0.18, 0, 0], [0.2, -0.28, 0], [0.2, -0.5, 0], [0.2, -0.58, 0]], dtype=float)
-    out = offsets + [x, 1.0, z]
+    out = offsets + [x, shoulders_y, z]
     out[9, 1] += lift  # the right hand raised by `lift`
     return out
 
@@ -69,7 +69,9 @@ def test_a_session_with_two_bodies_replays_with_the_child_as_f4(tmp_path):
     with world.SessionWriter(str(session), geometry.load_rig(str(rig_path))) as writer:
         for k in range(60):
             t = k / 30
-            child, therapist = upper_body_at(0.0, 2.0, lift=0.1 * np.sin(t)), upper_body_at(0.8, 2.3)
+            # the child seated (head 1.25 m above the floor at y = 0), the therapist standing (1.75 m)
+            child = upper_body_at(-0.1, 2.0, lift=0.1 * np.sin(t))
+            therapist = upper_body_at(0.8, 2.3, shoulders_y=1.5)
             # the tracker's ids change halfway, and so does which body it lists first
             if k < 30:
                 writer.add_skeleton("kinect0", t, child, True, 1, [(2, therapist)])
@@ -77,7 +79,7 @@ def test_a_session_with_two_bodies_replays_with_the_child_as_f4(tmp_path):
                 writer.add_skeleton("kinect0", t, therapist, True, 20, [(21, child)])
     stream = world.open_session(str(session)).find("kinect0", "skeleton")
     assert len(stream) == 60 and [sorted(b) for b in stream.bodies[::30]] == [[1, 2], [20, 21]]
-    np.testing.assert_allclose(stream.bodies[45][21], upper_body_at(0.0, 2.0, lift=0.1 * np.sin(1.5)))
+    np.testing.assert_allclose(stream.bodies[45][21], upper_body_at(-0.1, 2.0, lift=0.1 * np.sin(1.5)))
     log = run_runner({"modules": ["skeleton"], "people": {"seat": {"min": SEAT[0], "max": SEAT[1]}},
                       "sources": [{"id": "*", "kind": "replay", "uri": str(session), "realtime": False}]},
                      tmp_path, "replay")
@@ -85,5 +87,19 @@ def test_a_session_with_two_bodies_replays_with_the_child_as_f4(tmp_path):
     faces = [m for m in log if m["function"] == "getFaces" and m["state"] == 1]
     assert len(poses) == 60 and len(faces) == 60
     for m in poses:
-        assert abs(m["vector"][3]) < 1e-6 and abs(m["vector"][5] - 2.0) < 1e-6  # the child's head
-    assert all(m["vector"][0] == 2 and abs(m["vector"][1]) < 1e-6 for m in faces)
+        assert abs(m["vector"][3] + 0.1) < 1e-6 and abs(m["vector"][5] - 2.0) < 1e-6  # the child's head
+    assert all(m["vector"][0] == 2 and abs(m["vector"][1] + 0.1) < 1e-6 for m in faces)
+
+    # Per person, by the library's kernels: zones (x = 0 without a second Kinect) and posture
+    people = rig.people_time_per_category(tmp_path / "replay", floor_y=0.0)
+    assert len(people) == 2
+    child = max(people, key=lambda k: people[k]["child_sets"])
+    other = min(people, key=lambda k: people[k]["child_sets"])
+    assert people[child]["child_sets"] == 60 and people[other]["child_sets"] == 0
+    assert people[child]["frames"] == people[other]["frames"] == 60
+    assert set(people[child]["zones"]) == {"x < 0"} and set(people[other]["zones"]) == {"x >= 0"}
+    assert abs(people[child]["zones"]["x < 0"] - 59 / 30) < 1e-6  # 60 frames: 59 intervals of 1/30 s
+    assert set(people[child]["posture"]) == {"sitting"}, people[child]["posture"]
+    assert set(people[other]["posture"]) == {"standing"}, people[other]["posture"]
+    report = rig.write_report(tmp_path / "replay", session, floor_y=0.0).read_text()
+    assert "| person | child in sets |" in report and "pie_zones.png" in report

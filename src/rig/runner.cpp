@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "rigsense/body/fusion.hpp"
+#include "rigsense/body/skeleton_io.hpp"
 #include "rigsense/rig/clock.hpp"
 #include "rigsense/rig/clock_offset.hpp"
 #include "rigsense/rig/module.hpp"
@@ -80,6 +81,10 @@ struct Runner::Impl {
   std::unique_ptr<ControlServer> control;
   std::unique_ptr<Recorder> recorder;
   std::ofstream trajectory, events_log;
+  /// people.csv: every tracked person's joints per frame set (body::TrajectoryLogWriter, upper body,
+  /// body_id = the person's id), for per-person posture, zones and time (rigsense.rig.write_report).
+  std::unique_ptr<body::TrajectoryLogWriter> people_log;
+  double people_logged_at_s = -1e300;
   std::atomic<bool> paused{false}, shutdown_requested{false}, started{false}, finished{false};
   double start_wall_s = 0, start_monotonic_s = 0;
   std::int64_t sets_since_detection = 1 << 30;
@@ -210,6 +215,8 @@ struct Runner::Impl {
         // shoulder centre (the thesis logs 21 joints of a Kinect v2; the seed's upper body has 10).
         trajectory << "timestamp_s,head_x_m,head_y_m,head_z_m,shoulder_centre_x_m,shoulder_centre_y_m,"
                       "shoulder_centre_z_m\n";
+        people_log = std::make_unique<body::TrajectoryLogWriter>(
+            (fs::path(config.output_dir) / "people.csv").string(), body::JointSet::upper_body);
       }
     }
     publisher = std::make_unique<Publisher>(config.publish);
@@ -496,6 +503,15 @@ struct Runner::Impl {
   }
 
   void write_trajectory(const world::WorldSnapshot& snapshot, double timestamp_s) {
+    if (people_log && snapshot.people.valid && snapshot.people.timestamp_s == timestamp_s &&
+        timestamp_s > people_logged_at_s) {
+      people_logged_at_s = timestamp_s;
+      for (const auto& person : snapshot.people.value) {
+        body::Skeleton s = to_body_skeleton(person.skeleton_in_world, timestamp_s);
+        s.body_id = person.id;
+        people_log->write(s);
+      }
+    }
     if (!trajectory.is_open()) return;
     const auto& skeleton = snapshot.skeleton;
     if (!skeleton.valid || !skeleton.value.tracked || skeleton.timestamp_s != timestamp_s) return;
