@@ -4,7 +4,12 @@
 the rig of report 001 (three cameras at the Table 5.1 poses, the front Kinect0 with depth, audio and
 skeletons, the top Kinect1 over the table) from the scripted scenario of
 :mod:`rigsense.sim.scenario`, with sensor noise drawn from ``seed``, and the ground truth of every
-primitive at every frame in ``ground_truth/<primitive>.csv``.
+primitive at every frame in ``ground_truth/<primitive>.csv``. With ``people=2`` (``--people 2``) a
+therapist sits beside the child (:mod:`rigsense.sim.therapist`): both are in the front Kinect's
+skeleton stream (occluded joints inferred with more noise, hidden bodies left out, new body
+ids after a loss), her face
+in the cameras, and ``ground_truth/people.csv`` has both people's heads and torsos; every other
+ground-truth log stays the child's.
 """
 from __future__ import annotations
 
@@ -16,13 +21,13 @@ import numpy as np
 
 from .. import _geometry
 from ..world import SessionWriter
-from . import audio, ground_truth, render, rig, scenario
+from . import audio, ground_truth, render, rig, scenario, therapist
 
 __all__ = ["simulate"]
 
 
 def simulate(out: Union[str, Path], seconds: float = 20.0, seed: int = 1, fps: float = 15.0,
-             jpeg_quality: int = 90) -> dict:
+             jpeg_quality: int = 90, people: int = 1, therapist_face: bool = True) -> dict:
     """Writes a session to `out` (a new folder).
 
     Parameters
@@ -31,6 +36,9 @@ def simulate(out: Union[str, Path], seconds: float = 20.0, seed: int = 1, fps: f
     seconds : length of the session (the 20 s script repeats)
     seed : seed of every noise source (images, depth, skeleton, audio)
     fps : frame rate of the cameras, the Kinects, the skeleton and the ground truth
+    people : 1 (the child alone, as always) or 2 (the child and a therapist beside it)
+    therapist_face : with people=2, whether the cameras see the therapist's face (False: only her
+        body is in the Kinects' views; to tell what her face costs the face modules from the rest)
 
     Returns
     -------
@@ -39,41 +47,85 @@ def simulate(out: Union[str, Path], seconds: float = 20.0, seed: int = 1, fps: f
     Raises
     ------
     ValueError
-        seconds or fps not positive.
+        seconds or fps not positive, people not 1 or 2.
     """
     if not seconds > 0:
         raise ValueError(f"seconds: must be > 0, got {seconds}")
     if not fps > 0:
         raise ValueError(f"fps: must be > 0, got {fps}")
+    if people not in (1, 2):
+        raise ValueError(f"people: must be 1 or 2, got {people}")
     started = time.perf_counter()
     rng = np.random.default_rng(seed)
     poses = rig.world_from_sensor()
     writer = SessionWriter(str(out), _geometry.parse_rig(rig.rig_json(), "rigsense.sim rig"),
-                           name=f"sim-seed{seed}", jpeg_quality=jpeg_quality, duration_s=float(seconds))
+                           name=f"sim-seed{seed}" + ("" if people == 1 else f"-people{people}"), jpeg_quality=jpeg_quality, duration_s=float(seconds))
     samples = audio.synthesise(seconds, rng)
     noise = render.NoiseBank(rng)
     frames = int(np.floor(seconds * fps + 1e-9))
     samples_per_frame = audio.SAMPLE_RATE_HZ / fps
     written = 0
+    bodies = therapist.KinectBodies() if people == 2 else None
     for i in range(frames):
         t = i / fps
         truth = scenario.state_at(t)
+        adult = therapist.state_at(t, truth.head_centre) if people == 2 else None
+        adult_face = (scenario.posed_face(adult.world_from_head, adult.head_centre)
+                      if adult is not None and therapist_face else None)
         for sensor in rig.CAMERAS + ("kinect0",):
             K, (w, h) = rig.intrinsics(sensor), rig.image_size(sensor)
             image = render.background(sensor, w, h).copy()
-            render.draw_face(image, truth, poses[sensor], K)
+            if adult_face is not None:
+                # The farther face first, so the nearer one covers it.
+                centre = poses[sensor][:3, 3]
+                if np.linalg.norm(adult_face.face_point - centre) > np.linalg.norm(truth.face_point - centre):
+                    render.draw_face(image, adult_face, poses[sensor], K, render.THERAPIST_FACE_GAIN_BGR)
+                    render.draw_face(image, truth, poses[sensor], K)
+                else:
+                    render.draw_face(image, truth, poses[sensor], K)
+                    render.draw_face(image, adult_face, poses[sensor], K, render.THERAPIST_FACE_GAIN_BGR)
+            else:
+                render.draw_face(image, truth, poses[sensor], K)
             writer.add_colour(sensor, t, render.add_noise(image, noise))
         K0 = rig.intrinsics("kinect0")
+        depth_others, top_others = (), ()
+        if adult is not None:
+            depth_others = [(adult.head_centre, therapist.HEAD_RADIUS_M),
+                            (0.5 * (adult.joints[0] + adult.hip), therapist.TORSO_RADIUS_M + 0.03)]
+            top_others = [(adult.head_centre, therapist.HEAD_RADIUS_M, (45, 50, 60)),
+                          (adult.joints[9], 0.04, render.SKIN_BGR)]
         writer.add_depth("kinect0", t, render.kinect0_depth(truth, scenario, poses["kinect0"], K0,
-                                                            rig.image_size("kinect0"), noise))
+                                                            rig.image_size("kinect0"), noise, depth_others))
         colour, depth = render.kinect1_view(truth, scenario, poses["kinect1"], rig.intrinsics("kinect1"),
-                                            rig.image_size("kinect1"), noise)
+                                            rig.image_size("kinect1"), noise, top_others)
         writer.add_colour("kinect1", t, colour)
         writer.add_depth("kinect1", t, depth)
         # Skeleton in the Kinect0 sensor frame, with 1 cm joint noise.
         R0, t0 = poses["kinect0"][:3, :3], poses["kinect0"][:3, 3]
         joints_in_sensor = (truth.joints - t0) @ R0 + rng.normal(0, 0.01, truth.joints.shape)
-        writer.add_skeleton("kinect0", t, np.ascontiguousarray(joints_in_sensor), True)
+        if adult is None:
+            writer.add_skeleton("kinect0", t, np.ascontiguousarray(joints_in_sensor), True)
+        else:
+            adult_in_sensor = (adult.joints - t0) @ R0 + rng.normal(0, 0.01, adult.joints.shape)
+            child_hidden = therapist.occluded(t0, truth.joints, therapist.therapist_volumes(adult))
+            adult_hidden = therapist.occluded(t0, adult.joints, therapist.child_volumes(truth.joints))
+            ids = {"child": bodies.update(t, "child", therapist.hidden(child_hidden)),
+                   "therapist": bodies.update(t, "therapist", therapist.hidden(adult_hidden))}
+            seen = []
+            for name, joints, mask in (("child", joints_in_sensor, child_hidden),
+                                       ("therapist", adult_in_sensor, adult_hidden)):
+                if ids[name] is not None:
+                    # An occluded joint of a tracked body is "inferred" by the SDK: written (the
+                    # session format takes no NaN in a tracked body) with more noise.
+                    j = joints + np.where(mask[:, None], rng.normal(0, therapist.INFERRED_NOISE_M, joints.shape), 0.0)
+                    seen.append((ids[name], np.ascontiguousarray(j)))
+            seen.sort(key=lambda body: body[0])   # the SDK's order: by body id, not by person
+            if seen:
+                writer.add_skeleton("kinect0", t, seen[0][1], True, seen[0][0], seen[1:])
+            else:
+                writer.add_skeleton("kinect0", t, np.full((10, 3), np.nan), False)
+            columns, values = ground_truth.people_row(truth, adult, ids, child_hidden, adult_hidden)
+            writer.add_log("ground_truth/people", t, values, columns)
         end = int(round((i + 1) * samples_per_frame)) if i + 1 < frames else len(samples)
         writer.add_audio("kinect0", 0.0, np.ascontiguousarray(samples[written:end]), audio.SAMPLE_RATE_HZ)
         written = end
@@ -81,4 +133,4 @@ def simulate(out: Union[str, Path], seconds: float = 20.0, seed: int = 1, fps: f
             writer.add_log(f"ground_truth/{name}", t, values, columns)
     writer.close()
     return {"frames": frames, "seconds": float(seconds), "elapsed_s": time.perf_counter() - started,
-            "directory": str(Path(out).resolve())}
+            "directory": str(Path(out).resolve()), "people": people}

@@ -1,4 +1,4 @@
-"""python -m rigsense.sim --out DIR --seconds S --seed N"""
+"""python -m rigsense.sim --out DIR --seconds S --seed N [--people 2]"""
 import argparse
 import sys
 
@@ -12,9 +12,14 @@ def main(argv=None) -> int:
     parser.add_argument("--seconds", type=float, default=20.0)
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--fps", type=float, default=15.0)
+    parser.add_argument("--people", type=int, default=1, choices=(1, 2),
+                        help="1: the child alone; 2: the child and a therapist beside it (docs/world.md)")
+    parser.add_argument("--no-therapist-face", action="store_true",
+                        help="with --people 2: the cameras do not see the therapist's face")
     args = parser.parse_args(argv)
     try:
-        report = simulate(args.out, args.seconds, args.seed, args.fps)
+        report = simulate(args.out, args.seconds, args.seed, args.fps, people=args.people,
+                          therapist_face=not args.no_therapist_face)
     except (ValueError, OSError) as e:
         print(f"rigsense.sim: {e}", file=sys.stderr)
         return 2

@@ -86,3 +86,17 @@ def rows(truth: WorldTruth) -> Dict[str, Tuple[List[str], List[float]]]:
                      list(truth.world_from_head.reshape(-1))),
     }
     return {name: (cols, [float(v) for v in vals]) for name, (cols, vals) in out.items()}
+
+
+def people_row(child: WorldTruth, adult, body_ids, child_hidden, adult_hidden) -> Tuple[List[str], List[float]]:
+    """ground_truth/people of a two-person session: each person's head centre and torso (the shoulder
+    centre, what the runner's people:o gives as the torso) in the world, the front Kinect's body id
+    (-1 while the tracker has lost the body) and how many of its 10 joints are hidden."""
+    columns, values = [], []
+    for name, head, torso, hidden in (("child", child.head_centre, child.joints[0], child_hidden),
+                                      ("therapist", adult.head_centre, adult.joints[0], adult_hidden)):
+        columns += [f"{name}_head_{c}" for c in XYZ] + [f"{name}_torso_{c}" for c in XYZ]
+        columns += [f"{name}_kinect0_body_id", f"{name}_kinect0_hidden_joints"]
+        body_id = body_ids[name]
+        values += list(head) + list(torso) + [float(-1 if body_id is None else body_id), float(np.sum(hidden))]
+    return columns, [float(v) for v in values]

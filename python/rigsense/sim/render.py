@@ -110,8 +110,15 @@ def _face_point(truth, u: float, v: float) -> np.ndarray:
     return truth.head_centre + truth.world_from_head @ texture_to_head(u, v)
 
 
-def draw_face(image: np.ndarray, truth, world_from_sensor: np.ndarray, K: np.ndarray) -> bool:
-    """Draws the face and the eyes into `image` in place; False when the face is turned away."""
+#: The therapist's face of a two-person session (rigsense.sim.therapist): the same photograph (the
+#: packages installed here hold no second usable face photograph), darker and warmer, per BGR channel.
+THERAPIST_FACE_GAIN_BGR = (0.72, 0.80, 0.95)
+
+
+def draw_face(image: np.ndarray, truth, world_from_sensor: np.ndarray, K: np.ndarray,
+              colour_gain=None) -> bool:
+    """Draws the face and the eyes into `image` in place; False when the face is turned away.
+    `colour_gain` (B, G, R factors) recolours the skin texture (a second person's face)."""
     forward = truth.world_from_head[:, 2]
     camera_centre = world_from_sensor[:3, 3]
     if forward.dot(camera_centre - truth.face_point) <= 0:
@@ -126,6 +133,8 @@ def draw_face(image: np.ndarray, truth, world_from_sensor: np.ndarray, K: np.nda
     inside = (col >= 0) & (col < width) & (row >= 0) & (row < height)
     pixel = (row * width + col)[inside]
     depth, colour = z[inside], colours[inside]
+    if colour_gain is not None:
+        colour = np.clip(colour.astype(np.float32) * np.asarray(colour_gain, np.float32), 0, 255).astype(np.uint8)
     # z-buffer: per pixel the nearest sample (sort by pixel, then depth; keep each pixel's first).
     order = np.lexsort((depth, pixel))
     first = np.ones(order.size, bool)
@@ -275,24 +284,28 @@ def depth_mm(t: np.ndarray, noise: NoiseBank) -> np.ndarray:
     return np.where(z > 0, np.round(noisy * 1000), 0).astype(np.uint16)
 
 
-def kinect0_depth(truth, scene, world_from_sensor, K, size, noise) -> np.ndarray:
+def kinect0_depth(truth, scene, world_from_sensor, K, size, noise, others=()) -> np.ndarray:
+    """`others`: more people's (centre, radius) spheres (head, torso) in the view."""
     origin, dirs = _rays(world_from_sensor, K, *size)
     hits = [_sphere(origin, dirs, truth.head_centre, scene.HEAD_RADIUS_M),
             _sphere(origin, dirs, truth.joints[0] - np.array([0, 0.14, -0.02]), 0.15),
             _plane_y(origin, dirs, scene.TABLE_Y, scene.TABLE_X, scene.TABLE_Z),
             _plane_z(origin, dirs, 2.4)]
+    hits += [_sphere(origin, dirs, centre, radius) for centre, radius in others]
     for k, p in truth.toys.items():
         hits.append(_box(origin, dirs, p, np.full(3, scene.TOY_SIZE_M / 2), world_from_sensor, K))
     return depth_mm(np.minimum.reduce(hits), noise)
 
 
-def kinect1_view(truth, scene, world_from_sensor, K, size, noise):
-    """The top Kinect: (colour BGR, depth mm) of the table, the toys, the child's head and left hand."""
+def kinect1_view(truth, scene, world_from_sensor, K, size, noise, others=()):
+    """The top Kinect: (colour BGR, depth mm) of the table, the toys, the child's head and left hand
+    (and `others`: more people's (centre, radius, BGR) spheres)."""
     origin, dirs = _rays(world_from_sensor, K, *size)
     layers = [(_plane_y(origin, dirs, -0.75), (62, 60, 58)),
               (_plane_y(origin, dirs, scene.TABLE_Y, scene.TABLE_X, scene.TABLE_Z), (238, 238, 236)),
               (_sphere(origin, dirs, truth.head_centre, scene.HEAD_RADIUS_M), SKIN_BGR),
               (_sphere(origin, dirs, truth.joints[5], 0.035), SKIN_BGR)]
+    layers += [(_sphere(origin, dirs, centre, radius), colour) for centre, radius, colour in others]
     for k, p in truth.toys.items():
         layers.append((_box(origin, dirs, p, np.full(3, scene.TOY_SIZE_M / 2), world_from_sensor, K),
                        scene.TOY_COLOURS_BGR[k]))
