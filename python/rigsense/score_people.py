@@ -182,6 +182,19 @@ def _score_people_messages(truth, messages, match_m) -> Dict[str, object]:
     return out
 
 
+def _cam_ids(rig) -> Dict[str, int]:
+    """camID of each camera as the runner publishes it (docs/runner.md): report 001's code, the rig
+    file's cam_id, else the camera's place among the rig's cameras in file order."""
+    out, place = {}, 0
+    for sensor in rig.sensors:
+        if sensor.kind != "camera":
+            continue
+        cam_id = getattr(sensor, "cam_id", None)
+        out[sensor.id] = int(cam_id) if cam_id is not None else place
+        place += 1
+    return out
+
+
 def _score_child_primitives(session, truth, by_function) -> Dict[str, Dict[str, object]]:
     """Per child-centred primitive: its error (or accuracy), the frame sets scored, the share valid."""
     out: Dict[str, Dict[str, object]] = {}
@@ -232,9 +245,9 @@ def _score_child_primitives(session, truth, by_function) -> Dict[str, Dict[str, 
         out[function] = {"metric": "accuracy", "value": float(np.mean(hits)) if hits else None,
                          "valid_fraction": valid / n if n else None, "frame_sets": n}
 
-    rig_index = {sensor.id: k for k, sensor in enumerate(session.rig.sensors)}
+    code = _cam_ids(session.rig)
     accuracy("selectedCamera", "selectedCamera",
-             lambda m, r: m["state"] == 1 and m["vector"] and int(m["vector"][0]) == rig_index.get(f"camera{int(r[0])}"))
+             lambda m, r: m["state"] == 1 and m["vector"] and int(m["vector"][0]) == code.get(f"camera{int(r[0])}"))
     accuracy("checkMutualGaze", "checkMutualGaze",
              lambda m, r: (bool(m["vector"]) and m["vector"][0] > 0.5) == (r[0] > 0.5))
     # F2: elevations always, azimuths above 30 deg of elevation (rigsense.score's rule).
