@@ -97,6 +97,9 @@ def _score_skeleton(session, truth, out, kernels, max_frames):
     T = _world_from(session.rig, "kinect0")
     joints = np.asarray(stream.joints) @ T[:3, :3].T + T[:3, 3]
     times = np.asarray(stream.timestamps_s)
+    if any(len(instant) > 1 for instant in stream.bodies):
+        joints, times = _child_bodies(stream, T, times, truth["getBodyPose"])
+        kernels["skeleton_bodies"] = "the body nearest the true child's shoulder centre (several per instant)"
     if max_frames:
         joints, times = joints[:max_frames], times[:max_frames]
     world = WorldState()
@@ -125,6 +128,26 @@ def _score_skeleton(session, truth, out, kernels, max_frames):
     out["hand_error_mm_median"] = _median(hand_errors)
     out["waving_accuracy"] = float(np.mean(waving_hits)) if waving_hits else None
     out["skeleton_frames"] = int(len(times))
+
+
+def _child_bodies(stream, world_from_kinect, times, gt_pose, within_m: float = 0.3):
+    """A stream with several bodies per instant (a two-person session, docs/world.md): per instant
+    the body nearest the true child's shoulder centre (within `within_m`), instants without one left
+    out. This scores the primitives' kernels on the child's skeleton; which body the runner takes
+    for the child is rigsense.score_people's question."""
+    kept_joints, kept_times = [], []
+    for t, instant in zip(times, stream.bodies):
+        child = gt_pose.values[gt_pose.at([t])[0], :3]
+        best, best_d = None, within_m
+        for body in instant.values():
+            in_world = np.asarray(body) @ world_from_kinect[:3, :3].T + world_from_kinect[:3, 3]
+            d = float(np.linalg.norm(in_world[0] - child))
+            if d < best_d:
+                best, best_d = in_world, d
+        if best is not None:
+            kept_joints.append(best)
+            kept_times.append(t)
+    return np.asarray(kept_joints).reshape(-1, 10, 3), np.asarray(kept_times)
 
 
 def _events(gt) -> List[tuple]:

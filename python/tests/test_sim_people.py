@@ -71,6 +71,15 @@ def test_two_person_session_replayed_by_the_runner(tmp_path):
     assert "child_torso_x_m" in columns and "therapist_head_z_m" in columns
     assert np.min(np.asarray(gt.values)[:, columns.index("therapist_kinect0_body_id")]) == -1
 
+    # rigsense.score's kernels on the child's body (the body nearest the true child in each instant).
+    from rigsense.score import _score_skeleton, _Truth
+    truth = {s.name[len("ground_truth/"):]: _Truth(s) for s in session.streams
+             if s.kind == "log" and s.name.startswith("ground_truth/")}
+    scored, kernels = {}, {}
+    _score_skeleton(session, truth, scored, kernels, None)
+    assert "skeleton_bodies" in kernels and 25 <= scored["skeleton_frames"] <= 30
+    assert scored["body_joint_error_mm_median"] < 25.0 and scored["arm_angle_error_deg_median"] < 5.0, scored
+
     config = {"sources": [{"id": "*", "kind": "replay", "uri": str(session_dir)}], "modules": ["skeleton"],
               "robot_head": [float(v) for v in ROBOT_HEAD], "pupil_distance_m": pupil_distance_m(),
               "people": {"seat": {"min": [-0.20, -0.30, 0.70], "max": [0.30, 0.50, 1.15]}}}
