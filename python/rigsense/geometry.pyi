@@ -64,6 +64,7 @@ class SensorCalibration:
     colour_from_depth: Optional[RigidTransform]
     depth_scale: float
     world_from_sensor: RigidTransform
+    cam_id: Optional[int]
 
 class Rig:
     version: int

@@ -287,7 +287,9 @@ Returns
       .def_readonly("colour_from_depth", &SensorCalibration::colour_from_depth)
       .def_property_readonly("depth_scale",
                              [](const SensorCalibration& s) { return s.depth_encoding.depth_scale; })
-      .def_readonly("world_from_sensor", &SensorCalibration::world_from_sensor);
+      .def_readonly("world_from_sensor", &SensorCalibration::world_from_sensor)
+      .def_readonly("cam_id", &SensorCalibration::cam_id,
+                    "report 001's camera code for camID (0 middle, 1 left, 2 right), or None");
   py::class_<Rig>(m, "Rig")
       .def_readonly("version", &Rig::version)
       .def_readonly("world_frame", &Rig::world_frame)

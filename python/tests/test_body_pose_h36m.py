@@ -57,22 +57,28 @@ def render(S, K, h, w, far=10.0):
     return depth
 
 
-def test_lifted_arm_joints_against_human36m_3d():
+def human36m_samples():
+    """(image name, K, S (17, 3) camera-frame joints in metres, BGR photograph) of each Human3.6M
+    photograph of ../shared/data/people/h36m, by its annotated camera."""
     folder = data_path("people/h36m")
     d = np.load(folder / "test_h36m_body3d.npz")
     cameras = pickle.load(open(folder / "cameras.pkl", "rb"))
+    for n, image in enumerate(d["imgname"]):
+        subject, camera = image.split("/")[0], image.split(".")[1].split("/")[0]
+        c = cameras[(subject, camera)]
+        K = np.array([[c["f"][0, 0], 0, c["c"][0, 0]], [0, c["f"][1, 0], c["c"][1, 0]], [0, 0, 1]])
+        yield image, K, d["S"][n, :, :3], cv2.imread(str(folder / image))
+
+
+def test_lifted_arm_joints_against_human36m_3d():
+    samples = list(human36m_samples())
     try:
         estimator = body.PoseEstimator.default()
     except OSError as e:
         pytest.skip(f"pose models not fetched (run scripts/fetch-pose-model): {e}")
     names = body.pose_keypoint_names()
     errors = []
-    for n, image in enumerate(d["imgname"]):
-        subject, camera = image.split("/")[0], image.split(".")[1].split("/")[0]
-        c = cameras[(subject, camera)]
-        K = np.array([[c["f"][0, 0], 0, c["c"][0, 0]], [0, c["f"][1, 0], c["c"][1, 0]], [0, 0, 1]])
-        S = d["S"][n, :, :3]
-        bgr = cv2.imread(str(folder / image))
+    for image, K, S, bgr in samples:
         people = estimator.detect(bgr)
         assert len(people) >= 1, image
         joints = body.lift_keypoints(people[0].keypoints, render(S, K, *bgr.shape[:2]), K)

@@ -7,15 +7,13 @@ annotated 3-D joints. Measured 2026-12-23: 21 of the 24 arm joints found, median
 the 24 within 10 cm (the kernels alone, detect() on each photograph: 24 found, median 5.0 cm,
 test_body_pose_h36m)."""
 import json
-import pickle
 
-import cv2
 import numpy as np
 import pytest
 
-from conftest import data_path, run_runner
+from conftest import run_runner
 from rigsense import body, geometry, world
-from test_body_pose_h36m import ARMS, render
+from test_body_pose_h36m import ARMS, human36m_samples, render
 
 # F4's upper-body order: shoulder centre, head, left shoulder, elbow, wrist, hand, right ...
 F4_INDEX = {"left_shoulder": 2, "left_elbow": 3, "left_wrist": 4, "right_shoulder": 6, "right_elbow": 7,
@@ -30,20 +28,13 @@ def kinect_rig(K, width, height):
 
 
 def test_body_pose_module_gives_f4_arm_joints_of_real_photographs(tmp_path):
-    folder = data_path("people/h36m")
+    samples = list(human36m_samples())
     try:
         body.PoseEstimator.default()
     except OSError as e:
         pytest.skip(f"pose models not fetched (run scripts/fetch-pose-model): {e}")
-    d = np.load(folder / "test_h36m_body3d.npz")
-    cameras = pickle.load(open(folder / "cameras.pkl", "rb"))
     errors = []
-    for n, image in enumerate(d["imgname"]):
-        subject, camera = image.split("/")[0], image.split(".")[1].split("/")[0]
-        c = cameras[(subject, camera)]
-        K = np.array([[c["f"][0, 0], 0, c["c"][0, 0]], [0, c["f"][1, 0], c["c"][1, 0]], [0, 0, 1]])
-        S = d["S"][n, :, :3]
-        bgr = cv2.imread(str(folder / image))
+    for n, (image, K, S, bgr) in enumerate(samples):
         h, w = bgr.shape[:2]
         depth_mm = np.clip(np.round(render(S, K, h, w).astype(np.float64) * 1000), 0, 65535).astype(np.uint16)
         rig_path = tmp_path / f"rig{n}.json"

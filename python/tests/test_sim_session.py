@@ -205,9 +205,10 @@ def test_runner_replay_publishes_world_primitives_that_match_the_truth(session_d
         assert any(gt.t[k] <= m["timestamp_s"] <= end + 0.5 for k, end in zip(onsets, ends)), m["timestamp_s"]
     # The face modules: camera_selection (face front end on every camera, CameraSelector) and gaze
     # (improved IDO pupils, eq 3-4 on the head pose) on the selected camera.
-    rig_index = {sensor.id: k for k, sensor in enumerate(session.rig.sensors)}
+    # camID is report 001's camera code (0 middle, 1 left, 2 right: the simulator's camera0-2), the
+    # ground truth's too
     gt = truth["selectedCamera"]
-    picks = [rig_index[f"camera{int(gt.values[gt.at([m['timestamp_s']])[0], 0])}"] == int(m["vector"][0])
+    picks = [int(gt.values[gt.at([m["timestamp_s"]])[0], 0]) == int(m["vector"][0])
              if m["state"] == 1 else False for m in by_function["selectedCamera"]]
     assert len(picks) >= 100 and np.mean(picks) >= SELECTED_CAMERA_MIN, np.mean(picks)
 

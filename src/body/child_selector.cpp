@@ -16,6 +16,21 @@ void ChildSelectorOptions::check() const {
   }
 }
 
+int person_with_face(const std::vector<TrackedPerson>& people, const Eigen::Vector3d& face_in_world,
+                     double max_distance_m) {
+  require(face_in_world.allFinite(), "face_in_world", "must be finite");
+  int best_id = -1;
+  double best = max_distance_m;
+  for (const auto& p : people) {
+    const Eigen::Vector3d head = p.skeleton_in_world.usable(Joint::head)
+                                     ? p.skeleton_in_world.position(Joint::head)
+                                     : p.torso_in_world;
+    const double d = (head - face_in_world).norm();
+    if (d <= best) best = d, best_id = p.id;
+  }
+  return best_id;
+}
+
 ChildSelector::ChildSelector(const ChildSelectorOptions& options) : options_((options.check(), options)) {}
 
 ChildChoice ChildSelector::update(double timestamp_s, const std::vector<TrackedPerson>& people,

@@ -154,9 +154,25 @@ Rig parse_rig(const std::string& json_text, const std::string& origin) {
     sensor.depth_encoding.depth_scale = number(s, "depth_scale", origin, where, 1000.0);
     sensor.world_from_sensor =
         parse_transform(field(s, "world_from_sensor", origin, where), origin, where + ".world_from_sensor");
+    if (s.contains("cam_id")) {
+      if (!s["cam_id"].is_number_integer() || s["cam_id"].get<std::int64_t>() < 0)
+        fail(origin, where + ".cam_id", "must be a non-negative integer (0 middle, 1 left, 2 right)");
+      sensor.cam_id = int(s["cam_id"].get<std::int64_t>());
+    }
     rig.sensors.push_back(std::move(sensor));
   }
   return rig;
+}
+
+int cam_id_of(const Rig& rig, int index) {
+  require(index >= 0 && index < int(rig.sensors.size()), "index", "no sensor ", index, " in a rig of ",
+          rig.sensors.size());
+  const SensorCalibration& sensor = rig.sensors[std::size_t(index)];
+  if (sensor.cam_id) return *sensor.cam_id;
+  if (sensor.kind != "camera") return -1;
+  int cameras_before = 0;
+  for (int i = 0; i < index; ++i) cameras_before += rig.sensors[std::size_t(i)].kind == "camera" ? 1 : 0;
+  return cameras_before;
 }
 
 Rig load_rig(const std::string& path) {
@@ -177,6 +193,7 @@ std::string rig_to_json(const Rig& rig) {
               {"depth_scale", s.depth_encoding.depth_scale}};
     if (s.depth) j["depth_intrinsics"] = camera_to_json(*s.depth);
     if (s.colour_from_depth) j["colour_from_depth"] = transform_to_json(*s.colour_from_depth);
+    if (s.cam_id) j["cam_id"] = *s.cam_id;
     root["sensors"].push_back(j);
   }
   return root.dump(2) + "\n";

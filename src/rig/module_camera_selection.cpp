@@ -182,9 +182,9 @@ class CameraSelectionModule final : public Module {
     return best;
   }
 
-  // V2 (selected camera: its index in the rig file), V5 (head pose), V6 + V18 (the faces of the
-  // cameras that see one, in the world, and which camera the selected one is), V11 (the head),
-  // V13 (the selected camera's landmarks).
+  // V2 (selected camera: report 001's camID code, geometry::cam_id_of), V5 (head pose), V6 + V18 (the faces
+  // of the cameras that see one, in the world, and which camera the selected one is), V11 (the head), V13
+  // (the selected camera's landmarks).
   void publish(const face::CameraSelection& selection, double timestamp_s, ModuleContext& context) {
     if (selection.state != 1) {
       selected_.clear();
@@ -229,7 +229,8 @@ class CameraSelectionModule final : public Module {
       for (int r = 0; r < camera.last.landmarks.rows(); ++r)
         landmarks.points_px.emplace_back(camera.last.landmarks(r, 0), camera.last.landmarks(r, 1));
     }
-    context.world.set_selected_camera(timestamp_s, selection.id);
+    // V2 / camID: report 001's code of the camera (0 middle, 1 left, 2 right), from the rig file
+    context.world.set_selected_camera(timestamp_s, geometry::cam_id_of(context.rig, selection.id));
     context.world.set_head_pose(timestamp_s, head);
     context.world.set_faces(timestamp_s, faces_in_world, selection.id);
     context.world.set_head(timestamp_s, head_in_world);

@@ -68,7 +68,8 @@ class SkeletonModule final : public Module {
       }
     }
     const std::vector<body::TrackedPerson> people = tracker_->update(set.timestamp_s, people_now);
-    const body::ChildChoice choice = selector_->update(set.timestamp_s, people, table_centre(context));
+    const body::ChildChoice choice = selector_->update(set.timestamp_s, people, table_centre(context),
+                                                       face_identified_child(set, people, context));
     std::vector<world::Person> persons;
     const body::TrackedPerson* child = nullptr;
     for (const auto& p : people) {
@@ -112,6 +113,20 @@ class SkeletonModule final : public Module {
   }
 
  private:
+  /// The person the face module identified as the child (V23 = the config's child_face_id, seen
+  /// where V11 puts the selected camera's face within the last second), or -1.
+  static int face_identified_child(const FrameSet& set, const std::vector<body::TrackedPerson>& people,
+                                   const ModuleContext& context) {
+    if (!context.people.child_face_id || people.empty()) return -1;
+    const auto snapshot = context.world.snapshot();
+    const auto& id = snapshot->face_id;
+    const auto& head = snapshot->head_in_world;
+    if (!id.valid || id.value != *context.people.child_face_id || !head.valid) return -1;
+    if (std::abs(set.timestamp_s - id.timestamp_s) > 1.0 || std::abs(head.timestamp_s - id.timestamp_s) > 0.5)
+      return -1;
+    return body::person_with_face(people, head.value);
+  }
+
   /// The table's centre: the config's, else the mean of the objects on it (the toys), when tracked.
   static std::optional<Eigen::Vector3d> table_centre(const ModuleContext& context) {
     if (context.people.table_centre_in_world) return context.people.table_centre_in_world;

@@ -219,6 +219,8 @@ PeopleOptions people_from(const json& object) {
       p.table_centre_in_world = point_from(value, where);
     } else if (key == "child_switch_after_s") {
       p.child_switch_after_s = value.get<double>();
+    } else if (key == "child_face_id") {
+      p.child_face_id = value.get<int>();
     } else if (key == "gate_m") {
       p.tracker.gate_m = value.get<double>();
     } else if (key == "max_gate_m") {
@@ -230,9 +232,10 @@ PeopleOptions people_from(const json& object) {
     } else if (key == "forget_after_s") {
       p.tracker.forget_after_s = value.get<double>();
     } else {
-      throw InvalidArgument("people: unknown field '" + key +
-                            "' (seat, table_centre, child_switch_after_s, gate_m, max_gate_m, max_speed_m_s, "
-                            "confirm_hits, forget_after_s)");
+      throw InvalidArgument(
+          "people: unknown field '" + key +
+          "' (seat, table_centre, child_switch_after_s, child_face_id, gate_m, max_gate_m, max_speed_m_s, "
+          "confirm_hits, forget_after_s)");
     }
   }
   return p;
@@ -443,7 +446,7 @@ std::string runner_config_help() {
   world_up        the world's up axis for arm angles and waving (default [0, 1, 0])
   people          the skeleton module's people (docs/runner.md, "Several people"): {seat: {min: [x,y,z],
                   max: [x,y,z]} the child's seat, world frame; table_centre: [x,y,z]; child_switch_after_s
-                  (1); gate_m (0.5), max_gate_m (1.2), max_speed_m_s (1.5), confirm_hits (1), forget_after_s (2)}
+                  (1); child_face_id (the child's label in identity_model); gate_m (0.5), max_gate_m (1.2), max_speed_m_s (1.5), confirm_hits (1), forget_after_s (2)}
   body_pose       the body_pose module's pose network (docs/runner.md, "Skeletons from colour + depth"):
                   {variant: "full" | "lite" | "heavy", every: 1, redetect_interval: 15, max_people: 3,
                   model_dir: "" (scripts/fetch-pose-model's)}

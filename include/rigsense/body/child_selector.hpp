@@ -34,6 +34,12 @@ struct ChildChoice {
   std::string rule;   ///< "face identity", "seat", "table", "origin", or why there is none
 };
 
+/// The person a face seen at `face_in_world` belongs to: the one whose head joint (else torso) is
+/// nearest it, within `max_distance_m`; -1 when nobody's is. How a face identity (an LBP model's
+/// label, seen by a camera) names a tracked body (seen by a Kinect) for rule 1.
+int person_with_face(const std::vector<TrackedPerson>& people, const Eigen::Vector3d& face_in_world,
+                     double max_distance_m = 0.3);
+
 class ChildSelector {
  public:
   explicit ChildSelector(const ChildSelectorOptions& options = {});

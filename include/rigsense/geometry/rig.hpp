@@ -20,6 +20,8 @@ struct SensorCalibration {
   std::optional<RigidTransform<double>> colour_from_depth;  ///< how depth maps onto colour
   DepthEncoding depth_encoding;                             ///< how raw depth encodes metres
   RigidTransform<double> world_from_sensor;                 ///< pose of the colour camera in the world
+  /// Report 001 §4.2's camera code for camID (0 middle, 1 left, 2 right); unset: cam_id_of() counts.
+  std::optional<int> cam_id;
 };
 
 struct Rig {
@@ -32,6 +34,10 @@ struct Rig {
   const SensorCalibration& sensor(const std::string& id) const;
   SensorCalibration& sensor(const std::string& id);
 };
+
+/// The camID of sensor `index` of the rig: its cam_id, else its place among the rig's cameras (kind
+/// "camera") in file order; -1 for a sensor that is not a camera and has no cam_id.
+int cam_id_of(const Rig& rig, int index);
 
 /// Parses a rig from JSON text; `origin` names the source in error messages.
 Rig parse_rig(const std::string& json_text, const std::string& origin = "<string>");

@@ -21,6 +21,9 @@ struct PeopleOptions {
   std::optional<Eigen::AlignedBox3d> child_seat_in_world;  ///< "seat": {"min": [x, y, z], "max": [x, y, z]}
   std::optional<Eigen::Vector3d> table_centre_in_world;    ///< "table_centre": [x, y, z]
   double child_switch_after_s = 1.0;
+  /// The child's label in the face_recognition module's identity model (V23): the person whose head
+  /// is where that face is (body::person_with_face) is the child, before the seat and table rules.
+  std::optional<int> child_face_id;
 
   void check() const {
     tracker.check();

@@ -167,3 +167,16 @@ TEST(ChildSelector, SeatThenTableThenOriginAndNoFlappingBetweenTwoNearlyEqualCho
     EXPECT_EQ(s.update(1.3, {child}, table).child_id, 4);
   }
 }
+
+TEST(ChildSelector, AFaceIsThePersonWhoseHeadIsThere) {
+  auto a = tracked(1, {0, 1.0, 2}), b = tracked(2, {0.7, 1.2, 2});
+  a.skeleton_in_world = person_at(a.torso_in_world);
+  b.skeleton_in_world = person_at(b.torso_in_world);
+  EXPECT_EQ(person_with_face({a, b}, Eigen::Vector3d(0.02, 1.27, 1.95)),
+            1);  // a's head is 25 cm above its torso
+  EXPECT_EQ(person_with_face({a, b}, Eigen::Vector3d(0.68, 1.44, 2.0)), 2);
+  EXPECT_EQ(person_with_face({a, b}, Eigen::Vector3d(0.25, 1.3, 2.0)),
+            1);  // 0.26 m from a's head, 0.47 from b's
+  EXPECT_EQ(person_with_face({a, b}, Eigen::Vector3d(2.0, 1.3, 2.0)), -1);  // nobody's head within 0.3 m
+  EXPECT_THROW(person_with_face({a}, Eigen::Vector3d::Constant(NAN)), InvalidArgument);
+}

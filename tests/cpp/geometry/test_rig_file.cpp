@@ -74,3 +74,29 @@ TEST(RigFile, ErrorsNameTheFileAndTheField) {
   EXPECT_THROW(load_rig("/nonexistent/rig.json"), rigsense::FileError);
   EXPECT_THROW(parse_rig(kRig).sensor("camera7"), rigsense::InvalidArgument);
 }
+
+TEST(RigFile, CamIdIsTheFilesCodeElseTheCamerasPlaceAmongTheCameras) {
+  using namespace rigsense::geometry;
+  const std::string camera =
+      R"("intrinsics": {"width": 640, "height": 480, "fx": 500, "fy": 500, "cx": 320, "cy": 240},
+      "world_from_sensor": {"R": [[1,0,0],[0,1,0],[0,0,1]], "t": [0,0,0]})";
+  const Rig rig = parse_rig(R"({"version": 1, "sensors": [
+      {"id": "kinect0", "kind": "kinect_v1", )" +
+                            camera + R"(},
+      {"id": "camera0", "kind": "camera", )" +
+                            camera + R"(},
+      {"id": "camera1", "kind": "camera", )" +
+                            camera + R"(},
+      {"id": "camera2", "kind": "camera", "cam_id": 0, )" +
+                            camera + R"(}]})");
+  EXPECT_EQ(cam_id_of(rig, 0), -1);  // a Kinect without a code
+  EXPECT_EQ(cam_id_of(rig, 1), 0);   // the first camera in the file
+  EXPECT_EQ(cam_id_of(rig, 2), 1);
+  EXPECT_EQ(cam_id_of(rig, 3), 0);  // the file's code wins
+  const Rig back = parse_rig(rig_to_json(rig));
+  ASSERT_TRUE(back.sensors[3].cam_id.has_value());
+  EXPECT_EQ(*back.sensors[3].cam_id, 0);
+  EXPECT_FALSE(back.sensors[1].cam_id.has_value());
+  EXPECT_THROW(parse_rig(R"({"version": 1, "sensors": [{"id": "c", "cam_id": -1, )" + camera + "}]}"),
+               rigsense::FileError);
+}
