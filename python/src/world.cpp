@@ -33,7 +33,16 @@ constexpr double kPi = 3.14159265358979323846;
 Skeleton skeleton_from(const Eigen::Ref<const Points>& joints, bool tracked, const char* argument) {
   require(joints.rows() == kJointCount, argument, "must be (10, 3): the joints in report 001 order, got (",
           joints.rows(), ", 3)");
-  require(joints.allFinite() || !tracked, argument, "must be finite for a tracked skeleton");
+  // A tracked skeleton may miss joints (NaN rows: not tracked, as the runner's own skeletons do), but
+  // has one joint at least, and nothing infinite or half-known.
+  int known = 0;
+  for (int j = 0; j < kJointCount && tracked; ++j) {
+    const bool finite = joints.row(j).allFinite(), missing = joints.row(j).array().isNaN().all();
+    require(finite || missing, argument, "joint ", j,
+            " must be finite or all NaN (not tracked) in a tracked skeleton");
+    known += finite ? 1 : 0;
+  }
+  require(!tracked || known > 0, argument, "a tracked skeleton needs one finite joint at least");
   Skeleton k;
   k.tracked = tracked;
   for (int j = 0; j < kJointCount; ++j) k.joints[j] = joints.row(j).transpose();

@@ -103,3 +103,16 @@ def test_a_session_with_two_bodies_replays_with_the_child_as_f4(tmp_path):
     assert set(people[other]["posture"]) == {"standing"}, people[other]["posture"]
     report = rig.write_report(tmp_path / "replay", session, floor_y=0.0).read_text()
     assert "| person | child in sets |" in report and "pie_zones.png" in report
+
+
+def test_a_tracked_skeleton_may_miss_joints_but_not_be_half_known(tmp_path):
+    state = world.WorldState()
+    joints = upper_body_at(0.0, 2.0)
+    joints[4] = np.nan  # the left wrist hidden behind the therapist
+    state.set_skeleton(1.0, joints)
+    assert np.isnan(state.snapshot().skeleton_in_world[4]).all()
+    with pytest.raises(ValueError, match="one finite joint"):
+        state.set_skeleton(1.1, np.full((10, 3), np.nan))
+    joints[5, 0] = np.inf
+    with pytest.raises(ValueError, match="joint 5"):
+        state.set_skeleton(1.2, joints)

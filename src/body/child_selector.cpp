@@ -1,5 +1,6 @@
 #include "rigsense/body/child_selector.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -35,10 +36,18 @@ ChildSelector::ChildSelector(const ChildSelectorOptions& options) : options_((op
 
 ChildChoice ChildSelector::update(double timestamp_s, const std::vector<TrackedPerson>& people,
                                   const std::optional<Eigen::Vector3d>& table_centre_in_world,
-                                  int identified_child_id) {
+                                  int identified_child_id, const std::vector<int>& live_ids) {
+  bool child_seen = false;
+  for (const auto& p : people) child_seen |= p.id == child_id_;
+  const bool child_live =
+      child_seen || std::find(live_ids.begin(), live_ids.end(), child_id_) != live_ids.end();
+  if (child_id_ >= 0 && child_live && !child_seen) {
+    challenger_id_ = -1;  // hidden: nobody else becomes the child meanwhile
+    return {child_id_, "the child is not seen now (its track is kept)"};
+  }
   if (people.empty()) {
-    // The child keeps its id through a gap: the tracker keeps the track, and so do we.
     challenger_id_ = -1;
+    if (!child_live) child_id_ = -1;
     return {child_id_, "nobody tracked now"};
   }
   // The rules' choice now.
@@ -63,21 +72,24 @@ ChildChoice ChildSelector::update(double timestamp_s, const std::vector<TrackedP
     const auto& seat = *options_.seat_in_world;
     choice = nearest_to(seat.center(), false,
                         [&](const TrackedPerson& p) { return seat.contains(p.torso_in_world); });
-    if (choice >= 0) rule = "seat";
-  }
-  if (choice < 0 && table_centre_in_world) {
+    rule = choice >= 0 ? "seat" : "nobody in the seat";
+  } else if (choice < 0 && table_centre_in_world) {
     choice = nearest_to(*table_centre_in_world, true, [](const TrackedPerson&) { return true; });
     rule = "table";
-  }
-  if (choice < 0) {
+  } else if (choice < 0) {
     choice = nearest_to(Eigen::Vector3d::Zero(), false, [](const TrackedPerson&) { return true; });
     rule = "origin";
   }
-  bool child_present = false;
-  for (const auto& p : people) child_present |= p.id == child_id_;
-  if (!child_present || choice == child_id_ || rule == "face identity") {
-    // No child yet, the child is gone, the rules agree, or a face says so: no waiting.
+  if (!child_seen) {
+    // No child yet, or its track ended: the rules' choice at once (none for an empty seat).
     child_id_ = choice;
+    challenger_id_ = -1;
+    return {child_id_, rule};
+  }
+  if (choice < 0 || choice == child_id_ || rule == "face identity") {
+    // The rules agree, have no other candidate (the child has left its seat: still the child), or
+    // a face says so: no waiting.
+    if (choice >= 0) child_id_ = choice;
     challenger_id_ = -1;
     return {child_id_, rule};
   }

@@ -68,8 +68,12 @@ class SkeletonModule final : public Module {
       }
     }
     const std::vector<body::TrackedPerson> people = tracker_->update(set.timestamp_s, people_now);
+    std::vector<int> live_ids;
+    for (const auto& t : tracker_->tracks()) {
+      if (t.confirmed) live_ids.push_back(t.id);
+    }
     const body::ChildChoice choice = selector_->update(set.timestamp_s, people, table_centre(context),
-                                                       face_identified_child(set, people, context));
+                                                       face_identified_child(set, people, context), live_ids);
     std::vector<world::Person> persons;
     const body::TrackedPerson* child = nullptr;
     for (const auto& p : people) {
@@ -89,9 +93,12 @@ class SkeletonModule final : public Module {
       context.sources.set("people", sensors);
     }
     if (!child) {
+      // The child is not seen (hidden behind someone, or not found yet): its primitives go invalid
+      // rather than carry another person's skeleton.
       context.world.invalidate("skeleton", set.timestamp_s);
       context.sources.set("skeleton", sensors,
-                          views.empty() ? "no tracked skeleton" : "no person tracked yet");
+                          views.empty() ? "no tracked skeleton"
+                                        : (choice.child_id >= 0 ? "the child is not seen now" : choice.rule));
       confidence_ = 0;
       return;
     }

@@ -10,9 +10,12 @@
 //      at the table with the toys, the therapist beside or behind;
 //   4. nothing known of the room: the person nearest the world origin (the front Kinect, which in
 //      report 001's rig faces the child).
-// The child stays the child while tracked, until another person has been the rules' choice for
-// `switch_after_s` without a break: two people at nearly the same distance must not swap the
-// child every frame.
+// The child stays the child while its track lives, seen or not: hidden behind the therapist, it is
+// not seen, and nobody else becomes the child (the caller publishes the child's primitives as
+// invalid meanwhile); it changes only when another person has been the rules' choice for
+// `switch_after_s` without a break (two people at nearly the same distance must not swap the child
+// every frame), or when its track ends. With a seat region, nobody outside it is ever chosen by
+// the seat rule: an empty seat gives no child rather than the nearest adult.
 #include <Eigen/Geometry>
 #include <optional>
 #include <string>
@@ -43,11 +46,13 @@ int person_with_face(const std::vector<TrackedPerson>& people, const Eigen::Vect
 class ChildSelector {
  public:
   explicit ChildSelector(const ChildSelectorOptions& options = {});
-  /// `people`: the tracked people now (PersonTracker::update's result); `table_centre_in_world`:
-  /// the table's centre when known; `identified_child_id`: the person a face model says is the child.
+  /// `people`: the people seen now (PersonTracker::update's result); `table_centre_in_world`: the
+  /// table's centre when known; `identified_child_id`: the person a face model says is the child;
+  /// `live_ids`: the ids of every live track, seen or not (PersonTracker::tracks()), so a child who
+  /// is hidden keeps being the child.
   ChildChoice update(double timestamp_s, const std::vector<TrackedPerson>& people,
                      const std::optional<Eigen::Vector3d>& table_centre_in_world = std::nullopt,
-                     int identified_child_id = -1);
+                     int identified_child_id = -1, const std::vector<int>& live_ids = {});
   int child_id() const { return child_id_; }
 
  private:

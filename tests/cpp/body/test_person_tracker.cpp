@@ -180,3 +180,24 @@ TEST(ChildSelector, AFaceIsThePersonWhoseHeadIsThere) {
   EXPECT_EQ(person_with_face({a, b}, Eigen::Vector3d(2.0, 1.3, 2.0)), -1);  // nobody's head within 0.3 m
   EXPECT_THROW(person_with_face({a}, Eigen::Vector3d::Constant(NAN)), InvalidArgument);
 }
+
+TEST(ChildSelector, AHiddenChildStaysTheChildAndAnEmptySeatGivesNoChild) {
+  const auto child = tracked(4, {0.0, 0.7, 1.2}), therapist = tracked(9, {0.7, 1.2, 1.3});
+  ChildSelectorOptions o;
+  o.seat_in_world = Eigen::AlignedBox3d(Eigen::Vector3d(-0.3, 0.2, 0.9), Eigen::Vector3d(0.3, 1.0, 1.5));
+  ChildSelector s(o);
+  EXPECT_EQ(s.update(0.0, {therapist}).child_id, -1);  // the seat is empty: no adult becomes the child
+  EXPECT_EQ(s.update(0.1, {therapist, child}).child_id, 4);
+  // hidden behind the therapist for 2 s: its track lives (tracks() still lists it), it stays the child
+  for (double t = 0.2; t < 2.2; t += 0.1) {
+    const auto c = s.update(t, {therapist}, std::nullopt, -1, {4, 9});
+    EXPECT_EQ(c.child_id, 4) << c.rule;
+  }
+  EXPECT_EQ(s.update(2.3, {therapist, child}, std::nullopt, -1, {4, 9}).child_id, 4);  // back at once
+  // the child leaves its seat: still the child (nobody else is in the seat)
+  auto walking = child;
+  walking.torso_in_world = {1.5, 1.2, 2.0};
+  EXPECT_EQ(s.update(2.4, {therapist, walking}, std::nullopt, -1, {4, 9}).child_id, 4);
+  // its track ends: nobody in the seat, so no child
+  EXPECT_EQ(s.update(5.0, {therapist}, std::nullopt, -1, {9}).child_id, -1);
+}
