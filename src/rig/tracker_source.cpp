@@ -35,6 +35,9 @@ class TrackerSource final : public Source {
     socket_ = std::make_unique<zmq::socket_t>(detail::zmq_context(), zmq::socket_type::sub);
     detail::configure_common(*socket_);
     try {
+      // A body message is a few kB; a peer that sends more than 1 MB is cut off by ZeroMQ (and
+      // reconnected) before the bytes are ever held, so a stray or hostile sender cannot fill memory.
+      socket_->set(zmq::sockopt::maxmsgsize, std::int64_t(1) << 20);
       socket_->set(zmq::sockopt::subscribe, body_topic(config_.id));
       socket_->connect(config_.uri);
     } catch (const zmq::error_t& e) {

@@ -282,6 +282,42 @@ TEST(TrackerSource, BadInputIsCountedAndReportedNeverACrash) {
   source->close();
 }
 
+TEST(TrackerSource, AHugeMessageIsCutOffAndTheBodiesGoOn) {
+  Tracker tracker;
+  auto source = make_source(tracker_config(tracker.endpoint));
+  std::atomic<bool> done{false};
+  std::atomic<bool> sent_huge{false};
+  std::thread sender([&] {
+    for (std::int64_t k = 0; !done && k < 2000; ++k) {
+      if (k == 30) {
+        tracker.send(std::string(8 << 20, 'x'));  // 8 MB: over the source's 1 MB limit
+        sent_huge = true;
+      }
+      tracker.send(message("upper_body", wall_time_s(), k, json::array({body_json("upper_body", 0)})));
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  });
+  source->open();
+  (void)read_until(*source, [&](const auto&) { return sent_huge.load(); });
+  // ZeroMQ drops the connection at the limit without holding the bytes: the source hears nothing
+  // more on it, says so as a lost tracker, and the worker's reopen (done here by hand) goes on.
+  std::size_t frames = 0;
+  const double deadline = monotonic_time_s() + 10;
+  while (frames < 20 && monotonic_time_s() < deadline) {
+    const ReadResult r = source->read();
+    frames += r.frames.size();
+    if (r.status == ReadStatus::failed) {
+      EXPECT_NE(r.message.find("lost"), std::string::npos) << r.message;
+      source->close();
+      source->open();
+    }
+  }
+  done = true;
+  sender.join();
+  EXPECT_GE(frames, 20u);
+  source->close();
+}
+
 TEST(TrackerSource, ParseErrorsNameTheField) {
   const auto error_of = [](const std::string& payload) {
     try {
