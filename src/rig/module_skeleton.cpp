@@ -8,6 +8,7 @@
 // follow from it), so every child-centred primitive refers to the child. Skeletons come from the
 // sensors' skeleton streams (a tracker, a replay) and from the body_pose module (the pose network
 // on a Kinect's colour + depth).
+#include <limits>
 #include <sstream>
 
 #include "rigsense/body/child_selector.hpp"
@@ -58,6 +59,10 @@ class SkeletonModule final : public Module {
       }
     }
     if (sensors.empty()) return;  // no skeleton stream in this set: keep the last state
+    // The person tracker needs time to move forward; a set older than the last one (a source's
+    // clock stepped back) is left out rather than breaking the tracks.
+    if (set.timestamp_s < last_timestamp_s_) return;
+    last_timestamp_s_ = set.timestamp_s;
     std::vector<body::Skeleton> people_now;
     if (!views.empty()) {
       for (const auto& group : body::associate_views(views)) {
@@ -147,6 +152,7 @@ class SkeletonModule final : public Module {
   std::optional<body::PersonTracker> tracker_;
   std::optional<body::ChildSelector> selector_;
   double confidence_ = 1;
+  double last_timestamp_s_ = -std::numeric_limits<double>::infinity();
   int people_count_ = 0, child_id_ = -1;
   std::string child_rule_;
 };

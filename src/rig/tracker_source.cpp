@@ -11,6 +11,7 @@
 // The frame carries every tracked body (bodies_in_sensor: upper body, the tracker's ids) and a
 // primary one (skeleton_in_sensor, what a recording keeps): the body delivered before while the
 // tracker still has it, else the one with the most usable joints.
+#include <algorithm>
 #include <zmq.hpp>
 
 #include "rigsense/rig/body_message.hpp"
@@ -162,8 +163,12 @@ class TrackerSource final : public Source {
     frame.sensor_id = config_.id;
     frame.stream = StreamKind::skeleton;
     frame.sequence = sequence_++;
-    frame.capture_time_s =
+    // On our clock; never before the previous frame's, though the offset estimate moves (the first
+    // probe replaces the one-way estimate, a lower-latency message refines it).
+    const double local_s =
         probes_.valid() ? probes_.to_local(message.time_s) : one_way_.to_local(message.time_s);
+    frame.capture_time_s = std::max(local_s, last_capture_s_ + 1e-6);
+    last_capture_s_ = frame.capture_time_s;
     frame.device_time_s = std::isfinite(message.device_time_s) ? message.device_time_s : message.time_s;
     frame.host_time_s = received_s;
     for (const TrackedBody& b : message.bodies) {
@@ -211,6 +216,7 @@ class TrackerSource final : public Source {
   ReadResult pending_;
   double last_valid_s_ = 0, next_probe_s_ = 0;
   double last_time_s_ = -std::numeric_limits<double>::infinity();
+  double last_capture_s_ = -std::numeric_limits<double>::infinity();
   std::int64_t last_sequence_ = -1, sequence_ = 0;
   int primary_id_ = -1;
   ClockOffsetEstimator probes_;
