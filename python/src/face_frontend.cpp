@@ -612,7 +612,10 @@ Raises
 ValueError
     empty image or wrong dtype / channels.
 )doc")
-      .def("reset", &FaceTracker::reset, "Forget the face: the next update detects.");
+      .def("reset", &FaceTracker::reset, "Forget the face: the next update detects.")
+      .def("set_expected_face_px", &FaceTracker::set_expected_face_px, py::arg("point_px"),
+           "Where the face that matters is expected (pixels, e.g. the child's head projected); None: "
+           "none. A detection takes the face there of several (else the detector's first).");
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 namespace rigsense::face {
 namespace {
@@ -115,7 +116,10 @@ FaceTrackerResult FaceTracker::update(const cv::Mat& image) {
   FaceTrackerResult result;
   if (can_track) {
     result = track(grey);
-    if (result.has_face() && result.confidence >= options_.min_confidence) {
+    // A tracked face that has drifted off the expected point (it follows someone else now) is
+    // detected again.
+    const bool where_expected = !expected_face_px_ || std::isfinite(distance_if_holds(result.box));
+    if (result.has_face() && result.confidence >= options_.min_confidence && where_expected) {
       ++frames_since_detection_;
       previous_shape_ = result.landmarks;
       previous_box_ = result.box;
@@ -156,14 +160,32 @@ void FaceTracker::build_pyramid(const cv::Mat& grey, std::vector<cv::Mat>& pyram
                               cv::BORDER_CONSTANT, /*tryReuseInputImage=*/true);
 }
 
+double FaceTracker::distance_if_holds(const cv::Rect& box) const {
+  const Eigen::Vector2d centre(box.x + box.width / 2.0, box.y + box.height / 2.0);
+  const Eigen::Vector2d offset = (*expected_face_px_ - centre).cwiseAbs();
+  // the box grown by half its size on every side
+  const bool holds = offset.x() <= box.width && offset.y() <= box.height;
+  return holds ? offset.norm() : std::numeric_limits<double>::infinity();
+}
+
 FaceTrackerResult FaceTracker::detect(const cv::Mat& grey) {
   const auto start = Clock::now();
   FaceTrackerResult result;
   const auto faces = detector_.detect(grey);
-  if (!faces.empty()) {
+  // With an expected point only a face there will do (another person's face is no face for the
+  // caller); without one, the detector's first.
+  std::optional<std::size_t> chosen;
+  if (!expected_face_px_ && !faces.empty()) chosen = 0;
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; expected_face_px_ && i < faces.size(); ++i) {
+    const double d = distance_if_holds(faces[i].box);
+    if (d < best) best = d, chosen = i;
+  }
+  if (chosen) {
+    const std::size_t c = *chosen;
     result.stage = FaceTrackerStage::detection;
-    result.box = faces.front().box;
-    result.confidence = faces.front().confidence;
+    result.box = faces[c].box;
+    result.confidence = faces[c].confidence;
     result.landmarks = landmarks_->fit(grey, result.box);
     grey.copyTo(previous_grey_);  // the next frame tracks from this one
   }

@@ -116,7 +116,24 @@ class CameraSelectionModule final : public Module {
       camera.last_update_s = set.timestamp_s;
       updates.emplace_back(&camera, &image->second->image);
     }
-    for (auto& [camera, image] : updates) camera->last = camera->tracker->update(*image);
+    // The child's face, where the tracked skeletons put the child's head (V20, the skeleton module's
+    // last set): a detection takes the face there, not a therapist's beside it.
+    const auto snapshot = context.world.snapshot();
+    const auto& child = snapshot->skeleton;
+    const bool child_known = child.valid && child.value.tracked &&
+                             child.value[world::Joint::head].allFinite() &&
+                             std::abs(child.timestamp_s - set.timestamp_s) <= 0.5;
+    for (auto& [camera, image] : updates) {
+      std::optional<Eigen::Vector2d> expected;
+      if (child_known) {
+        const auto& sensor = context.rig.sensors[std::size_t(camera->rig_index)];
+        const Eigen::Vector3d head_in_camera =
+            sensor.world_from_sensor.inverse() * child.value[world::Joint::head];
+        if (head_in_camera.z() > 0.1) expected = sensor.colour.project(head_in_camera);
+      }
+      camera->tracker->set_expected_face_px(expected);
+      camera->last = camera->tracker->update(*image);
+    }
     std::map<int, face::CameraObservation> views;
     for (CameraTrack& camera : cameras_) {
       if (camera.last.stage == face::FaceTrackerStage::detection) {

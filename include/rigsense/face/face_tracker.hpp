@@ -19,6 +19,7 @@
 #include <opencv2/core.hpp>
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -73,11 +74,20 @@ class FaceTracker {
   FaceTrackerResult update(const cv::Mat& image);
   /// Forgets the face: the next update detects.
   void reset();
+  /// Where the face that matters is expected in the image (pixels), e.g. the child's head from the
+  /// tracked skeletons projected into this camera; nullopt: none (the detector's first face). With
+  /// a point, a detection takes, of the faces whose box grown by half its size holds the point, the
+  /// one whose centre is nearest it, and no face when none holds it; a tracked face that no longer
+  /// holds it is detected again: a therapist beside the child is not tracked in the child's place.
+  void set_expected_face_px(const std::optional<Eigen::Vector2d>& point_px) { expected_face_px_ = point_px; }
 
   const FaceTrackerOptions& options() const { return options_; }
 
  private:
   FaceTrackerResult detect(const cv::Mat& grey);
+  /// The distance from the expected point to the box's centre when the box grown by half its size
+  /// holds it, else infinity.
+  double distance_if_holds(const cv::Rect& box) const;
   /// The tracked and refined shape, or a lost result when KLT lost the face.
   FaceTrackerResult track(const cv::Mat& grey);
   void build_pyramid(const cv::Mat& grey, std::vector<cv::Mat>& pyramid) const;
@@ -93,6 +103,7 @@ class FaceTracker {
   Landmarks previous_shape_;
   cv::Rect previous_box_;
   int frames_since_detection_ = 0;
+  std::optional<Eigen::Vector2d> expected_face_px_;
   cv::Mat grey_buffer_;  // BGR input converted (grey input is used in place)
 };
 

@@ -119,6 +119,49 @@ TEST(FaceTracker, ABlankFrameLosesTheFaceAndDetectionReturns) {
   EXPECT_EQ(tracker.update(video.frames[3]).stage, FaceTrackerStage::detection);
 }
 
+TEST(FaceTracker, AnExpectedPointChoosesTheFaceThereOfTwo) {
+  // Two real FG-NET photographs side by side (a therapist beside the child): without a hint the
+  // detector's first face is tracked; with the point where the skeletons put a head, that face.
+  RIGSENSE_REQUIRE_DATA(images, "landmarks/fgnet/images");
+  RIGSENSE_REQUIRE_DATA(points, "landmarks/fgnet/points");
+  cv::Mat canvas(480, 640, CV_8UC1, cv::Scalar(110));
+  std::vector<Eigen::Vector2d> face_centres;
+  int k = 0;
+  for (const char* name : {"060A05", "055A05"}) {
+    const cv::Mat photo = cv::imread((images / (std::string(name) + ".jpg")).string(), cv::IMREAD_GRAYSCALE);
+    ASSERT_FALSE(photo.empty()) << name;
+    const double scale = std::min(300.0 / photo.cols, 460.0 / photo.rows);
+    cv::Mat small;
+    cv::resize(photo, small, cv::Size(), scale, scale, cv::INTER_AREA);
+    const cv::Point offset(10 + 320 * k, 10);
+    small.copyTo(canvas(cv::Rect(offset, small.size())));
+    const Landmarks truth = read_pts((points / (std::string(name) + ".pts")).string());
+    face_centres.emplace_back(truth.col(0).mean() * scale + offset.x, truth.col(1).mean() * scale + offset.y);
+    ++k;
+  }
+  FaceTracker tracker;
+  const FaceTrackerResult plain = tracker.update(canvas);
+  ASSERT_EQ(plain.stage, FaceTrackerStage::detection);
+  for (const auto& centre : face_centres) {
+    tracker.reset();
+    tracker.set_expected_face_px(centre);
+    const FaceTrackerResult hinted = tracker.update(canvas);
+    ASSERT_EQ(hinted.stage, FaceTrackerStage::detection);
+    EXPECT_TRUE(hinted.box.contains(cv::Point(int(centre.x()), int(centre.y()))))
+        << "box " << hinted.box << " centre " << centre.transpose();
+  }
+  // a point where no face is: no face (another person's face is no face for the caller)
+  tracker.reset();
+  cv::Mat wide(480, 1280, CV_8UC1, cv::Scalar(110));
+  canvas.copyTo(wide(cv::Rect(0, 0, 640, 480)));
+  tracker.set_expected_face_px(Eigen::Vector2d(1100, 240));
+  EXPECT_EQ(tracker.update(wide).stage, FaceTrackerStage::lost);
+  // no hint: the detector's first face again
+  tracker.reset();
+  tracker.set_expected_face_px(std::nullopt);
+  EXPECT_EQ(tracker.update(canvas).box, plain.box);
+}
+
 TEST(FaceTracker, BadInputAndOptions) {
   FaceTracker tracker;
   try {
