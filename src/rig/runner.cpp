@@ -411,36 +411,6 @@ struct Runner::Impl {
 
   /// One message per primitive from one world snapshot: the result's vector, state 1 only when it
   /// succeeded, is fresh, and every sensor behind its inputs is healthy.
-  /// /rigsense/people:o (beyond the 25 primitives): everyone tracked (V30), [N, then per person
-  /// id, is_child (0/1), head x, y, z, shoulder centre x, y, z], metres, world frame.
-  Message people_message(const world::WorldSnapshot& snapshot, double timestamp_s,
-                         const std::string& source) {
-    Message m;
-    m.topic = "/rigsense/people:o";
-    m.function = "people";
-    m.timestamp_s = timestamp_s;
-    m.source = source;
-    const auto& people = snapshot.people;
-    const bool fresh = people.valid && std::abs(people.timestamp_s - timestamp_s) <= config.stale_after_s;
-    m.state = fresh ? 1 : 0;
-    if (!fresh) {
-      const auto origin = entry_sources.get("people");
-      m.note = origin && !origin->note.empty() ? origin->note : "no person tracked";
-      m.vector = {0};
-      return m;
-    }
-    m.vector = {double(people.value.size())};
-    for (const auto& p : people.value) {
-      // one value at a time: insert of a braced list draws GCC 12's false -Wstringop-overflow
-      m.vector.push_back(double(p.id));
-      m.vector.push_back(p.is_child ? 1.0 : 0.0);
-      for (const world::Joint j : {world::Joint::head, world::Joint::shoulder_centre}) {
-        for (int c = 0; c < 3; ++c) m.vector.push_back(p.skeleton_in_world[j](c));
-      }
-    }
-    return m;
-  }
-
   Message message_for(const EvaluatedPrimitive& p, double timestamp_s, const std::string& topic,
                       const std::string& source) {
     Message m;
@@ -471,6 +441,36 @@ struct Runner::Impl {
     if (m.state && timestamp_s - p.timestamp_s > config.stale_after_s) {
       m.state = 0;
       m.note = "stale: last result " + std::to_string(timestamp_s - p.timestamp_s) + " s old";
+    }
+    return m;
+  }
+
+  /// /rigsense/people:o (beyond the 25 primitives): everyone tracked (V30), [N, then per person
+  /// id, is_child (0/1), head x, y, z, shoulder centre x, y, z], metres, world frame.
+  Message people_message(const world::WorldSnapshot& snapshot, double timestamp_s,
+                         const std::string& source) {
+    Message m;
+    m.topic = "/rigsense/people:o";
+    m.function = "people";
+    m.timestamp_s = timestamp_s;
+    m.source = source;
+    const auto& people = snapshot.people;
+    const bool fresh = people.valid && std::abs(people.timestamp_s - timestamp_s) <= config.stale_after_s;
+    m.state = fresh ? 1 : 0;
+    if (!fresh) {
+      const auto origin = entry_sources.get("people");
+      m.note = origin && !origin->note.empty() ? origin->note : "no person tracked";
+      m.vector = {0};
+      return m;
+    }
+    m.vector = {double(people.value.size())};
+    for (const auto& p : people.value) {
+      // one value at a time: insert of a braced list draws GCC 12's false -Wstringop-overflow
+      m.vector.push_back(double(p.id));
+      m.vector.push_back(p.is_child ? 1.0 : 0.0);
+      for (const world::Joint j : {world::Joint::head, world::Joint::shoulder_centre}) {
+        for (int c = 0; c < 3; ++c) m.vector.push_back(p.skeleton_in_world[j](c));
+      }
     }
     return m;
   }

@@ -184,20 +184,17 @@ class TrackerSource final : public Source {
 
   /// The body tracked before while the tracker still has it, else the one with the most joints.
   world::Skeleton primary_body(const std::vector<world::Skeleton>& bodies) {
+    if (bodies.empty()) return {};  // nobody tracked: an untracked skeleton
+    const auto same =
+        std::find_if(bodies.begin(), bodies.end(), [&](const auto& b) { return b.id == primary_id_; });
     const auto joints = [](const world::Skeleton& s) {
-      int n = 0;
-      for (const auto& p : s.joints) n += p.allFinite() ? 1 : 0;
-      return n;
+      return std::count_if(s.joints.begin(), s.joints.end(), [](const auto& p) { return p.allFinite(); });
     };
-    const world::Skeleton* chosen = nullptr;
-    for (const world::Skeleton& b : bodies) {
-      const bool same_as_before = b.id == primary_id_;
-      if (!chosen || (same_as_before && chosen->id != primary_id_) ||
-          ((chosen->id == primary_id_) == same_as_before && joints(b) > joints(*chosen))) {
-        chosen = &b;
-      }
-    }
-    if (!chosen) return {};  // nobody tracked: an untracked skeleton
+    const auto chosen =
+        same != bodies.end()
+            ? same
+            : std::max_element(bodies.begin(), bodies.end(),
+                               [&](const auto& a, const auto& b) { return joints(a) < joints(b); });
     primary_id_ = chosen->id;
     return *chosen;
   }
