@@ -13,6 +13,7 @@ import subprocess
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from rigsense import rig
@@ -127,3 +128,92 @@ def test_two_nodes_and_a_fuser_align_clocks_survive_a_node_restart(tmp_path):
     assert len(log) == final["messages"] > 0  # clean SIGTERM: every published line is in the log
     events = [json.loads(line)["event"] for line in (tmp_path / "fuser_out" / "events.jsonl").read_text().splitlines()]
     assert any("signal" in e for e in events)
+
+
+def test_nodes_send_everyone_and_the_fuser_tracks_people_across_nodes(tmp_path):
+    """Two nodes, each seeing the walking child and a seated adult (synthetic, people 2): every node
+    sends its people; the fuser fuses them into two people with ids that hold, the child is the
+    walking one, and its getBodyPose is the child's. A node that dies changes no id."""
+    if not RUNNER.exists():
+        pytest.skip(f"rigsense-runner not built at {RUNNER}")
+    nodes = []
+    for index in (1, 2):
+        publish, control = f"tcp://127.0.0.1:{free_port()}", f"tcp://127.0.0.1:{free_port()}"
+        config = tmp_path / f"node{index}.json"
+        config.write_text(json.dumps({
+            "mode": "node", "node": {"id": f"node{index}"},
+            "sources": [{"id": f"kinect{index}", "kind": "synthetic", "streams": ["skeleton"], "fps": 30,
+                         "seed": index, "people": 2}],
+            "modules": ["skeleton"], "publish": publish, "control": control,
+            "output": str(tmp_path / f"node{index}_out")}))
+        nodes.append({"id": f"node{index}", "publish": publish, "control": control, "config": config})
+    fuser_publish, fuser_control = f"tcp://127.0.0.1:{free_port()}", f"tcp://127.0.0.1:{free_port()}"
+    fuser_config = tmp_path / "fuser.json"
+    fuser_config.write_text(json.dumps({
+        "mode": "fuse", "nodes": [{k: n[k] for k in ("id", "publish", "control")} for n in nodes],
+        "fuse": {"node_timeout_s": 0.6, "clock_probe_every_s": 0.2},
+        "publish": fuser_publish, "control": fuser_control, "output": str(tmp_path / "fuser_out"),
+        "duration_s": 30}))
+
+    def start(config):
+        return subprocess.Popen([str(RUNNER), str(config), "--quiet"], stdout=subprocess.DEVNULL,
+                                stderr=subprocess.PIPE, text=True)
+
+    def people_messages(count):
+        listener = rig.subscribe(fuser_publish, "/rigsense/people:o", timeout_s=3.0)
+        out = []
+        for message in listener:
+            if message["state"] == 1:
+                out.append(message)
+            if len(out) >= count:
+                break
+        listener.close()
+        return out
+
+    def people_of(message):  # [N, then per person id, is_child, head xyz, shoulder centre xyz]
+        v = message["vector"]
+        return {int(v[1 + 8 * k]): (v[2 + 8 * k], v[6 + 8 * k:9 + 8 * k]) for k in range(int(v[0]))}
+
+    processes = [start(n["config"]) for n in nodes]
+    fuser = start(fuser_config)
+    try:
+        node_message = next(iter(rig.subscribe(nodes[0]["publish"], "/rigsense/node/node1/people", timeout_s=5.0)))
+        assert node_message["vector"][0] == 2 and len(node_message["vector"]) == 1 + 2 * 32, node_message
+
+        both = wait_for(lambda: (s := status_of(fuser_control)) and
+                        sorted(s.get("last_fused_nodes", [])) == ["node1", "node2"] and s, 15)
+        assert both, f"the fuser never fused both nodes: {status_of(fuser_control)}"
+        messages = people_messages(20)
+        assert len(messages) == 20
+        ids = {frozenset(people_of(m)) for m in messages}
+        assert len(ids) == 1 and len(next(iter(ids))) == 2, f"the fused people's ids moved: {ids}"
+        for m in messages:
+            people = people_of(m)
+            children = [pid for pid, (child, _) in people.items() if child == 1]
+            assert len(children) == 1, people
+            shoulders = np.array(people[children[0]][1])
+            assert abs(shoulders[1] - 0.5) < 0.05 and abs(shoulders[2] - 2.5) < 0.05, shoulders  # the walker
+            adult = np.array(next(s for pid, (c, s) in people.items() if c == 0))
+            assert abs(adult[0] - 1.9) < 0.1 and abs(adult[2] - 2.6) < 0.05, adult
+        status = status_of(fuser_control)
+        assert status["people"]["people"] == "2" and status["people"]["child"].startswith("person "), status
+        pose = next(m for m in rig.subscribe(fuser_publish, "/sensoryInterpretation/getBodyPose:o", timeout_s=3.0)
+                    if m["state"] == 1)
+        assert abs(pose["vector"][1] - 0.5) < 0.05 and abs(pose["vector"][2] - 2.5) < 0.05, pose  # the child's
+
+        processes[0].send_signal(signal.SIGKILL)
+        processes[0].wait(timeout=10)
+        still = wait_for(lambda: (s := status_of(fuser_control)) and s["last_fused_nodes"] == ["node2"] and s, 5)
+        assert still, "the fuser stopped when node1 went away"
+        after = {frozenset(people_of(m)) for m in people_messages(10)}
+        assert after == ids, f"losing a node changed the people's ids: {ids} -> {after}"
+    finally:
+        for p in processes + [fuser]:
+            if p.poll() is None:
+                p.send_signal(signal.SIGTERM)
+        for p in processes + [fuser]:
+            try:
+                p.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                p.kill()
+    assert fuser.returncode == 0, fuser.stderr.read()

@@ -10,6 +10,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "node_people.hpp"
+#include "people_stage.hpp"
 #include "rigsense/body/fusion.hpp"
 #include "rigsense/body/skeleton_io.hpp"
 #include "rigsense/rig/clock.hpp"
@@ -50,7 +52,9 @@ struct NodeState {
   NodeEndpoints endpoints;
   ClockOffsetEstimator clock;
   int failed_probes = 0;
-  std::optional<Message> skeleton, faces;
+  std::optional<Message> skeleton, faces, people;
+  std::int64_t bad_messages = 0;  ///< results the fuser could not read (reported in status)
+  std::string last_bad_message;
   double last_arrival_wall_s = 0;
   std::int64_t messages = 0;
   bool live = false;
@@ -103,6 +107,8 @@ struct Runner::Impl {
   std::atomic<bool> stop_probes{false};
   std::unique_ptr<Subscriber> node_subscriber;
   double last_fused_time_s = -1e300;
+  std::optional<PeopleStage> people_stage;                 ///< fuse mode: people across the nodes
+  std::map<std::string, std::string> fused_people_status;  ///< its status, under status_mutex
   std::string publish_endpoint, control_endpoint;
   std::vector<std::string> session_issues;  ///< what the replayed folders' readers skipped
 
@@ -539,6 +545,20 @@ struct Runner::Impl {
       m.latency_s = wall_time_s() - set.frame_in_host_s;
       publisher->publish(std::move(m));
     }
+    // Everyone this node tracks, so the fuser can track people across nodes (node_people.hpp);
+    // an instant when nobody is seen goes out too (state 0), so a person who left is not kept.
+    if (snapshot->people.timestamp_s == set.timestamp_s) {
+      Message m;
+      m.topic = node_topic(config.node_id, "people");
+      m.function = "people";
+      m.timestamp_s = set.timestamp_s;
+      m.source = config.node_id;
+      m.state = snapshot->people.valid ? 1 : 0;
+      m.vector =
+          encode_node_people(snapshot->people.valid ? snapshot->people.value : std::vector<world::Person>{});
+      m.latency_s = wall_time_s() - set.frame_in_host_s;
+      publisher->publish(std::move(m));
+    }
     record_latency((wall_time_s() - set.frame_in_host_s) * 1e3);
   }
 
@@ -648,6 +668,7 @@ struct Runner::Impl {
           ++n.messages;
           if (m->function == "skeleton") n.skeleton = *m;
           if (m->function == "faces") n.faces = *m;
+          if (m->function == "people") n.people = *m;
         }
         continue;
       }
@@ -657,6 +678,54 @@ struct Runner::Impl {
       report_status_every_second(on_status, next_status);
     }
     note_why_stopped(stop);
+  }
+
+  /// A node's newest result on people: its people message (this version's nodes), else its
+  /// skeleton message (one person, an older node).
+  static const Message* node_result(const NodeState& n) {
+    if (n.people) return &*n.people;
+    return n.skeleton ? &*n.skeleton : nullptr;
+  }
+
+  /// The bodies a node's result holds, as views of sensor `sensor` in the world frame.
+  void add_node_views(NodeState& n, const Message& result, double local_s, int sensor,
+                      std::vector<body::BodyView>& views) {
+    if (result.state != 1) return;
+    if (result.function != "people") {
+      if (result.vector.size() != 3 * world::kJointCount) return;
+      world::Skeleton skeleton;
+      skeleton.tracked = true;
+      for (int j = 0; j < world::kJointCount; ++j)
+        skeleton.joints[std::size_t(j)] =
+            Eigen::Vector3d(result.vector[std::size_t(3 * j)], result.vector[std::size_t(3 * j + 1)],
+                            result.vector[std::size_t(3 * j + 2)]);
+      views.push_back({sensor, to_body_skeleton(skeleton, local_s)});
+      return;
+    }
+    try {
+      for (const auto& p : decode_node_people(result.vector))
+        views.push_back({sensor, to_body_skeleton(p.skeleton_in_world, local_s)});
+    } catch (const InvalidArgument& e) {
+      ++n.bad_messages;
+      n.last_bad_message = e.what();
+    }
+  }
+
+  /// Merges a node's faces into `faces_vector` ([N, x, y, z, ...]): one face per person, so a face
+  /// within 0.25 m of one already listed is the same face.
+  static void merge_node_faces(const NodeState& n, std::vector<double>& faces_vector) {
+    if (!n.faces || n.faces->state != 1 || n.faces->vector.empty()) return;
+    const auto& f = n.faces->vector;
+    for (std::size_t k = 1; k + 2 < f.size(); k += 3) {
+      bool duplicate = false;
+      for (std::size_t q = 1; q + 2 < faces_vector.size(); q += 3) {
+        duplicate |= std::hypot(f[k] - faces_vector[q], f[k + 1] - faces_vector[q + 1],
+                                f[k + 2] - faces_vector[q + 2]) < 0.25;
+      }
+      if (duplicate) continue;
+      for (std::size_t c = 0; c < 3; ++c) faces_vector.push_back(f[k + c]);
+      faces_vector[0] += 1;
+    }
   }
 
   void fuse_tick() {
@@ -676,59 +745,45 @@ struct Runner::Impl {
               (live ? " live" : " lost (silent for " + std::to_string(config.node_timeout_s) + " s)"));
           n.live = live;
         }
-        if (!live || !n.clock.valid() || !n.skeleton) continue;
-        const Message& s = *n.skeleton;
-        const double local = n.clock.to_local(s.timestamp_s);
-        newest_local_s = std::max(newest_local_s, local);
+        const Message* result = node_result(n);
+        if (!live || !n.clock.valid() || !result) continue;
+        newest_local_s = std::max(newest_local_s, n.clock.to_local(result->timestamp_s));
       }
       for (auto& n : nodes) {
-        if (!n.live || !n.clock.valid() || !n.skeleton) continue;
-        const Message& s = *n.skeleton;
-        const double local = n.clock.to_local(s.timestamp_s);
-        if (newest_local_s - local > config.fuse_tolerance_s || s.state != 1 || s.vector.size() != 30)
-          continue;
-        body::Skeleton skeleton(body::JointSet::upper_body, local);
-        for (int j = 0; j < 10; ++j) {
-          const Eigen::Vector3d p(s.vector[std::size_t(3 * j)], s.vector[std::size_t(3 * j + 1)],
-                                  s.vector[std::size_t(3 * j + 2)]);
-          if (p.allFinite()) skeleton.set(j, p);
-        }
-        views.push_back({int(views.size()), skeleton});
+        const Message* result = node_result(n);
+        if (!n.live || !n.clock.valid() || !result) continue;
+        const double local = n.clock.to_local(result->timestamp_s);
+        if (newest_local_s - local > config.fuse_tolerance_s) continue;
+        // An older node's invalid skeleton says nothing; a people message with nobody says the
+        // node looked and saw nobody.
+        if (result->function != "people" && result->state != 1) continue;
+        add_node_views(n, *result, local, int(used.size()), views);
         used.push_back(n.endpoints.id);
         // Latency across machines: the node's frame-in to its publish, plus its publish to ours
         // (its published_s moved onto our clock).
-        const double node_part = std::isfinite(s.latency_s) ? s.latency_s : 0.0;
-        frame_in_local_s = std::max(frame_in_local_s, n.clock.to_local(s.published_s) - node_part);
-        if (n.faces && n.faces->state == 1 && !n.faces->vector.empty()) {
-          const auto& f = n.faces->vector;
-          for (std::size_t k = 1; k + 2 < f.size(); k += 3) {
-            // One face per person: a face within 0.25 m of one already listed is the same face.
-            bool duplicate = false;
-            for (std::size_t q = 1; q + 2 < faces_vector.size(); q += 3) {
-              duplicate |= std::hypot(f[k] - faces_vector[q], f[k + 1] - faces_vector[q + 1],
-                                      f[k + 2] - faces_vector[q + 2]) < 0.25;
-            }
-            if (!duplicate)
-              faces_vector.insert(faces_vector.end(), {f[k], f[k + 1], f[k + 2]}), faces_vector[0] += 1;
-          }
-        }
+        const double node_part = std::isfinite(result->latency_s) ? result->latency_s : 0.0;
+        frame_in_local_s = std::max(frame_in_local_s, n.clock.to_local(result->published_s) - node_part);
+        merge_node_faces(n, faces_vector);
       }
     }
     for (const auto& t : transitions) event(t);
-    if (views.empty()) {
+    if (used.empty()) {
       if (!transitions.empty()) {
         world.invalidate("skeleton", wall_time_s());
+        world.invalidate("people", wall_time_s());
         entry_sources.set("skeleton", {}, "no live node with a skeleton");
+        entry_sources.set("people", {}, "no live node with a skeleton");
         publish_primitives(wall_time_s(), wall_time_s(), "fuser");
       }
       return;
     }
     if (newest_local_s <= last_fused_time_s) return;  // nothing new since the last tick
     last_fused_time_s = newest_local_s;
-    const body::Skeleton fused = views.size() == 1 ? views.front().skeleton_in_world
-                                                   : body::fuse_views(views, int(views.size())).skeleton;
-    world.set_skeleton(newest_local_s, to_world_skeleton(fused));
-    entry_sources.set("skeleton", used);
+    // Across nodes as across the Kinects of one machine: grouped, fused, tracked, the child told
+    // apart (by the fuser's own "people" config: the nodes' person ids and children are theirs).
+    if (!people_stage) people_stage.emplace(config.people, config.world_up);
+    people_stage->update(newest_local_s, views, used, config.people.table_centre_in_world, {}, world,
+                         entry_sources);
     std::vector<Eigen::Vector3d> faces;
     for (std::size_t q = 1; q + 2 < faces_vector.size(); q += 3)
       faces.emplace_back(faces_vector[q], faces_vector[q + 1], faces_vector[q + 2]);
@@ -743,6 +798,7 @@ struct Runner::Impl {
     std::lock_guard<std::mutex> lock(status_mutex);
     ++frame_sets;
     last_fused_nodes = used;
+    fused_people_status = people_stage->status();
   }
 
   // --- status -------------------------------------------------------------------------------
@@ -794,11 +850,14 @@ struct Runner::Impl {
           {"messages", n.messages},
           {"clock_offset_s", n.clock.valid() ? json(n.clock.offset_s()) : json(nullptr)},
           {"clock_uncertainty_s", n.clock.valid() ? json(n.clock.uncertainty_s()) : json(nullptr)},
-          {"failed_probes", n.failed_probes}};
+          {"failed_probes", n.failed_probes},
+          {"bad_messages", n.bad_messages}};
+      if (!n.last_bad_message.empty()) nodes_json[n.endpoints.id]["last_bad_message"] = n.last_bad_message;
     }
     if (!nodes.empty()) {
       j["nodes"] = nodes_json;
       j["last_fused_nodes"] = last_fused_nodes;
+      j["people"] = fused_people_status;
     }
     j["events"] = events.size() > 20 ? std::vector<std::string>(events.end() - 20, events.end()) : events;
     if (matcher) j["unmatched_frames"] = matcher->unmatched();

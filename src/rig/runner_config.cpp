@@ -65,6 +65,7 @@ SourceConfig source_from(const json& j, const std::string& where, const std::str
   s.duration_s = j.value("duration_s", 0.0);
   s.fail_after_frames = j.value("fail_after_frames", std::int64_t(0));
   s.corrupt_every = j.value("corrupt_every", std::int64_t(0));
+  s.people = j.value("people", s.people);
   s.clock_offset_s = j.value("clock_offset_s", 0.0);
   s.clock_endpoint = j.value("clock_endpoint", "");
   s.lost_after_s = j.value("lost_after_s", s.lost_after_s);
@@ -422,7 +423,7 @@ std::string runner_config_help() {
                     freenect  Kinect v1 {device: 0, streams: ["colour","depth","audio"]}
                     openni2   {uri: ""} first device, or {uri: "rec.oni"}
                     replay    {id: "*" (every sensor) or a sensor id, uri: "session/", realtime: true|false, speed}
-                    synthetic {fps, width, height, seed, streams, duration_s, fail_after_frames, corrupt_every}
+                    synthetic {fps, width, height, seed, streams, duration_s, fail_after_frames, corrupt_every, people}
                     tracker   bodies from an external tracker (docs/runner.md, "External body trackers"):
                               {uri: "tcp://host:5570" (its PUB), clock_endpoint: "tcp://host:5571" (its
                               REP for clock probes; absent: clock from the messages), lost_after_s: 1}

@@ -26,6 +26,7 @@ void SourceConfig::check() const {
               stream, "' (", id, ")");
     }
   }
+  require(people >= 1 && people <= 4, "sources[].people", "must be in [1, 4], got ", people, " (", id, ")");
   require(speed > 0, "sources[].speed", "must be positive, got ", speed);
   require(fps > 0 && fps <= 1000, "sources[].fps", "must be in (0, 1000], got ", fps);
   require(width > 0 && height > 0, "sources[].width", "must be positive, got ", width, "x", height);

@@ -1,7 +1,8 @@
 // A deterministic source for tests, benchmarks and nodes without hardware: a textured colour
 // pattern with a moving disc, a depth ramp, and a Kinect v1 skeleton walking back and forth in
-// the world, seen from the sensor's pose. Faults on request: the device "unplugs" after N frames
-// (and comes back on reopen), every k-th frame arrives corrupt, the wall clock is skewed.
+// the world (with `people` > 1, seated adults beside), seen from the sensor's pose. Faults on request: the
+// device "unplugs" after N frames (and comes back on reopen), every k-th frame arrives corrupt, the wall
+// clock is skewed.
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <random>
@@ -110,14 +111,21 @@ class SyntheticSource final : public Source {
     if (has_stream(config_, "skeleton")) {
       Frame frame = make(StreamKind::skeleton);
       if (!corrupt) {
-        const world::Skeleton in_world = synthetic_person_in_world(stream_time_s);
         const auto sensor_from_world = config_.world_from_sensor.inverse();
         std::normal_distribution<double> noise(0.0, 0.005);
-        frame.skeleton_in_sensor.tracked = true;
-        for (int j = 0; j < world::kJointCount; ++j) {
-          frame.skeleton_in_sensor.joints[j] =
-              sensor_from_world * in_world.joints[j] +
-              Eigen::Vector3d(noise(random_), noise(random_), noise(random_));
+        const auto seen = [&](const world::Skeleton& in_world) {
+          world::Skeleton in_sensor = in_world;
+          for (auto& joint : in_sensor.joints)
+            joint =
+                sensor_from_world * joint + Eigen::Vector3d(noise(random_), noise(random_), noise(random_));
+          return in_sensor;
+        };
+        frame.skeleton_in_sensor = seen(synthetic_person_in_world(stream_time_s));
+        if (config_.people > 1) {
+          frame.skeleton_in_sensor.id = 1;
+          frame.bodies_in_sensor.push_back(frame.skeleton_in_sensor);
+          for (int k = 1; k < config_.people; ++k)
+            frame.bodies_in_sensor.push_back(seen(synthetic_adult_in_world(stream_time_s, k)));
         }
       }
       result.frames.push_back(std::move(frame));

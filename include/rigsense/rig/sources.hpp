@@ -48,6 +48,7 @@ struct SourceConfig {
   std::int64_t corrupt_every = 0;      ///< > 0: every k-th frame arrives corrupt
   double clock_offset_s = 0;           ///< added to capture times: a node's skewed wall clock
   geometry::RigidTransform<double> world_from_sensor;  ///< where the synthetic skeleton is seen from
+  int people = 1;  ///< 1: the walking person (synthetic_person.hpp); more: seated adults beside them
 
   // tracker only
   std::string clock_endpoint;  ///< the sender's REP answering {"cmd": "time"} ("": clock from the messages)

@@ -1,0 +1,18 @@
+#pragma once
+// What a node tells the fuser of the people it tracks (topic /rigsense/node/<id>/people): the
+// vector [N, then per person: id, is_child (0/1), the 10 upper-body joints' x, y, z], metres,
+// world frame, NaN where a joint is not usable. The person ids are the node's own; the fuser
+// tracks people across nodes with ids of its own.
+#include <vector>
+
+#include "rigsense/world/entries.hpp"
+
+namespace rigsense::rig {
+
+inline constexpr int kNodePersonValues = 2 + 3 * world::kJointCount;
+
+std::vector<double> encode_node_people(const std::vector<world::Person>& people);
+/// Throws InvalidArgument("people: ...") when the vector is not [N, N x 32 values].
+std::vector<world::Person> decode_node_people(const std::vector<double>& vector);
+
+}  // namespace rigsense::rig
