@@ -1,4 +1,4 @@
-#include "node_people.hpp"
+#include "rigsense/rig/node_people.hpp"
 
 #include <cmath>
 #include <string>

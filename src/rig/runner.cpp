@@ -10,13 +10,13 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "node_people.hpp"
 #include "people_stage.hpp"
 #include "rigsense/body/fusion.hpp"
 #include "rigsense/body/skeleton_io.hpp"
 #include "rigsense/rig/clock.hpp"
 #include "rigsense/rig/clock_offset.hpp"
 #include "rigsense/rig/module.hpp"
+#include "rigsense/rig/node_people.hpp"
 #include "rigsense/rig/primitive_topics.hpp"
 #include "rigsense/rig/recorder.hpp"
 #include "rigsense/rig/session.hpp"

@@ -13,6 +13,7 @@
 #include "rigsense/rig/clock.hpp"
 #include "rigsense/rig/clock_offset.hpp"
 #include "rigsense/rig/control.hpp"
+#include "rigsense/rig/node_people.hpp"
 #include "rigsense/rig/primitive_topics.hpp"
 #include "rigsense/rig/publisher.hpp"
 #include "rigsense/rig/subscriber.hpp"
@@ -78,6 +79,43 @@ TEST(Message, JsonRoundTripKeepsNanAsNull) {
   bytes.text = "caf\xe9";  // Latin-1, not UTF-8
   EXPECT_EQ(message_from_json(to_json(bytes)).text, "caf\xef\xbf\xbd");
   EXPECT_THROW(message_from_json("{\"topic\": \"x\"}"), rigsense::InvalidArgument);
+}
+
+TEST(NodePeople, RoundTripKeepsIdsChildAndUnusableJointsAndRejectsABadLength) {
+  std::vector<rigsense::world::Person> people(2);
+  for (int k = 0; k < 2; ++k) {
+    people[std::size_t(k)].id = 7 + k;
+    people[std::size_t(k)].is_child = k == 1;
+    for (int j = 0; j < rigsense::world::kJointCount; ++j)
+      people[std::size_t(k)].skeleton_in_world.joints[std::size_t(j)] = Eigen::Vector3d(k, j, 0.5 * j);
+  }
+  people[0].skeleton_in_world.joints[3] = Eigen::Vector3d::Constant(std::nan(""));
+  // Through the wire's JSON too: NaN travels as null and comes back as NaN.
+  Message m;
+  m.vector = encode_node_people(people);
+  ASSERT_EQ(m.vector.size(), 1u + 2u * std::size_t(kNodePersonValues));
+  const auto back = decode_node_people(message_from_json(to_json(m)).vector);
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_EQ(back[0].id, 7);
+  EXPECT_EQ(back[1].id, 8);
+  EXPECT_FALSE(back[0].is_child);
+  EXPECT_TRUE(back[1].is_child);
+  EXPECT_TRUE(back[0].skeleton_in_world.joints[3].hasNaN());
+  EXPECT_EQ(back[1].skeleton_in_world.joints[9], Eigen::Vector3d(1, 9, 4.5));
+  EXPECT_TRUE(decode_node_people({0}).empty());
+
+  std::vector<double> cut = m.vector;
+  cut.pop_back();
+  try {
+    decode_node_people(cut);
+    FAIL() << "a cut-off people vector was accepted";
+  } catch (const rigsense::InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("people: holds 64 values; 2 people need 65"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(decode_node_people({}), rigsense::InvalidArgument);
+  EXPECT_THROW(decode_node_people({-1}), rigsense::InvalidArgument);
+  EXPECT_THROW(decode_node_people({1.5}), rigsense::InvalidArgument);
 }
 
 TEST(Endpoint, NonLoopbackBindMustBeExplicit) {
