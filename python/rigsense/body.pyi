@@ -27,8 +27,17 @@ class WaveOptions:
     max_leg_s: float
     raised_margin_m: float
     up: np.ndarray
+    min_leg_s: float
+    forearm_amplitude_m: float
+    elbow_margin_m: float
+    max_depth_ratio: float
+    max_cross_ratio: float
+    clap_distance_m: float
+    vertical_strokes: bool
     def __init__(self, **kwargs: Any) -> None: ...
     def check(self) -> None: ...
+    @staticmethod
+    def zigzag_only() -> WaveOptions: ...
 
 class PostureOptions:
     sitting_below: float

@@ -335,7 +335,16 @@ joints (T, J, 3) -> (T, 4), or (J, 3) -> (4,).
       .def_readwrite("min_legs", &WaveOptions::min_legs)
       .def_readwrite("max_leg_s", &WaveOptions::max_leg_s)
       .def_readwrite("raised_margin_m", &WaveOptions::raised_margin_m)
-      .def_readwrite("up", &WaveOptions::up);
+      .def_readwrite("up", &WaveOptions::up)
+      .def_readwrite("min_leg_s", &WaveOptions::min_leg_s)
+      .def_readwrite("forearm_amplitude_m", &WaveOptions::forearm_amplitude_m)
+      .def_readwrite("elbow_margin_m", &WaveOptions::elbow_margin_m)
+      .def_readwrite("max_depth_ratio", &WaveOptions::max_depth_ratio)
+      .def_readwrite("max_cross_ratio", &WaveOptions::max_cross_ratio)
+      .def_readwrite("clap_distance_m", &WaveOptions::clap_distance_m)
+      .def_readwrite("vertical_strokes", &WaveOptions::vertical_strokes)
+      .def_static("zigzag_only", &WaveOptions::zigzag_only,
+                  "The original detector (the zig-zag alone, every gate off): docs/body.md's 'old' column.");
   m.def(
       "detect_waving",
       [](const Array& joints, const Array& timestamps_s, const py::object& set, const WaveOptions& options) {

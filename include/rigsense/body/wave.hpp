@@ -2,45 +2,29 @@
 // Hand waving (report 001 F20 identifyTrajectory: waving / not waving) from the hand's trajectory
 // relative to its shoulder, in the body frame (features.hpp): the lateral and the vertical
 // coordinate of hand - shoulder are each cut into legs by a zig-zag (a turning point is an
-// extreme followed by a reversal of at least `amplitude_m`). A leg is a wave stroke when it lasts
-// at most `max_leg_s` and the hand is raised above the shoulder by `raised_margin_m` somewhere in
-// it ("arms above the shoulder and moving left and right", report 001 §3.2). `min_legs`
-// consecutive strokes on one hand and one axis make a wave; clapping (hands below the shoulders),
-// pushing and throwing (one stroke, not repeated) do not.
+// extreme followed by a reversal of at least `amplitude_m`). A leg is a wave stroke when it passes
+// is_stroke() (wave_stroke.hpp): it lasts between `min_leg_s` and `max_leg_s` (the frequency
+// band), the hand rises `raised_margin_m` above the shoulder in it ("arms above the shoulder and
+// moving left and right", report 001 §3.2) and stays above the elbow (`elbow_margin_m`), the hand
+// moves in the frontal plane (`max_depth_ratio`: not hammering, punching or throwing) along the
+// leg's axis rather than across it (`max_cross_ratio`: not drawing), and a lateral leg does not end
+// with the hands together (`clap_distance_m`: not clapping). `min_legs` consecutive strokes on one
+// hand and one axis make a wave (4 = two cycles).
 //
 // detect_waving() sees the whole sequence and marks every frame of a wave, from its first turning
 // point to its last. WaveDetector is the causal, streaming version: it says "waving" from the
 // moment the min_legs-th stroke is confirmed until the current leg outlasts max_leg_s.
+#include <algorithm>
 #include <cstdint>
 #include <deque>
 #include <optional>
 #include <vector>
 
 #include "rigsense/body/features.hpp"
+#include "rigsense/body/wave_options.hpp"
+#include "rigsense/body/wave_stroke.hpp"
 
 namespace rigsense::body {
-
-struct WaveOptions {
-  double amplitude_m = 0.30;      ///< smallest reversal that ends a leg
-  int min_legs = 3;               ///< consecutive strokes that make a wave (3 = one and a half cycles)
-  double max_leg_s = 1.2;         ///< a slower leg is not a stroke
-  double raised_margin_m = 0.15;  ///< the hand must rise this far above its shoulder in each stroke
-  Eigen::Vector3d up = default_up();
-
-  void check() const {
-    require(std::isfinite(amplitude_m) && amplitude_m > 0, "amplitude_m", "must be > 0, got ", amplitude_m);
-    require(min_legs >= 1, "min_legs", "must be >= 1, got ", min_legs);
-    require(std::isfinite(max_leg_s) && max_leg_s > 0, "max_leg_s", "must be > 0, got ", max_leg_s);
-    require(std::isfinite(raised_margin_m), "raised_margin_m", "must be finite, got ", raised_margin_m);
-    require(up.allFinite() && up.norm() > 1e-9, "up", "must be a finite non-zero vector");
-  }
-};
-
-struct TurningPoint {
-  int index;  ///< sample index (frame of the sequence)
-  double time_s;
-  double value;
-};
 
 /// Streaming zig-zag: confirms an extreme once the signal has come back from it by `amplitude`.
 class ZigZag {
@@ -111,8 +95,8 @@ inline WaveResult detect_waving(const std::vector<Skeleton>& frames, const WaveO
   WaveResult result;
   const int n = int(frames.size());
   result.waving.assign(std::size_t(n), 0);
-  // Which frames feed the trajectories: usable and in time order.
-  std::vector<std::array<std::optional<Eigen::Vector2d>, 2>> offsets(static_cast<std::size_t>(n));
+  // Each hand's samples, from the frames that are in time order (the others are skipped).
+  std::array<std::vector<WaveSample>, 2> samples;
   double last_time = -std::numeric_limits<double>::infinity();
   for (int i = 0; i < n; ++i) {
     const Skeleton& s = frames[std::size_t(i)];
@@ -121,29 +105,30 @@ inline WaveResult detect_waving(const std::vector<Skeleton>& frames, const WaveO
       continue;
     }
     last_time = s.timestamp_s;
-    offsets[std::size_t(i)] = {hand_offset(s, true, options.up), hand_offset(s, false, options.up)};
-    if (!offsets[std::size_t(i)][0] && !offsets[std::size_t(i)][1]) ++result.frames_without_hands;
+    bool any = false;
+    for (int hand = 0; hand < 2; ++hand) {
+      if (const auto sample = wave_sample(s, hand == 0, i, options.up)) {
+        samples[std::size_t(hand)].push_back(*sample);
+        any = true;
+      }
+    }
+    if (!any) ++result.frames_without_hands;
   }
   for (int hand = 0; hand < 2; ++hand) {
-    for (int axis = 0; axis < 2; ++axis) {
-      ZigZag zigzag(options.amplitude_m);
+    const std::vector<WaveSample>& mine = samples[std::size_t(hand)];
+    for (const WaveChannel& channel : wave_channels(options)) {
+      ZigZag zigzag(channel.amplitude_m);
       std::vector<TurningPoint> turns;
-      for (int i = 0; i < n; ++i) {
-        const auto& offset = offsets[std::size_t(i)][std::size_t(hand)];
-        if (!offset) continue;
-        if (const auto turn = zigzag.push(i, frames[std::size_t(i)].timestamp_s, (*offset)[axis])) {
+      for (const WaveSample& s : mine) {
+        if (const auto turn = zigzag.push(s.index, s.time_s, s.offset_m[channel.axis]))
           turns.push_back(*turn);
-        }
       }
       if (const auto last = zigzag.pending()) turns.push_back(*last);
-      // A leg [a, b] is a stroke when short enough and the hand rises above the shoulder in it.
       auto stroke = [&](const TurningPoint& a, const TurningPoint& b) {
-        if (b.time_s - a.time_s > options.max_leg_s) return false;
-        for (int i = a.index; i <= b.index; ++i) {
-          const auto& offset = offsets[std::size_t(i)][std::size_t(hand)];
-          if (offset && offset->y() >= options.raised_margin_m) return true;
-        }
-        return false;
+        auto by_index = [](const WaveSample& s, int index) { return s.index < index; };
+        const auto first = std::lower_bound(mine.begin(), mine.end(), a.index, by_index);
+        const auto last = std::lower_bound(first, mine.end(), b.index + 1, by_index);
+        return is_stroke(a, b, channel, first, last, options);
       };
       std::size_t k = 0;
       while (k + 1 < turns.size()) {
@@ -179,12 +164,13 @@ class WaveDetector {
     last_time_s_ = s.timestamp_s;
     bool waving = false;
     for (int hand = 0; hand < 2; ++hand) {
-      const auto offset = hand_offset(s, hand == 0, options_.up);
-      for (int axis = 0; axis < 2; ++axis) {
-        Channel& c = channels_[std::size_t(2 * hand + axis)];
-        if (offset) {
-          c.heights.emplace_back(index_, offset->y());
-          if (const auto turn = c.zigzag.push(index_, s.timestamp_s, (*offset)[axis])) close_leg(c, *turn);
+      const auto sample = wave_sample(s, hand == 0, index_, options_.up);
+      for (std::size_t k = 0; k < kinds_.size(); ++k) {
+        Channel& c = channels_[hand * kinds_.size() + k];
+        if (sample) {
+          c.samples.push_back(*sample);
+          const double value = sample->offset_m[kinds_[k].axis];
+          if (const auto turn = c.zigzag.push(index_, s.timestamp_s, value)) close_leg(c, kinds_[k], *turn);
         }
         waving = waving || (c.strokes >= options_.min_legs && c.last_turn &&
                             s.timestamp_s - c.last_turn->time_s <= options_.max_leg_s);
@@ -197,7 +183,12 @@ class WaveDetector {
   bool waving() const { return waving_; }
   int out_of_order_frames() const { return out_of_order_frames_; }
   void reset() {
-    channels_.assign(4, Channel{ZigZag(options_.amplitude_m), {}, std::nullopt, 0});
+    kinds_ = wave_channels(options_);
+    channels_.clear();
+    for (int hand = 0; hand < 2; ++hand) {
+      for (const WaveChannel& kind : kinds_)
+        channels_.push_back(Channel{ZigZag(kind.amplitude_m), {}, std::nullopt, 0});
+    }
     waving_ = false;
     index_ = 0;
     last_time_s_ = -std::numeric_limits<double>::infinity();
@@ -206,22 +197,20 @@ class WaveDetector {
  private:
   struct Channel {
     ZigZag zigzag;
-    std::deque<std::pair<int, double>> heights;  ///< (index, hand height above shoulder) since last turn
+    std::deque<WaveSample> samples;  ///< this hand's samples since the last turning point
     std::optional<TurningPoint> last_turn;
     int strokes;  ///< consecutive strokes ending at last_turn
   };
-  void close_leg(Channel& c, const TurningPoint& turn) {
-    bool raised = false;
-    for (const auto& [index, height] : c.heights) {
-      if (index <= turn.index && height >= options_.raised_margin_m) raised = true;
-    }
-    const bool stroke = c.last_turn && turn.time_s - c.last_turn->time_s <= options_.max_leg_s && raised;
+  void close_leg(Channel& c, const WaveChannel& kind, const TurningPoint& turn) {
+    const bool stroke =
+        c.last_turn && is_stroke(*c.last_turn, turn, kind, c.samples.begin(), c.samples.end(), options_);
     c.strokes = stroke ? c.strokes + 1 : 0;
     c.last_turn = turn;
-    while (!c.heights.empty() && c.heights.front().first < turn.index) c.heights.pop_front();
+    while (!c.samples.empty() && c.samples.front().index < turn.index) c.samples.pop_front();
   }
   WaveOptions options_;
-  std::vector<Channel> channels_;
+  std::vector<WaveChannel> kinds_;  ///< the zig-zags of one hand (wave_channels)
+  std::vector<Channel> channels_;   ///< per hand (left first), per kind
   bool waving_ = false;
   int index_ = 0;
   double last_time_s_ = 0;
