@@ -362,3 +362,32 @@ def rigsense_default_pupil_model():
 
     import rigsense
     return os.path.join(os.path.dirname(rigsense.__file__), "models", "pupil", "pupil_refiner_fgnet.rsm")
+
+
+def test_dream_scale_doubles_every_image_and_focal_length_and_draws_the_same_scene(tmp_path):
+    """scale=2 (DREAM's rig: cameras 1280x960, Kinects 640x480) is the scale-1 scene at twice the
+    resolution: the rig file's intrinsics double, and each image, halved, matches scale 1's."""
+    import json
+    half, full = tmp_path / "half", tmp_path / "full"
+    simulate(half, seconds=0.4, seed=5, fps=5.0)
+    simulate(full, seconds=0.4, seed=5, fps=5.0, scale=2)
+    assert rig.image_size("camera0") == (640, 480), "simulate(scale=2) must not leave the scale set"
+    sensors = {s["id"]: s["intrinsics"] for s in json.loads((full / "rig.json").read_text())["sensors"]}
+    small = {s["id"]: s["intrinsics"] for s in json.loads((half / "rig.json").read_text())["sensors"]}
+    assert (sensors["camera0"]["width"], sensors["camera0"]["height"]) == (1280, 960)
+    assert (sensors["kinect0"]["width"], sensors["kinect0"]["height"]) == (640, 480)
+    for name in sensors:
+        assert sensors[name]["fx"] == pytest.approx(2 * small[name]["fx"])
+    a, b = open_session(str(half)), open_session(str(full))
+    for sensor in ("camera0", "camera1", "camera2", "kinect0", "kinect1"):
+        small_image = read_colour(a.find(sensor, "colour").files[1]).astype(np.float32)
+        big_image = read_colour(b.find(sensor, "colour").files[1])
+        assert big_image.shape[:2] == (2 * small_image.shape[0], 2 * small_image.shape[1])
+        halved = cv2.resize(big_image, small_image.shape[1::-1], interpolation=cv2.INTER_AREA).astype(np.float32)
+        assert np.median(np.abs(halved - small_image)) < 3, sensor
+        # The drawn structure (face, eyes, table) in the same place: a 6-pixel shift drops this below 0.5.
+        def structure(image):
+            return cv2.Laplacian(cv2.GaussianBlur(cv2.cvtColor(image, cv2.COLOR_BGR2GRAY), (0, 0), 2), cv2.CV_32F)
+        assert np.corrcoef(structure(halved).ravel(), structure(small_image).ravel())[0, 1] > 0.9, sensor
+    with pytest.raises(ValueError, match="scale"):
+        simulate(tmp_path / "bad", seconds=0.2, fps=5.0, scale=3)

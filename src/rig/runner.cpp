@@ -97,6 +97,19 @@ struct Runner::Impl {
   mutable std::mutex status_mutex;
   std::int64_t frame_sets = 0, detection_sets = 0;
   std::vector<double> latencies_ms, recent_latencies_ms;
+  /// Per module: its time per frame set (what bounds the rig; status.json "module_ms").
+  struct ModuleCost {
+    std::int64_t calls = 0;
+    double total_ms = 0;
+    std::vector<double> recent_ms;  ///< the last 1000, for the median and p95
+    void add(double ms) {
+      ++calls;
+      total_ms += ms;
+      if (recent_ms.size() == 1000) recent_ms.erase(recent_ms.begin());
+      recent_ms.push_back(ms);
+    }
+  };
+  std::map<std::string, ModuleCost> module_costs;
   std::map<std::string, std::int64_t> processed;  ///< frames per stream that reached a published set
   std::map<std::string, std::pair<double, double>> processed_span;  ///< first/last publish wall time
   std::vector<std::string> events;
@@ -376,8 +389,11 @@ struct Runner::Impl {
                           config.people,
                           config.body_pose};
     std::map<std::string, std::string> statuses;
+    std::vector<std::pair<std::string, double>> module_times_ms;
     for (auto& m : modules) {
+      const double started_s = monotonic_time_s();
       m->process(set, detection, context);
+      module_times_ms.emplace_back(m->name(), (monotonic_time_s() - started_s) * 1e3);
       for (auto& [k, v] : m->status()) statuses[k] = v;
     }
     if (config.mode == "node") {
@@ -386,6 +402,7 @@ struct Runner::Impl {
       publish_primitives(set.timestamp_s, set.frame_in_host_s, "runner");
     }
     std::lock_guard<std::mutex> lock(status_mutex);
+    for (const auto& [name, ms] : module_times_ms) module_costs[name].add(ms);
     ++frame_sets;
     detection_sets += detection ? 1 : 0;
     module_status = statuses;
@@ -840,7 +857,16 @@ struct Runner::Impl {
     j["messages"] = publisher ? publisher->published() : 0;
     j["latency_ms"] = {{"median", percentile(recent_latencies_ms, 0.5)},
                        {"p95", percentile(recent_latencies_ms, 0.95)},
-                       {"median_all", percentile(latencies_ms, 0.5)}};
+                       {"median_all", percentile(latencies_ms, 0.5)},
+                       {"p95_all", percentile(latencies_ms, 0.95)}};
+    json module_ms = json::object();
+    for (const auto& [name, cost] : module_costs) {
+      module_ms[name] = {{"calls", cost.calls},
+                         {"mean", cost.total_ms / double(std::max<std::int64_t>(1, cost.calls))},
+                         {"median", percentile(cost.recent_ms, 0.5)},
+                         {"p95", percentile(cost.recent_ms, 0.95)}};
+    }
+    j["module_ms"] = module_ms;
     j["modules"] = module_status;
     j["thresholds"] = config.thresholds;
     json nodes_json = json::object();

@@ -27,7 +27,7 @@ __all__ = ["simulate"]
 
 
 def simulate(out: Union[str, Path], seconds: float = 20.0, seed: int = 1, fps: float = 15.0,
-             jpeg_quality: int = 90, people: int = 1, therapist_face: bool = True) -> dict:
+             jpeg_quality: int = 90, people: int = 1, therapist_face: bool = True, scale: int = 1) -> dict:
     """Writes a session to `out` (a new folder).
 
     Parameters
@@ -39,6 +39,8 @@ def simulate(out: Union[str, Path], seconds: float = 20.0, seed: int = 1, fps: f
     people : 1 (the child alone, as always) or 2 (the child and a therapist beside it)
     therapist_face : with people=2, whether the cameras see the therapist's face (False: only her
         body is in the Kinects' views; to tell what her face costs the face modules from the rest)
+    scale : image size, 1 (cameras 640x480, Kinects 320x240: fast) or 2 (DREAM's rig: cameras
+        1280x960, Kinects 640x480; focal lengths doubled, so the scene is the same)
 
     Returns
     -------
@@ -47,7 +49,7 @@ def simulate(out: Union[str, Path], seconds: float = 20.0, seed: int = 1, fps: f
     Raises
     ------
     ValueError
-        seconds or fps not positive, people not 1 or 2.
+        seconds or fps not positive, people or scale not 1 or 2.
     """
     if not seconds > 0:
         raise ValueError(f"seconds: must be > 0, got {seconds}")
@@ -55,13 +57,21 @@ def simulate(out: Union[str, Path], seconds: float = 20.0, seed: int = 1, fps: f
         raise ValueError(f"fps: must be > 0, got {fps}")
     if people not in (1, 2):
         raise ValueError(f"people: must be 1 or 2, got {people}")
+    rig.set_scale(scale)
+    try:
+        return _simulate(out, seconds, seed, fps, jpeg_quality, people, therapist_face, scale)
+    finally:
+        rig.set_scale(1)
+
+
+def _simulate(out, seconds, seed, fps, jpeg_quality, people, therapist_face, scale) -> dict:
     started = time.perf_counter()
     rng = np.random.default_rng(seed)
     poses = rig.world_from_sensor()
     writer = SessionWriter(str(out), _geometry.parse_rig(rig.rig_json(), "rigsense.sim rig"),
-                           name=f"sim-seed{seed}" + ("" if people == 1 else f"-people{people}"), jpeg_quality=jpeg_quality, duration_s=float(seconds))
+                           name=f"sim-seed{seed}" + ("" if people == 1 else f"-people{people}") + ("" if scale == 1 else f"-scale{scale}"), jpeg_quality=jpeg_quality, duration_s=float(seconds))
     samples = audio.synthesise(seconds, rng)
-    noise = render.NoiseBank(rng)
+    noise = render.NoiseBank(rng, shape=(520 * scale, 680 * scale, 3))
     frames = int(np.floor(seconds * fps + 1e-9))
     samples_per_frame = audio.SAMPLE_RATE_HZ / fps
     written = 0
@@ -133,4 +143,4 @@ def simulate(out: Union[str, Path], seconds: float = 20.0, seed: int = 1, fps: f
             writer.add_log(f"ground_truth/{name}", t, values, columns)
     writer.close()
     return {"frames": frames, "seconds": float(seconds), "elapsed_s": time.perf_counter() - started,
-            "directory": str(Path(out).resolve()), "people": people}
+            "directory": str(Path(out).resolve()), "people": people, "scale": scale}

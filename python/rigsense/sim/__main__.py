@@ -16,10 +16,12 @@ def main(argv=None) -> int:
                         help="1: the child alone; 2: the child and a therapist beside it (docs/world.md)")
     parser.add_argument("--no-therapist-face", action="store_true",
                         help="with --people 2: the cameras do not see the therapist's face")
+    parser.add_argument("--scale", type=int, default=1, choices=(1, 2),
+                        help="image size: 1 cameras 640x480, Kinects 320x240; 2 DREAM's 1280x960 and 640x480")
     args = parser.parse_args(argv)
     try:
         report = simulate(args.out, args.seconds, args.seed, args.fps, people=args.people,
-                          therapist_face=not args.no_therapist_face)
+                          therapist_face=not args.no_therapist_face, scale=args.scale)
     except (ValueError, OSError) as e:
         print(f"rigsense.sim: {e}", file=sys.stderr)
         return 2

@@ -94,12 +94,12 @@ def texture_to_head(u, v) -> np.ndarray:
                      FACE_FORWARD_M + face_relief_m(u, v)], axis=-1)
 
 
-@lru_cache(maxsize=1)
-def _face_samples():
-    """The dense texture grid: head-frame points (N, 3) and their BGR colours (N, 3)."""
+@lru_cache(maxsize=2)
+def _face_samples(n: int = SPLAT_SAMPLES_PER_TEXTURE_PX):
+    """The dense texture grid (n samples per texture pixel): head-frame points (N, 3) and their
+    BGR colours (N, 3)."""
     texture = face_texture()
     h, w = texture.shape[:2]
-    n = SPLAT_SAMPLES_PER_TEXTURE_PX
     fine = cv2.resize(texture, (w * n, h * n), interpolation=cv2.INTER_LINEAR)
     v, u = np.mgrid[0:h * n, 0:w * n].astype(np.float64)
     u, v = (u + 0.5) / n - 0.5, (v + 0.5) / n - 0.5
@@ -123,7 +123,9 @@ def draw_face(image: np.ndarray, truth, world_from_sensor: np.ndarray, K: np.nda
     camera_centre = world_from_sensor[:3, 3]
     if forward.dot(camera_centre - truth.face_point) <= 0:
         return False
-    points_in_head, colours = _face_samples()
+    # Enough samples that a face near a long-focal camera has no holes (2 per texture pixel at 700 px).
+    density = max(SPLAT_SAMPLES_PER_TEXTURE_PX, int(np.ceil(SPLAT_SAMPLES_PER_TEXTURE_PX * K[0, 0] / 700.0)))
+    points_in_head, colours = _face_samples(density)
     points = truth.head_centre + points_in_head @ truth.world_from_head.T
     uv, z = project(points, world_from_sensor, K)
     if np.any(z <= 0.05):

@@ -59,16 +59,28 @@ def world_from_sensor() -> dict:
     return poses
 
 
+#: Image scale of every sensor: 1, the sizes above; 2, DREAM's (cameras 1280x960, Kinects 640x480,
+#: the focal lengths doubled with them). :func:`rigsense.sim.simulate` sets it for one session.
+_scale = 1
+
+
+def set_scale(scale: int) -> None:
+    """Sets the image scale (1 or 2) for the sessions written next."""
+    global _scale
+    if scale not in (1, 2):
+        raise ValueError(f"scale: must be 1 (cameras 640x480, Kinects 320x240) or 2 (DREAM's 1280x960, 640x480), got {scale}")
+    _scale = scale
+
+
 def intrinsics(sensor: str) -> np.ndarray:
-    if sensor.startswith("kinect"):
-        (w, h), f = KINECT_SIZE, KINECT_FOCAL_PX
-    else:
-        (w, h), f = CAMERA_SIZE, CAMERA_FOCAL_PX
+    f = _scale * (KINECT_FOCAL_PX if sensor.startswith("kinect") else CAMERA_FOCAL_PX)
+    w, h = image_size(sensor)
     return np.array([[f, 0, (w - 1) / 2.0], [0, f, (h - 1) / 2.0], [0, 0, 1.0]])
 
 
 def image_size(sensor: str):
-    return KINECT_SIZE if sensor.startswith("kinect") else CAMERA_SIZE
+    w, h = KINECT_SIZE if sensor.startswith("kinect") else CAMERA_SIZE
+    return (_scale * w, _scale * h)
 
 
 def rig_json() -> str:
