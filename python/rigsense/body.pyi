@@ -29,6 +29,7 @@ class WaveOptions:
     up: np.ndarray
     min_leg_s: float
     forearm_amplitude_m: float
+    forearm_raised_margin_m: float
     elbow_margin_m: float
     max_depth_ratio: float
     max_cross_ratio: float

@@ -338,6 +338,7 @@ joints (T, J, 3) -> (T, 4), or (J, 3) -> (4,).
       .def_readwrite("up", &WaveOptions::up)
       .def_readwrite("min_leg_s", &WaveOptions::min_leg_s)
       .def_readwrite("forearm_amplitude_m", &WaveOptions::forearm_amplitude_m)
+      .def_readwrite("forearm_raised_margin_m", &WaveOptions::forearm_raised_margin_m)
       .def_readwrite("elbow_margin_m", &WaveOptions::elbow_margin_m)
       .def_readwrite("max_depth_ratio", &WaveOptions::max_depth_ratio)
       .def_readwrite("max_cross_ratio", &WaveOptions::max_cross_ratio)

@@ -40,9 +40,9 @@ def test_streaming_detectors_agree_with_the_sequence_versions():
     streamed = np.array([wave.push(j, t) for j, t in zip(joints, times)])
     offline = body.is_waving(joints)
     # The causal detector starts late (it needs three strokes) and ends late (it holds for up to
-    # max_leg_s = 1.2 s = 18 rows after the last turning point); elsewhere it must agree.
+    # max_leg_s = 1.5 s = 23 rows after the last turning point); elsewhere it must agree.
     extra = np.flatnonzero(streamed & ~offline)
-    assert all(offline[max(0, i - 18):i].any() for i in extra)
+    assert all(offline[max(0, i - 23):i].any() for i in extra)
     assert np.sum(streamed & offline) >= 0.5 * np.sum(offline)
     classifier = body.PostureClassifier("kinect_v1")
     live = np.array([classifier.push(j, t) for j, t in zip(joints, times)])

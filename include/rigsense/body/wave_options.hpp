@@ -25,6 +25,9 @@ struct WaveOptions {
   /// forearm swinging about the elbow (a child's wave moves the hand 0.2 m, not UTKinect's 0.6 m).
   /// Its legs need no raised hand but the two tests below. 0: off.
   double forearm_amplitude_m = 0.22;
+  /// Forearm strokes: the hand rises to within this of its shoulder's height somewhere in the leg
+  /// (a wave at shoulder height counts, wiping a table at the waist does not).
+  double forearm_raised_margin_m = -0.15;
   /// Forearm strokes: the hand above its elbow by this much in at least half of the frames (the
   /// thesis's "hand above the elbow").
   double elbow_margin_m = -0.05;
@@ -64,6 +67,8 @@ struct WaveOptions {
             "must be >= 0 and < max_leg_s, got ", min_leg_s);
     require(std::isfinite(forearm_amplitude_m) && forearm_amplitude_m >= 0, "forearm_amplitude_m",
             "must be >= 0 (0: off), got ", forearm_amplitude_m);
+    require(std::isfinite(forearm_raised_margin_m), "forearm_raised_margin_m", "must be finite, got ",
+            forearm_raised_margin_m);
     require(std::isfinite(elbow_margin_m), "elbow_margin_m", "must be finite, got ", elbow_margin_m);
     require(!std::isnan(max_cross_ratio) && max_cross_ratio > 0, "max_cross_ratio", "must be > 0, got ",
             max_cross_ratio);

@@ -74,7 +74,7 @@ bool is_stroke(const TurningPoint& a, const TurningPoint& b, const WaveChannel& 
   const double duration_s = b.time_s - a.time_s;
   if (duration_s > options.max_leg_s || duration_s < options.min_leg_s) return false;
   const int axis = channel.axis;
-  bool raised = false, hands_meet = false;
+  bool raised = false, forearm_raised = false, hands_meet = false;
   int elbow_samples = 0, above_elbow = 0, count = 0;
   // Ranges of the 3-frame running mean: a joint's noise (a few cm per frame) would otherwise
   // count as motion across the stroke.
@@ -84,6 +84,7 @@ bool is_stroke(const TurningPoint& a, const TurningPoint& b, const WaveChannel& 
     const WaveSample& s = *it;
     if (s.index < a.index || s.index > b.index) continue;
     raised = raised || s.offset_m.y() >= options.raised_margin_m;
+    forearm_raised = forearm_raised || s.offset_m.y() >= options.forearm_raised_margin_m;
     if (!std::isnan(s.above_elbow_m)) {
       ++elbow_samples;
       above_elbow += s.above_elbow_m >= options.elbow_margin_m;
@@ -104,7 +105,7 @@ bool is_stroke(const TurningPoint& a, const TurningPoint& b, const WaveChannel& 
   if (range.z() > options.max_depth_ratio * along) return false;
   if (!channel.forearm) return raised;
   // A forearm stroke: the hand above the elbow, moving sideways more than up and down.
-  if (2 * above_elbow < std::max(1, elbow_samples)) return false;
+  if (!forearm_raised || 2 * above_elbow < std::max(1, elbow_samples)) return false;
   return range.y() <= options.max_cross_ratio * along;
 }
 
