@@ -76,10 +76,12 @@ def _timestamps(count: int, fps: float) -> np.ndarray:
 def is_waving(joints, joint_set: str = "kinect_v1", fps: float = 15.0, options: WaveOptions | None = None) -> np.ndarray:
     """Whether a hand is waving in each frame (report 001 F20 identifyTrajectory).
 
-    The hand's offset from its shoulder in the body frame (lateral and vertical) is cut into legs by
-    a zig-zag with reversals of at least ``amplitude_m`` (0.30 m); ``min_legs`` (3) consecutive legs
-    of at most ``max_leg_s`` (1.2 s) each, with the hand at least ``raised_margin_m`` (0.15 m) above
-    the shoulder in every leg, are a wave, and all its frames are marked.
+    The hand's offset from its shoulder in the body frame is cut into legs by zig-zags: lateral
+    reversals of ``amplitude_m`` (0.30 m) with the hand ``raised_margin_m`` above the shoulder, and
+    lateral reversals of ``forearm_amplitude_m`` (0.22 m) with the hand above the elbow and little
+    vertical motion (forearm strokes). Legs of ``min_leg_s``..``max_leg_s`` (0.15-1.5 s) whose
+    hands do not meet at the turn (clapping) are strokes; ``min_legs`` (3) in a row are a wave and
+    all its frames are marked (docs/body.md; ``WaveOptions.zigzag_only()`` is the original rule).
 
     Parameters
     ----------
