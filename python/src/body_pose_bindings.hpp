@@ -75,6 +75,7 @@ inline void register_pose(py::module_& m) {
       .def_readwrite("refine_from_heatmap", &PoseEstimatorOptions::refine_from_heatmap)
       .def_readwrite("detection_passes", &PoseEstimatorOptions::detection_passes)
       .def_readwrite("redetect_interval", &PoseEstimatorOptions::redetect_interval)
+      .def_readwrite("empty_redetect_interval", &PoseEstimatorOptions::empty_redetect_interval)
       .def_readwrite("threads", &PoseEstimatorOptions::threads)
       .def("check", &PoseEstimatorOptions::check);
 
@@ -128,6 +129,8 @@ inline void register_pose(py::module_& m) {
           },
           py::arg("bgr"))
       .def("reset_tracking", &PoseEstimator::reset_tracking)
+      .def_property_readonly("detector_runs", &PoseEstimator::detector_runs,
+                             "How many times the person detector has run (detect, track)")
       .def(
           "landmarks_in",
           [](PoseEstimator& self, const py::array& bgr, const py::sequence& roi) {

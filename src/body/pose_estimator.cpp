@@ -169,6 +169,8 @@ void PoseEstimatorOptions::check() const {
   require(max_people >= 1, "max_people", "must be at least 1, got ", max_people);
   require(detection_passes >= 1, "detection_passes", "must be at least 1, got ", detection_passes);
   require(redetect_interval >= 1, "redetect_interval", "must be at least 1, got ", redetect_interval);
+  require(empty_redetect_interval >= 1, "empty_redetect_interval", "must be at least 1, got ",
+          empty_redetect_interval);
   require(threads >= 0, "threads", "must be >= 0 (0: leave OpenCV's setting), got ", threads);
 }
 
@@ -230,6 +232,7 @@ struct PoseEstimator::Impl {
   bool has_heatmap = false;      // the landmark ONNX has Identity_3 (1, 64, 64, 39)
   std::vector<PoseRoi> tracked;  // track(): the people's next_roi
   int frames_since_detection = 0;
+  std::int64_t detector_runs = 0;
 };
 
 PoseEstimator::PoseEstimator(const PoseEstimatorOptions& options)
@@ -279,6 +282,7 @@ std::vector<PersonDetection> PoseEstimator::detect_people(const cv::Mat& image) 
 }
 
 std::vector<PersonDetection> PoseEstimator::detect_in(const cv::Mat& whole, const cv::Rect& region) {
+  ++impl_->detector_runs;
   const cv::Mat bgr = whole(region);
   // Letterbox into 224 x 224 (keep_aspect_ratio, zero border), RGB in [-1, 1].
   const double scale = double(kDetectorSize) / std::max(bgr.cols, bgr.rows);
@@ -452,6 +456,14 @@ std::vector<DetectedPerson> PoseEstimator::track(const cv::Mat& image) {
     }
     ++st.frames_since_detection;
   }
+  // Nobody tracked since the last detection: an empty view is looked at again only every
+  // empty_redetect_interval frames.
+  const bool empty_view_wait = st.tracked.empty() && st.frames_since_detection > 0 &&
+                               st.frames_since_detection < options_.empty_redetect_interval;
+  if (people.empty() && empty_view_wait) {
+    ++st.frames_since_detection;
+    return people;
+  }
   if (people.empty()) {
     people = detect(bgr);
     st.frames_since_detection = 1;
@@ -460,6 +472,8 @@ std::vector<DetectedPerson> PoseEstimator::track(const cv::Mat& image) {
   for (const DetectedPerson& p : people) st.tracked.push_back(p.next_roi);
   return people;
 }
+
+std::int64_t PoseEstimator::detector_runs() const { return impl_->detector_runs; }
 
 void PoseEstimator::reset_tracking() {
   impl_->tracked.clear();

@@ -253,13 +253,16 @@ BodyPoseOptions body_pose_from(const json& object, const std::string& base_dir) 
       p.every = value.get<int>();
     } else if (key == "redetect_interval") {
       p.estimator.redetect_interval = value.get<int>();
+    } else if (key == "empty_redetect_interval") {
+      p.estimator.empty_redetect_interval = value.get<int>();
     } else if (key == "max_people") {
       p.estimator.max_people = value.get<int>();
     } else if (key == "model_dir") {
       p.estimator.model_dir = resolve(value.get<std::string>(), base_dir);
     } else {
-      throw InvalidArgument("body_pose: unknown field '" + key +
-                            "' (variant, every, redetect_interval, max_people, model_dir)");
+      throw InvalidArgument(
+          "body_pose: unknown field '" + key +
+          "' (variant, every, redetect_interval, empty_redetect_interval, max_people, model_dir)");
     }
   }
   return p;
@@ -449,8 +452,8 @@ std::string runner_config_help() {
                   max: [x,y,z]} the child's seat, world frame; table_centre: [x,y,z]; child_switch_after_s
                   (1); child_face_id (the child's label in identity_model); gate_m (0.5), max_gate_m (1.2), max_speed_m_s (1.5), confirm_hits (1), forget_after_s (2)}
   body_pose       the body_pose module's pose network (docs/runner.md, "Skeletons from colour + depth"):
-                  {variant: "full" | "lite" | "heavy", every: 1, redetect_interval: 15, max_people: 3,
-                  model_dir: "" (scripts/fetch-pose-model's)}
+                  {variant: "full" | "lite" | "heavy", every: 1, redetect_interval: 15,
+                  empty_redetect_interval: 5, max_people: 3, model_dir: "" (scripts/fetch-pose-model's)}
   robot_head      [x, y, z]: the robot's head in the world frame, metres (F1 checkMutualGaze; unset: F1
                   is published with state 0 and says so)
   pupil_distance_m the watched person's interpupillary distance (default 0.063, an adult's; a child's

@@ -13,6 +13,7 @@
 //
 // The library never sets threads behind the caller's back except through `threads` below.
 #include <array>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -50,6 +51,10 @@ struct PoseEstimatorOptions {
   bool refine_from_heatmap = true;
   /// track(): the detector runs again every this many frames (and whenever nobody is tracked).
   int redetect_interval = 15;
+  /// track(), while nobody is tracked: the detector runs on every this many frames (1: every
+  /// frame). An empty view then costs a detector run (about 30 ms on one core) a few times a
+  /// second instead of on every frame; someone who comes in is found within this many frames.
+  int empty_redetect_interval = 1;
   /// OpenCV's (process-wide) thread count set when the estimator is made; 0 leaves it as it is.
   /// 1 by default so the timings are one core's (docs/body-pose.md).
   int threads = 1;
@@ -113,10 +118,13 @@ class PoseEstimator {
   DetectedPerson landmarks_in(const cv::Mat& bgr, const PoseRoi& roi);
   /// Video: the landmark network on the previous frame's next_roi of each person (no detector),
   /// the detector (detect()) on the first frame, every redetect_interval frames, and when
-  /// everyone is lost. People come back best first; a new person is found at the next detection.
+  /// everyone is lost (then on every empty_redetect_interval-th frame until someone is found). People come
+  /// back best first; a new person is found at the next detection.
   std::vector<DetectedPerson> track(const cv::Mat& bgr);
   /// Forgets the tracked people (the next track() runs the detector).
   void reset_tracking();
+  /// How many times the person detector has run (detect(), track()); what an empty view costs.
+  std::int64_t detector_runs() const;
 
   const PoseEstimatorOptions& options() const { return options_; }
 

@@ -44,6 +44,9 @@ struct BodyPoseOptions {
     o.max_people = 3;        // a child, a therapist and one more (a parent, a second therapist)
     o.detection_passes = 2;  // BlazePose's detector scores all but the main person low: look again
     o.threads = 0;           // leave OpenCV's threads to the runner (1 would set them for the process)
+    // A Kinect that sees nobody (the top one over the table, an empty room) costs a detector run
+    // 6 times a second at 30 fps instead of 30; someone who comes in is found within 0.17 s.
+    o.empty_redetect_interval = 5;
     return o;
   }();
   int every = 1;  ///< run on every n-th frame set of a Kinect (the skeleton keeps its last state between)

@@ -79,6 +79,33 @@ TEST(PoseEstimator, NobodyInAUniformImage) {
   EXPECT_TRUE(estimator.track(cv::Mat(480, 640, CV_8UC1, cv::Scalar(0))).empty());
 }
 
+TEST(PoseEstimator, AnEmptyViewIsLookedAtEveryEmptyRedetectIntervalFramesAndSomeoneWhoComesInIsFound) {
+  REQUIRE_MODELS();
+  RIGSENSE_REQUIRE_DATA(path, "people/coco/000000000785.jpg");
+  const cv::Mat skier = cv::imread(path.string());
+  const cv::Mat empty(skier.size(), CV_8UC3, cv::Scalar(90, 120, 150));
+  PoseEstimatorOptions o;
+  o.empty_redetect_interval = 4;
+  PoseEstimator estimator(o);
+  for (int frame = 0; frame < 8; ++frame) EXPECT_TRUE(estimator.track(empty).empty());
+  EXPECT_EQ(estimator.detector_runs(), 2);  // frames 0 and 4
+  // The skier comes in at frame 8: the detector is due again at frame 8 (4 frames after the last).
+  EXPECT_EQ(estimator.track(skier).size(), 1u);
+  EXPECT_EQ(estimator.detector_runs(), 3);
+  estimator.track(empty);  // tracked: the landmark network on the ROI finds nobody, so the detector runs
+  EXPECT_EQ(estimator.detector_runs(), 4);
+  EXPECT_TRUE(estimator.track(empty).empty());  // and then waits again
+  EXPECT_EQ(estimator.detector_runs(), 4);
+  estimator.reset_tracking();
+  estimator.track(empty);  // a reset looks at once
+  EXPECT_EQ(estimator.detector_runs(), 5);
+
+  PoseEstimatorOptions every_frame;  // the default: an empty view costs a detector run per frame
+  PoseEstimator plain(every_frame);
+  for (int frame = 0; frame < 3; ++frame) plain.track(empty);
+  EXPECT_EQ(plain.detector_runs(), 3);
+}
+
 TEST(PoseEstimator, ErrorsNameTheFileOrTheArgument) {
   PoseEstimatorOptions o;
   o.model_dir = "/nonexistent/pose-models";
@@ -91,6 +118,9 @@ TEST(PoseEstimator, ErrorsNameTheFileOrTheArgument) {
   }
   o = {};
   o.max_people = 0;
+  EXPECT_THROW(o.check(), rigsense::InvalidArgument);
+  o = {};
+  o.empty_redetect_interval = 0;
   EXPECT_THROW(o.check(), rigsense::InvalidArgument);
   o = {};
   o.detection_threshold = 1.5;
