@@ -1,5 +1,9 @@
 # One GoogleTest executable per tests/cpp/<module>/test_<name>.cpp, discovered by ctest at test
 # time; one ctest entry per pytest file in python/tests, run with the built module on PYTHONPATH.
+# RIGSENSE_BUILD_CPP_TESTS=OFF leaves the GoogleTest part out (scripts/test builds and runs the C++
+# tests once, in the sanitizer build, and the Release build for the Python tests and the apps).
+option(RIGSENSE_BUILD_CPP_TESTS "Build the GoogleTest suite (with RIGSENSE_BUILD_TESTS)" ON)
+if(RIGSENSE_BUILD_CPP_TESTS)
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -32,6 +36,7 @@ foreach(test_source IN LISTS RIGSENSE_CPP_TESTS)
   target_precompile_headers(${target} REUSE_FROM rigsense_test_pch)
   gtest_discover_tests(${target} DISCOVERY_MODE PRE_TEST TEST_PREFIX "${test_module}." DISCOVERY_TIMEOUT 60)
 endforeach()
+endif()
 
 if(RIGSENSE_BUILD_PYTHON)
   file(GLOB RIGSENSE_PY_TESTS CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/python/tests/test_*.py")
