@@ -211,7 +211,8 @@ DATASETS = {
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(prog="python -m rigsense.eval_faces", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--dataset", choices=sorted(DATASETS), help="a known data set under --data")
     parser.add_argument("--folder", help="a class-folder layout DIR/<label>/<image> instead of --dataset")
     parser.add_argument("--data", default=os.environ.get("RIGSENSE_DATA", str(Path.cwd().parent / "shared" / "data")))

@@ -332,7 +332,7 @@ def make_dataset(seed: int, subjects: int = 6, actions=ACTIONS, first_subject: i
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(prog="python -m rigsense.sim.gestures", description=__doc__.split("\n")[0])
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--subjects", type=int, default=6)
     parser.add_argument("--out", required=True, help=".npz file: seq<k>_joints, _timestamps_s, _gesture, _action")
