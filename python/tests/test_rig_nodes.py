@@ -217,3 +217,84 @@ def test_nodes_send_everyone_and_the_fuser_tracks_people_across_nodes(tmp_path):
             except subprocess.TimeoutExpired:
                 p.kill()
     assert fuser.returncode == 0, fuser.stderr.read()
+
+
+def test_a_node_result_stamped_an_hour_ahead_is_refused_and_the_fuser_goes_on(tmp_path):
+    """A forged or clock-jumped node message an hour in the future once held back every other
+    node's results (the fuser fuses within tolerance of the newest) while status said all live.
+    Now it is refused, counted per node, said in an event, and the real node is fused on."""
+    if not RUNNER.exists():
+        pytest.skip(f"rigsense-runner not built at {RUNNER}")
+    import threading
+    import zmq
+    real_publish, real_control = f"tcp://127.0.0.1:{free_port()}", f"tcp://127.0.0.1:{free_port()}"
+    node_config = tmp_path / "node1.json"
+    node_config.write_text(json.dumps({
+        "mode": "node", "node": {"id": "node1"},
+        "sources": [{"id": "kinect1", "kind": "synthetic", "streams": ["skeleton"], "fps": 30}],
+        "modules": ["skeleton"], "publish": real_publish, "control": real_control,
+        "output": str(tmp_path / "node1_out")}))
+    # The forger: a clock that answers honestly, and people messages stamped an hour ahead.
+    fake_publish, fake_control = f"tcp://127.0.0.1:{free_port()}", f"tcp://127.0.0.1:{free_port()}"
+    context = zmq.Context.instance()
+    clock, pub = context.socket(zmq.REP), context.socket(zmq.PUB)
+    clock.bind(fake_control)
+    pub.bind(fake_publish)
+    stop = threading.Event()
+
+    def forger():
+        poller = zmq.Poller()
+        poller.register(clock, zmq.POLLIN)
+        sequence = 0
+        while not stop.is_set():
+            if poller.poll(20):
+                clock.recv()
+                now = time.time()
+                clock.send_string(json.dumps({"ok": True, "t_receive_s": now, "t_send_s": now}))
+            sequence += 1
+            person = [7, 0] + [0.0, 0.5, 2.0] * 10
+            message = {"topic": "/rigsense/node/forger/people", "function": "people", "timestamp_s": time.time() + 3600,
+                       "vector": [1] + person, "state": 1, "source": "forger", "seq": sequence,
+                       "published_s": time.time()}
+            pub.send_multipart([message["topic"].encode(), json.dumps(message).encode()])
+
+    thread = threading.Thread(target=forger, daemon=True)
+    thread.start()
+    fuser_publish, fuser_control = f"tcp://127.0.0.1:{free_port()}", f"tcp://127.0.0.1:{free_port()}"
+    fuser_config = tmp_path / "fuser.json"
+    fuser_config.write_text(json.dumps({
+        "mode": "fuse", "nodes": [{"id": "node1", "publish": real_publish, "control": real_control},
+                                  {"id": "forger", "publish": fake_publish, "control": fake_control}],
+        "fuse": {"node_timeout_s": 0.6, "clock_probe_every_s": 0.2},
+        "publish": fuser_publish, "control": fuser_control, "output": str(tmp_path / "fuser_out"),
+        "duration_s": 30}))
+    processes = [subprocess.Popen([str(RUNNER), str(c), "--quiet"], stdout=subprocess.DEVNULL,
+                                  stderr=subprocess.PIPE, text=True) for c in (node_config, fuser_config)]
+    try:
+        def refused_and_fusing():
+            s = status_of(fuser_control)
+            return s if s and s["nodes"]["forger"]["future_messages"] > 10 and s["last_fused_nodes"] == ["node1"] \
+                and s["nodes"]["forger"]["clock_offset_s"] is not None else None
+
+        status = wait_for(refused_and_fusing, 15)
+        assert status, f"the fuser did not refuse the forged stamps and fuse node1: {status_of(fuser_control)}"
+        assert any("forger: people stamped" in e and "ahead of this clock, refused" in e for e in status["events"]), \
+            status["events"]
+        listener = rig.subscribe(fuser_publish, "/sensoryInterpretation/getBodyPose:o", timeout_s=3.0)
+        fused = next((m for m in listener if m["state"] == 1), None)
+        listener.close()
+        assert fused is not None and abs(fused["vector"][2] - 2.5) < 0.1, fused  # node1's person, published now
+        assert abs(fused["timestamp_s"] - time.time()) < 5, fused
+    finally:
+        stop.set()
+        thread.join(timeout=5)
+        clock.close(0)
+        pub.close(0)
+        for p in processes:
+            if p.poll() is None:
+                p.send_signal(signal.SIGTERM)
+        for p in processes:
+            try:
+                p.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                p.kill()

@@ -22,6 +22,7 @@
 #include "rigsense/rig/session.hpp"
 #include "rigsense/rig/skeleton_conversion.hpp"
 #include "rigsense/rig/subscriber.hpp"
+#include "rigsense/rig/thresholds.hpp"
 
 namespace rigsense::rig {
 namespace fs = std::filesystem;
@@ -53,7 +54,9 @@ struct NodeState {
   ClockOffsetEstimator clock;
   int failed_probes = 0;
   std::optional<Message> skeleton, faces, people;
-  std::int64_t bad_messages = 0;  ///< results the fuser could not read (reported in status)
+  std::int64_t bad_messages = 0;     ///< results the fuser could not read (reported in status)
+  std::int64_t future_messages = 0;  ///< results stamped too far ahead, refused (status)
+  double future_said_at_s = -1e300;
   std::string last_bad_message;
   double last_arrival_wall_s = 0;
   std::int64_t messages = 0;
@@ -80,7 +83,7 @@ struct Runner::Impl {
   world::WorldState world;     ///< report 001 §2's V1-V29: the modules write it, the primitives read it
   EntrySources entry_sources;  ///< per world entry: its sensors and why it is invalid
   std::map<std::string, double> thresholds;
-  std::mutex thresholds_mutex;
+  mutable std::mutex thresholds_mutex;
   std::unique_ptr<Publisher> publisher;
   std::unique_ptr<ControlServer> control;
   std::unique_ptr<Recorder> recorder;
@@ -122,6 +125,7 @@ struct Runner::Impl {
   double last_fused_time_s = -1e300;
   std::optional<PeopleStage> people_stage;                 ///< fuse mode: people across the nodes
   std::map<std::string, std::string> fused_people_status;  ///< its status, under status_mutex
+  std::vector<std::string> pending_events;  ///< said under status_mutex, logged after it is released
   std::string publish_endpoint, control_endpoint;
   std::vector<std::string> session_issues;  ///< what the replayed folders' readers skipped
 
@@ -134,7 +138,9 @@ struct Runner::Impl {
       events.push_back(text);
     }
     if (events_log.is_open()) {
-      events_log << json{{"t_s", t}, {"wall_s", wall_time_s()}, {"event", text}}.dump() << '\n';
+      events_log << json{{"t_s", t}, {"wall_s", wall_time_s()}, {"event", text}}.dump(
+                        -1, ' ', false, json::error_handler_t::replace)
+                 << '\n';
       events_log.flush();
     }
   }
@@ -297,11 +303,20 @@ struct Runner::Impl {
       return json{{"ok", true}, {"paused", true}}.dump();
     }
     if (cmd == "set_threshold") {
-      if (!j.contains("name") || !j.contains("value") || !j["value"].is_number()) {
-        return json{{"ok", false}, {"error", "set_threshold needs name and a numeric value"}}.dump();
+      if (!j.is_object() || !j.contains("name") || !j["name"].is_string() || !j.contains("value") ||
+          !j["value"].is_number()) {
+        return json{{"ok", false}, {"error", "set_threshold needs a string name and a numeric value"}}.dump();
+      }
+      const std::string name = j["name"].get<std::string>();
+      const double value = j["value"].get<double>();
+      try {
+        check_threshold(name, value, "set_threshold");
+      } catch (const InvalidArgument& e) {
+        return json{{"ok", false}, {"error", e.what()}}.dump();
       }
       std::lock_guard<std::mutex> lock(thresholds_mutex);
-      thresholds[j["name"].get<std::string>()] = j["value"].get<double>();
+      thresholds[name] = value;
+      event("threshold " + name + " set to " + std::to_string(value) + " (control)");
       return json{{"ok", true}, {"thresholds", thresholds}}.dump();
     }
     if (cmd == "shutdown") {
@@ -678,15 +693,20 @@ struct Runner::Impl {
     while (!stop && !shutdown_requested) {
       const double wait = std::max(0.0, next_tick - monotonic_time_s());
       if (auto m = node_subscriber->receive(wait)) {
-        std::lock_guard<std::mutex> lock(status_mutex);
+        std::vector<std::string> said;
+        std::unique_lock<std::mutex> lock(status_mutex);
         for (auto& n : nodes) {
           if (n.endpoints.id != m->source) continue;
           n.last_arrival_wall_s = wall_time_s();
           ++n.messages;
+          if (stamped_in_the_future(n, *m)) continue;
           if (m->function == "skeleton") n.skeleton = *m;
           if (m->function == "faces") n.faces = *m;
           if (m->function == "people") n.people = *m;
         }
+        said.swap(pending_events);
+        lock.unlock();
+        for (const auto& text : said) event(text);
         continue;
       }
       next_tick += period;
@@ -745,6 +765,25 @@ struct Runner::Impl {
     }
   }
 
+  /// A node result stamped more than kMaxFutureS ahead of the fuser's clock (a node clock that
+  /// jumped, a forged message) is refused and counted: kept, it would be "the newest" for an hour
+  /// and hold back every other node's results (fuse_tolerance_s from the newest). Called under
+  /// status_mutex; said in an event at most once a second per node.
+  static constexpr double kMaxFutureS = 2.0;
+  bool stamped_in_the_future(NodeState& n, const Message& m) {
+    if (!n.clock.valid()) return false;  // not judged before the first clock probe
+    const double ahead_s = n.clock.to_local(m.timestamp_s) - wall_time_s();
+    if (!(ahead_s > kMaxFutureS) && std::isfinite(ahead_s)) return false;
+    ++n.future_messages;
+    if (wall_time_s() - n.future_said_at_s >= 1.0) {
+      n.future_said_at_s = wall_time_s();
+      pending_events.push_back("node " + n.endpoints.id + ": " + m.function + " stamped " +
+                               std::to_string(ahead_s) + " s ahead of this clock, refused (" +
+                               std::to_string(n.future_messages) + " so far)");
+    }
+    return true;
+  }
+
   void fuse_tick() {
     std::vector<body::BodyView> views;
     std::vector<std::string> used;
@@ -764,13 +803,16 @@ struct Runner::Impl {
         }
         const Message* result = node_result(n);
         if (!live || !n.clock.valid() || !result) continue;
-        newest_local_s = std::max(newest_local_s, n.clock.to_local(result->timestamp_s));
+        const double local = n.clock.to_local(result->timestamp_s);
+        if (local - now <= kMaxFutureS) newest_local_s = std::max(newest_local_s, local);
       }
       for (auto& n : nodes) {
         const Message* result = node_result(n);
         if (!n.live || !n.clock.valid() || !result) continue;
         const double local = n.clock.to_local(result->timestamp_s);
-        if (newest_local_s - local > config.fuse_tolerance_s) continue;
+        // within the tolerance of the newest, and not ahead of it (one kept from before a clock
+        // estimate moved it into the future)
+        if (newest_local_s - local > config.fuse_tolerance_s || local > newest_local_s) continue;
         // An older node's invalid skeleton says nothing; a people message with nobody says the
         // node looked and saw nobody.
         if (result->function != "people" && result->state != 1) continue;
@@ -868,7 +910,10 @@ struct Runner::Impl {
     }
     j["module_ms"] = module_ms;
     j["modules"] = module_status;
-    j["thresholds"] = config.thresholds;
+    {
+      std::lock_guard<std::mutex> lock(thresholds_mutex);  // what the modules use now, set or configured
+      j["thresholds"] = thresholds;
+    }
     json nodes_json = json::object();
     for (const auto& n : nodes) {
       nodes_json[n.endpoints.id] = {
@@ -877,7 +922,8 @@ struct Runner::Impl {
           {"clock_offset_s", n.clock.valid() ? json(n.clock.offset_s()) : json(nullptr)},
           {"clock_uncertainty_s", n.clock.valid() ? json(n.clock.uncertainty_s()) : json(nullptr)},
           {"failed_probes", n.failed_probes},
-          {"bad_messages", n.bad_messages}};
+          {"bad_messages", n.bad_messages},
+          {"future_messages", n.future_messages}};
       if (!n.last_bad_message.empty()) nodes_json[n.endpoints.id]["last_bad_message"] = n.last_bad_message;
     }
     if (!nodes.empty()) {
@@ -887,7 +933,7 @@ struct Runner::Impl {
     }
     j["events"] = events.size() > 20 ? std::vector<std::string>(events.end() - 20, events.end()) : events;
     if (matcher) j["unmatched_frames"] = matcher->unmatched();
-    return j.dump();
+    return j.dump(-1, ' ', false, json::error_handler_t::replace);  // an event may quote odd bytes
   }
 
   std::string status_line() const {

@@ -1,5 +1,7 @@
 #include "rigsense/rig/runner_config.hpp"
 
+#include "rigsense/rig/thresholds.hpp"
+
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -341,7 +343,13 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
     c.output_dir = resolve(root.value("output", ""), base_dir);
     c.record_dir = resolve(root.value("record", ""), base_dir);
     if (root.contains("thresholds")) {
-      for (const auto& [k, v] : root["thresholds"].items()) c.thresholds[k] = v.get<double>();
+      if (!root["thresholds"].is_object())
+        throw InvalidArgument("thresholds: must be an object {name: value}");
+      for (const auto& [k, v] : root["thresholds"].items()) {
+        if (!v.is_number()) throw InvalidArgument("thresholds." + k + ": must be a number");
+        check_threshold(k, v.get<double>(), "thresholds");
+        c.thresholds[k] = v.get<double>();
+      }
     }
     c.duration_s = root.value("duration_s", c.duration_s);
     c.stale_after_s = root.value("stale_after_s", c.stale_after_s);
@@ -444,7 +452,8 @@ std::string runner_config_help() {
   output          folder for primitives.jsonl (every message published), trajectory.csv, events.jsonl,
                   status.json
   record          record the live sources to this session folder (docs/session-format.md)
-  thresholds      {"sound_level": 0.01, ...} settable over the control socket
+  thresholds      {"sound_level": 0.01, ...} settable over the control socket: sound_level, speech_level,
+                  face_id_min_probability, voice_min_probability, each in [0, 1]
   duration_s      stop after this many seconds (0: when the sources end, or on SIGINT/SIGTERM)
   stale_after_s   results older than this are published with state 0 (default 0.5)
   world_up        the world's up axis for arm angles and waving (default [0, 1, 0])

@@ -5,7 +5,10 @@
 //   {"cmd": "set_threshold", "name": N, "value": V} -> sets a named threshold (e.g. "sound_level")
 //   {"cmd": "time"}                                 -> {"t_receive_s", "t_send_s"}: clock offset probes
 //   {"cmd": "shutdown"}                             -> the runner stops as on SIGTERM
-// A reply always has "ok" (true/false) and, when false, "error".
+// A reply always has "ok" (true/false) and, when false, "error". No request can stop the server:
+// bytes that are not JSON (or not UTF-8), a multipart message, a request over kMaxRequestBytes,
+// a "cmd" that is not a string, or a handler that throws each get {"ok": false, "error": ...}; a
+// request over 16 x kMaxRequestBytes is dropped by ZeroMQ before it is held.
 #include <atomic>
 #include <functional>
 #include <memory>
@@ -18,6 +21,8 @@ namespace rigsense::rig {
 
 class ControlServer {
  public:
+  static constexpr std::size_t kMaxRequestBytes = 64 * 1024;
+
   /// `handle` gets the request text and returns the reply text (JSON); it runs on the server's
   /// thread. `clock` gives the wall time used in "time" replies (a node may run a skewed clock).
   ControlServer(EndpointOptions bind, std::function<std::string(const std::string&)> handle,
@@ -30,6 +35,7 @@ class ControlServer {
 
  private:
   void run();
+  std::string reply_to(const std::string& request, double t_receive_s);
   struct Impl;
   std::unique_ptr<Impl> impl_;
   std::function<std::string(const std::string&)> handle_;

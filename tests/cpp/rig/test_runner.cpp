@@ -328,6 +328,22 @@ TEST(Runner, ControlSocketPausesResumesSetsThresholdsAndShutsDown) {
       ask(R"({"cmd":"set_threshold","name":"sound_level","value":0.2})")["thresholds"]["sound_level"]
           .get<double>(),
       0.2);
+  // status shows what the modules use now (the value set), not the config's
+  EXPECT_DOUBLE_EQ(ask(R"({"cmd":"status"})")["thresholds"]["sound_level"].get<double>(), 0.2);
+  // a name nobody reads, a level out of range, a value that is not a number: refused, saying why
+  const auto typo = ask(R"({"cmd":"set_threshold","name":"sound_levle","value":0.2})");
+  EXPECT_FALSE(typo["ok"].get<bool>());
+  EXPECT_NE(
+      typo["error"].get<std::string>().find("unknown threshold 'sound_levle' (sound_level, speech_level"),
+      std::string::npos)
+      << typo.dump();
+  const auto negative = ask(R"({"cmd":"set_threshold","name":"sound_level","value":-1})");
+  EXPECT_FALSE(negative["ok"].get<bool>());
+  EXPECT_NE(negative["error"].get<std::string>().find("must be in [0, 1], got -1"), std::string::npos)
+      << negative.dump();
+  EXPECT_FALSE(ask(R"({"cmd":"set_threshold","name":"sound_level","value":"loud"})")["ok"].get<bool>());
+  EXPECT_FALSE(ask(R"({"cmd":"set_threshold","name":7,"value":0.1})")["ok"].get<bool>());
+  EXPECT_DOUBLE_EQ(ask(R"({"cmd":"status"})")["thresholds"]["sound_level"].get<double>(), 0.2);
   EXPECT_FALSE(ask(R"({"cmd":"frobnicate"})")["ok"].get<bool>());
   const double before = monotonic_time_s();
   EXPECT_TRUE(ask(R"({"cmd":"shutdown"})")["ok"].get<bool>());
@@ -371,6 +387,18 @@ static void fails_naming(const std::string& text, const std::string& name) {
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
   }
+}
+
+TEST(RunnerConfig, ThresholdsAreKnownNamesWithNumbersInTheirRange) {
+  const std::string source = R"("sources": [{"id": "c", "kind": "synthetic"}])";
+  fails_naming("{" + source + R"(, "thresholds": {"sound_levle": 0.1}})", "unknown threshold 'sound_levle'");
+  fails_naming("{" + source + R"(, "thresholds": {"sound_level": -0.5}})", "'sound_level' must be in [0, 1]");
+  fails_naming("{" + source + R"(, "thresholds": {"sound_level": "loud"}})",
+               "thresholds.sound_level: must be a number");
+  fails_naming("{" + source + R"(, "thresholds": [0.1]})", "thresholds: must be an object");
+  const auto c = parse_runner_config("{" + source + R"(, "thresholds": {"voice_min_probability": 0.6}})",
+                                     "x.json", "/tmp");
+  EXPECT_DOUBLE_EQ(c.thresholds.at("voice_min_probability"), 0.6);
 }
 
 TEST(RunnerConfig, ReadsTheRobotHeadAndPupilDistanceAndNeedsCameraSelectionBeforeGaze) {
