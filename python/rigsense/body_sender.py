@@ -17,6 +17,11 @@ from typing import Dict, Iterable, List, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
+__all__ = [
+    "BODY_TOPIC_PREFIX", "JOINT_SETS", "BodySender", "play_skeleton", "read_skeleton_file",
+]
+
+
 BODY_TOPIC_PREFIX = "/rigsense/bodies/"
 JOINT_SETS = ("kinect_v1", "kinect_v2", "azure_kinect", "upper_body")
 

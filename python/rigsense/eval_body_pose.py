@@ -24,6 +24,12 @@ from pathlib import Path
 
 import numpy as np
 
+__all__ = [
+    "Image", "ImageResult", "Person", "evaluate_image", "load", "per_joint_table",
+    "predicted_joints", "table",
+]
+
+
 UPPER = ["left_shoulder", "right_shoulder", "left_elbow", "right_elbow", "left_wrist", "right_wrist"]
 SCORED = UPPER + ["head"]
 

@@ -23,6 +23,13 @@ import numpy as np
 
 from . import _lbp
 
+__all__ = [
+    "confusion", "descriptor_matrix", "evaluate", "folds_for", "lbph_accuracy",
+    "load_class_folders", "load_yale", "nested_loso", "print_report", "read_grey",
+    "search_candidates",
+]
+
+
 
 def read_grey(path):
     """A grey uint8 image; GIF (Yale) through PIL, everything else through OpenCV."""

@@ -15,6 +15,11 @@ import numpy as np
 
 from . import body
 
+__all__ = [
+    "NAIVE", "Score", "UTKinect", "detector", "naive_hand_above_shoulder", "score_generated",
+]
+
+
 UTKINECT_WAVE = "waveHands"
 
 

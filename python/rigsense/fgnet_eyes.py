@@ -11,6 +11,11 @@ from typing import List, Mapping, NamedTuple, Tuple
 
 import numpy as np
 
+__all__ = [
+    "EyePhoto", "TrueEye", "ido_started_eyes", "true_eyes",
+]
+
+
 Point = Tuple[float, float]
 
 

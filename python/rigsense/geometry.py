@@ -15,3 +15,14 @@ from ._geometry import (  # noqa: F401
     save_rig,
 )
 from ._pose import *  # noqa: F401,F403  (issue 3: EPnP, robust PnP, POSIT, rig calibration)
+
+# Listed, not computed from the extensions, so help(rigsense.geometry) and `import *` show every
+# class and a new binding that is not added here fails python/tests/test_module_all.py.
+__all__ = [
+    # _geometry: cameras, depth, transforms, the rig file (FileError is rigsense.FileError)
+    "PinholeCamera", "RigidTransform", "Rig", "SensorCalibration", "backproject", "load_rig", "parse_rig",
+    "point_at_reference_depth", "register_depth", "save_rig",
+    # _pose: EPnP, robust PnP, POSIT, rig calibration
+    "Pose", "PoseResult", "RobustPnPOptions", "calibrate_rig", "epnp", "p3p", "posit", "refine_pose",
+    "solve_pnp_resampled", "solve_pnp_robust", "synthetic_pnp",
+]

@@ -15,6 +15,12 @@ from typing import Dict, Iterable, Iterator, List, Optional, Sequence, Union
 from ._rig import *  # noqa: F401,F403
 from .body_sender import BodySender, play_skeleton, read_skeleton_file  # noqa: F401
 
+__all__ = [
+    "PRIMITIVE_TOPICS", "BodySender", "play_skeleton", "read_skeleton_file", "control", "people_time_per_category",
+    "read_log", "subscribe", "write_report",
+]
+
+
 #: The 25 primitives (Table 2.1) and their topics, in F-number order.
 PRIMITIVE_TOPICS: List[str] = [
     "/sensoryInterpretation/" + name + ":o"

@@ -22,6 +22,11 @@ import numpy as np
 from . import world as _world
 from .world import SoundDirection, WorldState, open_session, primitives
 
+__all__ = [
+    "REQUIRED", "format_table", "score", "simulator_face_detector_options",
+]
+
+
 REQUIRED = ("selected_camera_accuracy", "sound_side_accuracy", "object_id_switches", "gaze_error_deg_median",
             "mutual_gaze_accuracy", "arm_angle_error_deg_median")
 

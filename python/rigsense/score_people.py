@@ -33,6 +33,11 @@ import numpy as np
 from .score import _Truth, _median
 from .world import open_session
 
+__all__ = [
+    "MATCH_M", "format_table", "score_child_primitives", "score_people",
+]
+
+
 MATCH_M = 0.3
 
 

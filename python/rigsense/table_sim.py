@@ -16,6 +16,11 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
+__all__ = [
+    "TableVideo", "evaluate", "make_video", "print_evaluation",
+]
+
+
 TOY_COLOURS_BGR = [(40, 40, 200), (40, 150, 40), (190, 70, 30), (150, 40, 130)]  # red green blue purple
 SKIN_BGR = (95, 120, 170)
 SLEEVE_BGR = (110, 60, 40)

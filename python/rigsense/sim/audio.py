@@ -11,6 +11,11 @@ import numpy as np
 
 from . import rig, scenario
 
+__all__ = [
+    "burst", "synthesise",
+]
+
+
 SPEED_OF_SOUND_M_S = 343.0
 SAMPLE_RATE_HZ = 16000
 NOISE_RMS = 10 ** (-50 / 20)   # -50 dBFS sensor noise

@@ -25,6 +25,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+__all__ = [
+    "POSITIVES", "NEGATIVES", "ACTIONS", "JOINTS", "Subject", "draw_subject", "make_dataset",
+    "perform",
+]
+
+
 POSITIVES = ("wave_high", "wave_horizontal", "wave_two_hand", "wave_overhead")
 NEGATIVES = ("hammer", "punch", "catch", "throw_high", "draw_x", "draw_tick", "draw_circle", "clap_chest",
              "clap_overhead", "reach_toy", "scratch_head", "walk_swing", "idle")

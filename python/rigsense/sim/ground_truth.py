@@ -9,6 +9,11 @@ import numpy as np
 from . import rig, scenario
 from .scenario import WorldTruth
 
+__all__ = [
+    "people_row", "rows",
+]
+
+
 XYZ = ["x_m", "y_m", "z_m"]
 
 

@@ -20,6 +20,12 @@ from typing import Dict
 import cv2
 import numpy as np
 
+__all__ = [
+    "NoiseBank", "add_noise", "depth_mm", "draw_face", "face_relief_m", "kinect0_depth",
+    "kinect1_view", "project", "texture_to_head",
+]
+
+
 # Texture geometry (pixels of the 140 x 160 crop [40:200, 150:290] of astronaut()).
 FACE_CROP = (slice(40, 200), slice(150, 290))
 FACE_WIDTH_M = 0.16

@@ -13,6 +13,11 @@ import json
 
 import numpy as np
 
+__all__ = [
+    "image_size", "intrinsics", "orthonormalised", "rig_json", "set_scale", "world_from_sensor",
+]
+
+
 # Report 001 Table 5.1 (rotation rows, translation in mm): world_from_camera.
 TABLE_5_1 = {
     "camera0": ([[-0.98808, 0.08217, 0.13015], [-0.01150, -0.88261, 0.46996], [0.15349, 0.46287, 0.87304]],

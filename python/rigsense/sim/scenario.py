@@ -15,6 +15,11 @@ import numpy as np
 
 from . import render, rig
 
+__all__ = [
+    "WorldTruth", "eyes_in_head", "frontal_angles_deg", "posed_face", "pupil_distance_m", "state_at",
+]
+
+
 UP = np.array([0.0, 1.0, 0.0])
 HEAD_CENTRE = np.array([0.05, 0.33, 0.90])   # where the cameras' axes meet (rig.py)
 HEAD_RADIUS_M = 0.09

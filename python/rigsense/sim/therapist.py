@@ -29,6 +29,12 @@ import numpy as np
 
 from . import scenario
 
+__all__ = [
+    "KinectBodies", "TherapistTruth", "child_volumes", "hidden", "occluded", "state_at",
+    "therapist_volumes",
+]
+
+
 UP = scenario.UP
 SEAT_SHOULDER_CENTRE = np.array([-0.67, 0.17, 0.88])
 STANDING_RISE_M = 0.40
