@@ -12,12 +12,14 @@ void PublisherOptions::check() const {
   check_bind(bind, "publish");
   require(send_high_water_mark > 0, "send_high_water_mark", "must be positive, got ", send_high_water_mark);
   require(flush_every > 0, "flush_every", "must be positive, got ", flush_every);
+  require(flush_every_s > 0, "flush_every_s", "must be positive, got ", flush_every_s);
 }
 
 struct Publisher::Impl {
   zmq::socket_t socket{detail::zmq_context(), zmq::socket_type::pub};
   std::ofstream log;
   int unflushed = 0;
+  double first_unflushed_s = 0;  ///< monotonic time of the oldest unflushed line
   bool closed = false;
 };
 
@@ -47,7 +49,9 @@ void Publisher::publish(Message message) {
   const std::string payload = to_json(message);
   if (impl_->log.is_open()) {
     impl_->log << payload << '\n';
-    if (++impl_->unflushed >= options_.flush_every) flush();
+    if (impl_->unflushed++ == 0) impl_->first_unflushed_s = monotonic_time_s();
+    if (impl_->unflushed >= options_.flush_every) flush();
+    flush_if_due();
   }
   // dontwait: a PUB socket drops rather than blocks at the high-water mark; EAGAIN is not an error.
   impl_->socket.send(zmq::buffer(message.topic), zmq::send_flags::sndmore | zmq::send_flags::dontwait);
@@ -58,6 +62,11 @@ void Publisher::publish(Message message) {
 void Publisher::flush() {
   if (impl_->log.is_open()) impl_->log.flush();
   impl_->unflushed = 0;
+}
+
+void Publisher::flush_if_due() {
+  if (impl_->unflushed > 0 && monotonic_time_s() - impl_->first_unflushed_s >= options_.flush_every_s)
+    flush();
 }
 
 void Publisher::close() {

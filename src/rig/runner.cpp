@@ -88,6 +88,7 @@ struct Runner::Impl {
   std::unique_ptr<ControlServer> control;
   std::unique_ptr<Recorder> recorder;
   std::ofstream trajectory, events_log;
+  double trajectory_flushed_s = 0;  ///< monotonic; a SIGKILL loses at most a second of trajectory.csv
   /// people.csv: every tracked person's joints per frame set (body::TrajectoryLogWriter, upper body,
   /// body_id = the person's id), for per-person posture, zones and time (rigsense.rig.write_report).
   std::unique_ptr<body::TrajectoryLogWriter> people_log;
@@ -239,7 +240,8 @@ struct Runner::Impl {
         // Thesis §VI.B: timestamp and the world position of the tracked joints, here the head and the
         // shoulder centre (the thesis logs 21 joints of a Kinect v2; the seed's upper body has 10).
         trajectory << "timestamp_s,head_x_m,head_y_m,head_z_m,shoulder_centre_x_m,shoulder_centre_y_m,"
-                      "shoulder_centre_z_m\n";
+                      "shoulder_centre_z_m"
+                   << std::endl;  // the header on disk at once, the rows at least once a second
         people_log = std::make_unique<body::TrajectoryLogWriter>(
             (fs::path(config.output_dir) / "people.csv").string(), body::JointSet::upper_body);
       }
@@ -558,6 +560,10 @@ struct Runner::Impl {
     trajectory << std::setprecision(12) << timestamp_s << ',' << std::setprecision(6) << head.x() << ','
                << head.y() << ',' << head.z() << ',' << shoulders.x() << ',' << shoulders.y() << ','
                << shoulders.z() << '\n';
+    if (monotonic_time_s() - trajectory_flushed_s >= 1.0) {
+      trajectory.flush();
+      trajectory_flushed_s = monotonic_time_s();
+    }
   }
 
   void publish_node_results(const FrameSet& set) {
@@ -647,6 +653,7 @@ struct Runner::Impl {
   }
   void report_status_every_second(const std::function<void(const std::string&)>& on_status,
                                   double& next_status) {
+    if (publisher) publisher->flush_if_due();  // every turn of either loop: the log is never > 1 s behind
     if (!on_status || monotonic_time_s() < next_status) return;
     on_status(status_line());
     next_status += 1.0;

@@ -2,7 +2,9 @@
 // The runner's output: a ZeroMQ PUB socket (one topic per primitive) and the JSONL log of every
 // message published. The log line is written before the send, so a slow or absent subscriber
 // (ZeroMQ drops at its high-water mark rather than block the publisher) never costs a log line;
-// the log is flushed every `flush_every` lines and on close().
+// the log is flushed every `flush_every` lines, once its oldest unflushed line is `flush_every_s`
+// old (flush_if_due(), which the runner calls every turn of its loop: a SIGKILL loses at most a
+// second of the log), and on close().
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -18,6 +20,7 @@ struct PublisherOptions {
   int send_high_water_mark = 10000;  ///< messages queued per subscriber before ZeroMQ drops for it
   std::string jsonl_log;             ///< path of the log ("" = no log)
   int flush_every = 200;             ///< log lines between flushes
+  double flush_every_s = 1.0;        ///< a line waits at most this long to be flushed
   void check() const;
 };
 
@@ -32,6 +35,8 @@ class Publisher {
   /// Stamps sequence and published_s, logs, sends. Never blocks on subscribers.
   void publish(Message message);
   void flush();
+  /// Flushes when the oldest unflushed line is flush_every_s old.
+  void flush_if_due();
   void close();
 
   std::int64_t published() const { return published_; }
