@@ -285,6 +285,14 @@ struct Runner::Impl {
       }
       for (auto& w : workers) w->start();
     }
+    for (const auto& [what, bind] :
+         {std::pair<const char*, const EndpointOptions*>{"publish", &config.publish.bind},
+          {"control", &config.control}}) {
+      if (bind->remote_plaintext())
+        event(std::string("WARNING: ") + what + " binds " + bind->endpoint +
+              " in plain text (allow_plaintext): anyone on that network can read" +
+              (std::string(what) == "control" ? " and command the rig" : " every message"));
+    }
     event("started in " + config.mode + " mode; publishing on " + publish_endpoint + ", control on " +
           control_endpoint);
     started = true;

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "config_object.hpp"
 #include "rigsense/face/landmark_detector.hpp"
 #include "rigsense/face/pupil_refiner.hpp"
 #include "rigsense/rig/module.hpp"
@@ -31,57 +32,72 @@ DropPolicy drop_policy_from(const std::string& name, const std::string& where) {
                         "'");
 }
 
-CurveKeys curve_from(const json& j) {
+CurveKeys curve_from(const json& j, const std::string& where) {
+  ConfigObject object(j, where);
   CurveKeys keys;
-  keys.server_public = j.value("server_public", "");
-  keys.server_secret = j.value("server_secret", "");
-  keys.client_public = j.value("client_public", "");
-  keys.client_secret = j.value("client_secret", "");
+  keys.server_public = object.text("server_public", "");
+  keys.server_secret = object.text("server_secret", "");
+  keys.client_public = object.text("client_public", "");
+  keys.client_secret = object.text("client_secret", "");
+  object.finish();  // "public" / "secret" (a key pair's own names) are refused, not ignored
   return keys;
 }
 
-EndpointOptions endpoint_from(const json& j, EndpointOptions fallback) {
+EndpointOptions endpoint_from(const json& j, EndpointOptions fallback, const std::string& where,
+                              const std::vector<std::string>& also_allowed = {}) {
   if (j.is_string()) {
     fallback.endpoint = j.get<std::string>();
     return fallback;
   }
-  fallback.endpoint = j.value("bind", fallback.endpoint);
-  fallback.allow_remote = j.value("allow_remote", fallback.allow_remote);
-  if (j.contains("curve")) fallback.curve = curve_from(j["curve"]);
+  ConfigObject object(j, where);
+  fallback.endpoint = object.text("bind", fallback.endpoint);
+  fallback.allow_remote = object.boolean("allow_remote", fallback.allow_remote);
+  fallback.allow_plaintext = object.boolean("allow_plaintext", fallback.allow_plaintext);
+  if (object.has("curve")) fallback.curve = curve_from(object.raw("curve"), object.path("curve"));
+  object.allow(also_allowed);
+  object.finish();
   return fallback;
 }
 
 SourceConfig source_from(const json& j, const std::string& where, const std::string& base_dir) {
+  ConfigObject object(j, where);
   SourceConfig s;
-  s.id = j.value("id", "");
-  s.kind = j.value("kind", "");
-  s.uri = resolve(j.value("uri", ""), base_dir);
-  s.device_index = j.value("device", -1);
-  s.realtime = j.value("realtime", true);
-  s.speed = j.value("speed", 1.0);
-  if (j.contains("streams")) s.streams = j["streams"].get<std::vector<std::string>>();
-  s.fps = j.value("fps", s.fps);
-  s.width = j.value("width", s.width);
-  s.height = j.value("height", s.height);
-  s.seed = j.value("seed", s.seed);
-  s.duration_s = j.value("duration_s", 0.0);
-  s.fail_after_frames = j.value("fail_after_frames", std::int64_t(0));
-  s.corrupt_every = j.value("corrupt_every", std::int64_t(0));
-  s.people = j.value("people", s.people);
-  s.clock_offset_s = j.value("clock_offset_s", 0.0);
-  s.clock_endpoint = j.value("clock_endpoint", "");
-  s.lost_after_s = j.value("lost_after_s", s.lost_after_s);
-  s.clock_probe_every_s = j.value("clock_probe_every_s", s.clock_probe_every_s);
+  s.id = object.text("id", "");
+  s.kind = object.text("kind", "");
+  s.uri = resolve(object.text("uri", ""), base_dir);
+  s.device_index = int(object.integer("device", -1));
+  s.realtime = object.boolean("realtime", true);
+  s.speed = object.number("speed", 1.0);
+  if (object.has("streams")) s.streams = object.texts("streams");
+  s.fps = object.number("fps", s.fps);
+  s.width = int(object.integer("width", s.width));
+  s.height = int(object.integer("height", s.height));
+  const std::int64_t seed = object.integer("seed", s.seed);
+  if (seed < 0 || seed > 0xffffffffLL) throw InvalidArgument(object.path("seed") + ": must be in [0, 2^32)");
+  s.seed = std::uint32_t(seed);
+  s.duration_s = object.number("duration_s", 0.0);
+  s.fail_after_frames = object.integer("fail_after_frames", 0);
+  s.corrupt_every = object.integer("corrupt_every", 0);
+  s.people = int(object.integer("people", s.people));
+  s.clock_offset_s = object.number("clock_offset_s", 0.0);
+  s.clock_endpoint = object.text("clock_endpoint", "");
+  s.lost_after_s = object.number("lost_after_s", s.lost_after_s);
+  s.clock_probe_every_s = object.number("clock_probe_every_s", s.clock_probe_every_s);
   // A tracker that comes back is taken back within a few seconds (the backoff's cap), not eight.
   if (s.kind == "tracker") s.worker.reconnect_max_s = 2.0;
-  s.worker.queue_capacity = j.value("queue", s.worker.queue_capacity);
+  const std::int64_t queue = object.integer("queue", std::int64_t(s.worker.queue_capacity));
+  if (queue < 1)
+    throw InvalidArgument(object.path("queue") + ": must be at least 1, got " + std::to_string(queue));
+  s.worker.queue_capacity = std::size_t(queue);
   // A replay never drops a recorded frame (if the pipeline falls behind, the replay slows);
   // live sensors keep the freshest.
-  const std::string policy = j.value("drop_policy", s.kind == "replay" ? "block" : "drop_oldest");
+  const std::string policy = object.text("drop_policy", s.kind == "replay" ? "block" : "drop_oldest");
   s.worker.drop_policy = drop_policy_from(policy, where);
-  s.worker.reconnect_initial_s = j.value("reconnect_initial_s", s.worker.reconnect_initial_s);
-  s.worker.reconnect_max_s = j.value("reconnect_max_s", s.worker.reconnect_max_s);
-  s.worker.max_reconnects = j.value("max_reconnects", s.worker.max_reconnects);
+  s.worker.reconnect_initial_s = object.number("reconnect_initial_s", s.worker.reconnect_initial_s);
+  s.worker.reconnect_max_s = object.number("reconnect_max_s", s.worker.reconnect_max_s);
+  s.worker.max_reconnects = int(object.integer("max_reconnects", s.worker.max_reconnects));
+  object.allow({"comment"});
+  object.finish();
   return s;
 }
 
@@ -101,6 +117,7 @@ void RunnerConfig::check() const {
           "must be in [0, 1], got ", tracking_confidence_min);
   matcher.check();
   check_bind(control, "control");
+  check_bind(publish.bind, "publish");
   require(duration_s >= 0, "duration_s", "must be >= 0, got ", duration_s);
   require(stale_after_s > 0, "stale_after_s", "must be positive, got ", stale_after_s);
   require(world_up.allFinite() && world_up.norm() > 0, "world_up", "must be a non-zero vector");
@@ -320,28 +337,41 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
   }
   RunnerConfig c;
   try {
-    c.mode = root.value("mode", c.mode);
-    c.rig_file = resolve(root.value("rig", ""), base_dir);
+    ConfigObject top(root, "");  // for the typed reads; unknown top-level keys are refused above
+    c.mode = top.text("mode", c.mode);
+    c.rig_file = resolve(top.text("rig", ""), base_dir);
     if (root.contains("sources")) {
+      if (!root["sources"].is_array()) throw InvalidArgument("sources: must be a list of sources");
       for (std::size_t i = 0; i < root["sources"].size(); ++i) {
         c.sources.push_back(source_from(root["sources"][i], "sources[" + std::to_string(i) + "]", base_dir));
+        for (std::size_t k = 0; k + 1 < c.sources.size(); ++k) {
+          // a second source of one id would double every frame set (and a tracker beside its
+          // Kinect shares the id on purpose: different kinds)
+          if (c.sources[k].id == c.sources.back().id && c.sources[k].kind == c.sources.back().kind)
+            throw InvalidArgument("sources[" + std::to_string(i) + "].id: '" + c.sources.back().id +
+                                  "' is already sources[" + std::to_string(k) + "]");
+        }
       }
     }
-    if (root.contains("modules")) c.modules = root["modules"].get<std::vector<std::string>>();
-    c.detection_every = root.value("detection_every", c.detection_every);
-    c.tracking_confidence_min = root.value("tracking_confidence_min", c.tracking_confidence_min);
-    c.matcher.tolerance_s = root.value("match_tolerance_s", c.matcher.tolerance_s);
-    c.matcher.max_wait_s = root.value("match_max_wait_s", c.matcher.max_wait_s);
+    if (top.has("modules")) c.modules = top.texts("modules");
+    c.detection_every = int(top.integer("detection_every", c.detection_every));
+    c.tracking_confidence_min = top.number("tracking_confidence_min", c.tracking_confidence_min);
+    c.matcher.tolerance_s = top.number("match_tolerance_s", c.matcher.tolerance_s);
+    c.matcher.max_wait_s = top.number("match_max_wait_s", c.matcher.max_wait_s);
     if (root.contains("publish")) {
-      c.publish.bind = endpoint_from(root["publish"], c.publish.bind);
+      c.publish.bind = endpoint_from(root["publish"], c.publish.bind, "publish", {"high_water_mark"});
       if (root["publish"].is_object()) {
-        c.publish.send_high_water_mark =
-            root["publish"].value("high_water_mark", c.publish.send_high_water_mark);
+        ConfigObject publish(root["publish"], "publish");
+        const std::int64_t hwm = publish.integer("high_water_mark", c.publish.send_high_water_mark);
+        if (hwm < 1 || hwm > 10'000'000)
+          throw InvalidArgument("publish.high_water_mark: must be in [1, 10000000], got " +
+                                std::to_string(hwm));
+        c.publish.send_high_water_mark = int(hwm);
       }
     }
-    if (root.contains("control")) c.control = endpoint_from(root["control"], c.control);
-    c.output_dir = resolve(root.value("output", ""), base_dir);
-    c.record_dir = resolve(root.value("record", ""), base_dir);
+    if (root.contains("control")) c.control = endpoint_from(root["control"], c.control, "control");
+    c.output_dir = resolve(top.text("output", ""), base_dir);
+    c.record_dir = resolve(top.text("record", ""), base_dir);
     if (root.contains("thresholds")) {
       if (!root["thresholds"].is_object())
         throw InvalidArgument("thresholds: must be an object {name: value}");
@@ -351,20 +381,20 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
         c.thresholds[k] = v.get<double>();
       }
     }
-    c.duration_s = root.value("duration_s", c.duration_s);
-    c.stale_after_s = root.value("stale_after_s", c.stale_after_s);
+    c.duration_s = top.number("duration_s", c.duration_s);
+    c.stale_after_s = top.number("stale_after_s", c.stale_after_s);
     if (root.contains("world_up")) {
       const auto up = root["world_up"].get<std::vector<double>>();
       if (up.size() != 3) throw InvalidArgument("world_up: must be [x, y, z]");
       c.world_up = Eigen::Vector3d(up[0], up[1], up[2]);
     }
-    c.pupil_distance_m = root.value("pupil_distance_m", c.pupil_distance_m);
-    c.speech_dictionary = resolve(root.value("speech_dictionary", ""), base_dir);
-    c.identity_model = resolve(root.value("identity_model", ""), base_dir);
-    c.expression_model = resolve(root.value("expression_model", ""), base_dir);
-    c.voice_model = resolve(root.value("voice_model", ""), base_dir);
-    c.pupil_refiner_model = pupil_refiner_model_path(root.value("pupil_refiner_model", ""), base_dir);
-    c.landmark_model = landmark_model_setting_path(root.value("landmark_model", ""), base_dir);
+    c.pupil_distance_m = top.number("pupil_distance_m", c.pupil_distance_m);
+    c.speech_dictionary = resolve(top.text("speech_dictionary", ""), base_dir);
+    c.identity_model = resolve(top.text("identity_model", ""), base_dir);
+    c.expression_model = resolve(top.text("expression_model", ""), base_dir);
+    c.voice_model = resolve(top.text("voice_model", ""), base_dir);
+    c.pupil_refiner_model = pupil_refiner_model_path(top.text("pupil_refiner_model", ""), base_dir);
+    c.landmark_model = landmark_model_setting_path(top.text("landmark_model", ""), base_dir);
     if (root.contains("gaze_calibration"))
       c.gaze_calibration = gaze_calibration_from(root["gaze_calibration"]);
     if (root.contains("multi_view_head_pose")) {
@@ -380,20 +410,28 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
       c.robot_head_in_world = Eigen::Vector3d(head[0], head[1], head[2]);
     }
     if (root.contains("node")) {
-      c.node_id = root["node"].value("id", c.node_id);
-      c.simulated_clock_offset_s = root["node"].value("simulated_clock_offset_s", 0.0);
+      ConfigObject node(root["node"], "node");
+      c.node_id = node.text("id", c.node_id);
+      c.simulated_clock_offset_s = node.number("simulated_clock_offset_s", 0.0);
+      node.finish();
     }
     if (root.contains("nodes")) {
-      for (const auto& n : root["nodes"])
-        c.nodes.push_back({n.value("id", ""), n.value("publish", ""), n.value("control", "")});
+      if (!root["nodes"].is_array()) throw InvalidArgument("nodes: must be a list of {id, publish, control}");
+      for (std::size_t i = 0; i < root["nodes"].size(); ++i) {
+        ConfigObject n(root["nodes"][i], "nodes[" + std::to_string(i) + "]");
+        c.nodes.push_back({n.text("id", ""), n.text("publish", ""), n.text("control", "")});
+        n.allow({"comment"});
+        n.finish();
+      }
     }
     if (root.contains("fuse")) {
-      const auto& f = root["fuse"];
-      c.node_timeout_s = f.value("node_timeout_s", c.node_timeout_s);
-      c.clock_probe_every_s = f.value("clock_probe_every_s", c.clock_probe_every_s);
-      c.fuse_rate_hz = f.value("rate_hz", c.fuse_rate_hz);
-      c.fuse_tolerance_s = f.value("tolerance_s", c.fuse_tolerance_s);
-      if (f.contains("curve")) c.node_curve = curve_from(f["curve"]);
+      ConfigObject f(root["fuse"], "fuse");
+      c.node_timeout_s = f.number("node_timeout_s", c.node_timeout_s);
+      c.clock_probe_every_s = f.number("clock_probe_every_s", c.clock_probe_every_s);
+      c.fuse_rate_hz = f.number("rate_hz", c.fuse_rate_hz);
+      c.fuse_tolerance_s = f.number("tolerance_s", c.fuse_tolerance_s);
+      if (f.has("curve")) c.node_curve = curve_from(f.raw("curve"), "fuse.curve");
+      f.finish();
     }
     c.check();
   } catch (const json::exception& e) {
@@ -446,8 +484,9 @@ std::string runner_config_help() {
   tracking_confidence_min  drops below this (default 0.5); tracking stage in between
   match_tolerance_s  streams matched by capture time within this (default 0.02)
   match_max_wait_s   how long a lead frame waits for the other streams (default 0.1)
-  publish         "tcp://127.0.0.1:5560" or {bind, allow_remote, high_water_mark, curve: {server_public, server_secret}}
-  control         "tcp://127.0.0.1:5561" or {bind, allow_remote, curve}: REP socket, JSON requests
+  publish         "tcp://127.0.0.1:5560" or {bind, allow_remote, allow_plaintext, high_water_mark,
+                  curve: {server_public, server_secret}}
+  control         "tcp://127.0.0.1:5561" or {bind, allow_remote, allow_plaintext, curve}: REP socket, JSON requests
                   {"cmd": "status" | "start" | "stop" | "set_threshold" (name, value) | "time" | "shutdown"}
   output          folder for primitives.jsonl (every message published), trajectory.csv, events.jsonl,
                   status.json
@@ -493,8 +532,9 @@ std::string runner_config_help() {
   nodes           [{id, publish, control}]                                    (fuse mode)
   fuse            {node_timeout_s, clock_probe_every_s, rate_hz, tolerance_s, curve: {server_public,
                   client_public, client_secret}}                              (fuse mode)
-Binding a non-loopback address needs allow_remote: true; give CURVE keys (rigsense-runner keygen) to
-encrypt and authenticate.)";
+Binding a non-loopback address needs allow_remote: true and CURVE keys (rigsense-runner keygen prints
+{server_public, server_secret}) to encrypt and authenticate, or allow_plaintext: true to go without
+(warned of). Unknown keys are refused at every level, and a wrong type names its key.)";
 }
 
 }  // namespace rigsense::rig

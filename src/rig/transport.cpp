@@ -1,6 +1,9 @@
 // Messages as JSON, topic names, endpoint policy.
 #include <zmq.h>
+
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "rigsense/core/errors.hpp"
@@ -93,10 +96,31 @@ void check_bind(const EndpointOptions& options, const char* argument) {
       options.allow_remote || is_loopback_endpoint(options.endpoint), argument, "'", options.endpoint,
       "' is not a loopback address: binding elsewhere must be explicit (allow_remote: true, and CURVE keys "
       "to authenticate)");
+  require(is_loopback_endpoint(options.endpoint) || options.curve.enabled() || options.allow_plaintext,
+          argument, "'", options.endpoint,
+          "' is not a loopback address and has no CURVE keys: anyone on that network could read and command "
+          "the rig. Give \"curve\" keys (rigsense-runner keygen), or \"allow_plaintext\": true to bind it "
+          "in plain text anyway");
   if (options.curve.enabled()) {
     require(options.curve.server_public.size() == 40 && options.curve.server_secret.size() == 40, argument,
             "CURVE keys are 40 Z85 characters (rigsense-runner keygen prints a pair)");
     require(zmq_has("curve") != 0, argument, "this libzmq has no CURVE support");
+  }
+  const std::string& e = options.endpoint;
+  if (e.rfind("tcp://", 0) == 0) {
+    const std::size_t colon = e.rfind(':');
+    const std::string port = colon == std::string::npos || colon < 6 ? "" : e.substr(colon + 1);
+    const bool digits = !port.empty() && port.size() <= 5 &&
+                        std::all_of(port.begin(), port.end(), [](char c) { return c >= '0' && c <= '9'; });
+    require(port == "*" || (digits && std::stoi(port) >= 1 && std::stoi(port) <= 65535), argument, "'", e,
+            "': the port must be 1-65535 or * (any free one)");
+  }
+  if (e.rfind("ipc://", 0) == 0) {
+    // ZeroMQ unlinks whatever is at the path before it binds: a file there would be lost.
+    std::error_code error;
+    const auto status = std::filesystem::symlink_status(e.substr(6), error);
+    require(!std::filesystem::exists(status) || std::filesystem::is_socket(status), argument, "'", e,
+            "': the path exists and is not a socket; binding would replace it");
   }
 }
 

@@ -21,13 +21,21 @@ struct EndpointOptions {
       : endpoint(std::move(endpoint_)), allow_remote(allow_remote_), curve(std::move(curve_)) {}
   std::string endpoint;       ///< "tcp://127.0.0.1:5560", "ipc:///tmp/rigsense.pub"
   bool allow_remote = false;  ///< must be true to bind a non-loopback address
+  /// A non-loopback bind without CURVE keys is refused unless this is true too: anyone on that
+  /// network could then read every message and send commands (the runner warns in an event).
+  bool allow_plaintext = false;
   CurveKeys curve;
+  /// A non-loopback bind in plain text (allowed by allow_plaintext): what the runner warns of.
+  bool remote_plaintext() const {
+    return allow_plaintext && !curve.enabled() && endpoint.rfind("tcp://", 0) == 0;
+  }
 };
 
 /// True for tcp://127.x.x.x, tcp://localhost, tcp://[::1], ipc:// and inproc://.
 bool is_loopback_endpoint(const std::string& endpoint);
-/// Throws InvalidArgument(`argument`) for a non-loopback bind without allow_remote, or keys of the
-/// wrong length.
+/// Throws InvalidArgument(`argument`) for a non-loopback bind without allow_remote, one without
+/// CURVE keys unless allow_plaintext, keys of the wrong length, a tcp port outside 1-65535 (or
+/// "*"), or an ipc:// path that exists and is not a socket (binding would replace the file).
 void check_bind(const EndpointOptions& options, const char* argument);
 
 /// A fresh CURVE key pair {public, secret} in Z85.

@@ -1,6 +1,7 @@
 // rigsense-runner: drives the rig (or replays a session), runs the modules, publishes the 25
 // primitives over ZeroMQ; node and fuse modes take it past one machine. See --help, docs/runner.md.
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -67,7 +68,10 @@ int main(int argc, char** argv) {
   }
   if (args[0] == "keygen") {
     const auto [public_key, secret_key] = curve_keypair();
-    std::printf("{\"public\": \"%s\", \"secret\": \"%s\"}\n", public_key.c_str(), secret_key.c_str());
+    // The config's names, so the pair can be pasted into a bind's "curve" as it is; the public key
+    // also goes to the connecting side as its server_public.
+    std::printf("{\"server_public\": \"%s\", \"server_secret\": \"%s\"}\n", public_key.c_str(),
+                secret_key.c_str());
     return 0;
   }
   try {
@@ -86,6 +90,20 @@ int main(int argc, char** argv) {
         if (i + 1 >= args.size()) throw rigsense::InvalidArgument(a + ": needs a value");
         return args[++i];
       };
+      // A number, whole and in range ("--speed abc" once said only "stod", "--speed -1" was ignored).
+      auto positive = [&]() {
+        const std::string text = value();
+        std::size_t used = 0;
+        double number = 0;
+        try {
+          number = std::stod(text, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used != text.size() || !std::isfinite(number) || number <= 0)
+          throw rigsense::InvalidArgument(a + ": must be a positive number, got '" + text + "'");
+        return number;
+      };
       if (a == "--help" || a == "-h") {
         print_help();
         return 0;
@@ -96,9 +114,9 @@ int main(int argc, char** argv) {
       } else if (a == "--fast") {
         fast = true;
       } else if (a == "--speed") {
-        speed = std::stod(value());
+        speed = positive();
       } else if (a == "--duration") {
-        config.duration_s = std::stod(value());
+        config.duration_s = positive();
       } else if (a == "--publish") {
         config.publish.bind.endpoint = value();
       } else if (a == "--control") {
@@ -115,7 +133,7 @@ int main(int argc, char** argv) {
           throw rigsense::InvalidArgument("--robot-head: must be X,Y,Z in metres, got '" + text + "'");
         config.robot_head_in_world = head;
       } else if (a == "--pupil-distance") {
-        config.pupil_distance_m = std::stod(value());
+        config.pupil_distance_m = positive();
       } else if (a == "--pupil-refiner") {
         config.pupil_refiner_model = pupil_refiner_model_path(value());
       } else if (a == "--landmark-model") {

@@ -401,6 +401,46 @@ TEST(RunnerConfig, ThresholdsAreKnownNamesWithNumbersInTheirRange) {
   EXPECT_DOUBLE_EQ(c.thresholds.at("voice_min_probability"), 0.6);
 }
 
+TEST(RunnerConfig, EveryLevelRefusesUnknownKeysAndNamesTheKeyOfAWrongType) {
+  const std::string ok_source = R"({"id": "c", "kind": "synthetic"})";
+  // unknown keys (a typo) inside each nested object, once ignored without a word
+  fails_naming(R"({"sources": [{"id": "c", "kind": "synthetic", "fsp": 30}]})",
+               "sources[0]: unknown field 'fsp'");
+  fails_naming(R"({"mode": "node", "sources": [)" + ok_source + R"(], "node": {"id": "n", "name": "x"}})",
+               "node: unknown field 'name'");
+  fails_naming(
+      R"({"mode": "fuse", "nodes": [{"id": "a", "publish": "tcp://127.0.0.1:1", "control": "tcp://127.0.0.1:2", "pub": 1}]})",
+      "nodes[0]: unknown field 'pub'");
+  fails_naming(
+      R"({"mode": "fuse", "nodes": [{"id": "a", "publish": "tcp://127.0.0.1:1", "control": "tcp://127.0.0.1:2"}], "fuse": {"timeout_s": 1}})",
+      "fuse: unknown field 'timeout_s'");
+  fails_naming(R"({"sources": [)" + ok_source + R"(], "publish": {"bind": "tcp://127.0.0.1:5", "hwm": 5}})",
+               "publish: unknown field 'hwm'");
+  // keygen's old names in a curve object: refused (they were ignored, and the bind went out in plain text)
+  fails_naming(R"({"sources": [)" + ok_source +
+                   R"(], "publish": {"bind": "tcp://127.0.0.1:5", "curve": {"public": "x", "secret": "y"}}})",
+               "publish.curve: unknown field 'public'");
+  // a wrong type names the key and what it got
+  fails_naming(R"({"sources": [{"id": "c", "kind": "synthetic", "fps": "fast"}]})",
+               "sources[0].fps: must be a number, got \"fast\"");
+  fails_naming(R"({"sources": [)" + ok_source + R"(], "duration_s": "10"})", "duration_s: must be a number");
+  fails_naming(R"({"sources": [)" + ok_source + R"(], "modules": "skeleton"})",
+               "modules: must be a list of strings");
+  fails_naming(R"({"sources": [{"id": "c", "kind": "synthetic", "width": 320.5}]})",
+               "sources[0].width: must be a whole number");
+  // ranges: an unbounded queue, a source twice, a port that does not exist
+  fails_naming(R"({"sources": [{"id": "c", "kind": "synthetic", "queue": -1}]})",
+               "sources[0].queue: must be at least 1");
+  fails_naming(R"({"sources": [)" + ok_source + "," + ok_source + "]}",
+               "sources[1].id: 'c' is already sources[0]");
+  fails_naming(R"({"sources": [)" + ok_source + R"(], "publish": "tcp://127.0.0.1:99999"})",
+               "the port must be 1-65535");
+  // a Kinect and its body tracker share the sensor id on purpose (different kinds)
+  EXPECT_NO_THROW(parse_runner_config(
+      R"({"sources": [{"id": "k", "kind": "synthetic"}, {"id": "k", "kind": "tracker", "uri": "tcp://127.0.0.1:7"}]})",
+      "x.json", "/tmp"));
+}
+
 TEST(RunnerConfig, ReadsTheRobotHeadAndPupilDistanceAndNeedsCameraSelectionBeforeGaze) {
   const auto c = parse_runner_config(
       R"({"sources": [{"id": "c", "kind": "synthetic"}], "robot_head": [0.0, 0.35, -0.25], "pupil_distance_m": 0.052})",

@@ -124,7 +124,30 @@ TEST(Endpoint, NonLoopbackBindMustBeExplicit) {
   EXPECT_FALSE(is_loopback_endpoint("tcp://0.0.0.0:5560"));
   EXPECT_FALSE(is_loopback_endpoint("tcp://*:5560"));
   EXPECT_THROW(check_bind({"tcp://*:5560"}, "publish"), rigsense::InvalidArgument);
-  EXPECT_NO_THROW(check_bind({"tcp://*:5560", true}, "publish"));
+  // remote and in plain text: refused unless asked for by name (the runner then warns)
+  try {
+    check_bind({"tcp://*:5560", true}, "publish");
+    FAIL() << "a remote bind without CURVE was accepted";
+  } catch (const rigsense::InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("no CURVE keys"), std::string::npos) << e.what();
+  }
+  EndpointOptions plaintext("tcp://*:5560", true);
+  plaintext.allow_plaintext = true;
+  EXPECT_NO_THROW(check_bind(plaintext, "publish"));
+  EXPECT_TRUE(plaintext.remote_plaintext());
+  const auto [public_key, secret_key] = curve_keypair();
+  EXPECT_NO_THROW(check_bind({"tcp://*:5560", true, {public_key, secret_key, "", ""}}, "publish"));
+  // ports that do not exist (99999 once bound 34463), and * for any free one
+  EXPECT_THROW(check_bind({"tcp://127.0.0.1:99999"}, "publish"), rigsense::InvalidArgument);
+  EXPECT_THROW(check_bind({"tcp://127.0.0.1:0"}, "publish"), rigsense::InvalidArgument);
+  EXPECT_THROW(check_bind({"tcp://127.0.0.1:port"}, "publish"), rigsense::InvalidArgument);
+  EXPECT_NO_THROW(check_bind({"tcp://127.0.0.1:*"}, "publish"));
+  // an ipc path that is a file: binding would replace it
+  const auto file = scratch("not-a-socket");
+  fs::create_directories(file.parent_path());
+  std::ofstream(file) << "keep me";
+  EXPECT_THROW(check_bind({"ipc://" + file.string()}, "publish"), rigsense::InvalidArgument);
+  EXPECT_NO_THROW(check_bind({"ipc://" + scratch("fresh.sock").string()}, "publish"));
 }
 
 TEST(Publisher, EveryMessageReachesTheSubscriberAndTheLog) {
