@@ -9,7 +9,6 @@ without its devices must start, say why it has no data, and stop cleanly.
 """
 import json
 import shutil
-import signal
 import subprocess
 from pathlib import Path
 
@@ -89,10 +88,5 @@ def test_example_runs_as_shipped(config, clone, tmp_path):
     if live:
         command += ["--duration", str(LIVE_DURATION_S)]
     done = subprocess.run(command, capture_output=True, text=True, timeout=30)
-    if config.stem == "live-rig" and done.returncode == -signal.SIGSEGV:
-        # Three video sources open cv::VideoCapture(index) at once; OpenCV's gphoto2 backend is
-        # not thread-safe (lt_dlsym in gp_abilities_list_load) and crashes about 1 run in 5.
-        # The fix belongs in src/rig (serialise the opens); until then this is the known bug.
-        pytest.xfail("known: concurrent VideoCapture::open crashes in libgphoto2 (src/rig)")
     assert done.returncode == 0, done.stderr
     check(out, json.loads((out / "status.json").read_text()), events_of(out))

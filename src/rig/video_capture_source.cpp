@@ -1,4 +1,5 @@
 // OpenCV VideoCapture: a camera index, a video file or a stream URL.
+#include <mutex>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 #include <thread>
@@ -17,10 +18,17 @@ class VideoCaptureSource final : public Source {
 
   void open() override {
     const bool device = config_.device_index >= 0;
-    if (device) {
-      capture_.open(config_.device_index);
-    } else {
-      capture_.open(config_.uri);
+    {
+      // One open at a time in the process: OpenCV probes its backends on open, and the gphoto2
+      // one is not thread-safe (three cameras opening at once crashed the runner about 1 run in 5,
+      // in lt_dlsym under gp_abilities_list_load).
+      static std::mutex opening;
+      std::lock_guard<std::mutex> lock(opening);
+      if (device) {
+        capture_.open(config_.device_index);
+      } else {
+        capture_.open(config_.uri);
+      }
     }
     if (!capture_.isOpened()) {
       throw SourceError(
