@@ -23,11 +23,7 @@ PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 # work running alongside), keyed by page and the block's first line, which survives edits
 # around it, with the error they fail with. They still run: a block that passes again simply
 # passes, and one that fails otherwise fails the test.
-KNOWN_FAILING = {
-    ("docs/runner.md", "from rigsense.rig import BodySender"): "NameError: name 'joints_25x3_in_metres'",
-    ("docs/runner.md", "from rigsense import face"): "NameError: name 'images'",
-    ("docs/runner.md", "from rigsense import audio"): "NameError: name 'x1'",
-}
+KNOWN_FAILING: dict = {}  # (page, first line) -> the error a known-broken block raises
 
 
 def python_blocks(page: Path) -> list:
@@ -63,6 +59,7 @@ def test_block_runs(page, line, code, tmp_path):
     # not need a display.
     package_root = str(Path(rigsense.__file__).absolute().parent.parent)  # not resolved: a symlinked tree stays itself
     env = dict(os.environ, MPLBACKEND="Agg",
+               RIGSENSE_DATA=os.environ.get("RIGSENSE_DATA", str(ROOT.parent / "shared" / "data")),
                PYTHONPATH=os.pathsep.join(filter(None, [package_root, os.environ.get("PYTHONPATH")])))
     done = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env, capture_output=True,
                           text=True, timeout=120)
