@@ -19,12 +19,6 @@ import rigsense
 
 PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 
-# Blocks known to fail on pages this change could not edit (docs/runner.md belongs to the rig
-# work running alongside), keyed by page and the block's first line, which survives edits
-# around it, with the error they fail with. They still run: a block that passes again simply
-# passes, and one that fails otherwise fails the test.
-KNOWN_FAILING: dict = {}  # (page, first line) -> the error a known-broken block raises
-
 
 def python_blocks(page: Path) -> list:
     """(first line number, code) of each ```python fence of `page`."""
@@ -63,7 +57,4 @@ def test_block_runs(page, line, code, tmp_path):
                PYTHONPATH=os.pathsep.join(filter(None, [package_root, os.environ.get("PYTHONPATH")])))
     done = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env, capture_output=True,
                           text=True, timeout=120)
-    known = KNOWN_FAILING.get((str(page.relative_to(ROOT)), first))
-    if done.returncode != 0 and known and known in done.stderr:
-        pytest.xfail(f"{page.name}:{line}: {known} (known, page not edited here)")
     assert done.returncode == 0, f"{page.name}:{line}:\n{code}\n{done.stderr}"
