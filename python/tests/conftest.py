@@ -42,6 +42,19 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+def stop_processes(processes, timeout_s: float = 10):
+    """SIGTERM to each process still running, then waits; kills one that does not end in time."""
+    import signal
+    for p in processes:
+        if p.poll() is None:
+            p.send_signal(signal.SIGTERM)
+    for p in processes:
+        try:
+            p.wait(timeout=timeout_s)
+        except subprocess.TimeoutExpired:
+            p.kill()
+
+
 def speak(text: str, folder: Path, voice: str = ""):
     """`text` said by espeak-ng (`voice`, e.g. "en+f2"; default its own), at 16 kHz mono float32."""
     import shutil

@@ -6,26 +6,14 @@ keeps publishing from node 2, and takes node 1 back. A slow subscriber that neve
 stop the fuser, and its log loses no line. Every wait is bounded.
 """
 import json
-import os
 import signal
-import socket
 import subprocess
 import time
-from pathlib import Path
 
 import numpy as np
-import pytest
 
+from conftest import free_port, runner_path, stop_processes
 from rigsense import rig
-
-BUILD = Path(os.environ.get("RIGSENSE_BUILD_DIR", Path(__file__).resolve().parents[2] / "build"))
-RUNNER = BUILD / "src" / "apps" / "rigsense-runner"
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def wait_for(predicate, timeout_s, step_s=0.1):
@@ -46,8 +34,7 @@ def status_of(control):
 
 
 def test_two_nodes_and_a_fuser_align_clocks_survive_a_node_restart(tmp_path):
-    if not RUNNER.exists():
-        pytest.skip(f"rigsense-runner not built at {RUNNER}")
+    runner = runner_path()
     nodes = []
     for index, offset in ((1, 0.0), (2, 2.5)):
         publish, control = f"tcp://127.0.0.1:{free_port()}", f"tcp://127.0.0.1:{free_port()}"
@@ -68,7 +55,7 @@ def test_two_nodes_and_a_fuser_align_clocks_survive_a_node_restart(tmp_path):
         "control": fuser_control, "output": str(tmp_path / "fuser_out"), "duration_s": 30}))
 
     def start(config):
-        return subprocess.Popen([str(RUNNER), str(config), "--quiet"], stdout=subprocess.DEVNULL,
+        return subprocess.Popen([str(runner), str(config), "--quiet"], stdout=subprocess.DEVNULL,
                                 stderr=subprocess.PIPE, text=True)
 
     processes = [start(n["config"]) for n in nodes]
@@ -114,14 +101,7 @@ def test_two_nodes_and_a_fuser_align_clocks_survive_a_node_restart(tmp_path):
         assert any("node1 live" in e for e in back["events"][-5:] + back["events"])
     finally:
         slow.close(0)
-        for p in processes + [fuser]:
-            if p.poll() is None:
-                p.send_signal(signal.SIGTERM)
-        for p in processes + [fuser]:
-            try:
-                p.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                p.kill()
+        stop_processes(processes + [fuser])
     assert fuser.returncode == 0, fuser.stderr.read()
     final = json.loads((tmp_path / "fuser_out" / "status.json").read_text())
     log = rig.read_log(tmp_path / "fuser_out" / "primitives.jsonl")
@@ -134,8 +114,7 @@ def test_nodes_send_everyone_and_the_fuser_tracks_people_across_nodes(tmp_path):
     """Two nodes, each seeing the walking child and a seated adult (synthetic, people 2): every node
     sends its people; the fuser fuses them into two people with ids that hold, the child is the
     walking one, and its getBodyPose is the child's. A node that dies changes no id."""
-    if not RUNNER.exists():
-        pytest.skip(f"rigsense-runner not built at {RUNNER}")
+    runner = runner_path()
     nodes = []
     for index in (1, 2):
         publish, control = f"tcp://127.0.0.1:{free_port()}", f"tcp://127.0.0.1:{free_port()}"
@@ -156,7 +135,7 @@ def test_nodes_send_everyone_and_the_fuser_tracks_people_across_nodes(tmp_path):
         "duration_s": 30}))
 
     def start(config):
-        return subprocess.Popen([str(RUNNER), str(config), "--quiet"], stdout=subprocess.DEVNULL,
+        return subprocess.Popen([str(runner), str(config), "--quiet"], stdout=subprocess.DEVNULL,
                                 stderr=subprocess.PIPE, text=True)
 
     def people_messages(count):
@@ -208,14 +187,7 @@ def test_nodes_send_everyone_and_the_fuser_tracks_people_across_nodes(tmp_path):
         after = {frozenset(people_of(m)) for m in people_messages(10)}
         assert after == ids, f"losing a node changed the people's ids: {ids} -> {after}"
     finally:
-        for p in processes + [fuser]:
-            if p.poll() is None:
-                p.send_signal(signal.SIGTERM)
-        for p in processes + [fuser]:
-            try:
-                p.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                p.kill()
+        stop_processes(processes + [fuser])
     assert fuser.returncode == 0, fuser.stderr.read()
 
 
@@ -223,8 +195,7 @@ def test_a_node_result_stamped_an_hour_ahead_is_refused_and_the_fuser_goes_on(tm
     """A forged or clock-jumped node message an hour in the future once held back every other
     node's results (the fuser fuses within tolerance of the newest) while status said all live.
     Now it is refused, counted per node, said in an event, and the real node is fused on."""
-    if not RUNNER.exists():
-        pytest.skip(f"rigsense-runner not built at {RUNNER}")
+    runner = runner_path()
     import threading
     import zmq
     real_publish, real_control = f"tcp://127.0.0.1:{free_port()}", f"tcp://127.0.0.1:{free_port()}"
@@ -268,7 +239,7 @@ def test_a_node_result_stamped_an_hour_ahead_is_refused_and_the_fuser_goes_on(tm
         "fuse": {"node_timeout_s": 0.6, "clock_probe_every_s": 0.2},
         "publish": fuser_publish, "control": fuser_control, "output": str(tmp_path / "fuser_out"),
         "duration_s": 30}))
-    processes = [subprocess.Popen([str(RUNNER), str(c), "--quiet"], stdout=subprocess.DEVNULL,
+    processes = [subprocess.Popen([str(runner), str(c), "--quiet"], stdout=subprocess.DEVNULL,
                                   stderr=subprocess.PIPE, text=True) for c in (node_config, fuser_config)]
     try:
         def refused_and_fusing():
@@ -290,11 +261,4 @@ def test_a_node_result_stamped_an_hour_ahead_is_refused_and_the_fuser_goes_on(tm
         thread.join(timeout=5)
         clock.close(0)
         pub.close(0)
-        for p in processes:
-            if p.poll() is None:
-                p.send_signal(signal.SIGTERM)
-        for p in processes:
-            try:
-                p.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                p.kill()
+        stop_processes(processes)

@@ -2,45 +2,34 @@
 trajectory's header is on disk from the start, and trajectory.csv and primitives.jsonl are flushed
 at least once a second (issue 31: after 3 s, trajectory.csv used to be empty, without its header)."""
 import json
-import os
 import signal
-import socket
 import subprocess
 import time
-from pathlib import Path
 
 import pytest
 
-BUILD = Path(os.environ.get("RIGSENSE_BUILD_DIR", Path(__file__).resolve().parents[2] / "build"))
-RUNNER = BUILD / "src" / "apps" / "rigsense-runner"
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+from conftest import free_port, runner_path
 
 
 def test_sigkill_loses_at_most_about_a_second_of_the_logs(tmp_path):
-    if not RUNNER.exists():
-        pytest.skip(f"rigsense-runner not built at {RUNNER}")
+    runner = runner_path()
     out = tmp_path / "out"
     config = tmp_path / "run.json"
     config.write_text(json.dumps({
         "sources": [{"id": "kinect0", "kind": "synthetic", "streams": ["skeleton"], "fps": 30}],
         "modules": ["skeleton"], "publish": f"tcp://127.0.0.1:{free_port()}",
         "control": f"tcp://127.0.0.1:{free_port()}", "output": str(out), "duration_s": 60}))
-    runner = subprocess.Popen([str(RUNNER), str(config), "--quiet"], stdout=subprocess.DEVNULL,
+    process = subprocess.Popen([str(runner), str(config), "--quiet"], stdout=subprocess.DEVNULL,
                               stderr=subprocess.DEVNULL)
     try:
         time.sleep(3.0)
-        assert runner.poll() is None, "the runner stopped by itself"
-        runner.send_signal(signal.SIGKILL)
+        assert process.poll() is None, "the runner stopped by itself"
+        process.send_signal(signal.SIGKILL)
         killed_at = time.time()
-        runner.wait(timeout=10)
+        process.wait(timeout=10)
     finally:
-        if runner.poll() is None:
-            runner.kill()
+        if process.poll() is None:
+            process.kill()
     lines = (out / "trajectory.csv").read_text().splitlines()
     assert lines and lines[0].startswith("timestamp_s,head_x_m"), lines[:1]
     assert len(lines) > 30, f"{len(lines) - 1} trajectory rows after 3 s at 30 fps"
