@@ -16,8 +16,6 @@ from conftest import ROOT, data_path
 
 from rigsense import dream, world
 
-jsonschema = pytest.importorskip("jsonschema", reason="python3-jsonschema (scripts/packages.txt) not installed")
-
 EXAMPLE = ROOT / "examples" / "sessions" / "sim-2s-seed1"
 
 
@@ -26,6 +24,7 @@ def schema(version="1.1"):
 
 
 def validate(path, version="1.1"):
+    jsonschema = pytest.importorskip("jsonschema", reason="python3-jsonschema (scripts/packages.txt) not installed")
     jsonschema.validate(json.loads(Path(path).read_text()), schema(version))
 
 
