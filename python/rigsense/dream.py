@@ -34,6 +34,7 @@ import math
 import os
 import sys
 import time
+import warnings
 from pathlib import Path
 from typing import Dict, Iterable, List, Optional, Sequence, Union
 
@@ -226,7 +227,7 @@ def _numbers(values, file, field: str, lo: Optional[float] = None, hi: Optional[
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
         limits = "" if lo is None else f" in [{lo:g}, {hi:g}]"
-        raise DreamFormatError(file, f"{field}[{i}]", f"must be a finite number{limits} or null, got {values[i]!r}")
+        raise DreamFormatError(file, f"{field}[{i}]", f"must be a finite number{limits} or null, got {_quote(values[i])}")
     return array
 
 
@@ -728,22 +729,29 @@ def gaze_at_robot(origins_m, headings, robot_head_mm=DEFAULT_ROBOT_HEAD_MM,
     return out
 
 
-def arms_extended(joints, min_straightness: float = 0.9, min_reach_m: float = 0.25) -> np.ndarray:
+def arms_extended(joints, min_straightness: float = 0.9, min_reach_m: float = 0.25,
+                  min_elevation_deg: float = -30.0, up=(0.0, 1.0, 0.0)) -> np.ndarray:
     """(T,) bool: an arm is stretched out (DREAM's identifyTrajectory slot 4, "arms extended").
 
     An arm is extended when shoulder-to-hand is at least ``min_straightness`` of the summed segment
-    lengths (shoulder-elbow-wrist-hand almost straight) and the hand is at least ``min_reach_m``
-    from the shoulder (not a folded arm of a small child read as straight). DREAM's own rule is not
-    published; this is rigsense's. ``joints``: (T, 10, 3) upper-body order, metres.
+    lengths (shoulder-elbow-wrist-hand almost straight), the hand is at least ``min_reach_m`` from
+    the shoulder (not a folded arm of a small child read as straight) and shoulder-to-hand rises at
+    least ``min_elevation_deg`` above the horizontal (an arm hanging down is straight, not
+    extended). DREAM's own rule is not published; this is rigsense's. ``joints``: (T, 10, 3)
+    upper-body order, metres; ``up``: the world's up (y).
     """
     j = np.asarray(joints, dtype=np.float64)
+    up = np.asarray(up, dtype=np.float64) / np.linalg.norm(up)
     out = np.zeros(j.shape[0], dtype=bool)
     for shoulder, elbow, wrist, hand in ((2, 3, 4, 5), (6, 7, 8, 9)):
         with np.errstate(invalid="ignore", divide="ignore"):
             length = (np.linalg.norm(j[:, elbow] - j[:, shoulder], axis=1) + np.linalg.norm(j[:, wrist] - j[:, elbow], axis=1)
                       + np.linalg.norm(j[:, hand] - j[:, wrist], axis=1))
-            reach = np.linalg.norm(j[:, hand] - j[:, shoulder], axis=1)
-            out |= (reach >= min_straightness * length) & (reach >= min_reach_m)
+            arm = j[:, hand] - j[:, shoulder]
+            reach = np.linalg.norm(arm, axis=1)
+            rise = arm @ up
+            out |= ((reach >= min_straightness * length) & (reach >= min_reach_m)
+                    & (rise >= reach * math.sin(math.radians(min_elevation_deg))))
     return out
 
 
@@ -769,7 +777,7 @@ def analyse(session: DreamSession, robot_head_mm=DEFAULT_ROBOT_HEAD_MM, gaze_rad
 
     - ``arm_angles_deg``: ``rigsense.body.arm_angles`` (F2) per arm, median / p10 / p90 of
       elevation and azimuth;
-    - ``hands``: path length (m) and the fraction of samples with the hand above its shoulder;
+    - ``hands``: path length (m, of 0.2 s means) and the fraction of samples with the hand above its shoulder;
     - ``waving``: ``rigsense.body.is_waving`` (F20) episodes; ``arms_extended``: :func:`arms_extended`
       episodes of at least 0.5 s;
     - ``posture``: ``rigsense.body.posture`` seconds sitting / standing, only with ``floor_y`` (the
@@ -792,7 +800,13 @@ def analyse(session: DreamSession, robot_head_mm=DEFAULT_ROBOT_HEAD_MM, gaze_rad
     hands = {}
     for side, (shoulder, hand) in (("left", (2, 5)), ("right", (6, 9))):
         h = joints[:, hand]
-        steps = np.linalg.norm(np.diff(h, axis=0), axis=1) if n > 1 else np.zeros(0)
+        # Path on 0.2 s means (per-sample noise of 1 cm would otherwise add about 1 m a minute).
+        block = max(1, int(round(0.2 * rate)))
+        m = (n // block) * block
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)   # a block of NaN: mean NaN, no step
+            means = np.nanmean(h[:m].reshape(-1, block, 3), axis=1) if m else np.zeros((0, 3))
+        steps = np.linalg.norm(np.diff(means, axis=0), axis=1) if len(means) > 1 else np.zeros(0)
         above = h[:, 1] > joints[:, shoulder, 1]
         seen = np.isfinite(h[:, 1]) & np.isfinite(joints[:, shoulder, 1])
         hands[side] = {"path_m": round(float(np.nansum(steps)), 3),

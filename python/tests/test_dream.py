@@ -363,7 +363,10 @@ def test_arms_extended_closed_form():
     bent = straight.copy()
     bent[0, 4], bent[0, 5] = [-.15, -0.2, 0.2], [-.15, -0.25, 0.2]
     bent[0, 8], bent[0, 9] = [.15, -0.2, 0.2], [.15, -0.25, 0.2]
-    assert dream.arms_extended(np.concatenate([straight, bent])).tolist() == [True, False]
+    hanging = straight.copy()          # straight but hanging down: not extended
+    for arm in (slice(2, 6), slice(6, 10)):
+        hanging[0, arm] = hanging[0, arm.start] + np.array([[0, 0, 0], [0, -.2, 0], [0, -.4, 0], [0, -.45, 0]])
+    assert dream.arms_extended(np.concatenate([straight, bent, hanging])).tolist() == [True, False, False]
 
 
 def test_analyse_uses_the_body_kernels():
