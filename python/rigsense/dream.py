@@ -612,7 +612,7 @@ def from_rigsense(directory, run_dir=None, sensor: str = "kinect0", frame_rate: 
                      else _sample(entry[1], _nearest(entry[0], grid, frame_rate)))
     metadata = dict(metadata)
     metadata.setdefault("$id", name)
-    metadata["rigsense"] = {"source": str(directory.resolve()), "sensor": sensor, "start_timestamp_s": float(grid[0])}
+    metadata["rigsense"] = {"source": directory.resolve().name, "sensor": sensor, "start_timestamp_s": float(grid[0])}
     return DreamSession(frame_rate, skeleton, gazes[0], gazes[1], confidence, metadata, path=None)
 
 

@@ -421,3 +421,19 @@ def test_commands(tmp_path):
     assert done.returncode == 2 and "broken.json" in done.stderr and "Traceback" not in done.stderr
     done = run_cli("export", tmp_path, tmp_path / "y.json")
     assert done.returncode == 2 and "neither a rigsense session" in done.stderr
+
+
+def test_an_empty_session_reads_reports_and_writes(tmp_path):
+    session = dream.read(write_doc(tmp_path, document(0)))
+    assert len(session) == 0 and session.head_gaze.shape == (0, 3)
+    result = dream.report(session, tmp_path / "r")
+    assert result["samples"] == 0 and result["seconds"]["gaze"] == {}
+    validate(dream.write(session, tmp_path / "empty.json"))
+
+
+def test_report_in_two_processes(tmp_path):
+    files = [dream.write(synthetic(100, seed=k), tmp_path / f"s{k}.json") for k in range(3)]
+    done = run_cli("report", *files, "--out", tmp_path / "rep", "--no-plots", "--jobs", "2", "--quiet")
+    assert done.returncode == 0, done.stderr
+    rows = (tmp_path / "rep" / "summary.csv").read_text().splitlines()
+    assert len(rows) == 4 and [json.loads(r.split(",")[0]) for r in rows[1:]] == [str(f) for f in files]
