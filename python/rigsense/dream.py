@@ -425,7 +425,7 @@ def write(obj, path, metadata: Optional[dict] = None, decimals_mm: int = 2) -> P
 
     Parameters
     ----------
-    obj : a :class:`DreamSession`, or a folder: a rigsense session (``session.json``: Kinect0's
+    obj : a :class:`DreamSession`, a DREAM file (rewritten as 1.1), or a folder: a rigsense session (``session.json``: Kinect0's
         skeleton stream, gaze from its logs) or a runner's output (``primitives.jsonl``); see
         :func:`from_rigsense`
     path : the file to write (written to a temporary name, then renamed)
@@ -441,7 +441,12 @@ def write(obj, path, metadata: Optional[dict] = None, decimals_mm: int = 2) -> P
     ValueError
         metadata of the wrong type (naming the field), a folder that is not a session.
     """
-    session = obj if isinstance(obj, DreamSession) else from_rigsense(obj)
+    if isinstance(obj, DreamSession):
+        session = obj
+    elif Path(obj).is_file():   # a DREAM file: rewritten as 1.1
+        session = read(obj)
+    else:
+        session = from_rigsense(obj)
     path = Path(path)
     meta = dict(session.metadata)
     meta.update(dict(metadata or {}))
@@ -1036,7 +1041,10 @@ def main(argv: Optional[Iterable[str]] = None) -> int:
         if args.command == "export":
             metadata = None
             if args.metadata:
-                metadata = json.loads(Path(args.metadata).read_text())
+                try:
+                    metadata = json.loads(Path(args.metadata).read_text())
+                except ValueError as e:
+                    raise ValueError(f"--metadata: {args.metadata}: not JSON: {e}") from None
                 if not isinstance(metadata, dict):
                     raise ValueError(f"--metadata: {args.metadata} must hold a JSON object")
             session = from_rigsense(args.session_dir, args.run, args.sensor, args.frame_rate)

@@ -117,7 +117,7 @@ def test_reads_the_1_0_layout_and_a_1_2_task_object(tmp_path):
     doc["task"] = {"ability": "JA", "difficultyLevel": 2, "start": 0, "end": 10, "index": 1}
     session = dream.read(write_doc(tmp_path, doc, "v12.json"))
     assert session.task["ability"] == "JA"
-    out = dream.write(session, tmp_path / "as11.json")
+    out = dream.write(tmp_path / "v12.json", tmp_path / "as11.json")   # a file rewritten as 1.1
     validate(out)
     written = json.loads(out.read_text())
     assert written["task"] == "JA" and written["task_object"]["difficultyLevel"] == 2
@@ -419,6 +419,9 @@ def test_commands(tmp_path):
     assert len((tmp_path / "rep" / "summary.csv").read_text().splitlines()) == 2
     done = run_cli("import", tmp_path / "broken.json", tmp_path / "x")
     assert done.returncode == 2 and "broken.json" in done.stderr and "Traceback" not in done.stderr
+    (tmp_path / "bad_meta.json").write_text("{participant")
+    done = run_cli("export", EXAMPLE, tmp_path / "z.json", "--metadata", tmp_path / "bad_meta.json")
+    assert done.returncode == 2 and "bad_meta.json: not JSON" in done.stderr
     done = run_cli("export", tmp_path, tmp_path / "y.json")
     assert done.returncode == 2 and "neither a rigsense session" in done.stderr
 
