@@ -48,9 +48,9 @@ __all__ = [
 ]
 
 SCHEMA_1_1_ID = "http://dream2020.eu/data/specification/dream.1.1.json"
-# A 5 min session is about 4 MB; the whole dataset's longest are far below this. Larger files are
+# A 5 min session is about 2.4 MB (256 MiB: some 9 hours at 25 Hz; parsed, about 5x that in memory). Larger files are
 # refused before they are read (pass max_bytes to read one anyway).
-DEFAULT_MAX_BYTES = 512 * 1024 * 1024
+DEFAULT_MAX_BYTES = 256 * 1024 * 1024
 # ObjectFile.xml of DREAM's rig (../shared/data/dream/calibration): RobotHead, GazeRadius (mm).
 DEFAULT_ROBOT_HEAD_MM = (0.0, -140.0, 130.0)
 DEFAULT_GAZE_RADIUS_MM = 200.0
@@ -254,7 +254,7 @@ def read(path, max_bytes: int = DEFAULT_MAX_BYTES, strict: bool = True) -> Dream
     Parameters
     ----------
     path : the JSON file
-    max_bytes : larger files are refused before they are read (:data:`DEFAULT_MAX_BYTES`, 512 MiB)
+    max_bytes : larger files are refused before they are read (:data:`DEFAULT_MAX_BYTES`, 256 MiB)
     strict : True (default): arrays of unequal length, or a missing ``head_gaze`` / ``eye_gaze``,
         are errors. False: every array is cut to the shortest and a missing gaze is all NaN, each
         said in ``issues``.
