@@ -47,6 +47,7 @@ class Region:
 class PrimitiveOptions:
     up_in_world: np.ndarray
     mutual_gaze_max_angle_rad: float
+    mutual_gaze_radius_m: float
     sound_threshold_db: float
     sound_middle_half_width_rad: float
     lift_threshold_m: float

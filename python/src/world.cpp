@@ -175,6 +175,7 @@ void register_entries(py::module_& m) {
       }))
       .def_readwrite("up_in_world", &PrimitiveOptions::up_in_world)
       .def_readwrite("mutual_gaze_max_angle_rad", &PrimitiveOptions::mutual_gaze_max_angle_rad)
+      .def_readwrite("mutual_gaze_radius_m", &PrimitiveOptions::mutual_gaze_radius_m)
       .def_readwrite("sound_threshold_db", &PrimitiveOptions::sound_threshold_db)
       .def_readwrite("sound_middle_half_width_rad", &PrimitiveOptions::sound_middle_half_width_rad)
       .def_readwrite("lift_threshold_m", &PrimitiveOptions::lift_threshold_m)

@@ -43,7 +43,7 @@ class SoundModule final : public Module {
         world::SoundDirection sound;
         sound.horizontal_rad = last_.azimuth_deg * M_PI / 180.0;
         sound.level_db = last_.rms_dbfs;
-        sound.confidence = 1.0;
+        sound.confidence = last_.confidence;  // the kernel's (DREAM's identifyVoice needed > 0.5)
         context.world.set_sound(set.timestamp_s, sound);
         context.sources.set("sound", {sensor_});
       } else {

@@ -15,6 +15,7 @@
 #include "rigsense/body/skeleton_io.hpp"
 #include "rigsense/rig/clock.hpp"
 #include "rigsense/rig/clock_offset.hpp"
+#include "rigsense/rig/dream_layout.hpp"
 #include "rigsense/rig/module.hpp"
 #include "rigsense/rig/node_people.hpp"
 #include "rigsense/rig/primitive_topics.hpp"
@@ -88,7 +89,8 @@ struct Runner::Impl {
   std::unique_ptr<ControlServer> control;
   std::unique_ptr<Recorder> recorder;
   std::ofstream trajectory, events_log;
-  double trajectory_flushed_s = 0;  ///< monotonic; a SIGKILL loses at most a second of trajectory.csv
+  std::ofstream dream_log;    ///< "primitive_layout": "dream": DREAM's sensoryInterpretationLogger lines
+  double logs_flushed_s = 0;  ///< monotonic; a SIGKILL loses at most a second of the CSV logs
   /// people.csv: every tracked person's joints per frame set (body::TrajectoryLogWriter, upper body,
   /// body_id = the person's id), for per-person posture, zones and time (rigsense.rig.write_report).
   std::unique_ptr<body::TrajectoryLogWriter> people_log;
@@ -235,6 +237,8 @@ struct Runner::Impl {
       config.publish.jsonl_log = (fs::path(config.output_dir) / "primitives.jsonl").string();
       fs::remove(config.publish.jsonl_log);
       events_log.open(fs::path(config.output_dir) / "events.jsonl", std::ios::trunc);
+      if (config.primitive_layout == "dream" && config.mode != "node")
+        dream_log.open(fs::path(config.output_dir) / "dream_log.csv", std::ios::trunc);
       if (config.mode != "node") {
         trajectory.open(fs::path(config.output_dir) / "trajectory.csv", std::ios::trunc);
         // Thesis §VI.B: timestamp and the world position of the tracked joints, here the head and the
@@ -450,6 +454,7 @@ struct Runner::Impl {
   PublishedPrimitiveArguments primitive_arguments() {
     PublishedPrimitiveArguments arguments;
     arguments.options.up_in_world = config.world_up;
+    if (config.dream.gaze_radius_m) arguments.options.mutual_gaze_radius_m = *config.dream.gaze_radius_m;
     std::lock_guard<std::mutex> lock(thresholds_mutex);
     // sound_level: linear RMS re full scale (the seed's /threshold:i), 0.01 unless set.
     arguments.sound_threshold_db =
@@ -534,15 +539,18 @@ struct Runner::Impl {
     }
     const auto snapshot = world.snapshot();
     const auto evaluated = evaluate_primitives(*snapshot, primitive_arguments());
+    std::vector<Message> messages;
     std::size_t k = 0;
-    for (const auto& p : kPrimitiveTopics) {
-      Message m = message_for(evaluated[k++], timestamp_s, std::string(p.topic), source);
+    for (const auto& p : kPrimitiveTopics)
+      messages.push_back(message_for(evaluated[k++], timestamp_s, std::string(p.topic), source));
+    messages.push_back(message_for(evaluated.back(), timestamp_s, "/cameraSelection/camID:o", source));
+    if (config.primitive_layout == "dream")
+      messages = dream_messages(evaluated, messages, *snapshot, config.dream_layout);
+    for (Message& m : messages) {
       m.latency_s = wall_time_s() - frame_in_wall_s;
+      if (dream_log.is_open()) dream_log << dream_log_line(m, wall_time_s()) << '\n';
       publisher->publish(std::move(m));
     }
-    Message camera = message_for(evaluated.back(), timestamp_s, "/cameraSelection/camID:o", source);
-    camera.latency_s = wall_time_s() - frame_in_wall_s;
-    publisher->publish(std::move(camera));
     Message people = people_message(*snapshot, timestamp_s, source);
     people.latency_s = wall_time_s() - frame_in_wall_s;
     publisher->publish(std::move(people));
@@ -568,10 +576,14 @@ struct Runner::Impl {
     trajectory << std::setprecision(12) << timestamp_s << ',' << std::setprecision(6) << head.x() << ','
                << head.y() << ',' << head.z() << ',' << shoulders.x() << ',' << shoulders.y() << ','
                << shoulders.z() << '\n';
-    if (monotonic_time_s() - trajectory_flushed_s >= 1.0) {
-      trajectory.flush();
-      trajectory_flushed_s = monotonic_time_s();
-    }
+  }
+
+  /// trajectory.csv and dream_log.csv at least once a second: a SIGKILL loses at most that.
+  void flush_logs_if_due() {
+    if (monotonic_time_s() - logs_flushed_s < 1.0) return;
+    if (trajectory.is_open()) trajectory.flush();
+    if (dream_log.is_open()) dream_log.flush();
+    logs_flushed_s = monotonic_time_s();
   }
 
   void publish_node_results(const FrameSet& set) {
@@ -661,7 +673,8 @@ struct Runner::Impl {
   }
   void report_status_every_second(const std::function<void(const std::string&)>& on_status,
                                   double& next_status) {
-    if (publisher) publisher->flush_if_due();  // every turn of either loop: the log is never > 1 s behind
+    if (publisher) publisher->flush_if_due();  // every turn of either loop: the logs are never > 1 s behind
+    flush_logs_if_due();
     if (!on_status || monotonic_time_s() < next_status) return;
     on_status(status_line());
     next_status += 1.0;
@@ -1013,6 +1026,7 @@ RunnerSummary Runner::finish() {
   d.event("finished");
   if (d.publisher) d.publisher->close();
   if (d.trajectory.is_open()) d.trajectory.close();
+  if (d.dream_log.is_open()) d.dream_log.close();
   if (!d.config.output_dir.empty()) {
     std::ofstream(fs::path(d.config.output_dir) / "status.json") << json::parse(status).dump(2) << '\n';
   }

@@ -124,6 +124,10 @@ void RunnerConfig::check() const {
   require(!robot_head_in_world || robot_head_in_world->allFinite(), "robot_head", "must be finite");
   people.check();
   body_pose.check();
+  require(primitive_layout == "rigsense" || primitive_layout == "dream", "primitive_layout",
+          "must be rigsense (report 001's ports) or dream (the DREAM component's), got '", primitive_layout,
+          "'");
+  dream_layout.check();
   const auto module_at = [&](const char* name) { return std::find(modules.begin(), modules.end(), name); };
   require(module_at("body_pose") == modules.end() || module_at("skeleton") == modules.end() ||
               module_at("body_pose") < module_at("skeleton"),
@@ -287,6 +291,69 @@ BodyPoseOptions body_pose_from(const json& object, const std::string& base_dir) 
   return p;
 }
 
+/// The "dream" object: DREAM's layout options and ObjectFile.xml's settings (runner_config.hpp).
+void dream_from(const json& j, DreamLayoutOptions& layout, RunnerConfig::DreamSettings& settings) {
+  ConfigObject o(j, "dream");
+  const std::string frame = o.text("frame", "kinect0_camera");
+  if (frame == "world") {
+    layout.dream_from_world = Eigen::Matrix3d::Identity();
+  } else if (frame != "kinect0_camera") {
+    throw InvalidArgument("dream.frame: must be kinect0_camera (DREAM's) or world (rigsense's axes), got '" +
+                          frame + "'");
+  }
+  if (o.has("child_voice_label")) layout.child_voice_label = int(o.integer("child_voice_label", 0));
+  if (o.has("table_roi_px")) {
+    const json& r = o.raw("table_roi_px");
+    if (!r.is_array() || r.size() != 4 ||
+        !std::all_of(r.begin(), r.end(), [](const json& v) { return v.is_number_integer(); }))
+      throw InvalidArgument("dream.table_roi_px: must be [x, y, w, h] in whole pixels");
+    settings.table_roi_px =
+        std::array<int, 4>{r[0].get<int>(), r[1].get<int>(), r[2].get<int>(), r[3].get<int>()};
+  }
+  if (o.has("object_threshold")) settings.object_threshold = o.number("object_threshold", 0);
+  if (o.has("gaze_radius_m")) {
+    settings.gaze_radius_m = o.number("gaze_radius_m", 0);
+    require(*settings.gaze_radius_m > 0 && *settings.gaze_radius_m < 5, "dream.gaze_radius_m",
+            "must be in (0, 5) m, got ", *settings.gaze_radius_m);
+  }
+  if (o.has("face_size_mm")) settings.face_size_mm = o.number("face_size_mm", 0);
+  if (o.has("use_camera_mutual_gaze"))
+    settings.use_camera_mutual_gaze = o.boolean("use_camera_mutual_gaze", false);
+  if (o.has("desk_world_R")) {
+    const json& r = o.raw("desk_world_R");
+    Eigen::Matrix3d R;
+    if (!r.is_array() || r.size() != 3) throw InvalidArgument("dream.desk_world_R: must be a 3x3 list");
+    for (int i = 0; i < 3; ++i) {
+      if (!r[i].is_array() || r[i].size() != 3)
+        throw InvalidArgument("dream.desk_world_R: must be a 3x3 list");
+      for (int k = 0; k < 3; ++k) {
+        if (!r[i][k].is_number()) throw InvalidArgument("dream.desk_world_R: must hold numbers");
+        R(i, k) = r[i][k].get<double>();
+      }
+    }
+    require((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() < 1e-3, "dream.desk_world_R",
+            "must be a rotation (orthonormal)");
+    settings.desk_world_R = R;
+  }
+  if (o.has("mutual_gaze_bounds_m")) {
+    ConfigObject b(o.raw("mutual_gaze_bounds_m"), "dream.mutual_gaze_bounds_m");
+    settings.mutual_gaze_bounds_m = std::array<double, 4>{b.number("min_x", 0), b.number("max_x", 0),
+                                                          b.number("min_y", 0), b.number("max_y", 0)};
+    b.finish();
+  }
+  if (o.has("camera_ids")) {
+    const json& ids = o.raw("camera_ids");
+    if (!ids.is_object()) throw InvalidArgument("dream.camera_ids: must be {sensor id: camera id}");
+    for (const auto& [sensor, id] : ids.items()) {
+      if (!id.is_number_integer())
+        throw InvalidArgument("dream.camera_ids." + sensor + ": must be a whole number");
+      settings.camera_ids[sensor] = id.get<int>();
+    }
+  }
+  o.allow({"comment"});
+  o.finish();
+}
+
 }  // namespace
 
 RunnerConfig parse_runner_config(const std::string& json_text, const std::string& origin,
@@ -326,6 +393,8 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
                                                  "multi_view_head_pose",
                                                  "people",
                                                  "body_pose",
+                                                 "primitive_layout",
+                                                 "dream",
                                                  "node",
                                                  "nodes",
                                                  "fuse",
@@ -404,6 +473,9 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
     }
     if (root.contains("people")) c.people = people_from(root["people"]);
     if (root.contains("body_pose")) c.body_pose = body_pose_from(root["body_pose"], base_dir);
+    c.primitive_layout = top.text("primitive_layout", c.primitive_layout);
+    if (root.contains("dream")) dream_from(root["dream"], c.dream_layout, c.dream);
+    c.dream_layout.up_in_world = c.world_up;
     if (root.contains("robot_head")) {
       const auto head = root["robot_head"].get<std::vector<double>>();
       if (head.size() != 3) throw InvalidArgument("robot_head: must be [x, y, z] in metres, world frame");
@@ -502,6 +574,13 @@ std::string runner_config_help() {
   body_pose       the body_pose module's pose network (docs/runner.md, "Skeletons from colour + depth"):
                   {variant: "full" | "lite" | "heavy", every: 1, redetect_interval: 15,
                   empty_redetect_interval: 5, max_people: 3, model_dir: "" (scripts/fetch-pose-model's)}
+  primitive_layout "rigsense" (default: report 001's ports, every result with its state) or "dream"
+                  (the DREAM component's /sensoryAnalysis/<name>:o ports and layouts, valid results
+                  only, millimetres; + dream_log.csv): docs/primitives.md
+  dream           {frame: "kinect0_camera" | "world", child_voice_label, and ObjectFile.xml's
+                  settings as rigsense-calibrate import-dream --settings writes them: table_roi_px,
+                  object_threshold, desk_world_R, gaze_radius_m (sets F1's rule), face_size_mm,
+                  use_camera_mutual_gaze, mutual_gaze_bounds_m, camera_ids}
   robot_head      [x, y, z]: the robot's head in the world frame, metres (F1 checkMutualGaze; unset: F1
                   is published with state 0 and says so)
   pupil_distance_m the watched person's interpupillary distance (default 0.063, an adult's; a child's

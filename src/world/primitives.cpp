@@ -112,6 +112,8 @@ void PrimitiveOptions::check() const {
           "must be a finite non-zero vector");
   require(mutual_gaze_max_angle_rad > 0 && mutual_gaze_max_angle_rad < 3.2, "mutual_gaze_max_angle_rad",
           "must be in (0, pi), got ", mutual_gaze_max_angle_rad);
+  require(std::isfinite(mutual_gaze_radius_m) && mutual_gaze_radius_m >= 0, "mutual_gaze_radius_m",
+          "must be >= 0 (0: the angle rule), got ", mutual_gaze_radius_m);
   require(std::isfinite(sound_threshold_db), "sound_threshold_db", "must be finite");
   require(sound_middle_half_width_rad >= 0, "sound_middle_half_width_rad", "must be >= 0");
   require(lift_threshold_m > 0, "lift_threshold_m", "must be > 0, got ", lift_threshold_m);
@@ -160,7 +162,14 @@ MutualGazeResult check_mutual_gaze(const WorldSnapshot& s, const PrimitiveOption
   r.timestamp_s = s.gaze.timestamp_s;
   const Eigen::Vector3d to_robot = s.robot_head_in_world.value - s.gaze.value.origin_in_world;
   r.angle_to_robot_rad = angle_between(s.gaze.value.direction_in_world, to_robot);
-  r.mutual_gaze = r.angle_to_robot_rad <= o.mutual_gaze_max_angle_rad;
+  if (o.mutual_gaze_radius_m > 0) {
+    // the ray's closest approach to the robot head, which must lie ahead of the eyes
+    const Eigen::Vector3d d = s.gaze.value.direction_in_world.normalized();
+    const double along = to_robot.dot(d);
+    r.mutual_gaze = along > 0 && (to_robot - along * d).norm() <= o.mutual_gaze_radius_m;
+  } else {
+    r.mutual_gaze = r.angle_to_robot_rad <= o.mutual_gaze_max_angle_rad;
+  }
   return r;
 }
 

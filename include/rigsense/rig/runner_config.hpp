@@ -2,6 +2,7 @@
 // The runner's config file (JSON; docs/runner.md has the full reference, `rigsense-runner --help`
 // a summary). Relative paths are relative to the config file's folder.
 #include <Eigen/Core>
+#include <array>
 #include <map>
 #include <optional>
 #include <string>
@@ -9,6 +10,7 @@
 
 #include "rigsense/face/gaze_angles.hpp"
 #include "rigsense/rig/control.hpp"
+#include "rigsense/rig/dream_layout.hpp"
 #include "rigsense/rig/people_options.hpp"
 #include "rigsense/rig/publisher.hpp"
 #include "rigsense/rig/sources.hpp"
@@ -72,6 +74,22 @@ struct RunnerConfig {
   PeopleOptions people;
   /// body_pose: the pose network (the config's "body_pose" object).
   BodyPoseOptions body_pose;
+  /// "rigsense" (report 001's ports, every result with its state) or "dream" (the DREAM component's
+  /// ports and layouts, valid results only, millimetres: dream_layout.hpp), with dream_log.csv in
+  /// the output folder in DREAM's sensoryInterpretationLogger form.
+  std::string primitive_layout = "rigsense";
+  DreamLayoutOptions dream_layout;
+  /// The config's "dream" object: ObjectFile.xml's settings as `rigsense-calibrate import-dream
+  /// --settings` writes them. gaze_radius_m sets F1's rule (the gaze ray within that distance of
+  /// the robot head); the others are kept for the modules that will read them.
+  struct DreamSettings {
+    std::optional<std::array<int, 4>> table_roi_px;  ///< x, y, w, h in Kinect0 colour pixels
+    std::optional<double> object_threshold, gaze_radius_m, face_size_mm;
+    std::optional<Eigen::Matrix3d> desk_world_R;
+    std::optional<bool> use_camera_mutual_gaze;
+    std::optional<std::array<double, 4>> mutual_gaze_bounds_m;  ///< min_x, max_x, min_y, max_y
+    std::map<std::string, int> camera_ids;
+  } dream;
   // node mode
   std::string node_id = "node";
   double simulated_clock_offset_s = 0;  ///< tests: the node's clock runs this far ahead

@@ -157,7 +157,10 @@ enum class Hand { left, right };
 
 struct PrimitiveOptions {
   Eigen::Vector3d up_in_world = Eigen::Vector3d::UnitY();  ///< the world frame's "up" (y up)
-  double mutual_gaze_max_angle_rad = 10.0 * 3.14159265358979323846 / 180.0;   ///< F1
+  double mutual_gaze_max_angle_rad = 10.0 * 3.14159265358979323846 / 180.0;  ///< F1
+  /// F1, DREAM's rule (ObjectFile.xml's GazeRadius): > 0: mutual gaze when the gaze ray passes
+  /// within this distance of the robot head (in front of the eyes), instead of the angle.
+  double mutual_gaze_radius_m = 0;
   double sound_threshold_db = -50;                                            ///< F16 default threshold
   double sound_middle_half_width_rad = 5.0 * 3.14159265358979323846 / 180.0;  ///< F16 side band
   double lift_threshold_m = 0.03;         ///< F8: this far above its rest height = picked up

@@ -108,6 +108,29 @@ TEST(Primitives, MutualGazeWithinTheAngle) {
   EXPECT_EQ(check_mutual_gaze(*no_robot.snapshot()).encode(), std::vector<double>{0.0});
 }
 
+TEST(Primitives, MutualGazeByDreamsRadiusIsTheRaysClosestApproachToTheRobotHead) {
+  WorldState world;
+  const Eigen::Vector3d eyes(0.0, 0.1, 0.8), robot(0.0, 0.2, -0.2);  // 1.005 m away
+  world.set_robot_head(0, robot);
+  PrimitiveOptions o;
+  o.mutual_gaze_radius_m = 0.2;  // ObjectFile.xml's GazeRadius
+  const Eigen::Vector3d to_robot = (robot - eyes).normalized();
+  const Eigen::Vector3d axis = to_robot.cross(Eigen::Vector3d::UnitX()).normalized();
+  const double distance = (robot - eyes).norm();
+  for (const double miss_m : {0.0, 0.1, 0.19, 0.21, 0.5}) {
+    // turned so that the ray passes miss_m from the robot head: sin(angle) = miss / distance
+    const Eigen::Vector3d gaze = Eigen::AngleAxisd(std::asin(miss_m / distance), axis) * to_robot;
+    world.set_gaze(1, Gaze{eyes, gaze});
+    EXPECT_EQ(check_mutual_gaze(*world.snapshot(), o).encode(),
+              std::vector<double>{miss_m <= 0.2 ? 1.0 : 0.0})
+        << miss_m;
+  }
+  world.set_gaze(1, Gaze{eyes, -to_robot});  // looking away: the closest approach is behind the eyes
+  EXPECT_EQ(check_mutual_gaze(*world.snapshot(), o).encode(), std::vector<double>{0.0});
+  o.mutual_gaze_radius_m = -1;
+  EXPECT_THROW(o.check(), InvalidArgument);
+}
+
 TEST(Primitives, HeadGazeDirectionAndPointOnTheTable) {
   WorldState world;
   add_table(world);
