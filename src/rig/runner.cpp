@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <condition_variable>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -148,6 +149,32 @@ struct Runner::Impl {
     }
   }
 
+  /// A previous run's outputs are not replaced (a second run into one folder once deleted the
+  /// first's primitives.jsonl): they move to output/previous/<UTC time>/, and the move is said in
+  /// an event; overwrite_output replaces them instead. A restarted node keeps working as before.
+  /// Returns where they went ("" when there was nothing to keep).
+  std::string keep_a_previous_run() const {
+    static const char* const kOutputs[] = {"primitives.jsonl", "events.jsonl", "status.json",
+                                           "trajectory.csv",   "people.csv",   "dream_log.csv"};
+    const fs::path out(config.output_dir);
+    std::vector<fs::path> previous;
+    for (const char* name : kOutputs) {
+      if (fs::exists(out / name)) previous.push_back(out / name);
+    }
+    if (previous.empty() || config.overwrite_output) return "";
+    const std::time_t now = std::time(nullptr);
+    std::tm utc{};
+    gmtime_r(&now, &utc);
+    char stamp[32];
+    std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &utc);
+    fs::path kept = out / "previous" / stamp;
+    for (int n = 2; fs::exists(kept); ++n)
+      kept = out / "previous" / (std::string(stamp) + "-" + std::to_string(n));
+    fs::create_directories(kept);
+    for (const auto& file : previous) fs::rename(file, kept / file.filename());
+    return kept.string();
+  }
+
   /// The streams a session holds for one sensor. A replay source declares exactly these to the
   /// matcher: a declared stream that never delivers would hold every frame set for max_wait_s
   /// (it did: 100 ms of latency per set at recorded speed, 2 s flat out).
@@ -232,8 +259,10 @@ struct Runner::Impl {
     start_wall_s = wall_time_s();
     start_monotonic_s = monotonic_time_s();
     thresholds = config.thresholds;
+    std::string kept_previous_run;
     if (!config.output_dir.empty()) {
       fs::create_directories(config.output_dir);
+      kept_previous_run = keep_a_previous_run();
       config.publish.jsonl_log = (fs::path(config.output_dir) / "primitives.jsonl").string();
       fs::remove(config.publish.jsonl_log);
       events_log.open(fs::path(config.output_dir) / "events.jsonl", std::ios::trunc);
@@ -296,6 +325,20 @@ struct Runner::Impl {
         event(std::string("WARNING: ") + what + " binds " + bind->endpoint +
               " in plain text (allow_plaintext): anyone on that network can read" +
               (std::string(what) == "control" ? " and command the rig" : " every message"));
+    }
+    if (!kept_previous_run.empty())
+      event("the previous run's outputs in this folder moved to " + kept_previous_run);
+    if (recorder) {
+      // replays are not recorded again (their session is on disk): say so rather than leave a
+      // session folder with a manifest and nothing in it
+      std::string replayed;
+      for (const auto& s : sources)
+        if (s.kind == "replay") replayed += (replayed.empty() ? "" : ", ") + s.id;
+      const bool only_replays = std::all_of(sources.begin(), sources.end(),
+                                            [](const SourceConfig& s) { return s.kind == "replay"; });
+      if (!replayed.empty())
+        event("record: " + replayed + " not recorded (a replay's session is on disk already)" +
+              (only_replays ? "; nothing to record" : ""));
     }
     event("started in " + config.mode + " mode; publishing on " + publish_endpoint + ", control on " +
           control_endpoint);

@@ -394,6 +394,7 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
                                                  "people",
                                                  "body_pose",
                                                  "primitive_layout",
+                                                 "overwrite_output",
                                                  "dream",
                                                  "node",
                                                  "nodes",
@@ -440,6 +441,7 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
     }
     if (root.contains("control")) c.control = endpoint_from(root["control"], c.control, "control");
     c.output_dir = resolve(top.text("output", ""), base_dir);
+    c.overwrite_output = top.boolean("overwrite_output", c.overwrite_output);
     c.record_dir = resolve(top.text("record", ""), base_dir);
     if (root.contains("thresholds")) {
       if (!root["thresholds"].is_object())
@@ -562,7 +564,10 @@ std::string runner_config_help() {
                   {"cmd": "status" | "start" | "stop" | "set_threshold" (name, value) | "time" | "shutdown"}
   output          folder for primitives.jsonl (every message published), trajectory.csv, events.jsonl,
                   status.json
-  record          record the live sources to this session folder (docs/session-format.md)
+  overwrite_output true: replace a previous run's outputs in the output folder (default: they move
+                  to OUTPUT/previous/<UTC time>/)
+  record          record the live sources to this session folder (docs/session-format.md); a new
+                  or empty folder
   thresholds      {"sound_level": 0.01, ...} settable over the control socket: sound_level, speech_level,
                   face_id_min_probability, voice_min_probability, each in [0, 1]
   duration_s      stop after this many seconds (0: when the sources end, or on SIGINT/SIGTERM)

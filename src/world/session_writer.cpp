@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iomanip>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
@@ -33,7 +34,9 @@ struct SessionWriter::OpenStream {
   std::unique_ptr<WavWriter> wav;
   double audio_start_s = 0;
   std::int64_t count = 0;
-  std::optional<double> last_timestamp_s;
+  std::optional<double> first_timestamp_s, last_timestamp_s;
+  std::int64_t audio_frames = 0;
+  int audio_rate_hz = 0;
   std::size_t columns = 0;
 };
 
@@ -76,6 +79,13 @@ SessionWriter::SessionWriter(const fs::path& directory, const geometry::Rig& rig
   if (fs::exists(root_ / kSessionManifest)) {
     throw FileError((root_ / kSessionManifest).string() +
                     ": a session is already recorded here; choose a new folder");
+  }
+  // A folder that holds anything else is not written into either: the session's index files
+  // (camera0/colour.csv, ...) would replace files of the same name without a word.
+  if (fs::directory_iterator(root_) != fs::directory_iterator()) {
+    throw FileError(root_.string() + ": the folder holds files already (" +
+                    fs::directory_iterator(root_)->path().filename().string() +
+                    ", ...); a session is recorded into a new or empty folder");
   }
   geometry::save_rig(rig_, (root_ / "rig.json").string());
   write_manifest();
@@ -130,6 +140,7 @@ void SessionWriter::add_colour(const std::string& sensor, double timestamp_s, co
   require(!closed_, "writer", "is closed");
   OpenStream& s = open_frame_stream(sensor, StreamKind::colour);
   require_increasing(s.last_timestamp_s, timestamp_s, s.name);
+  if (!s.first_timestamp_s) s.first_timestamp_s = timestamp_s;
   char file[32];
   std::snprintf(file, sizeof file, "%06lld.%s", static_cast<long long>(s.count),
                 options_.colour_format.c_str());
@@ -151,6 +162,7 @@ void SessionWriter::add_depth(const std::string& sensor, double timestamp_s, con
   require(!closed_, "writer", "is closed");
   OpenStream& s = open_frame_stream(sensor, StreamKind::depth);
   require_increasing(s.last_timestamp_s, timestamp_s, s.name);
+  if (!s.first_timestamp_s) s.first_timestamp_s = timestamp_s;
   char file[32];
   std::snprintf(file, sizeof file, "%06lld.png", static_cast<long long>(s.count));
   const fs::path path = root_ / s.name / file;
@@ -185,6 +197,8 @@ void SessionWriter::add_audio(const std::string& sensor, double start_timestamp_
   require(sample_rate_hz == s.wav->sample_rate_hz(), "sample_rate_hz", "must stay ", s.wav->sample_rate_hz(),
           " Hz within a stream, got ", sample_rate_hz);
   s.wav->append(samples);
+  s.audio_frames += samples.rows;
+  s.audio_rate_hz = sample_rate_hz;
 }
 
 void SessionWriter::add_skeleton(const std::string& sensor, double timestamp_s,
@@ -194,6 +208,7 @@ void SessionWriter::add_skeleton(const std::string& sensor, double timestamp_s,
   require(!closed_, "writer", "is closed");
   OpenStream& s = open_frame_stream(sensor, StreamKind::skeleton);
   require_increasing(s.last_timestamp_s, timestamp_s, s.name);
+  if (!s.first_timestamp_s) s.first_timestamp_s = timestamp_s;
   const auto row = [&](const world::Skeleton& body) {
     s.index << number_text(timestamp_s) << ',' << (body.tracked ? 1 : 0) << ',' << body.id;
     for (const auto& joint : body.joints) {
@@ -242,6 +257,7 @@ void SessionWriter::add_log(const std::string& name, double timestamp_s, const s
   require(values.size() == s.columns, "values", "log ", name, " has ", s.columns, " columns, got ",
           values.size(), " values");
   require_increasing(s.last_timestamp_s, timestamp_s, name);
+  if (!s.first_timestamp_s) s.first_timestamp_s = timestamp_s;
   s.index << number_text(timestamp_s);
   for (double v : values) s.index << ',' << number_text(v);
   s.index << '\n';
@@ -289,6 +305,21 @@ void SessionWriter::close() {
   for (auto& [key, s] : streams_) {
     if (s->index.is_open()) s->index.close();
     s->wav.reset();
+  }
+  // A duration nobody declared (a recording: the runner cannot know it in advance) is what was
+  // written, first sample to last, so the manifest does not say 0 for a recorded session.
+  if (options_.duration_s == 0) {
+    double first = std::numeric_limits<double>::infinity(), last = -first;
+    for (const auto& [key, s] : streams_) {
+      if (s->kind == StreamKind::audio && s->audio_rate_hz > 0) {
+        first = std::min(first, s->audio_start_s);
+        last = std::max(last, s->audio_start_s + double(s->audio_frames) / s->audio_rate_hz);
+      } else if (s->last_timestamp_s) {
+        first = std::min(first, *s->first_timestamp_s);
+        last = std::max(last, *s->last_timestamp_s);
+      }
+    }
+    if (last >= first) options_.duration_s = last - first;
   }
   write_manifest();
 }

@@ -35,6 +35,9 @@ struct RunnerConfig {
   PublisherOptions publish;  ///< publish.jsonl_log is set from output_dir
   EndpointOptions control{"tcp://127.0.0.1:5561"};
   std::string output_dir;  ///< primitives.jsonl, trajectory.csv, events.jsonl, status.json
+  /// A previous run's outputs in output_dir move to output_dir/previous/<UTC time>/ (nothing is
+  /// replaced), unless true (the config's "overwrite_output", the command line's --overwrite).
+  bool overwrite_output = false;
   std::string record_dir;  ///< record live sources to this session folder ("" = off)
   std::map<std::string, double> thresholds = {{"sound_level", 0.01},
                                               {"speech_level", 0.01},

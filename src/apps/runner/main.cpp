@@ -35,6 +35,7 @@ void print_help() {
       "\n"
       "options (override the config file):\n"
       "  --output DIR       where primitives.jsonl, trajectory.csv, events.jsonl, status.json go\n"
+      "  --overwrite        replace a previous run's outputs in DIR (else they move to DIR/previous/)\n"
       "  --replay DIR       replay this session (all sensors); with --fast as fast as possible\n"
       "  --fast             replay flat out (no pacing; queues block so nothing is lost)\n"
       "  --speed X          replay at X times the recorded speed\n"
@@ -125,6 +126,8 @@ int main(int argc, char** argv) {
         config.mode = value();
       } else if (a == "--quiet") {
         quiet = true;
+      } else if (a == "--overwrite") {
+        config.overwrite_output = true;
       } else if (a == "--robot-head") {
         Eigen::Vector3d head;
         char tail = 0;

@@ -148,6 +148,33 @@ TEST(Session, WriterRejectsBadInput) {
   writer.close();
   EXPECT_THROW(SessionWriter(dir, small_rig()), FileError);  // folder already holds a session
   fs::remove_all(dir);
+  // A folder with other files in it is not written into: its camera0/colour.csv would be replaced.
+  fs::create_directories(dir / "camera0");
+  std::ofstream(dir / "camera0" / "colour.csv") << "someone else's\n";
+  try {
+    SessionWriter into_files(dir, small_rig());
+    FAIL() << "a session was written into a folder that holds files";
+  } catch (const FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("holds files already (camera0"), std::string::npos) << e.what();
+  }
+  std::ifstream kept(dir / "camera0" / "colour.csv");
+  std::string line;
+  std::getline(kept, line);
+  EXPECT_EQ(line, "someone else's");
+  fs::remove_all(dir);
+}
+
+TEST(Session, AnUndeclaredDurationIsWhatWasWrittenFirstSampleToLast) {
+  const fs::path dir = fresh_dir("undeclared_duration");
+  {
+    SessionWriter writer(dir, small_rig());  // as the runner's recorder: no duration declared
+    const cv::Mat colour(10, 10, CV_8UC3, cv::Scalar(1, 2, 3));
+    for (int i = 0; i < 5; ++i) writer.add_colour("camera0", 10.0 + 0.1 * i, colour);
+    writer.add_skeleton("kinect0", 10.2, skeleton_at(10.2));
+    writer.close();
+  }
+  EXPECT_NEAR(open_session(dir.string()).duration_s, 0.4, 1e-9);  // the manifest once said 0
+  fs::remove_all(dir);
 }
 
 TEST(Session, CutOffLastLineAndLastImageAreSkippedAndNamed) {
