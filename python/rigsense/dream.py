@@ -6,15 +6,19 @@ k / frame_rate s, there are no timestamps), a 10-joint upper-body skeleton in **
 two heading vectors (``head_gaze``, ``eye_gaze``, components in [-1, 1]); ``null`` marks a missing
 sample. docs/dream.md describes the format, the commands and the measured figures.
 
-Frames and units. DREAM's positions are in the rig's common frame whose origin is Kinect0, and
-rigsense's world frame is Kinect0's skeleton space (docs/world.md: x to the child's right, y up,
-z from the Kinect towards the child). This module assumes **the same axes** and converts only the
-unit (mm <-> m), because (1) DREAM's skeleton came from Kinect0's own SDK, whose skeleton space is
-exactly that frame; (2) ../shared/data/dream/README.txt reads the published calibration as eq 5-3
-in a y-up frame with Kinect0 at the origin (the side cameras 0.66 m up, looking at a child
-0.97 m in front: +z towards the child); (3) the example's axis ranges (about -700..1200 mm) fit a
-child about 1 m in front (z > 0). Heading vectors are directions in the same frame (no unit).
-Left and right are the child's (the Kinect SDK's ``ShoulderLeft``).
+Frames and units. DREAM's positions are millimetres in the rig's common frame whose origin is
+Kinect0; rigsense's world is Kinect0's skeleton space (docs/world.md: x to the child's right, y up,
+z from the Kinect towards the child), in metres. ``frame="dream"`` (the default) takes DREAM's
+frame to be **Kinect0's colour camera** (OpenCV: x right, y down, z forward), so
+``x_dream = diag(-1, -1, 1) x_world * 1000``, because: DREAM's rig was calibrated with OpenCV
+against Kinect0's colour camera (Kinect0color_KMatDMat), and read in that frame the published
+side cameras sit where report 001 Table 5.1 has them, below Kinect0, and ObjectFile.xml's
+RobotHead (0, -140, 130) mm is 14 cm above and 13 cm in front of it; the runner's DREAM layout
+(issue 27 part 2, docs/primitives.md) and rigsense.geometry's DREAM rig import (part 1) use the
+same frame, so a file written here and the runner's DREAM-layout messages agree. The dataset
+does not state its axes (../shared/data/dream/README.txt): ``frame="world"`` reads and writes
+rigsense's axes unchanged (only mm <-> m), the reading that the Kinect SDK's own skeleton space
+would give. Heading vectors get the same rotation (no unit). Left and right are the child's.
 
 - :func:`read` -> :class:`DreamSession` (metres, NaN for nulls); bad input raises
   :class:`DreamFormatError` (a ``ValueError``) naming the file and the field.
@@ -41,7 +45,7 @@ from typing import Dict, Iterable, List, Optional, Sequence, Union
 import numpy as np
 
 __all__ = [
-    "DreamFormatError", "DreamSession", "JOINTS", "JOINT_ALIASES", "SCHEMA_1_1_ID", "DEFAULT_MAX_BYTES",
+    "DreamFormatError", "DreamSession", "JOINTS", "JOINT_ALIASES", "SCHEMA_1_1_ID", "DEFAULT_MAX_BYTES", "FRAMES",
     "DEFAULT_ROBOT_HEAD_MM", "DEFAULT_GAZE_RADIUS_MM",
     "read", "write", "from_rigsense", "to_rigsense_session", "read_object_file", "gaze_at_robot",
     "arms_extended", "analyse", "report",
@@ -54,6 +58,17 @@ DEFAULT_MAX_BYTES = 256 * 1024 * 1024
 # ObjectFile.xml of DREAM's rig (../shared/data/dream/calibration): RobotHead, GazeRadius (mm).
 DEFAULT_ROBOT_HEAD_MM = (0.0, -140.0, 130.0)
 DEFAULT_GAZE_RADIUS_MM = 200.0
+# The axes of a DREAM file: "dream" = Kinect0's colour camera, diag(-1, -1, 1) from rigsense's
+# world (the module's docstring says why); "world" = rigsense's world axes.
+FRAMES = ("dream", "world")
+_FLIP = np.array([-1.0, -1.0, 1.0])
+
+
+def _axes(frame: str) -> np.ndarray:
+    """The diagonal taking rigsense's world axes to a file's (its own inverse)."""
+    if frame not in FRAMES:
+        raise ValueError(f"frame: must be 'dream' (Kinect0's colour camera) or 'world', got {frame!r}")
+    return _FLIP if frame == "dream" else np.ones(3)
 
 # The schema's joint names (its spelling, "sholder"), in the schema's order, and the rigsense
 # upper-body joint each one is (rigsense.world.JOINT_NAMES / body.joint_names('upper_body') order).
@@ -119,7 +134,7 @@ class DreamSession:
     Attributes
     ----------
     frame_rate : samples per second (sample k at ``k / frame_rate`` s)
-    skeleton : {joint: (N, 3) float64 metres}, keyed by the schema's names (``"sholder_center"``)
+    skeleton : {joint: (N, 3) float64 metres in rigsense's world frame}, keyed by the schema's names (``"sholder_center"``)
         and answering every spelling of :data:`JOINT_ALIASES` (``"shoulder_center"``, ``"left_shoulder"``)
     confidence : {joint: (N,) float64} as the file gives it (NaN for null)
     head_gaze, eye_gaze : (N, 3) float64 heading vectors in the world frame (NaN rows for nulls)
@@ -127,11 +142,16 @@ class DreamSession:
         ``participant``, ``ados``, ``task``, ...), as given
     issues : what the reader skipped or changed (non-strict reading, partial samples)
     path : the file read, or None
+    frame : the axes of the file it came from or goes to ("dream" or "world", :data:`FRAMES`);
+        the arrays are always in rigsense's world. :func:`analyse` reads the robot head's
+        position (ObjectFile.xml's numbers) in it.
     """
 
     def __init__(self, frame_rate: float, skeleton: Dict[str, np.ndarray], head_gaze, eye_gaze,
                  confidence: Optional[Dict[str, np.ndarray]] = None, metadata: Optional[dict] = None,
-                 path=None, issues: Sequence[str] = ()):
+                 path=None, issues: Sequence[str] = (), frame: str = "dream"):
+        _axes(frame)
+        self.frame = frame
         frame_rate = float(frame_rate)
         if not (math.isfinite(frame_rate) and frame_rate > 0):
             raise ValueError(f"frame_rate: must be a finite number > 0, got {frame_rate}")
@@ -243,10 +263,12 @@ def _member(doc: dict, key: str, file, field: str):
     return doc[key]
 
 
-def read(path, max_bytes: int = DEFAULT_MAX_BYTES, strict: bool = True) -> DreamSession:
+def read(path, max_bytes: int = DEFAULT_MAX_BYTES, strict: bool = True, frame: str = "dream") -> DreamSession:
     """Reads a DREAM session file (schema 1.0, 1.1 or 1.2) into a :class:`DreamSession`.
 
-    Positions become metres (mm / 1000) in the same axes (the module's docstring says why); a null
+    Positions become metres (mm / 1000) in rigsense's world frame: with ``frame="dream"`` (the
+    default) the file's axes are Kinect0's colour camera, x and y negated; with ``"world"`` they
+    are kept (the module's docstring says why). Headings get the same axes. A null
     coordinate, and every coordinate of a sample where one of x, y, z is null, becomes NaN (a
     partial position is no position: counted in ``issues``); heading vectors are kept as given
     (NaN for null), checked to lie in [-1, 1] as the schema says.
@@ -268,6 +290,7 @@ def read(path, max_bytes: int = DEFAULT_MAX_BYTES, strict: bool = True) -> Dream
     OSError
         the file cannot be opened.
     """
+    axes = _axes(frame)
     path = Path(path)
     size = path.stat().st_size
     if size > max_bytes:
@@ -286,10 +309,10 @@ def read(path, max_bytes: int = DEFAULT_MAX_BYTES, strict: bool = True) -> Dream
         raise DreamFormatError(path, None, f"not JSON: {e}") from None
     except RecursionError:
         raise DreamFormatError(path, None, "not a DREAM file: JSON nested too deeply") from None
-    return _from_document(doc, path, strict)
+    return _from_document(doc, path, strict, frame, axes)
 
 
-def _from_document(doc, file, strict: bool) -> DreamSession:
+def _from_document(doc, file, strict: bool, frame: str, axes: np.ndarray) -> DreamSession:
     doc = _object(doc, file, "(top level)")
     issues: List[str] = []
     rate = _member(doc, "frame_rate", file, "")
@@ -325,7 +348,7 @@ def _from_document(doc, file, strict: bool) -> DreamSession:
     skeleton, confidence = {}, {}
     partial = 0
     for joint in JOINTS:
-        xyz = np.stack([arrays[f"skeleton.{joint}.{a}"][:n] for a in ("x", "y", "z")], axis=1) / 1000.0
+        xyz = np.stack([arrays[f"skeleton.{joint}.{a}"][:n] for a in ("x", "y", "z")], axis=1) * (axes / 1000.0)
         holes = np.isnan(xyz)
         some = holes.any(axis=1) & ~holes.all(axis=1)
         if some.any():
@@ -338,14 +361,14 @@ def _from_document(doc, file, strict: bool) -> DreamSession:
     gazes = {}
     for gaze in ("head_gaze", "eye_gaze"):
         if f"{gaze}.rx" in arrays:
-            g = np.stack([arrays[f"{gaze}.{a}"][:n] for a in ("rx", "ry", "rz")], axis=1)
+            g = np.stack([arrays[f"{gaze}.{a}"][:n] for a in ("rx", "ry", "rz")], axis=1) * axes
             g[np.isnan(g).any(axis=1)] = np.nan
         else:
             g = np.full((n, 3), np.nan)
         gazes[gaze] = g
     metadata = {k: v for k, v in doc.items() if k not in ("skeleton", "head_gaze", "eye_gaze", "frame_rate")}
     return DreamSession(float(rate), skeleton, gazes["head_gaze"], gazes["eye_gaze"], confidence, metadata,
-                        path=file, issues=issues)
+                        path=file, issues=issues, frame=frame)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -420,7 +443,7 @@ def _unit_rows(gaze: np.ndarray) -> np.ndarray:
     return g
 
 
-def write(obj, path, metadata: Optional[dict] = None, decimals_mm: int = 2) -> Path:
+def write(obj, path, metadata: Optional[dict] = None, decimals_mm: int = 2, frame: Optional[str] = None) -> Path:
     """Writes a dream.1.1 session file; returns its path.
 
     Parameters
@@ -435,6 +458,8 @@ def write(obj, path, metadata: Optional[dict] = None, decimals_mm: int = 2) -> P
         name (the dataset's rule) unless ``metadata`` gives one, ``$schema`` dream.1.1's id. A 1.2 ``task`` object is written as its ``ability`` string,
         the object kept in ``task_object``.
     decimals_mm : decimals of the millimetres (2: 0.005 mm); heading components get 6
+    frame : the file's axes, "dream" (Kinect0's colour camera: x and y of rigsense's world negated)
+        or "world"; default the session's ``frame`` ("dream" for a folder)
 
     Raises
     ------
@@ -447,6 +472,7 @@ def write(obj, path, metadata: Optional[dict] = None, decimals_mm: int = 2) -> P
         session = read(obj)
     else:
         session = from_rigsense(obj)
+    axes = _axes(frame if frame is not None else session.frame)
     path = Path(path)
     meta = dict(session.metadata)
     meta.update(dict(metadata or {}))
@@ -458,13 +484,13 @@ def write(obj, path, metadata: Optional[dict] = None, decimals_mm: int = 2) -> P
     doc["frame_rate"] = float(session.frame_rate)
     skeleton = {}
     for joint in JOINTS:
-        xyz = session.skeleton[joint] * 1000.0
+        xyz = session.skeleton[joint] * (axes * 1000.0)
         skeleton[joint] = {"x": _json_list(xyz[:, 0], decimals_mm), "y": _json_list(xyz[:, 1], decimals_mm),
                            "z": _json_list(xyz[:, 2], decimals_mm),
                            "confidence": _json_list(session.confidence[joint], 6)}
     doc["skeleton"] = skeleton
     for field in ("head_gaze", "eye_gaze"):
-        g = _unit_rows(getattr(session, field))
+        g = _unit_rows(getattr(session, field)) * axes
         doc[field] = {"rx": _json_list(g[:, 0], 6), "ry": _json_list(g[:, 1], 6), "rz": _json_list(g[:, 2], 6)}
     text = json.dumps(doc, separators=(",", ":"), allow_nan=False)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -539,7 +565,8 @@ def _run_messages(run_dir: Path) -> Dict[str, tuple]:
     return out
 
 
-def from_rigsense(directory, run_dir=None, sensor: str = "kinect0", frame_rate: Optional[float] = None) -> DreamSession:
+def from_rigsense(directory, run_dir=None, sensor: str = "kinect0", frame_rate: Optional[float] = None,
+                  frame: Optional[str] = None) -> DreamSession:
     """A rigsense session folder, or a runner's output folder, as a :class:`DreamSession`.
 
     - A session folder (``session.json``, docs/session-format.md): the skeleton stream of
@@ -555,8 +582,12 @@ def from_rigsense(directory, run_dir=None, sensor: str = "kinect0", frame_rate: 
     1 / the median step): each grid instant takes the sample within half a period, else null.
     Confidence is 1 for a tracked joint, 0 otherwise (the session format has no per-joint confidence).
     The metadata is the folder's ``dream_metadata.json`` when :func:`to_rigsense_session` wrote
-    one, with ``rigsense`` {source, sensor, start_timestamp_s}.
+    one, with ``rigsense`` {source, sensor, start_timestamp_s}. ``frame``: the axes :func:`write`
+    gives the file (the session's ``frame``); default the frame the imported file had (saved in
+    ``dream_metadata.json``), else "dream".
     """
+    if frame is not None:
+        _axes(frame)
     directory = Path(directory)
     run = Path(run_dir) if run_dir is not None else None
     if run is None and (directory / "primitives.jsonl").exists() and not (directory / "session.json").exists():
@@ -584,6 +615,9 @@ def from_rigsense(directory, run_dir=None, sensor: str = "kinect0", frame_rate: 
         extra = directory / "dream_metadata.json"
         if extra.exists():
             metadata = json.loads(extra.read_text())
+            saved = metadata.pop("rigsense", {}) if isinstance(metadata, dict) else {}
+            if frame is None and isinstance(saved, dict) and saved.get("frame") in FRAMES:
+                frame = saved["frame"]
     elif run is not None:
         if "getBodyPose" not in messages:
             raise ValueError(f"directory: {run}/primitives.jsonl has no valid getBodyPose message")
@@ -616,9 +650,10 @@ def from_rigsense(directory, run_dir=None, sensor: str = "kinect0", frame_rate: 
         gazes.append(np.full((grid.size, 3), np.nan) if entry is None
                      else _sample(entry[1], _nearest(entry[0], grid, frame_rate)))
     metadata = dict(metadata)
+    frame = frame or "dream"
     metadata.setdefault("$id", name)
     metadata["rigsense"] = {"source": directory.resolve().name, "sensor": sensor, "start_timestamp_s": float(grid[0])}
-    return DreamSession(frame_rate, skeleton, gazes[0], gazes[1], confidence, metadata, path=None)
+    return DreamSession(frame_rate, skeleton, gazes[0], gazes[1], confidence, metadata, path=None, frame=frame)
 
 
 def _dream_rig():
@@ -638,7 +673,8 @@ def _dream_rig():
     return _geometry.parse_rig(json.dumps(rig), "rigsense.dream rig")
 
 
-def to_rigsense_session(session: Union[DreamSession, str, Path], out_dir, rig=None, name: Optional[str] = None) -> Path:
+def to_rigsense_session(session: Union[DreamSession, str, Path], out_dir, rig=None, name: Optional[str] = None,
+                        frame: str = "dream") -> Path:
     """Writes a DREAM session as a rigsense session folder (docs/session-format.md); returns it.
 
     ``kinect0/skeleton.csv``: one row per sample at k / frame_rate s, in Kinect0's sensor frame
@@ -646,12 +682,14 @@ def to_rigsense_session(session: Union[DreamSession, str, Path], out_dir, rig=No
     its skeleton space), ``tracked`` 0 when every joint of the sample is null; ``results/getHeadGaze``
     and ``results/getEyeGaze`` (``x, y, z, valid``: world-frame headings), ``results/dream_confidence``
     (the 10 joints' confidence); ``dream_metadata.json``: the file's metadata, so that
-    :func:`from_rigsense` of the folder gives it back. ``rigsense.world.open_session`` reads it.
+    :func:`from_rigsense` of the folder gives it back (and the session's ``frame``, so that the
+    folder exports to the axes it came from). ``frame``: how to read ``session`` when it is a file.
+    ``rigsense.world.open_session`` reads the folder.
     """
     from . import world
 
     if not isinstance(session, DreamSession):
-        session = read(session)
+        session = read(session, frame=frame)
     rig = rig if rig is not None else _dream_rig()
     pose = rig.sensor("kinect0").world_from_sensor
     R, t = np.asarray(pose.R), np.asarray(pose.t).reshape(3)
@@ -672,6 +710,7 @@ def to_rigsense_session(session: Union[DreamSession, str, Path], out_dir, rig=No
         writer.add_log("results/dream_confidence", when, conf[k].tolist(), list(JOINTS))
     writer.close()
     meta = {k: v for k, v in session.metadata.items() if k != "rigsense"}
+    meta["rigsense"] = {"frame": session.frame}
     (out_dir / "dream_metadata.json").write_text(json.dumps(meta, indent=1))
     return out_dir
 
@@ -789,7 +828,8 @@ def analyse(session: DreamSession, robot_head_mm=DEFAULT_ROBOT_HEAD_MM, gaze_rad
       floor's y in metres: DREAM's files do not give it, the upper body alone cannot tell);
     - ``zones``: the shoulder centre on the child's left (x < 0) or right of Kinect0's axis
       (``rigsense.body.ZoneMap.split_between``); ``gaze``: the head heading at the robot
-      (:func:`gaze_at_robot`); ``activity``: waving / arms extended / neither. Seconds per
+      (:func:`gaze_at_robot`; ``robot_head_mm`` in the session's file frame, as ObjectFile.xml
+      gives it); ``activity``: waving / arms extended / neither. Seconds per
       category with ``rigsense.body.time_per_category`` (the thesis's 2 s gap rule).
     """
     from . import body
@@ -828,7 +868,8 @@ def analyse(session: DreamSession, robot_head_mm=DEFAULT_ROBOT_HEAD_MM, gaze_rad
     zone = np.array(zones.zone_names(np.nan_to_num(torso)) if n else [], dtype=object)
     zone[~np.isfinite(torso).all(axis=1)] = "not tracked"
     categories["zones"] = zone
-    looking = gaze_at_robot(joints[:, 1], session.head_gaze, robot_head_mm, gaze_radius_mm)
+    robot_in_world_mm = np.asarray(robot_head_mm, dtype=np.float64).reshape(3) * _axes(session.frame)
+    looking = gaze_at_robot(joints[:, 1], session.head_gaze, robot_in_world_mm, gaze_radius_mm)
     categories["gaze"] = np.array(["no data", "elsewhere", "at the robot"], dtype=object)[looking + 1]
     activity = np.where(waving, "waving", np.where(extended, "arms extended", "neither")).astype(object)
     activity[~np.isfinite(joints[:, [2, 3, 4, 5, 6, 7, 8, 9]]).all(axis=(1, 2))] = "not tracked"
@@ -836,7 +877,8 @@ def analyse(session: DreamSession, robot_head_mm=DEFAULT_ROBOT_HEAD_MM, gaze_rad
     if floor_y is not None:
         categories["posture"] = body.posture(joints, "upper_body", floor_y, rate).astype(object)
     out["gaze"] = {"at_robot_fraction_of_known": round(float(np.mean(looking[looking >= 0] == 1)) if (looking >= 0).any() else 0.0, 4),
-                   "robot_head_mm": [float(v) for v in robot_head_mm], "gaze_radius_mm": float(gaze_radius_mm)}
+                   "robot_head_mm": [float(v) for v in robot_head_mm], "robot_head_frame": session.frame,
+                   "gaze_radius_mm": float(gaze_radius_mm)}
     out["seconds"] = {}
     for name, labels in categories.items():
         result = body.time_per_category(times, list(labels), max_gap_s) if n else {"seconds": {}}
@@ -919,10 +961,10 @@ def report(session, out_dir, plots: bool = True, **options) -> dict:
 # Command line
 
 def _report_one(job):
-    path, out, plots, options = job
+    path, out, plots, options, frame = job
     started = time.perf_counter()
     try:
-        result = report(read(path), out, plots=plots, **options)
+        result = report(read(path, frame=frame), out, plots=plots, **options)
         return path, result, None, time.perf_counter() - started
     except (ValueError, OSError) as e:
         return path, None, str(e), time.perf_counter() - started
@@ -951,11 +993,16 @@ def _parser() -> argparse.ArgumentParser:
     export.add_argument("--run", help="the runner's output folder of this session (gaze from primitives.jsonl)")
     export.add_argument("--sensor", default="kinect0", help="the skeleton stream's sensor (default kinect0)")
     export.add_argument("--frame-rate", type=float, help="DREAM's sample rate (default: the stream's)")
+    frame_help = ("the file's axes: dream (default: Kinect0's colour camera, x right, y down) or world "
+                  "(rigsense's: x to the child's right, y up); docs/dream.md")
+    export.add_argument("--frame", choices=FRAMES, help=frame_help.replace("dream (default: ", "dream (default, unless the "
+                        "folder was imported from a file in world axes: "))
     imp = sub.add_parser("import", help="a DREAM JSON file -> a rigsense session folder",
                          description="Writes DREAM.json as a rigsense session folder (Kinect0's skeleton stream, "
                                      "gaze logs) that rigsense.world.open_session reads.")
     imp.add_argument("dream")
     imp.add_argument("out_dir", help="the session folder to create")
+    imp.add_argument("--frame", choices=FRAMES, default="dream", help=frame_help)
     rep = sub.add_parser("report", help="per DREAM file: body analytics and figures (report.md + PNGs)",
                          description="Per DREAM file, OUT/<file name>/report.md, analytics.json and figures, and "
                                      "OUT/summary.csv; a file that cannot be read is named and skipped (exit 1).")
@@ -964,9 +1011,11 @@ def _parser() -> argparse.ArgumentParser:
     rep.add_argument("--no-plots", action="store_true", help="tables only (much faster)")
     rep.add_argument("--jobs", type=int, default=1, help="sessions in parallel (processes, default 1)")
     rep.add_argument("--object-file", help="DREAM's ObjectFile.xml: the robot head and gaze radius from it")
-    rep.add_argument("--robot-head", type=_triple, help="robot head x,y,z in mm (default 0,-140,130, ObjectFile.xml's)")
+    rep.add_argument("--robot-head", type=_triple,
+                     help="robot head x,y,z in mm in the file's frame (default 0,-140,130, ObjectFile.xml's)")
     rep.add_argument("--gaze-radius", type=float, help="mm around the robot head that count as at it (default 200)")
     rep.add_argument("--floor-y", type=float, help="the floor's y in metres (posture is classified only with it)")
+    rep.add_argument("--frame", choices=FRAMES, default="dream", help=frame_help)
     rep.add_argument("--quiet", action="store_true", help="no progress line")
     return parser
 
@@ -994,7 +1043,7 @@ def _report_command(args) -> int:
             k += 1
             name = f"{stem}-{k}"
         names.add(name)
-        jobs.append((f, str(out / name), not args.no_plots, options))
+        jobs.append((f, str(out / name), not args.no_plots, options, args.frame))
     tty = sys.stderr.isatty() and not args.quiet
     started = time.perf_counter()
     rows, failed = [], []
@@ -1047,12 +1096,12 @@ def main(argv: Optional[Iterable[str]] = None) -> int:
                     raise ValueError(f"--metadata: {args.metadata}: not JSON: {e}") from None
                 if not isinstance(metadata, dict):
                     raise ValueError(f"--metadata: {args.metadata} must hold a JSON object")
-            session = from_rigsense(args.session_dir, args.run, args.sensor, args.frame_rate)
+            session = from_rigsense(args.session_dir, args.run, args.sensor, args.frame_rate, args.frame)
             path = write(session, args.out, metadata)
             print(f"{path}: {len(session)} samples at {session.frame_rate:g} Hz")
             return 0
         if args.command == "import":
-            session = read(args.dream)
+            session = read(args.dream, frame=args.frame)
             out = to_rigsense_session(session, args.out_dir)
             print(f"{out}: {len(session)} skeleton samples, head and eye gaze logs")
             return 0

@@ -78,6 +78,38 @@ def test_write_validates_and_reads_back_in_metres(tmp_path):
     assert back.id == "a.json" and back.issues == []
 
 
+def test_the_file_frame_is_kinect0s_colour_camera_unless_told(tmp_path):
+    session = synthetic(5)
+    path = dream.write(session, tmp_path / "dream.json")
+    doc = json.loads(path.read_text())
+    head, gaze = session.skeleton["head"][0], session.head_gaze[0]
+    # DREAM's frame: x right, y down (Kinect0's colour camera) = diag(-1, -1, 1) of rigsense's world, mm.
+    assert np.allclose([doc["skeleton"]["head"][a][0] for a in "xyz"], [-1000 * head[0], -1000 * head[1], 1000 * head[2]], atol=0.01)
+    assert np.allclose([doc["head_gaze"][a][0] for a in ("rx", "ry", "rz")], [-gaze[0], -gaze[1], gaze[2]], atol=1e-6)
+    world_doc = json.loads(dream.write(session, tmp_path / "world.json", frame="world").read_text())
+    assert np.allclose([world_doc["skeleton"]["head"][a][0] for a in "xyz"], 1000 * head, atol=0.01)
+    np.testing.assert_allclose(dream.read(tmp_path / "world.json", frame="world").joints(), session.joints(), atol=1e-5)
+    np.testing.assert_allclose(dream.read(path).joints(), session.joints(), atol=1e-5)
+    flipped = dream.read(tmp_path / "world.json")          # read in the other frame: x, y negated
+    np.testing.assert_allclose(flipped.joints(), session.joints() * [-1, -1, 1], atol=1e-5)
+    # An imported folder exports to the axes it came from.
+    folder = dream.to_rigsense_session(tmp_path / "world.json", tmp_path / "imp", frame="world")
+    again = json.loads(dream.write(folder, tmp_path / "again.json").read_text())
+    assert again["skeleton"]["head"]["x"] == world_doc["skeleton"]["head"]["x"]
+    with pytest.raises(ValueError, match="frame"):
+        dream.read(path, frame="colour")
+
+
+def test_robot_head_is_read_in_the_files_frame():
+    session = synthetic(50)
+    robot_world = np.array([0.0, 0.14, 0.13])   # ObjectFile.xml's (0, -140, 130) mm in DREAM's frame
+    towards = robot_world - session.skeleton["head"]
+    session.head_gaze[:] = towards / np.linalg.norm(towards, axis=1, keepdims=True)
+    assert dream.analyse(session)["gaze"]["at_robot_fraction_of_known"] == 1.0
+    session.frame = "world"                      # the same numbers in rigsense's axes: 14 cm below
+    assert dream.analyse(session)["gaze"]["at_robot_fraction_of_known"] == 0.0
+
+
 def test_joint_names_both_spellings():
     session = synthetic()
     for alias in ("shoulder_center", "shoulder_centre", "sholder_center", "ShoulderCenter"):
@@ -238,7 +270,7 @@ def test_writer_defaults_validate_and_headings_stay_in_range(tmp_path):
     validate(path)
     doc = json.loads(path.read_text())
     assert doc["participant"] == {"id": 0} and doc["condition"] is None and doc["task"] == ""
-    assert doc["head_gaze"]["rx"][0] == 1.0
+    assert doc["head_gaze"]["rx"][0] == -1.0    # unit length, in DREAM's axes (x negated)
 
 
 # --- rigsense sessions <-> DREAM ----------------------------------------------------------------
