@@ -3,15 +3,21 @@
 Frames are in names: ``x_in_world = world_from_cam * x_in_cam``. See docs/geometry.md.
 """
 from ._geometry import (  # noqa: F401
+    DreamReading,
+    DreamRig,
+    DreamSettings,
     PinholeCamera,
     RigidTransform,
     Rig,
     SensorCalibration,
     backproject,
+    cam_id_of,
+    dream_settings_json,
     load_rig,
     parse_rig,
     point_at_reference_depth,
     register_depth,
+    rig_from_dream,
     save_rig,
 )
 from ._pose import *  # noqa: F401,F403  (issue 3: EPnP, robust PnP, POSIT, rig calibration)
@@ -22,6 +28,8 @@ __all__ = [
     # _geometry: cameras, depth, transforms, the rig file (FileError is rigsense.FileError)
     "PinholeCamera", "RigidTransform", "Rig", "SensorCalibration", "backproject", "load_rig", "parse_rig",
     "point_at_reference_depth", "register_depth", "save_rig",
+    # _geometry: DREAM's calibration folder imported (docs/geometry.md, "The DREAM rig")
+    "DreamReading", "DreamRig", "DreamSettings", "cam_id_of", "dream_settings_json", "rig_from_dream",
     # _pose: EPnP, robust PnP, POSIT, rig calibration
     "Pose", "PoseResult", "RobustPnPOptions", "calibrate_rig", "epnp", "p3p", "posit", "refine_pose",
     "solve_pnp_resampled", "solve_pnp_robust", "synthetic_pnp",

@@ -1,5 +1,5 @@
 """Type stubs for rigsense.geometry (core: cameras, depth, transforms, rig file)."""
-from typing import Any, List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -73,6 +73,41 @@ class Rig:
     def sensor(self, id: str) -> SensorCalibration: ...
     def to_json(self) -> str: ...
 
+class DreamSettings:
+    table_roi_px: List[int]
+    object_threshold: float
+    desk_world_R: Array
+    robot_head_in_dream: Array
+    robot_head_in_world: Array
+    gaze_radius_m: float
+    face_size_mm: float
+    use_camera_mutual_gaze: bool
+    mutual_gaze_bounds_m: Dict[str, float]
+    object_file_camera_ids: Dict[str, int]
+
+class DreamReading:
+    convention: str
+    axes_gap_m: float
+    axes_meet_in_kinect0: Array
+    axes_meet_in_front: bool
+    distance_to_report001_m: float
+
+class DreamRig(Rig):
+    """A Rig imported from DREAM's calibration folder, with what the import decided."""
+    convention: str
+    convention_reason: str
+    readings: List[DreamReading]
+    camera_ids: str
+    world_from_dream: RigidTransform
+    warnings: List[str]
+    settings: Optional[DreamSettings]
+    def settings_json(self) -> str: ...
+
+def rig_from_dream(folder: str, convention: str = ..., image_sizes: Optional[Dict[str, Tuple[int, int]]] = ...,
+                   camera_ids: str = ..., world: str = ...) -> DreamRig: ...
+def dream_settings_json(rig: DreamRig) -> str: ...
+
+def cam_id_of(rig: Rig, index: int) -> int: ...
 def load_rig(path: str) -> Rig: ...
 def parse_rig(json_text: str, origin: str = ...) -> Rig: ...
 def save_rig(rig: Rig, path: str) -> None: ...

@@ -5,12 +5,15 @@
 //                      [--report pairs_report.csv] [--kinect kinect0]
 //                      [--method robust|resampled|epnp] [--threshold-px 8] [--seed 0]
 //                      [--depth-window 2]
+//   rigsense-calibrate import-dream FOLDER -o rig.json [--convention auto|pnp|kinect0_from_camera]
+//                      [--settings runner-settings.json] [...]   (DREAM's calibration folder: import_dream.cpp)
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 
+#include "import_dream.hpp"
 #include "rigsense/geometry/rig_calibration.hpp"
 
 namespace {
@@ -21,7 +24,9 @@ void usage() {
                "       [--report REPORT.csv] [--kinect ID] [--method robust|resampled|epnp]\n"
                "       [--threshold-px PX] [--seed N] [--depth-window W]\n"
                "PAIRS.csv lines: camera_id,camera_u,camera_v,kinect_u,kinect_v\n"
-               "DEPTH: the Kinect depth image (16-bit PNG raw units, or 32-bit float TIFF/EXR metres)\n");
+               "DEPTH: the Kinect depth image (16-bit PNG raw units, or 32-bit float TIFF/EXR metres)\n"
+               "       rigsense-calibrate import-dream FOLDER -o RIG.json [...]   (DREAM's calibration folder;\n"
+               "       rigsense-calibrate import-dream --help)\n");
 }
 
 }  // namespace
@@ -30,6 +35,7 @@ int main(int argc, char** argv) {
   using namespace rigsense::geometry;
   std::string rig_path, pairs_path, depth_path, out_path, report_path, method = "robust";
   RigCalibrationOptions options;
+  if (argc >= 2 && std::string(argv[1]) == "import-dream") return import_dream_main(argc - 2, argv + 2);
   for (int i = 1; i < argc; ++i) {
     const std::string flag = argv[i];
     if (flag == "-h" || flag == "--help") {
