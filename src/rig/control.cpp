@@ -16,7 +16,7 @@ ControlServer::ControlServer(EndpointOptions bind, std::function<std::string(con
     : impl_(std::make_unique<Impl>()), handle_(std::move(handle)), clock_(std::move(clock)) {
   check_bind(bind, "control");
   detail::configure_common(impl_->socket);
-  detail::configure_curve_server(impl_->socket, bind.curve);
+  detail::configure_curve_server(impl_->socket, bind.curve, "control");
   // Beyond this ZeroMQ drops the request and the peer before any byte is held (a 100 MB request
   // once stayed as 107 MB of RSS); between kMaxRequestBytes and this, the reply says it is too large.
   impl_->socket.set(zmq::sockopt::maxmsgsize, std::int64_t(16 * kMaxRequestBytes));

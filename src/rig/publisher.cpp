@@ -28,7 +28,7 @@ Publisher::Publisher(PublisherOptions options)
   options_.check();
   detail::configure_common(impl_->socket);
   impl_->socket.set(zmq::sockopt::sndhwm, options_.send_high_water_mark);
-  detail::configure_curve_server(impl_->socket, options_.bind.curve);
+  detail::configure_curve_server(impl_->socket, options_.bind.curve, "publish");
   try {
     endpoint_ = detail::bind(impl_->socket, options_.bind.endpoint);
   } catch (const zmq::error_t& e) {

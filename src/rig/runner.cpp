@@ -321,6 +321,11 @@ struct Runner::Impl {
     for (const auto& [what, bind] :
          {std::pair<const char*, const EndpointOptions*>{"publish", &config.publish.bind},
           {"control", &config.control}}) {
+      if (bind->curve.enabled() && bind->curve.allowed_clients.empty() &&
+          !is_loopback_endpoint(bind->endpoint))
+        event(std::string("WARNING: ") + what +
+              " uses CURVE without curve.allowed_clients: any client that " +
+              "knows the server's public key is served");
       if (bind->remote_plaintext())
         event(std::string("WARNING: ") + what + " binds " + bind->endpoint +
               " in plain text (allow_plaintext): anyone on that network can read" +
@@ -980,6 +985,7 @@ struct Runner::Impl {
                          {"p95", percentile(cost.recent_ms, 0.95)}};
     }
     j["module_ms"] = module_ms;
+    j["curve_clients_refused"] = curve_clients_refused();
     j["modules"] = module_status;
     {
       std::lock_guard<std::mutex> lock(thresholds_mutex);  // what the modules use now, set or configured

@@ -39,6 +39,7 @@ CurveKeys curve_from(const json& j, const std::string& where) {
   keys.server_secret = object.text("server_secret", "");
   keys.client_public = object.text("client_public", "");
   keys.client_secret = object.text("client_secret", "");
+  keys.allowed_clients = object.texts("allowed_clients");
   object.finish();  // "public" / "secret" (a key pair's own names) are refused, not ignored
   return keys;
 }
@@ -559,7 +560,7 @@ std::string runner_config_help() {
   match_tolerance_s  streams matched by capture time within this (default 0.02)
   match_max_wait_s   how long a lead frame waits for the other streams (default 0.1)
   publish         "tcp://127.0.0.1:5560" or {bind, allow_remote, allow_plaintext, high_water_mark,
-                  curve: {server_public, server_secret}}
+                  curve: {server_public, server_secret, allowed_clients: [client public keys]}}
   control         "tcp://127.0.0.1:5561" or {bind, allow_remote, allow_plaintext, curve}: REP socket, JSON requests
                   {"cmd": "status" | "start" | "stop" | "set_threshold" (name, value) | "time" | "shutdown"}
   output          folder for primitives.jsonl (every message published), trajectory.csv, events.jsonl,

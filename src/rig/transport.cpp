@@ -101,6 +101,8 @@ void check_bind(const EndpointOptions& options, const char* argument) {
           "' is not a loopback address and has no CURVE keys: anyone on that network could read and command "
           "the rig. Give \"curve\" keys (rigsense-runner keygen), or \"allow_plaintext\": true to bind it "
           "in plain text anyway");
+  require(options.curve.allowed_clients.empty() || options.curve.enabled(), argument,
+          "curve.allowed_clients needs the server's keys (server_public, server_secret) as well");
   if (options.curve.enabled()) {
     require(options.curve.server_public.size() == 40 && options.curve.server_secret.size() == 40, argument,
             "CURVE keys are 40 Z85 characters (rigsense-runner keygen prints a pair)");

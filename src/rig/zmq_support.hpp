@@ -5,6 +5,7 @@
 #include <zmq.hpp>
 
 #include "rigsense/rig/endpoint.hpp"
+#include "zap_handler.hpp"
 
 namespace rigsense::rig::detail {
 
@@ -18,10 +19,11 @@ inline zmq::context_t& zmq_context() {
 /// Linger 0 everywhere: unsent messages are not worth hanging a shutdown for (the JSONL log has them).
 inline void configure_common(zmq::socket_t& socket) { socket.set(zmq::sockopt::linger, 0); }
 
-inline void configure_curve_server(zmq::socket_t& socket, const CurveKeys& keys) {
+inline void configure_curve_server(zmq::socket_t& socket, const CurveKeys& keys, const std::string& what) {
   if (!keys.enabled()) return;
   socket.set(zmq::sockopt::curve_server, 1);
   socket.set(zmq::sockopt::curve_secretkey, keys.server_secret);
+  if (!keys.allowed_clients.empty()) require_allowed_clients(socket, keys.allowed_clients, what);
 }
 
 inline void configure_curve_client(zmq::socket_t& socket, const CurveKeys& keys) {

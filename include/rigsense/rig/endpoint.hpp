@@ -4,6 +4,7 @@
 // given (Z85 text, as zmq_curve_keypair / `rigsense-runner keygen` print them).
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace rigsense::rig {
 
@@ -12,6 +13,9 @@ struct CurveKeys {
   std::string server_secret;  ///< the binding side only
   std::string client_public;  ///< the connecting side only
   std::string client_secret;
+  /// The binding side: the public keys of the clients it serves (ZAP). Empty: any client that
+  /// knows the server's public key is served (CURVE alone authenticates only the server).
+  std::vector<std::string> allowed_clients;
   bool enabled() const { return !server_public.empty(); }
 };
 
@@ -37,6 +41,9 @@ bool is_loopback_endpoint(const std::string& endpoint);
 /// CURVE keys unless allow_plaintext, keys of the wrong length, a tcp port outside 1-65535 (or
 /// "*"), or an ipc:// path that exists and is not a socket (binding would replace the file).
 void check_bind(const EndpointOptions& options, const char* argument);
+
+/// CURVE clients refused so far in this process: a key not in a socket's allowed_clients.
+long long curve_clients_refused();
 
 /// A fresh CURVE key pair {public, secret} in Z85.
 std::pair<std::string, std::string> curve_keypair();

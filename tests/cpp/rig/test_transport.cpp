@@ -270,3 +270,56 @@ TEST(Curve, EncryptedPubSubWorksAndAPlainSubscriberHearsNothing) {
   EXPECT_TRUE(heard);
   EXPECT_FALSE(plain.receive(0.2).has_value());
 }
+
+TEST(Curve, OnlyTheAllowedClientsAreServedAndTheOthersAreRefused) {
+  // CURVE alone served any client that knew the server's public key (issue 31).
+  const auto [server_public, server_secret] = curve_keypair();
+  const auto [friend_public, friend_secret] = curve_keypair();
+  const auto [stranger_public, stranger_secret] = curve_keypair();
+  PublisherOptions options;
+  options.bind.endpoint = "tcp://127.0.0.1:*";
+  options.bind.curve = {server_public, server_secret, "", "", {friend_public}};
+  Publisher publisher(options);
+  Subscriber good({publisher.endpoint()}, {}, CurveKeys{server_public, "", friend_public, friend_secret});
+  Subscriber stranger({publisher.endpoint()}, {},
+                      CurveKeys{server_public, "", stranger_public, stranger_secret});
+  const long long refused_before = curve_clients_refused();
+  bool heard = false, overheard = false;
+  for (int i = 0; i < 200 && !heard; ++i) {
+    publisher.publish(sample(3, i));
+    heard = good.receive(0.01).has_value();
+  }
+  for (int i = 0; i < 20; ++i) {
+    publisher.publish(sample(3, 1000 + i));
+    overheard = overheard || stranger.receive(0.01).has_value();
+  }
+  EXPECT_TRUE(heard);
+  EXPECT_FALSE(overheard);
+  EXPECT_GT(curve_clients_refused(), refused_before);
+
+  // the control socket: the stranger's command never reaches the handler
+  std::atomic<int> handled{0};
+  EndpointOptions control("tcp://127.0.0.1:*");
+  control.curve = {server_public, server_secret, "", "", {friend_public}};
+  ControlServer server(
+      control,
+      [&](const std::string&) {
+        ++handled;
+        return std::string(R"({"ok":true})");
+      },
+      wall_time_s);
+  EXPECT_EQ(control_request(server.endpoint(), R"({"cmd":"stop"})", 0.5,
+                            CurveKeys{server_public, "", stranger_public, stranger_secret}),
+            "");
+  EXPECT_EQ(handled.load(), 0);
+  EXPECT_EQ(control_request(server.endpoint(), R"({"cmd":"stop"})", 2.0,
+                            CurveKeys{server_public, "", friend_public, friend_secret}),
+            R"({"ok":true})");
+  EXPECT_EQ(handled.load(), 1);
+  // a key that is not Z85, and allowed clients without server keys: refused naming the field
+  options.bind.curve.allowed_clients = {"not-a-key"};
+  EXPECT_THROW(Publisher{options}, rigsense::InvalidArgument);
+  EndpointOptions keyless("tcp://127.0.0.1:*");
+  keyless.curve.allowed_clients = {friend_public};
+  EXPECT_THROW(check_bind(keyless, "publish"), rigsense::InvalidArgument);
+}
