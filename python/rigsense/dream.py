@@ -544,9 +544,15 @@ def _log_directions(stream) -> Optional[tuple]:
 
 
 def _run_messages(run_dir: Path) -> Dict[str, tuple]:
-    """Per function of a runner's primitives.jsonl: (timestamps, (T, k) vectors) of the valid messages."""
+    """Per function of a runner's primitives.jsonl: (timestamps, (T, k) vectors) of the valid messages.
+
+    Only rigsense's layout (topics /sensoryInterpretation/..., metres, world frame); a run in
+    DREAM's layout (/sensoryAnalysis/..., millimetres, axes set by the run's config) is refused:
+    its axes are not in the log, so reading it could give silently wrong numbers.
+    """
     found: Dict[str, list] = {}
     wanted = {"getBodyPose": 30, "getHeadGaze2": 3, "getEyeGaze": 3}
+    dream_layout = 0
     with (run_dir / "primitives.jsonl").open() as lines:
         for number, line in enumerate(lines, 1):
             if not line.strip():
@@ -555,9 +561,22 @@ def _run_messages(run_dir: Path) -> Dict[str, tuple]:
                 m = json.loads(line)
             except ValueError:
                 continue   # a cut-off last line
+            if not isinstance(m, dict):
+                continue
+            topic = str(m.get("topic", ""))
+            if topic.startswith("/sensoryAnalysis/"):
+                dream_layout += 1
+                continue
             f = m.get("function")
-            if f in wanted and m.get("state") == 1 and len(m.get("vector", ())) == wanted[f]:
-                found.setdefault(f, []).append((float(m["timestamp_s"]), m["vector"]))
+            vector = m.get("vector")
+            if (f in wanted and topic.startswith("/sensoryInterpretation/") and m.get("state") == 1
+                    and isinstance(vector, list) and len(vector) == wanted[f]
+                    and isinstance(m.get("timestamp_s"), (int, float))):
+                found.setdefault(f, []).append((float(m["timestamp_s"]), vector))
+    if dream_layout and "getBodyPose" not in found and "getHeadGaze2" not in found:
+        raise ValueError(f"run_dir: {run_dir}/primitives.jsonl holds DREAM's layout (/sensoryAnalysis/, "
+                         "millimetres, the axes of the run's config, not in the log); export the session "
+                         "folder, or replay it with the default primitive_layout")
     out = {}
     for f, rows in found.items():
         rows.sort(key=lambda r: r[0])

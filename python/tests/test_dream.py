@@ -344,9 +344,13 @@ def test_runner_output_folder(tmp_path):
     lines = []
     for k in range(5):
         t = 0.2 * k
-        lines.append({"function": "getBodyPose", "state": 1, "timestamp_s": t, "vector": (joints + k / 1000).ravel().tolist()})
-        lines.append({"function": "getHeadGaze2", "state": 1, "timestamp_s": t, "vector": [0.0, 0.0, -1.0]})
-        lines.append({"function": "getEyeGaze", "state": int(k != 2), "timestamp_s": t, "vector": [0.0, 0.6, -0.8] if k != 2 else []})
+        topic = "/sensoryInterpretation/{}:o".format
+        lines.append({"function": "getBodyPose", "state": 1, "timestamp_s": t, "topic": topic("getBodyPose"),
+                      "vector": (joints + k / 1000).ravel().tolist()})
+        lines.append({"function": "getHeadGaze2", "state": 1, "timestamp_s": t, "topic": topic("getHeadGaze2"),
+                      "vector": [0.0, 0.0, -1.0]})
+        lines.append({"function": "getEyeGaze", "state": int(k != 2), "timestamp_s": t, "topic": topic("getEyeGaze"),
+                      "vector": [0.0, 0.6, -0.8] if k != 2 else []})
     (run / "primitives.jsonl").write_text("\n".join(json.dumps(m) for m in lines) + "\n")
     session = dream.from_rigsense(run)
     assert session.frame_rate == 5.0 and len(session) == 5
@@ -354,6 +358,12 @@ def test_runner_output_folder(tmp_path):
     np.testing.assert_allclose(session.skeleton["hand_right"][4], joints[9] + 0.004)
     assert np.isnan(session.eye_gaze[2]).all() and np.allclose(session.eye_gaze[3], [0, 0.6, -0.8])
     validate(dream.write(run, tmp_path / "run.json"))
+    # A run in DREAM's layout (millimetres, axes not in the log) is refused, not misread as metres.
+    (run / "primitives.jsonl").write_text(json.dumps({"function": "getBodyPose", "state": 1, "timestamp_s": 0.0,
+                                                      "topic": "/sensoryAnalysis/getBodyPose:o",
+                                                      "vector": [100.0] * 30}) + "\n")
+    with pytest.raises(ValueError, match="DREAM's layout"):
+        dream.from_rigsense(run)
 
 
 def test_not_a_session_folder(tmp_path):
