@@ -9,7 +9,9 @@ therapist sits beside the child (:mod:`rigsense.sim.therapist`): both are in the
 skeleton stream (occluded joints inferred with more noise, hidden bodies left out, new body
 ids after a loss), her face
 in the cameras, and ``ground_truth/people.csv`` has both people's heads and torsos; every other
-ground-truth log stays the child's.
+ground-truth log stays the child's. With ``rig_file=`` (``--rig``) the session is rendered on
+that rig instead (e.g. the DREAM rig ``rigsense-calibrate import-dream`` writes): its poses and
+intrinsics, its cameras named camera0/1/2 by camID (:func:`rigsense.sim.rig.use_rig_file`).
 """
 from __future__ import annotations
 
@@ -27,7 +29,8 @@ __all__ = ["simulate"]
 
 
 def simulate(out: Union[str, Path], seconds: float = 20.0, seed: int = 1, fps: float = 15.0,
-             jpeg_quality: int = 90, people: int = 1, therapist_face: bool = True, scale: int = 1) -> dict:
+             jpeg_quality: int = 90, people: int = 1, therapist_face: bool = True, scale: int = 1,
+             rig_file: Union[str, Path, None] = None, seat: str = "scenario") -> dict:
     """Writes a session to `out` (a new folder).
 
     Parameters
@@ -40,7 +43,15 @@ def simulate(out: Union[str, Path], seconds: float = 20.0, seed: int = 1, fps: f
     therapist_face : with people=2, whether the cameras see the therapist's face (False: only her
         body is in the Kinects' views; to tell what her face costs the face modules from the rest)
     scale : image size, 1 (cameras 640x480, Kinects 320x240: fast) or 2 (DREAM's rig: cameras
-        1280x960, Kinects 640x480; focal lengths doubled, so the scene is the same)
+        1280x960, Kinects 640x480; focal lengths doubled, so the scene is the same); with
+        `rig_file`, 2 renders at the rig's own image sizes and 1 at half of them
+    rig_file : a rig file to render on instead of report 001's rig (world frame kinect0_skeleton;
+        cameras with camID 0, 1, 2 become camera0, camera1, camera2 of the session, beside
+        kinect0 and kinect1); None: report 001's rig
+    seat : where the child's head is: "scenario" (the script's, (0.05, 0.33, 0.90) m, where
+        report 001's cameras look) or "cameras" (the point nearest the three cameras' optical
+        axes, least squares: (0.055, 0.352, 0.933) m on report 001's rig, (-0.104, 0.049, 1.015)
+        m on the DREAM rig, whose cameras look 0.3 m lower); the table, toys and robot stay
 
     Returns
     -------
@@ -49,7 +60,10 @@ def simulate(out: Union[str, Path], seconds: float = 20.0, seed: int = 1, fps: f
     Raises
     ------
     ValueError
-        seconds or fps not positive, people or scale not 1 or 2.
+        seconds or fps not positive, people or scale not 1 or 2, a rig file without the sensors
+        the simulator needs, seat not "scenario" or "cameras".
+    OSError
+        a rig file that does not read (rigsense.FileError).
     """
     if not seconds > 0:
         raise ValueError(f"seconds: must be > 0, got {seconds}")
@@ -57,11 +71,36 @@ def simulate(out: Union[str, Path], seconds: float = 20.0, seed: int = 1, fps: f
         raise ValueError(f"fps: must be > 0, got {fps}")
     if people not in (1, 2):
         raise ValueError(f"people: must be 1 or 2, got {people}")
+    if seat not in ("scenario", "cameras"):
+        raise ValueError(f"seat: must be 'scenario' or 'cameras', got {seat!r}")
     rig.set_scale(scale)
+    script_head = scenario.HEAD_CENTRE
     try:
-        return _simulate(out, seconds, seed, fps, jpeg_quality, people, therapist_face, scale)
+        names = rig.use_rig_file(rig_file)
+        if seat == "cameras":
+            scenario.HEAD_CENTRE = _where_the_cameras_look()
+        report = _simulate(out, seconds, seed, fps, jpeg_quality, people, therapist_face, scale)
+        if rig_file is not None:
+            report["rig_file"] = str(rig_file)
+            report["sensor_names"] = names
+        report["head_centre"] = [float(v) for v in scenario.HEAD_CENTRE]
+        return report
     finally:
+        scenario.HEAD_CENTRE = script_head
         rig.set_scale(1)
+        rig.use_rig_file(None)
+
+
+def _where_the_cameras_look() -> np.ndarray:
+    """The point nearest the three cameras' optical axes (least squares over the lines)."""
+    poses = rig.world_from_sensor()
+    A, b = np.zeros((3, 3)), np.zeros(3)
+    for name in rig.CAMERAS:
+        axis, centre = poses[name][:3, 2], poses[name][:3, 3]
+        projector = np.eye(3) - np.outer(axis, axis)
+        A += projector
+        b += projector @ centre
+    return np.linalg.solve(A, b)
 
 
 def _simulate(out, seconds, seed, fps, jpeg_quality, people, therapist_face, scale) -> dict:
@@ -69,9 +108,12 @@ def _simulate(out, seconds, seed, fps, jpeg_quality, people, therapist_face, sca
     rng = np.random.default_rng(seed)
     poses = rig.world_from_sensor()
     writer = SessionWriter(str(out), _geometry.parse_rig(rig.rig_json(), "rigsense.sim rig"),
-                           name=f"sim-seed{seed}" + ("" if people == 1 else f"-people{people}") + ("" if scale == 1 else f"-scale{scale}"), jpeg_quality=jpeg_quality, duration_s=float(seconds))
+                           name=f"sim-seed{seed}" + ("" if people == 1 else f"-people{people}") + ("" if scale == 1 else f"-scale{scale}")
+                           + ("" if rig.rig_source() is None else "-rig"), jpeg_quality=jpeg_quality, duration_s=float(seconds))
     samples = audio.synthesise(seconds, rng)
-    noise = render.NoiseBank(rng, shape=(520 * scale, 680 * scale, 3))
+    sizes = [rig.image_size(name) for name in rig.CAMERAS + ("kinect0", "kinect1")]
+    noise = render.NoiseBank(rng, shape=(max(520 * scale, max(h for _, h in sizes) + 40),
+                                         max(680 * scale, max(w for w, _ in sizes) + 40), 3))
     frames = int(np.floor(seconds * fps + 1e-9))
     samples_per_frame = audio.SAMPLE_RATE_HZ / fps
     written = 0

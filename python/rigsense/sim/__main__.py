@@ -1,4 +1,4 @@
-"""python -m rigsense.sim --out DIR --seconds S --seed N [--people 2]"""
+"""python -m rigsense.sim --out DIR --seconds S --seed N [--people 2] [--rig RIG.json] [--seat cameras]"""
 import argparse
 import sys
 
@@ -18,10 +18,15 @@ def main(argv=None) -> int:
                         help="with --people 2: the cameras do not see the therapist's face")
     parser.add_argument("--scale", type=int, default=1, choices=(1, 2),
                         help="image size: 1 cameras 640x480, Kinects 320x240; 2 DREAM's 1280x960 and 640x480")
+    parser.add_argument("--rig", default=None,
+                        help="a rig file to render on (e.g. `rigsense-calibrate import-dream` output): its cameras "
+                        "with camID 0, 1, 2 become camera0/1/2; --scale 2 renders at its image sizes, 1 at half")
+    parser.add_argument("--seat", default="scenario", choices=("scenario", "cameras"),
+                        help="the child's head: the script's place, or where the rig's three cameras' axes meet")
     args = parser.parse_args(argv)
     try:
         report = simulate(args.out, args.seconds, args.seed, args.fps, people=args.people,
-                          therapist_face=not args.no_therapist_face, scale=args.scale)
+                          therapist_face=not args.no_therapist_face, scale=args.scale, rig_file=args.rig, seat=args.seat)
     except (ValueError, OSError) as e:
         print(f"rigsense.sim: {e}", file=sys.stderr)
         return 2

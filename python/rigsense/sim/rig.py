@@ -6,6 +6,10 @@ gives the three cameras "with respect to the Kinect0" as P = R P' + t with t in 
 i.e. ``world_from_camera`` in this frame (their optical axes meet about 0.8 m in front of the
 Kinect, where the child sits). The Kinect0 colour camera itself is an OpenCV camera (x right,
 y down), so ``world_from_kinect0 = diag(-1, -1, 1)``.
+
+:func:`use_rig_file` replaces that rig by a rig file's (e.g. the DREAM rig that
+``rigsense-calibrate import-dream`` writes): its poses and intrinsics, the sensor names mapped onto
+the simulator's (docs/geometry.md, "The DREAM rig").
 """
 from __future__ import annotations
 
@@ -14,7 +18,8 @@ import json
 import numpy as np
 
 __all__ = [
-    "image_size", "intrinsics", "orthonormalised", "rig_json", "set_scale", "world_from_sensor",
+    "image_size", "intrinsics", "orthonormalised", "rig_json", "rig_source", "set_scale", "use_rig_file",
+    "world_from_sensor",
 ]
 
 
@@ -49,6 +54,8 @@ def orthonormalised(R) -> np.ndarray:
 
 def world_from_sensor() -> dict:
     """4x4 world_from_sensor of every sensor."""
+    if _loaded is not None:
+        return {name: T.copy() for name, T in _loaded["poses"].items()}
     poses = {}
     for name, (R, t_mm) in TABLE_5_1.items():
         T = np.eye(4)
@@ -78,18 +85,25 @@ def set_scale(scale: int) -> None:
 
 
 def intrinsics(sensor: str) -> np.ndarray:
+    if _loaded is not None:
+        return _scaled_K(_loaded["K"][sensor])
     f = _scale * (KINECT_FOCAL_PX if sensor.startswith("kinect") else CAMERA_FOCAL_PX)
     w, h = image_size(sensor)
     return np.array([[f, 0, (w - 1) / 2.0], [0, f, (h - 1) / 2.0], [0, 0, 1.0]])
 
 
 def image_size(sensor: str):
+    if _loaded is not None:
+        w, h = _loaded["size"][sensor]
+        return (w // _rig_divisor(), h // _rig_divisor())
     w, h = KINECT_SIZE if sensor.startswith("kinect") else CAMERA_SIZE
     return (_scale * w, _scale * h)
 
 
 def rig_json() -> str:
     """The rig file (docs/session-format.md) as JSON text, for rigsense.geometry.parse_rig."""
+    if _loaded is not None:
+        return _loaded_rig_json()
     sensors = []
     for name, T in world_from_sensor().items():
         K = intrinsics(name)
@@ -106,4 +120,100 @@ def rig_json() -> str:
         sensors.append(entry)
     order = ["kinect0", "camera0", "camera1", "camera2", "kinect1"]
     sensors.sort(key=lambda s: order.index(s["id"]))
+    return json.dumps({"version": 1, "world_frame": "kinect0_skeleton", "sensors": sensors}, indent=2)
+
+
+# --- a rig file instead of report 001's rig ------------------------------------------------------
+
+#: The rig file in use (None: report 001's rig above): poses, K and sizes under the simulator's names.
+_loaded = None
+
+
+def _rig_divisor() -> int:
+    """A rig file's images are rendered at its own size with scale 2, at half of it with scale 1
+    (DREAM's 1280x960 and 640x480 then become the simulator's usual 640x480 and 320x240)."""
+    return 2 // _scale
+
+
+def _scaled_K(K: np.ndarray) -> np.ndarray:
+    """K for images 1/d the size: pixel centres map as u' = (u + 0.5) / d - 0.5."""
+    d = float(_rig_divisor())
+    out = np.array(K, float)
+    out[0, 0], out[0, 1], out[1, 1] = K[0, 0] / d, K[0, 1] / d, K[1, 1] / d
+    out[0, 2], out[1, 2] = (K[0, 2] + 0.5) / d - 0.5, (K[1, 2] + 0.5) / d - 0.5
+    return out
+
+
+def rig_source():
+    """The rig file in use, or None for report 001's rig."""
+    return None if _loaded is None else _loaded["source"]
+
+
+def use_rig_file(path) -> dict:
+    """Renders the next sessions on the rig of `path` (None: back to report 001's rig).
+
+    The simulator's sensor names stay what its scenario and ground truth use: ``camera0``,
+    ``camera1``, ``camera2`` are the rig's cameras whose camID (``geometry.cam_id_of``: ``cam_id``,
+    else the place among the cameras) is 0, 1, 2 (report 001: middle, left, right; for the DREAM
+    rig camera_middle, camera_left, camera_right); ``kinect0`` and ``kinect1`` are the sensors of
+    those ids. Returns {simulator name: the rig's id}. Raises ValueError when the rig lacks one of
+    them, OSError (rigsense.FileError) when the file does not read.
+    """
+    global _loaded
+    if path is None:
+        _loaded = None
+        return {}
+    from .. import _geometry
+    rig = _geometry.load_rig(str(path))
+    if rig.world_frame != "kinect0_skeleton":
+        raise ValueError(f"rig: {path}: world_frame must be kinect0_skeleton (the y-up frame of docs/world.md the "
+                         f"scenario is written in), got {rig.world_frame!r}")
+    names = {}
+    for index, sensor in enumerate(rig.sensors):
+        if sensor.kind == "camera":
+            cam_id = _geometry.cam_id_of(rig, index)
+            if cam_id in (0, 1, 2):
+                if f"camera{cam_id}" in names:
+                    raise ValueError(f"rig: {path}: two cameras with camID {cam_id} "
+                                     f"({names[f'camera{cam_id}']}, {sensor.id})")
+                names[f"camera{cam_id}"] = sensor.id
+    for kinect in ("kinect0", "kinect1"):
+        if any(s.id == kinect for s in rig.sensors):
+            names[kinect] = kinect
+    missing = [n for n in CAMERAS + ("kinect0", "kinect1") if n not in names]
+    if missing:
+        raise ValueError(f"rig: {path}: the simulator needs cameras with camID 0, 1, 2 and sensors kinect0, "
+                         f"kinect1; missing {', '.join(missing)} (sensors: {', '.join(s.id for s in rig.sensors)})")
+    poses, Ks, sizes = {}, {}, {}
+    for name, rig_id in names.items():
+        sensor = rig.sensor(rig_id)
+        poses[name] = np.asarray(sensor.world_from_sensor.matrix, float)
+        Ks[name] = np.asarray(sensor.colour.K, float)
+        sizes[name] = (int(sensor.colour.width), int(sensor.colour.height))
+        if sizes[name][0] <= 0 or sizes[name][1] <= 0:
+            raise ValueError(f"rig: {path}: sensor {rig_id} has no image size")
+    _loaded = {"source": str(path), "names": names, "poses": poses, "K": Ks, "size": sizes,
+               "cam_id": {f"camera{k}": k for k in range(3)}}
+    return dict(names)
+
+
+def _loaded_rig_json() -> str:
+    """The session's rig file: the loaded rig's poses and intrinsics (scaled as rendered; the
+    Kinects' depth rendered on their colour grid, so depth = colour and identity colour_from_depth,
+    as for report 001's rig), under the simulator's names, with camID kept."""
+    sensors = []
+    for name in ("kinect0",) + CAMERAS + ("kinect1",):
+        T, K = _loaded["poses"][name], intrinsics(name)
+        w, h = image_size(name)
+        camera = {"width": w, "height": h, "fx": K[0, 0], "fy": K[1, 1], "cx": K[0, 2], "cy": K[1, 2], "skew": K[0, 1]}
+        entry = {"id": name, "kind": "kinect_v1" if name.startswith("kinect") else "camera",
+                 "intrinsics": camera,
+                 "world_from_sensor": {"R": T[:3, :3].tolist(), "t": T[:3, 3].tolist()}}
+        if name.startswith("kinect"):
+            entry["depth_intrinsics"] = camera
+            entry["colour_from_depth"] = {"R": np.eye(3).tolist(), "t": [0.0, 0.0, 0.0]}
+            entry["depth_scale"] = 1000.0
+        else:
+            entry["cam_id"] = _loaded["cam_id"][name]
+        sensors.append(entry)
     return json.dumps({"version": 1, "world_frame": "kinect0_skeleton", "sensors": sensors}, indent=2)
