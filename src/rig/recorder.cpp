@@ -52,7 +52,10 @@ void Recorder::run() {
       }
       ++written_;
     } catch (const std::exception& e) {
-      last_error_ = e.what();  // e.g. a timestamp that did not increase: that frame is skipped
+      // a full disk, or a timestamp that did not increase: that frame is left out, the next tried
+      ++failed_;
+      std::lock_guard<std::mutex> lock(error_mutex_);
+      last_error_ = e.what();
     }
   }
 }

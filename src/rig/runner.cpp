@@ -89,6 +89,8 @@ struct Runner::Impl {
   std::unique_ptr<Publisher> publisher;
   std::unique_ptr<ControlServer> control;
   std::unique_ptr<Recorder> recorder;
+  std::int64_t recording_lost_said = 0;  ///< frames failed + dropped already said in an event
+  double recording_said_at_s = -1e300;
   std::ofstream trajectory, events_log;
   std::ofstream dream_log;    ///< "primitive_layout": "dream": DREAM's sensoryInterpretationLogger lines
   double logs_flushed_s = 0;  ///< monotonic; a SIGKILL loses at most a second of the CSV logs
@@ -392,7 +394,21 @@ struct Runner::Impl {
   }
 
   // --- run and node modes -------------------------------------------------------------------
+  /// A recording that loses frames says so at once (at most once a second), not at exit.
+  void watch_recorder(bool at_exit = false) {
+    if (!recorder) return;
+    const std::int64_t lost = recorder->failed() + std::int64_t(recorder->dropped());
+    if (lost <= recording_lost_said || (!at_exit && monotonic_time_s() - recording_said_at_s < 1.0)) return;
+    recording_lost_said = lost;
+    recording_said_at_s = monotonic_time_s();
+    event(
+        "record: " + std::to_string(recorder->failed()) + " frames not written (" + recorder->last_error() +
+        "), " + std::to_string(recorder->dropped()) +
+        " dropped (the disk slower than the sensors); recording goes on with the next frame the disk takes");
+  }
+
   void watch_sources() {
+    watch_recorder();
     for (std::size_t i = 0; i < workers.size(); ++i) {
       const SourceStats stats = workers[i]->stats();
       if (stats.state != last_states[i]) {
@@ -1010,6 +1026,13 @@ struct Runner::Impl {
     }
     j["events"] = events.size() > 20 ? std::vector<std::string>(events.end() - 20, events.end()) : events;
     if (matcher) j["unmatched_frames"] = matcher->unmatched();
+    if (recorder) {
+      j["recording"] = {{"folder", config.record_dir},
+                        {"written", recorder->written()},
+                        {"failed", recorder->failed()},
+                        {"dropped", recorder->dropped()},
+                        {"last_error", recorder->last_error()}};
+    }
     return j.dump(-1, ' ', false, json::error_handler_t::replace);  // an event may quote odd bytes
   }
 
@@ -1069,7 +1092,10 @@ RunnerSummary Runner::finish() {
   for (auto& w : d.workers) w->stop();
   d.stop_probes = true;
   if (d.probe_thread.joinable()) d.probe_thread.join();
-  if (d.recorder) d.recorder->close();
+  if (d.recorder) {
+    d.recorder->close();
+    d.watch_recorder(true);
+  }
   const std::string status = d.status_json();
   if (d.control) d.control->stop();
   d.event("finished");

@@ -1,4 +1,8 @@
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <vector>
 
@@ -100,10 +104,25 @@ void WavWriter::append(const cv::Mat& samples) {
       wav::put16(raw, std::uint16_t(value));
     }
   }
-  if (std::fwrite(raw.data(), 1, raw.size(), file_) != raw.size()) fail(path_, "write failed");
+  // Whole blocks or nothing: a write that fails (a full disk) is cut back to the last whole
+  // block, so the file stays a valid WAV of everything before it.
+  const long end = long(wav_header_bytes() + frames_ * channels_ * 2);
+  const bool written = std::fwrite(raw.data(), 1, raw.size(), file_) == raw.size() && std::fflush(file_) == 0;
+  if (!written) {
+    const std::string reason = std::strerror(errno);
+    std::clearerr(file_);
+    if (::ftruncate(::fileno(file_), end) == 0) std::fseek(file_, end, SEEK_SET);
+    fail(path_, "cannot write the audio (" + reason + ")");
+  }
   frames_ += samples.rows;
   write_header();
   std::fflush(file_);
+}
+
+std::int64_t WavWriter::wav_header_bytes() const {
+  std::vector<unsigned char> h;
+  wav::append_wav_header(h, wav::kFormatPcm, std::uint16_t(channels_), std::uint32_t(sample_rate_hz_), 16, 0);
+  return std::int64_t(h.size());
 }
 
 }  // namespace rigsense::rig

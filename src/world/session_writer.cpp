@@ -1,6 +1,8 @@
 // Writing a session folder as it is recorded (docs/session-format.md).
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <iomanip>
 #include <limits>
@@ -36,6 +38,7 @@ struct SessionWriter::OpenStream {
   std::int64_t count = 0;
   std::optional<double> first_timestamp_s, last_timestamp_s;
   std::int64_t audio_frames = 0;
+  std::string audio_stopped;  ///< why the audio recording stopped ("" while it goes on)
   int audio_rate_hz = 0;
   std::size_t columns = 0;
 };
@@ -58,6 +61,35 @@ void write_text_atomically(const fs::path& path, const std::string& text) {
   std::error_code error;
   fs::rename(temporary, path, error);
   if (error) throw FileError(path.string() + ": cannot replace (" + error.message() + ")");
+}
+
+/// Writes `bytes` to `path` whole or not at all: a full disk once left 0-byte PNGs that the
+/// index pointed at. A failed file is removed; FileError names it and why.
+void write_file_whole(const fs::path& path, const std::vector<uchar>& bytes) {
+  std::FILE* file = std::fopen(path.c_str(), "wb");
+  bool written = file && std::fwrite(bytes.data(), 1, bytes.size(), file) == bytes.size();
+  const std::string reason = std::strerror(errno);
+  if (file) written = std::fclose(file) == 0 && written;
+  if (written) return;
+  std::error_code ignored;
+  fs::remove(path, ignored);
+  throw FileError(path.string() + ": cannot write (" + reason + ")");
+}
+
+/// Appends one index line whole or not at all: after a failed write the file is cut back to
+/// where it was, so the next line is not glued to half of this one.
+void append_line(std::ofstream& index, const fs::path& path, const std::string& line) {
+  const std::streampos before = index.tellp();
+  index << line;
+  index.flush();
+  if (index) return;
+  index.clear();
+  std::error_code ignored;
+  if (before >= 0) {
+    fs::resize_file(path, std::uintmax_t(before), ignored);
+    index.seekp(before);
+  }
+  throw FileError(path.string() + ": cannot write the index line (" + std::strerror(errno) + ")");
 }
 
 void require_increasing(std::optional<double>& last, double timestamp_s, const std::string& stream) {
@@ -147,11 +179,13 @@ void SessionWriter::add_colour(const std::string& sensor, double timestamp_s, co
   std::vector<int> parameters;
   if (options_.colour_format == "jpg") parameters = {cv::IMWRITE_JPEG_QUALITY, options_.jpeg_quality};
   const fs::path path = root_ / s.name / file;
-  if (!cv::imwrite(path.string(), image, parameters))
-    throw FileError(path.string() + ": cannot write the image");
+  std::vector<uchar> bytes;
+  if (!cv::imencode("." + options_.colour_format, image, bytes, parameters))
+    throw FileError(path.string() + ": cannot encode the image");
+  write_file_whole(path, bytes);
   // The index line goes last: a reader never sees a frame whose image is not complete.
-  s.index << s.count << ',' << number_text(timestamp_s) << ',' << "colour/" << file << '\n';
-  s.index.flush();
+  append_line(s.index, root_ / s.relative,
+              std::to_string(s.count) + ',' + number_text(timestamp_s) + ",colour/" + file + '\n');
   ++s.count;
 }
 
@@ -166,9 +200,11 @@ void SessionWriter::add_depth(const std::string& sensor, double timestamp_s, con
   char file[32];
   std::snprintf(file, sizeof file, "%06lld.png", static_cast<long long>(s.count));
   const fs::path path = root_ / s.name / file;
-  if (!cv::imwrite(path.string(), depth)) throw FileError(path.string() + ": cannot write the depth image");
-  s.index << s.count << ',' << number_text(timestamp_s) << ',' << "depth/" << file << '\n';
-  s.index.flush();
+  std::vector<uchar> bytes;
+  if (!cv::imencode(".png", depth, bytes)) throw FileError(path.string() + ": cannot encode the depth image");
+  write_file_whole(path, bytes);
+  append_line(s.index, root_ / s.relative,
+              std::to_string(s.count) + ',' + number_text(timestamp_s) + ",depth/" + file + '\n');
   ++s.count;
 }
 
@@ -196,7 +232,16 @@ void SessionWriter::add_audio(const std::string& sensor, double start_timestamp_
   OpenStream& s = *it->second;
   require(sample_rate_hz == s.wav->sample_rate_hz(), "sample_rate_hz", "must stay ", s.wav->sample_rate_hz(),
           " Hz within a stream, got ", sample_rate_hz);
-  s.wav->append(samples);
+  // After a failed block the audio stops (the WAV stays valid up to it): a gap cannot be told
+  // in one file with one start time, and later samples would play early.
+  if (!s.audio_stopped.empty()) throw FileError(s.audio_stopped);
+  try {
+    s.wav->append(samples);
+  } catch (const FileError& e) {
+    s.audio_stopped = std::string(e.what()) + "; the audio recording stopped at " +
+                      number_text(s.audio_start_s + double(s.audio_frames) / sample_rate_hz) + " s";
+    throw FileError(s.audio_stopped);
+  }
   s.audio_frames += samples.rows;
   s.audio_rate_hz = sample_rate_hz;
 }
@@ -209,19 +254,19 @@ void SessionWriter::add_skeleton(const std::string& sensor, double timestamp_s,
   OpenStream& s = open_frame_stream(sensor, StreamKind::skeleton);
   require_increasing(s.last_timestamp_s, timestamp_s, s.name);
   if (!s.first_timestamp_s) s.first_timestamp_s = timestamp_s;
+  std::ostringstream rows;  // one instant's bodies go in one write: all of them or none
   const auto row = [&](const world::Skeleton& body) {
-    s.index << number_text(timestamp_s) << ',' << (body.tracked ? 1 : 0) << ',' << body.id;
+    rows << number_text(timestamp_s) << ',' << (body.tracked ? 1 : 0) << ',' << body.id;
     for (const auto& joint : body.joints) {
-      s.index << ',' << number_text(joint.x()) << ',' << number_text(joint.y()) << ','
-              << number_text(joint.z());
+      rows << ',' << number_text(joint.x()) << ',' << number_text(joint.y()) << ',' << number_text(joint.z());
     }
-    s.index << '\n';
+    rows << '\n';
   };
   row(skeleton);
   for (const auto& body : bodies) {
     if (body.id != skeleton.id) row(body);
   }
-  s.index.flush();
+  append_line(s.index, root_ / s.relative, rows.str());
   ++s.count;
 }
 
@@ -258,10 +303,9 @@ void SessionWriter::add_log(const std::string& name, double timestamp_s, const s
           values.size(), " values");
   require_increasing(s.last_timestamp_s, timestamp_s, name);
   if (!s.first_timestamp_s) s.first_timestamp_s = timestamp_s;
-  s.index << number_text(timestamp_s);
-  for (double v : values) s.index << ',' << number_text(v);
-  s.index << '\n';
-  s.index.flush();
+  std::string line = number_text(timestamp_s);
+  for (double v : values) line += ',' + number_text(v);
+  append_line(s.index, root_ / s.relative, line + '\n');
   ++s.count;
 }
 

@@ -3,7 +3,9 @@
 // the pipeline: frames queue (bounded, drop_newest: a frame the disk cannot take is counted, and
 // the recording stays in order) and the session writer (rig/session_writer.hpp, flushed per
 // frame) writes them. close() drains the queue and finalises the manifest.
+#include <atomic>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
 
@@ -23,14 +25,22 @@ class Recorder {
   void close();
   std::size_t dropped() const { return queue_.dropped(); }
   std::int64_t written() const { return written_; }
-  const std::string& last_error() const { return last_error_; }
+  /// Frames the session writer could not write (a full disk, an unwritable folder): each is left
+  /// out whole (no index line without its file) and the next is tried, so recording resumes
+  /// when the disk takes them again; the audio stops at its first failed block (said in the error).
+  std::int64_t failed() const { return failed_; }
+  std::string last_error() const {
+    std::lock_guard<std::mutex> lock(error_mutex_);
+    return last_error_;
+  }
 
  private:
   void run();
   std::unique_ptr<SessionWriter> writer_;
   BoundedQueue<Frame> queue_;
   std::thread thread_;
-  std::atomic<std::int64_t> written_{0};
+  std::atomic<std::int64_t> written_{0}, failed_{0};
+  mutable std::mutex error_mutex_;
   std::string last_error_;
   double first_time_s_ = -1;
 };

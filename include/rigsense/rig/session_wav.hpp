@@ -37,7 +37,8 @@ class WavWriter {
   WavWriter(const WavWriter&) = delete;
   WavWriter& operator=(const WavWriter&) = delete;
 
-  /// `samples`: (frames, channels) CV_32F in [-1, 1] (clipped) or CV_16S.
+  /// `samples`: (frames, channels) CV_32F in [-1, 1] (clipped) or CV_16S. Throws FileError when
+  /// the block cannot be written whole; the file is then cut back to the blocks before it.
   void append(const cv::Mat& samples);
   std::int64_t frames_written() const { return frames_; }
   int channels() const { return channels_; }
@@ -45,6 +46,7 @@ class WavWriter {
 
  private:
   void write_header();
+  std::int64_t wav_header_bytes() const;
   std::filesystem::path path_;
   std::FILE* file_ = nullptr;
   int sample_rate_hz_ = 0;

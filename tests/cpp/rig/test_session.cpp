@@ -177,6 +177,37 @@ TEST(Session, AnUndeclaredDurationIsWhatWasWrittenFirstSampleToLast) {
   fs::remove_all(dir);
 }
 
+TEST(Session, AFrameTheDiskCannotTakeIsLeftOutWholeAndTheNextIsWritten) {
+  // /dev/full in place of the next image: every write to it fails with ENOSPC, as on a full disk.
+  // A full disk once left index rows pointing at 0-byte images.
+  const fs::path dir = fresh_dir("disk_full");
+  {
+    SessionWriterOptions options;
+    options.colour_format = "png";
+    SessionWriter writer(dir, small_rig(), options);
+    const cv::Mat colour(10, 10, CV_8UC3, cv::Scalar(1, 2, 3));
+    for (int i = 0; i < 3; ++i) writer.add_colour("camera0", 0.1 * i, colour);
+    fs::create_symlink("/dev/full", dir / "camera0" / "colour" / "000003.png");
+    try {
+      writer.add_colour("camera0", 0.3, colour);
+      FAIL() << "a write to a full disk went unnoticed";
+    } catch (const FileError& e) {
+      EXPECT_NE(std::string(e.what()).find("000003.png: cannot write"), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(fs::exists(dir / "camera0" / "colour" / "000003.png"));  // the failed file is gone
+    writer.add_colour("camera0", 0.4, colour);                            // space is back
+    writer.close();
+  }
+  const Session session = open_session(dir.string());
+  const Stream* stream = session.find("camera0", StreamKind::colour);
+  ASSERT_NE(stream, nullptr);
+  ASSERT_EQ(stream->frames.size(), 4u);  // 0, 0.1, 0.2 and 0.4; nothing for 0.3
+  EXPECT_DOUBLE_EQ(stream->frames.back().timestamp_s, 0.4);
+  for (const auto& frame : stream->frames) EXPECT_GT(fs::file_size(frame.file), 0u) << frame.file;
+  EXPECT_TRUE(session.issues.empty());
+  fs::remove_all(dir);
+}
+
 TEST(Session, CutOffLastLineAndLastImageAreSkippedAndNamed) {
   const fs::path dir = write_small_session("cutoff");
   {
