@@ -26,13 +26,19 @@ def reference_path(relative: str) -> Path:
     return path
 
 
-def runner_path() -> Path:
-    """The built rigsense-runner (RIGSENSE_BUILD_DIR, default build/); skips when it is not built."""
+def app_path(name: str) -> Path:
+    """A built command (RIGSENSE_BUILD_DIR, default build/): src/apps' rigsense-runner,
+    rigsense-calibrate, ...; skips when it is not built."""
     build = Path(os.environ.get("RIGSENSE_BUILD_DIR", ROOT / "build"))
-    runner = build / "src" / "apps" / "rigsense-runner"
-    if not runner.exists():
-        pytest.skip(f"rigsense-runner not built at {runner}")
-    return runner
+    app = build / "src" / "apps" / name
+    if not app.exists():
+        pytest.skip(f"{name} not built at {app}")
+    return app
+
+
+def runner_path() -> Path:
+    """The built rigsense-runner; skips when it is not built."""
+    return app_path("rigsense-runner")
 
 
 def free_port() -> int:

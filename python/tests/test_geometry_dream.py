@@ -3,14 +3,13 @@ folder read back with cv2.FileStorage (OpenCV's own reader, not rigsense's), the
 the two readings of R, t, broken copies of the folder and `rigsense-calibrate import-dream`
 (docs/geometry.md, "The DREAM rig"; the simulator on the imported rig: test_sim_dream_rig.py)."""
 import json
-import os
 import shutil
 import subprocess
 from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import ROOT, data_path
+from conftest import app_path, data_path
 
 import rigsense
 from rigsense import geometry
@@ -208,11 +207,7 @@ def test_broken_copies_name_the_file_and_the_field(tmp_path):
 
 
 def calibrate_tool() -> Path:
-    build = Path(os.environ.get("RIGSENSE_BUILD_DIR", ROOT / "build"))
-    tool = build / "src" / "apps" / "rigsense-calibrate"
-    if not tool.exists():
-        pytest.skip(f"rigsense-calibrate not built at {tool}")
-    return tool
+    return app_path("rigsense-calibrate")
 
 
 def test_import_dream_command_writes_the_rig_and_the_runner_settings(tmp_path):

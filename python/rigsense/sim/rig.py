@@ -100,24 +100,29 @@ def image_size(sensor: str):
     return (_scale * w, _scale * h)
 
 
+def _sensor_entry(name: str, T: np.ndarray, K: np.ndarray, with_skew: bool = False, cam_id=None) -> dict:
+    """One sensor of the rig file: its intrinsics at the rendered size and its pose; a Kinect's depth
+    is simulated on its colour grid (registered: the same camera, identity colour_from_depth)."""
+    w, h = image_size(name)
+    camera = {"width": w, "height": h, "fx": K[0, 0], "fy": K[1, 1], "cx": K[0, 2], "cy": K[1, 2]}
+    if with_skew:
+        camera["skew"] = K[0, 1]
+    entry = {"id": name, "kind": "kinect_v1" if name.startswith("kinect") else "camera", "intrinsics": camera,
+             "world_from_sensor": {"R": T[:3, :3].tolist(), "t": T[:3, 3].tolist()}}
+    if name.startswith("kinect"):
+        entry["depth_intrinsics"] = camera
+        entry["colour_from_depth"] = {"R": np.eye(3).tolist(), "t": [0.0, 0.0, 0.0]}
+        entry["depth_scale"] = 1000.0
+    if cam_id is not None:
+        entry["cam_id"] = cam_id
+    return entry
+
+
 def rig_json() -> str:
     """The rig file (docs/session-format.md) as JSON text, for rigsense.geometry.parse_rig."""
     if _loaded is not None:
         return _loaded_rig_json()
-    sensors = []
-    for name, T in world_from_sensor().items():
-        K = intrinsics(name)
-        w, h = image_size(name)
-        camera = {"width": w, "height": h, "fx": K[0, 0], "fy": K[1, 1], "cx": K[0, 2], "cy": K[1, 2]}
-        entry = {"id": name, "kind": "kinect_v1" if name.startswith("kinect") else "camera",
-                 "intrinsics": camera,
-                 "world_from_sensor": {"R": T[:3, :3].tolist(), "t": T[:3, 3].tolist()}}
-        if name.startswith("kinect"):
-            # Depth is simulated on the colour grid (registered): same camera, identity transform.
-            entry["depth_intrinsics"] = camera
-            entry["colour_from_depth"] = {"R": np.eye(3).tolist(), "t": [0.0, 0.0, 0.0]}
-            entry["depth_scale"] = 1000.0
-        sensors.append(entry)
+    sensors = [_sensor_entry(name, T, intrinsics(name)) for name, T in world_from_sensor().items()]
     order = ["kinect0", "camera0", "camera1", "camera2", "kinect1"]
     sensors.sort(key=lambda s: order.index(s["id"]))
     return json.dumps({"version": 1, "world_frame": "kinect0_skeleton", "sensors": sensors}, indent=2)
@@ -201,19 +206,7 @@ def _loaded_rig_json() -> str:
     """The session's rig file: the loaded rig's poses and intrinsics (scaled as rendered; the
     Kinects' depth rendered on their colour grid, so depth = colour and identity colour_from_depth,
     as for report 001's rig), under the simulator's names, with camID kept."""
-    sensors = []
-    for name in ("kinect0",) + CAMERAS + ("kinect1",):
-        T, K = _loaded["poses"][name], intrinsics(name)
-        w, h = image_size(name)
-        camera = {"width": w, "height": h, "fx": K[0, 0], "fy": K[1, 1], "cx": K[0, 2], "cy": K[1, 2], "skew": K[0, 1]}
-        entry = {"id": name, "kind": "kinect_v1" if name.startswith("kinect") else "camera",
-                 "intrinsics": camera,
-                 "world_from_sensor": {"R": T[:3, :3].tolist(), "t": T[:3, 3].tolist()}}
-        if name.startswith("kinect"):
-            entry["depth_intrinsics"] = camera
-            entry["colour_from_depth"] = {"R": np.eye(3).tolist(), "t": [0.0, 0.0, 0.0]}
-            entry["depth_scale"] = 1000.0
-        else:
-            entry["cam_id"] = _loaded["cam_id"][name]
-        sensors.append(entry)
+    sensors = [_sensor_entry(name, _loaded["poses"][name], intrinsics(name), with_skew=True,
+                             cam_id=None if name.startswith("kinect") else _loaded["cam_id"][name])
+               for name in ("kinect0",) + CAMERAS + ("kinect1",)]
     return json.dumps({"version": 1, "world_frame": "kinect0_skeleton", "sensors": sensors}, indent=2)
