@@ -10,6 +10,7 @@
 
 #include "rigsense/rig/clock.hpp"
 #include "rigsense/rig/session.hpp"
+#include "rigsense/rig/session_wav.hpp"
 #include "rigsense/rig/sources.hpp"
 
 namespace rigsense::rig {
@@ -50,11 +51,13 @@ class ReplaySource final : public Source {
           events_.push_back({stream->skeletons[i].timestamp_s, kind, i});
         }
       } else if (stream->audio) {
-        audio_ = read_audio(*stream->audio);
-        block_samples_ = std::max(1, int(std::lround(config_.audio_block_s * audio_.sample_rate_hz)));
-        const int blocks = audio_.samples.rows / block_samples_;
-        for (int b = 0; b < blocks; ++b) {
-          events_.push_back({audio_.start_timestamp_s + double(b * block_samples_) / audio_.sample_rate_hz,
+        // Read block by block as the replay reaches it: memory stays one block, however long.
+        wav_ = std::make_unique<WavBlockReader>(stream->audio->file);
+        audio_rate_hz_ = stream->audio->sample_rate_hz;
+        block_samples_ = std::max(1, int(std::lround(config_.audio_block_s * audio_rate_hz_)));
+        const std::int64_t blocks = std::min(stream->audio->frames, wav_->info().frames) / block_samples_;
+        for (std::int64_t b = 0; b < blocks; ++b) {
+          events_.push_back({stream->audio->start_timestamp_s + double(b * block_samples_) / audio_rate_hz_,
                              kind, std::size_t(b)});
         }
       }
@@ -108,9 +111,8 @@ class ReplaySource final : public Source {
           frame.bodies_in_sensor = stream.skeletons[event.index].bodies_in_sensor;
           break;
         case StreamKind::audio:
-          frame.audio_rate_hz = audio_.sample_rate_hz;
-          frame.audio = audio_.samples.rowRange(int(event.index) * block_samples_,
-                                                int(event.index + 1) * block_samples_);
+          frame.audio_rate_hz = audio_rate_hz_;
+          frame.audio = wav_->read(std::int64_t(event.index) * block_samples_, block_samples_);
           break;
         case StreamKind::log:
           break;
@@ -134,7 +136,8 @@ class ReplaySource final : public Source {
   Session session_;
   const Stream* streams_[5] = {nullptr, nullptr, nullptr, nullptr, nullptr};
   std::vector<ReplayEvent> events_;
-  AudioClip audio_;
+  std::unique_ptr<WavBlockReader> wav_;
+  int audio_rate_hz_ = 0;
   int block_samples_ = 1;
   std::size_t next_ = 0;
   double origin_s_ = 0, start_monotonic_s_ = 0;

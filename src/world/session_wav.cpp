@@ -46,19 +46,31 @@ WavInfo read_wav_info(const std::filesystem::path& path) {
 }
 
 cv::Mat read_wav(const std::filesystem::path& path, WavInfo* info_out) {
-  const WavInfo info = read_wav_info(path);
-  if (info_out) *info_out = info;
-  cv::Mat samples(int(info.frames), info.channels, CV_32F);
-  std::ifstream in(path, std::ios::binary);
-  in.seekg(info.data_offset);
-  const std::size_t count = std::size_t(info.frames) * info.channels;
-  const int bytes = info.bits_per_sample / 8;
-  std::vector<unsigned char> raw(count * bytes);
-  if (!in.read(reinterpret_cast<char*>(raw.data()), std::streamsize(raw.size())))
-    fail(path, "cannot read the samples");
+  WavBlockReader reader(path);
+  if (info_out) *info_out = reader.info();
+  return reader.read(0, reader.info().frames);
+}
+
+WavBlockReader::WavBlockReader(const std::filesystem::path& path)
+    : path_(path), info_(read_wav_info(path)), in_(path, std::ios::binary) {
+  if (!in_) fail(path, "cannot open the WAV file");
+}
+
+cv::Mat WavBlockReader::read(std::int64_t first, std::int64_t count) {
+  first = std::clamp<std::int64_t>(first, 0, info_.frames);
+  count = std::clamp<std::int64_t>(count, 0, info_.frames - first);
+  cv::Mat samples(int(count), info_.channels, CV_32F);
+  if (count == 0) return samples;
+  const int bytes = info_.bits_per_sample / 8;
+  const std::size_t values = std::size_t(count) * std::size_t(info_.channels);
+  std::vector<unsigned char> raw(values * std::size_t(bytes));
+  in_.clear();
+  in_.seekg(std::streamoff(info_.data_offset + first * info_.channels * bytes));
+  if (!in_.read(reinterpret_cast<char*>(raw.data()), std::streamsize(raw.size())))
+    fail(path_, "cannot read the samples");
   float* out = samples.ptr<float>();
-  for (std::size_t i = 0; i < count; ++i)
-    out[i] = wav::decode_sample(&raw[i * bytes], info.is_float, info.bits_per_sample);
+  for (std::size_t i = 0; i < values; ++i)
+    out[i] = wav::decode_sample(&raw[i * std::size_t(bytes)], info_.is_float, info_.bits_per_sample);
   return samples;
 }
 

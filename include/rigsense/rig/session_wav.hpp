@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <optional>
 #include <string>
 
@@ -28,6 +29,23 @@ struct WavInfo {
 WavInfo read_wav_info(const std::filesystem::path& path);
 /// All samples as (frames, channels) CV_32F in [-1, 1].
 cv::Mat read_wav(const std::filesystem::path& path, WavInfo* info = nullptr);
+
+/// Blocks of a WAV file read when asked for, so a replay of a long session holds one block in
+/// memory, not the whole recording (a 40-minute session once peaked at 1.5 GB).
+class WavBlockReader {
+ public:
+  /// Throws FileError naming the file for anything read_wav_info refuses.
+  explicit WavBlockReader(const std::filesystem::path& path);
+  const WavInfo& info() const { return info_; }
+  /// Frames [first, first + count) as (count, channels) CV_32F in [-1, 1], cut at the end of the
+  /// file; throws FileError naming the file when they cannot be read.
+  cv::Mat read(std::int64_t first, std::int64_t count);
+
+ private:
+  std::filesystem::path path_;
+  WavInfo info_;
+  std::ifstream in_;
+};
 
 /// Appends 16-bit PCM blocks to a WAV file, rewriting the header sizes after each block.
 class WavWriter {

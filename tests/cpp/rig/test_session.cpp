@@ -274,6 +274,31 @@ TEST(Session, CutOffWavReadsTheCompleteFrames) {
 // A WAV built byte by byte (the oracle: the bytes, not a writer): WAVE_FORMAT_EXTENSIBLE with
 // int24 samples, an odd-sized chunk (padded) before the data, and a data size of 0 as a streaming
 // writer leaves it. Both readers, the session's and the audio module's, read the same samples.
+TEST(SessionWav, BlocksReadOnDemandAreTheWholeFileInPiecesAndCutAtItsEnd) {
+  const fs::path dir = fresh_dir("wav_blocks");
+  fs::create_directories(dir);
+  const fs::path path = dir / "four.wav";
+  cv::Mat samples(1000, 4, CV_32F);
+  cv::RNG(3).fill(samples, cv::RNG::UNIFORM, -0.9, 0.9);
+  {
+    WavWriter writer(path, 16000, 4);
+    writer.append(samples);
+  }
+  const cv::Mat whole = read_wav(path);
+  WavBlockReader reader(path);
+  ASSERT_EQ(reader.info().frames, 1000);
+  cv::Mat pieces;
+  for (std::int64_t first = 0; first < 1000; first += 300) {  // 300, 300, 300, then the last 100
+    const cv::Mat block = reader.read(first, 300);
+    EXPECT_EQ(block.rows, first + 300 <= 1000 ? 300 : 100);
+    pieces.push_back(block);
+  }
+  EXPECT_EQ(cv::norm(pieces, whole, cv::NORM_INF), 0.0);
+  EXPECT_EQ(reader.read(2000, 10).rows, 0);  // past the end: nothing, no throw
+  EXPECT_EQ(cv::norm(reader.read(10, 5), whole.rowRange(10, 15), cv::NORM_INF), 0.0);  // going back works
+  fs::remove_all(dir);
+}
+
 TEST(SessionWav, BothReadersReadAnExtensibleInt24FileWithAnOpenEndedDataChunk) {
   auto put16 = [](std::string& b, int v) { b += char(v & 0xFF), b += char((v >> 8) & 0xFF); };
   auto put32 = [&](std::string& b, uint32_t v) { put16(b, int(v & 0xFFFF)), put16(b, int(v >> 16)); };
