@@ -17,6 +17,7 @@
 #include "rigsense/rig/clock.hpp"
 #include "rigsense/rig/clock_offset.hpp"
 #include "rigsense/rig/dream_layout.hpp"
+#include "rigsense/rig/latency_histogram.hpp"
 #include "rigsense/rig/module.hpp"
 #include "rigsense/rig/node_people.hpp"
 #include "rigsense/rig/primitive_topics.hpp"
@@ -105,7 +106,8 @@ struct Runner::Impl {
   // Shared with the control thread (status) under status_mutex.
   mutable std::mutex status_mutex;
   std::int64_t frame_sets = 0, detection_sets = 0;
-  std::vector<double> latencies_ms, recent_latencies_ms;
+  LatencyHistogram latencies_ms;  ///< the whole run's, in constant memory
+  std::vector<double> recent_latencies_ms;
   /// Per module: its time per frame set (what bounds the rig; status.json "module_ms").
   struct ModuleCost {
     std::int64_t calls = 0;
@@ -510,7 +512,7 @@ struct Runner::Impl {
 
   void record_latency(double latency_ms) {
     std::lock_guard<std::mutex> lock(status_mutex);
-    latencies_ms.push_back(latency_ms);
+    latencies_ms.add(latency_ms);
     recent_latencies_ms.push_back(latency_ms);
     if (recent_latencies_ms.size() > 300) recent_latencies_ms.erase(recent_latencies_ms.begin());
   }
@@ -991,8 +993,8 @@ struct Runner::Impl {
     j["messages"] = publisher ? publisher->published() : 0;
     j["latency_ms"] = {{"median", percentile(recent_latencies_ms, 0.5)},
                        {"p95", percentile(recent_latencies_ms, 0.95)},
-                       {"median_all", percentile(latencies_ms, 0.5)},
-                       {"p95_all", percentile(latencies_ms, 0.95)}};
+                       {"median_all", latencies_ms.quantile(0.5)},
+                       {"p95_all", latencies_ms.quantile(0.95)}};
     json module_ms = json::object();
     for (const auto& [name, cost] : module_costs) {
       module_ms[name] = {{"calls", cost.calls},
@@ -1109,8 +1111,8 @@ RunnerSummary Runner::finish() {
   std::lock_guard<std::mutex> lock(d.status_mutex);
   summary.frame_sets = d.frame_sets;
   summary.messages = d.publisher ? d.publisher->published() : 0;
-  summary.latency_median_ms = percentile(d.latencies_ms, 0.5);
-  summary.latency_p95_ms = percentile(d.latencies_ms, 0.95);
+  summary.latency_median_ms = d.latencies_ms.quantile(0.5);
+  summary.latency_p95_ms = d.latencies_ms.quantile(0.95);
   for (const auto& [key, count] : d.processed) {
     const auto& span = d.processed_span.at(key);
     summary.stream_frames[key] = count;

@@ -18,6 +18,7 @@
 #include "rigsense/face/pupil_refiner.hpp"
 #include "rigsense/rig/clock.hpp"
 #include "rigsense/rig/control.hpp"
+#include "rigsense/rig/latency_histogram.hpp"
 #include "rigsense/rig/primitive_topics.hpp"
 #include "rigsense/rig/runner.hpp"
 #include "rigsense/rig/session_writer.hpp"
@@ -573,4 +574,19 @@ TEST(RunnerConfig, TheVoiceModuleNeedsAReadableSpeakerModel) {
   EXPECT_EQ(std::filesystem::path(c.voice_model).lexically_normal(),
             (std::filesystem::path(folder) / "voices.yml").lexically_normal());
   EXPECT_DOUBLE_EQ(c.thresholds.at("voice_min_probability"), 0.0);
+}
+
+TEST(LatencyHistogram, QuantilesWithinOnePercentInConstantMemory) {
+  LatencyHistogram h;
+  EXPECT_TRUE(std::isnan(h.quantile(0.5)));
+  std::vector<double> values;
+  for (int i = 1; i <= 10000; ++i) values.push_back(0.1 * i);  // 0.1 .. 1000 ms
+  for (double v : values) h.add(v);
+  h.add(std::nan(""));  // not counted
+  EXPECT_EQ(h.count(), 10000);
+  for (const double q : {0.05, 0.5, 0.95, 0.99}) {
+    const double exact = values[std::size_t(q * (values.size() - 1))];
+    EXPECT_NEAR(h.quantile(q), exact, 0.01 * exact) << q;
+  }
+  static_assert(sizeof(LatencyHistogram) < 20000, "the histogram's size does not grow with the run");
 }
