@@ -92,10 +92,13 @@ void append_line(std::ofstream& index, const fs::path& path, const std::string& 
   throw FileError(path.string() + ": cannot write the index line (" + std::strerror(errno) + ")");
 }
 
-void require_increasing(std::optional<double>& last, double timestamp_s, const std::string& stream) {
+/// The stream's timestamps must not go backwards; records its first and last.
+void require_increasing(std::optional<double>& first, std::optional<double>& last, double timestamp_s,
+                        const std::string& stream) {
   require(std::isfinite(timestamp_s), "timestamp_s", "must be finite (stream ", stream, ")");
   require(!last || timestamp_s >= *last, "timestamp_s", "goes backwards in stream ", stream, ": ",
           timestamp_s, " s after ", last.value_or(0.0), " s");
+  if (!first) first = timestamp_s;
   last = timestamp_s;
 }
 
@@ -171,8 +174,7 @@ void SessionWriter::add_colour(const std::string& sensor, double timestamp_s, co
   std::lock_guard<std::mutex> lock(mutex_);
   require(!closed_, "writer", "is closed");
   OpenStream& s = open_frame_stream(sensor, StreamKind::colour);
-  require_increasing(s.last_timestamp_s, timestamp_s, s.name);
-  if (!s.first_timestamp_s) s.first_timestamp_s = timestamp_s;
+  require_increasing(s.first_timestamp_s, s.last_timestamp_s, timestamp_s, s.name);
   char file[32];
   std::snprintf(file, sizeof file, "%06lld.%s", static_cast<long long>(s.count),
                 options_.colour_format.c_str());
@@ -195,8 +197,7 @@ void SessionWriter::add_depth(const std::string& sensor, double timestamp_s, con
   std::lock_guard<std::mutex> lock(mutex_);
   require(!closed_, "writer", "is closed");
   OpenStream& s = open_frame_stream(sensor, StreamKind::depth);
-  require_increasing(s.last_timestamp_s, timestamp_s, s.name);
-  if (!s.first_timestamp_s) s.first_timestamp_s = timestamp_s;
+  require_increasing(s.first_timestamp_s, s.last_timestamp_s, timestamp_s, s.name);
   char file[32];
   std::snprintf(file, sizeof file, "%06lld.png", static_cast<long long>(s.count));
   const fs::path path = root_ / s.name / file;
@@ -252,8 +253,7 @@ void SessionWriter::add_skeleton(const std::string& sensor, double timestamp_s,
   std::lock_guard<std::mutex> lock(mutex_);
   require(!closed_, "writer", "is closed");
   OpenStream& s = open_frame_stream(sensor, StreamKind::skeleton);
-  require_increasing(s.last_timestamp_s, timestamp_s, s.name);
-  if (!s.first_timestamp_s) s.first_timestamp_s = timestamp_s;
+  require_increasing(s.first_timestamp_s, s.last_timestamp_s, timestamp_s, s.name);
   std::ostringstream rows;  // one instant's bodies go in one write: all of them or none
   const auto row = [&](const world::Skeleton& body) {
     rows << number_text(timestamp_s) << ',' << (body.tracked ? 1 : 0) << ',' << body.id;
@@ -301,8 +301,7 @@ void SessionWriter::add_log(const std::string& name, double timestamp_s, const s
   OpenStream& s = *it->second;
   require(values.size() == s.columns, "values", "log ", name, " has ", s.columns, " columns, got ",
           values.size(), " values");
-  require_increasing(s.last_timestamp_s, timestamp_s, name);
-  if (!s.first_timestamp_s) s.first_timestamp_s = timestamp_s;
+  require_increasing(s.first_timestamp_s, s.last_timestamp_s, timestamp_s, name);
   std::string line = number_text(timestamp_s);
   for (double v : values) line += ',' + number_text(v);
   append_line(s.index, root_ / s.relative, line + '\n');
