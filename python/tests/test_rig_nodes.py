@@ -33,19 +33,29 @@ def status_of(control):
         return None
 
 
+def write_node(tmp_path, index, node=None, source=None):
+    """node<index>.json: a node whose synthetic Kinect sends skeletons; `node` and `source` add to
+    its node and source objects. Returns its id, endpoints and config path."""
+    publish, control = f"tcp://127.0.0.1:{free_port()}", f"tcp://127.0.0.1:{free_port()}"
+    config = tmp_path / f"node{index}.json"
+    config.write_text(json.dumps({
+        "mode": "node", "node": {"id": f"node{index}", **(node or {})},
+        "sources": [{"id": f"kinect{index}", "kind": "synthetic", "streams": ["skeleton"], "fps": 30,
+                     "seed": index, **(source or {})}],
+        "modules": ["skeleton"], "publish": publish, "control": control,
+        "output": str(tmp_path / f"node{index}_out")}))
+    return {"id": f"node{index}", "publish": publish, "control": control, "config": config}
+
+
+def start(runner, config):
+    return subprocess.Popen([str(runner), str(config), "--quiet"], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True)
+
+
 def test_two_nodes_and_a_fuser_align_clocks_survive_a_node_restart(tmp_path):
     runner = runner_path()
-    nodes = []
-    for index, offset in ((1, 0.0), (2, 2.5)):
-        publish, control = f"tcp://127.0.0.1:{free_port()}", f"tcp://127.0.0.1:{free_port()}"
-        config = tmp_path / f"node{index}.json"
-        config.write_text(json.dumps({
-            "mode": "node", "node": {"id": f"node{index}", "simulated_clock_offset_s": offset},
-            "sources": [{"id": f"kinect{index}", "kind": "synthetic", "streams": ["skeleton"], "fps": 30,
-                         "seed": index}],
-            "modules": ["skeleton"], "publish": publish, "control": control,
-            "output": str(tmp_path / f"node{index}_out")}))
-        nodes.append({"id": f"node{index}", "publish": publish, "control": control, "config": config})
+    nodes = [write_node(tmp_path, index, node={"simulated_clock_offset_s": offset})
+             for index, offset in ((1, 0.0), (2, 2.5))]
     fuser_publish, fuser_control = f"tcp://127.0.0.1:{free_port()}", f"tcp://127.0.0.1:{free_port()}"
     fuser_config = tmp_path / "fuser.json"
     fuser_config.write_text(json.dumps({
@@ -54,12 +64,8 @@ def test_two_nodes_and_a_fuser_align_clocks_survive_a_node_restart(tmp_path):
         "publish": {"bind": fuser_publish, "high_water_mark": 20},
         "control": fuser_control, "output": str(tmp_path / "fuser_out"), "duration_s": 30}))
 
-    def start(config):
-        return subprocess.Popen([str(runner), str(config), "--quiet"], stdout=subprocess.DEVNULL,
-                                stderr=subprocess.PIPE, text=True)
-
-    processes = [start(n["config"]) for n in nodes]
-    fuser = start(fuser_config)
+    processes = [start(runner, n["config"]) for n in nodes]
+    fuser = start(runner, fuser_config)
     import zmq
     slow = zmq.Context.instance().socket(zmq.SUB)  # subscribes and never reads
     slow.setsockopt(zmq.RCVHWM, 10)
@@ -95,7 +101,7 @@ def test_two_nodes_and_a_fuser_align_clocks_survive_a_node_restart(tmp_path):
         still = wait_for(lambda: (s := status_of(fuser_control)) and s["last_fused_nodes"] == ["node2"] and s, 5)
         assert still, "the fuser stopped fusing when node1 went away"
 
-        processes[0] = start(nodes[0]["config"])
+        processes[0] = start(runner, nodes[0]["config"])
         back = wait_for(both_fused, 15)
         assert back, f"node1 never came back: {status_of(fuser_control)}"
         assert any("node1 live" in e for e in back["events"][-5:] + back["events"])
@@ -115,17 +121,7 @@ def test_nodes_send_everyone_and_the_fuser_tracks_people_across_nodes(tmp_path):
     sends its people; the fuser fuses them into two people with ids that hold, the child is the
     walking one, and its getBodyPose is the child's. A node that dies changes no id."""
     runner = runner_path()
-    nodes = []
-    for index in (1, 2):
-        publish, control = f"tcp://127.0.0.1:{free_port()}", f"tcp://127.0.0.1:{free_port()}"
-        config = tmp_path / f"node{index}.json"
-        config.write_text(json.dumps({
-            "mode": "node", "node": {"id": f"node{index}"},
-            "sources": [{"id": f"kinect{index}", "kind": "synthetic", "streams": ["skeleton"], "fps": 30,
-                         "seed": index, "people": 2}],
-            "modules": ["skeleton"], "publish": publish, "control": control,
-            "output": str(tmp_path / f"node{index}_out")}))
-        nodes.append({"id": f"node{index}", "publish": publish, "control": control, "config": config})
+    nodes = [write_node(tmp_path, index, source={"people": 2}) for index in (1, 2)]
     fuser_publish, fuser_control = f"tcp://127.0.0.1:{free_port()}", f"tcp://127.0.0.1:{free_port()}"
     fuser_config = tmp_path / "fuser.json"
     fuser_config.write_text(json.dumps({
@@ -133,10 +129,6 @@ def test_nodes_send_everyone_and_the_fuser_tracks_people_across_nodes(tmp_path):
         "fuse": {"node_timeout_s": 0.6, "clock_probe_every_s": 0.2},
         "publish": fuser_publish, "control": fuser_control, "output": str(tmp_path / "fuser_out"),
         "duration_s": 30}))
-
-    def start(config):
-        return subprocess.Popen([str(runner), str(config), "--quiet"], stdout=subprocess.DEVNULL,
-                                stderr=subprocess.PIPE, text=True)
 
     def people_messages(count):
         listener = rig.subscribe(fuser_publish, "/rigsense/people:o", timeout_s=3.0)
@@ -153,8 +145,8 @@ def test_nodes_send_everyone_and_the_fuser_tracks_people_across_nodes(tmp_path):
         v = message["vector"]
         return {int(v[1 + 8 * k]): (v[2 + 8 * k], v[6 + 8 * k:9 + 8 * k]) for k in range(int(v[0]))}
 
-    processes = [start(n["config"]) for n in nodes]
-    fuser = start(fuser_config)
+    processes = [start(runner, n["config"]) for n in nodes]
+    fuser = start(runner, fuser_config)
     try:
         node_message = next(iter(rig.subscribe(nodes[0]["publish"], "/rigsense/node/node1/people", timeout_s=5.0)))
         assert node_message["vector"][0] == 2 and len(node_message["vector"]) == 1 + 2 * 32, node_message
@@ -198,13 +190,8 @@ def test_a_node_result_stamped_an_hour_ahead_is_refused_and_the_fuser_goes_on(tm
     runner = runner_path()
     import threading
     import zmq
-    real_publish, real_control = f"tcp://127.0.0.1:{free_port()}", f"tcp://127.0.0.1:{free_port()}"
-    node_config = tmp_path / "node1.json"
-    node_config.write_text(json.dumps({
-        "mode": "node", "node": {"id": "node1"},
-        "sources": [{"id": "kinect1", "kind": "synthetic", "streams": ["skeleton"], "fps": 30}],
-        "modules": ["skeleton"], "publish": real_publish, "control": real_control,
-        "output": str(tmp_path / "node1_out")}))
+    real = write_node(tmp_path, 1)
+    real_publish, real_control = real["publish"], real["control"]
     # The forger: a clock that answers honestly, and people messages stamped an hour ahead.
     fake_publish, fake_control = f"tcp://127.0.0.1:{free_port()}", f"tcp://127.0.0.1:{free_port()}"
     context = zmq.Context.instance()
@@ -239,8 +226,7 @@ def test_a_node_result_stamped_an_hour_ahead_is_refused_and_the_fuser_goes_on(tm
         "fuse": {"node_timeout_s": 0.6, "clock_probe_every_s": 0.2},
         "publish": fuser_publish, "control": fuser_control, "output": str(tmp_path / "fuser_out"),
         "duration_s": 30}))
-    processes = [subprocess.Popen([str(runner), str(c), "--quiet"], stdout=subprocess.DEVNULL,
-                                  stderr=subprocess.PIPE, text=True) for c in (node_config, fuser_config)]
+    processes = [start(runner, c) for c in (real["config"], fuser_config)]
     try:
         def refused_and_fusing():
             s = status_of(fuser_control)
