@@ -112,11 +112,11 @@ std::vector<Message> dream_messages(const std::vector<EvaluatedPrimitive>& evalu
   for (std::size_t k = 0; k < evaluated.size(); ++k) {
     const Message& m = published[k];
     const std::string& f = evaluated[k].function;
-    const std::string port = dream_port(f);
-    if (port.empty()) continue;
+    const auto name = port_names().find(f);
+    if (name == port_names().end()) continue;
     Message d = m;
-    d.topic = port;
-    d.function = port.substr(17, port.size() - 19);  // "/sensoryAnalysis/<name>:o" -> name
+    d.topic = dream_port(f);
+    d.function = name->second;
     d.note.clear();
     if (f == "checkMutualGaze") {  // -1 no face (sent), 0 no mutual gaze, 1 mutual gaze
       d.vector = {m.state == 1 ? m.vector.at(0) : -1.0};
