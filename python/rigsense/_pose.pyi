@@ -1,5 +1,5 @@
 """Type stubs of rigsense._pose (re-exported by rigsense.geometry). See docs/pose.md."""
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -11,7 +11,10 @@ BoolArray = npt.NDArray[np.bool_]
 
 class Pose:
     """cam_from_world: x_cam = R x_world + t."""
+    @overload
     def __init__(self, cam_from_world: RigidTransform) -> None: ...
+    @overload
+    def __init__(self, result: "PoseResult") -> None: ...
     @property
     def R(self) -> FloatArray: ...
     @property
@@ -32,6 +35,17 @@ class PoseResult:
     iterations: int
     rms_inlier_error_px: float
     message: str
+    # Pose's accessors (raise ValueError when success is False)
+    @property
+    def R(self) -> FloatArray: ...
+    @property
+    def t(self) -> FloatArray: ...
+    @property
+    def cam_from_world(self) -> RigidTransform: ...
+    @property
+    def world_from_cam(self) -> RigidTransform: ...
+    @property
+    def centre_in_world(self) -> FloatArray: ...
     def __bool__(self) -> bool: ...
 
 class RobustPnPOptions:
@@ -49,8 +63,8 @@ class RobustPnPOptions:
     def check(self) -> None: ...
 
 def epnp(points_world: npt.ArrayLike, pixels: npt.ArrayLike, K: npt.ArrayLike, gauss_newton: bool = ...,
-         control_point_signs: int = ...) -> Pose: ...
-def refine_pose(pose: Pose, points_world: npt.ArrayLike, pixels: npt.ArrayLike, K: npt.ArrayLike,
+         control_point_signs: int = ...) -> PoseResult: ...
+def refine_pose(pose: Union[Pose, PoseResult], points_world: npt.ArrayLike, pixels: npt.ArrayLike, K: npt.ArrayLike,
                 loss: str = ..., loss_scale_px: float = ..., max_iterations: int = ...,
                 mask: Optional[npt.ArrayLike] = ...) -> PoseResult: ...
 def solve_pnp_resampled(points_world: npt.ArrayLike, pixels: npt.ArrayLike, K: npt.ArrayLike,

@@ -62,6 +62,21 @@ RobustLoss loss_from(const std::string& name) {
   throw InvalidArgument("loss: must be 'squared', 'huber' or 'cauchy', got '" + name + "'");
 }
 
+/// The pose of a successful result; ValueError with the result's message otherwise.
+const Pose<double>& successful_pose(const PoseResult<double>& result) {
+  require(result.success, "pose", "success is False (", result.message, "); check success before using it");
+  return result.pose;
+}
+
+/// A Pose, or the pose of a successful PoseResult (what epnp returns).
+Pose<double> pose_argument(const py::object& object, const char* name) {
+  if (py::isinstance<PoseResult<double>>(object))
+    return successful_pose(object.cast<const PoseResult<double>&>());
+  require(py::isinstance<Pose<double>>(object), name, "must be a Pose or a PoseResult, got ",
+          std::string(py::str(py::type::of(object).attr("__name__"))));
+  return object.cast<Pose<double>>();
+}
+
 std::string format_pose(const Pose<double>& pose) {
   std::ostringstream out;
   const Eigen::IOFormat f(6, 0, ", ", "; ", "", "", "[", "]");
@@ -77,6 +92,8 @@ Report 001 eq 5-3 ``P = R P' + t`` is the inverse, ``world_from_cam``.
 )doc")
       .def(py::init([](const Transform& cam_from_world) { return Pose<double>{cam_from_world}; }),
            py::arg("cam_from_world"))
+      .def(py::init([](const PoseResult<double>& result) { return successful_pose(result); }),
+           py::arg("result"), "The pose of a successful PoseResult (ValueError when success is False).")
       .def_property_readonly("R", &Pose<double>::R, "(3, 3) rotation of cam_from_world")
       .def_property_readonly("t", &Pose<double>::t, "(3,) translation of cam_from_world, metres")
       .def_readonly("cam_from_world", &Pose<double>::cam_from_world)
@@ -99,6 +116,24 @@ What every pose estimator returns. ``success`` False (see ``message``) means: do
       .def_readonly("iterations", &PoseResult<double>::iterations)
       .def_readonly("rms_inlier_error_px", &PoseResult<double>::rms_inlier_error_px)
       .def_readonly("message", &PoseResult<double>::message)
+      // Pose's own accessors, so a result stands where a Pose did (epnp returned a bare Pose
+      // until issue 29): they raise ValueError with the message when success is False, where a
+      // bare pose would be a silent wrong number.
+      .def_property_readonly(
+          "R", [](const PoseResult<double>& r) { return successful_pose(r).R(); },
+          "pose.R; raises ValueError when success is False")
+      .def_property_readonly(
+          "t", [](const PoseResult<double>& r) { return successful_pose(r).t(); },
+          "pose.t; raises ValueError when success is False")
+      .def_property_readonly(
+          "cam_from_world", [](const PoseResult<double>& r) { return successful_pose(r).cam_from_world; },
+          "pose.cam_from_world; raises ValueError when success is False")
+      .def_property_readonly(
+          "world_from_cam", [](const PoseResult<double>& r) { return successful_pose(r).world_from_cam(); },
+          "pose.world_from_cam; raises ValueError when success is False")
+      .def_property_readonly(
+          "centre_in_world", [](const PoseResult<double>& r) { return successful_pose(r).centre_in_world(); },
+          "pose.centre_in_world; raises ValueError when success is False")
       .def("__bool__", [](const PoseResult<double>& r) { return r.success; })
       .def("__repr__", [](const PoseResult<double>& r) {
         std::ostringstream out;
@@ -146,8 +181,7 @@ local_refinement_iterations (2), refinement_max_iterations (50).
           py::gil_scoped_release release;
           result = epnp<double>(points.rows(), image.rows(), intrinsics, options);
         }
-        require(result.success, "points_world", result.message);
-        return result.pose;
+        return result;
       },
       py::arg("points_world"), py::arg("pixels"), py::arg("K"), py::arg("gauss_newton") = true,
       py::arg("control_point_signs") = 0, R"doc(
@@ -168,18 +202,22 @@ control_point_signs : 3-bit mask; bit j puts control point j+1 on the negative s
 
 Returns
 -------
-Pose. Raises ValueError for bad shapes, NaN, fewer than 4 pairs, collinear or coincident
-points, or when no pose puts every point in front of the camera.
+PoseResult: success False with a message for coincident or collinear points, or when no pose
+puts every point in front of the camera (an expected miss). It has Pose's R, t,
+cam_from_world, world_from_cam and centre_in_world (they raise ValueError when success is
+False) and converts to a Pose (refine_pose takes it). Raises ValueError, naming the argument,
+for bad shapes, NaN or fewer than 4 pairs.
 )doc");
 
   m.def(
       "refine_pose",
-      [](const Pose<double>& initial, const py::object& points_world, const py::object& pixels,
+      [](const py::object& initial_object, const py::object& points_world, const py::object& pixels,
          const py::object& K, const std::string& loss, double loss_scale_px, int max_iterations,
          std::optional<PnPMask> mask) {
         const RowsArgument<3> points(points_world, "points_world");
         const RowsArgument<2> image(pixels, "pixels");
         const Intrinsics<double> intrinsics = intrinsics_argument(K);
+        const Pose<double> initial = pose_argument(initial_object, "pose");
         PoseRefinementOptions options;
         options.loss = loss_from(loss);
         options.loss_scale_px = loss_scale_px;
@@ -195,7 +233,7 @@ the maximum-likelihood pose under Gaussian pixel noise (what OpenCV's ITERATIVE 
 
 Parameters
 ----------
-pose : the starting Pose (e.g. from epnp or posit)
+pose : the starting Pose, or a successful PoseResult (e.g. from epnp or posit)
 loss : 'squared', 'huber' or 'cauchy' (scale loss_scale_px)
 mask : optional (N,) bool, the pairs to use
 

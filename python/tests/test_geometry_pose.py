@@ -184,10 +184,35 @@ def test_bad_input_raises_value_error_naming_the_argument():
     bad[2, 1] = np.nan
     with pytest.raises(ValueError, match="points_world"):
         geometry.epnp(bad, pixels, K)
-    with pytest.raises(ValueError, match="collinear"):
-        geometry.epnp(np.outer(np.arange(10.0), [0.1, 0.2, 0.3]), pixels, K)
     with pytest.raises(ValueError, match="loss"):
         geometry.refine_pose(geometry.epnp(world, pixels, K), world, pixels, K, loss="l1")
+
+
+def test_epnp_degenerate_configuration_is_success_false_not_an_exception():
+    """CONVENTIONS' third tier (issue 29): collinear points are an expected miss."""
+    world, pixels, R, t, _ = problem(10)
+    result = geometry.epnp(np.outer(np.arange(10.0), [0.1, 0.2, 0.3]), pixels, K)
+    assert isinstance(result, geometry.PoseResult)
+    assert not result.success and not result
+    assert "collinear" in result.message
+    # Pose's accessors of a failed result raise with the message (no silent identity pose) ...
+    with pytest.raises(ValueError, match="collinear"):
+        result.R
+    with pytest.raises(ValueError, match="^pose: success is False"):
+        geometry.refine_pose(result, world, pixels, K)
+    with pytest.raises(ValueError, match="pose: success is False"):
+        geometry.Pose(result)
+    # ... and those of a successful one are its pose's, so callers of the bare Pose keep working.
+    good = geometry.epnp(world, pixels, K)
+    assert good.success and good.message == "" and good.inlier_mask.all()
+    for name in ("R", "t", "centre_in_world"):
+        np.testing.assert_array_equal(getattr(good, name), getattr(good.pose, name))
+    np.testing.assert_array_equal(good.cam_from_world.matrix, good.pose.cam_from_world.matrix)
+    np.testing.assert_array_equal(good.world_from_cam.matrix, good.pose.world_from_cam.matrix)
+    np.testing.assert_array_equal(geometry.Pose(good).R, good.pose.R)
+    assert geometry.refine_pose(good, world, pixels, K).success
+    with pytest.raises(ValueError, match="pose: must be a Pose or a PoseResult, got str"):
+        geometry.refine_pose("identity", world, pixels, K)
 
 
 def read_slambook_frame(index):
