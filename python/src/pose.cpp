@@ -1,7 +1,9 @@
 // rigsense._pose: camera pose from 2D-3D pairs (include/rigsense/geometry/{epnp,pnp_refine,
 // pnp_resampled,pnp_robust,posit,p3p}.hpp) and rig calibration (rig_calibration.hpp).
-// Arrays come in as numpy float64 (N, 3) / (N, 2) / (3, 3); anything else raises ValueError
-// naming the argument. RigidTransform is rigsense._geometry's type.
+// Arrays come in as numpy (N, 3) / (N, 2) or OpenCV's (N, 1, 3) / (N, 1, 2), K (3, 3) and
+// OpenCV's 4, 5 or 8 distortion coefficients (the pixels are undistorted before solving);
+// anything else raises ValueError naming the argument, the expected and the received shape.
+// RigidTransform is rigsense._geometry's type.
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
@@ -26,27 +28,97 @@ using namespace rigsense::geometry;
 using Transform = RigidTransform<double>;
 using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
-/// A C-contiguous float64 (N, cols) array (converted if needed), viewed row-major without copy.
+/// "(10, 1, 2)" for anything numpy reads as an array, else the Python type's name: a message
+/// names the shape it got, never the values.
+std::string shape_text(const py::object& object) {
+  if (!object.is_none() && !py::isinstance<py::str>(object) && !py::isinstance<py::bytes>(object)) {
+    const py::array array = py::array::ensure(object);
+    if (array && array.ndim() > 0) {
+      std::string shape = "(";
+      for (py::ssize_t d = 0; d < array.ndim(); ++d)
+        shape += (d ? ", " : "") + std::to_string(array.shape(d));
+      return shape + (array.ndim() == 1 ? ",)" : ")");
+    }
+  }
+  return std::string(py::str(py::type::of(object).attr("__name__")));
+}
+
+/// (N, cols) or OpenCV's (N, 1, cols), as float64 (converted if needed), viewed row-major
+/// without a copy: both layouts are the same C-contiguous buffer.
 template <int Cols>
 struct RowsArgument {
   using View = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Cols, Eigen::RowMajor>>;
   DoubleArray array;
 
-  RowsArgument(const py::object& object, const char* name) {
+  RowsArgument(const py::object& object, const char* name, py::ssize_t rows = -1) {
     if (!object.is_none()) array = DoubleArray::ensure(object);
-    require(bool(array), name, "must be a numeric array of shape (N, ", Cols, ")");
-    std::string shape;
-    for (py::ssize_t d = 0; d < array.ndim(); ++d) shape += (d ? ", " : "") + std::to_string(array.shape(d));
-    require(array.ndim() == 2 && array.shape(1) == Cols, name, "must have shape (N, ", Cols, "), got (",
-            shape, ")");
+    const bool shape_ok = bool(array) &&
+                          ((array.ndim() == 2 && array.shape(1) == Cols) ||
+                           (array.ndim() == 3 && array.shape(1) == 1 && array.shape(2) == Cols)) &&
+                          (rows < 0 || array.shape(0) == rows);
+    const std::string n = rows < 0 ? "N" : std::to_string(rows);
+    require(shape_ok, name, "must have shape (", n, ", ", Cols, ") or (", n, ", 1, ", Cols, "), got ",
+            bool(array) ? shape_text(array) : shape_text(object));
   }
   View rows() const { return View(array.data(), array.shape(0), Cols); }
+};
+
+/// OpenCV's distCoeffs: 4, 5 or 8 numbers (k1 k2 p1 p2 [k3 [k4 k5 k6]]) in any of its layouts,
+/// (k,), (1, k) or (k, 1); None or all zeros: no distortion.
+std::optional<Distortion<double>> distortion_argument(const py::object& object,
+                                                      const char* name = "dist_coeffs") {
+  if (object.is_none()) return std::nullopt;
+  const DoubleArray array = DoubleArray::ensure(object);
+  const py::ssize_t k = array ? array.size() : 0;
+  const bool vector_like =
+      bool(array) &&
+      (array.ndim() == 1 || (array.ndim() == 2 && (array.shape(0) == 1 || array.shape(1) == 1)));
+  require(vector_like && (k == 4 || k == 5 || k == 8), name,
+          "must be OpenCV's 4, 5 or 8 distortion coefficients (k1, k2, p1, p2[, k3[, k4, k5, k6]]) of shape "
+          "(k,), (1, k) or (k, 1), got ",
+          shape_text(object));
+  Distortion<double> distortion;
+  for (py::ssize_t i = 0; i < k; ++i) distortion.coefficients[size_t(i)] = array.data()[i];
+  distortion.check(name);
+  if (distortion.is_zero()) return std::nullopt;
+  return distortion;
+}
+
+/// The pixels, undistorted (PinholeCamera::undistort_pixel: where a camera with the same K and
+/// no distortion sees them) when there are distortion coefficients; else a view of the array.
+struct PixelsArgument {
+  RowsArgument<2> given;
+  PnPPixels<double> undistorted;
+  bool distorted = false;
+
+  PixelsArgument(const py::object& object, const char* name, const Intrinsics<double>& intrinsics,
+                 const std::optional<Distortion<double>>& distortion)
+      : given(object, name) {
+    if (!distortion) return;
+    distorted = true;
+    const PinholeCamera<double> camera(intrinsics, *distortion);
+    const auto pixels = given.rows();
+    undistorted.resize(pixels.rows(), 2);
+    for (Eigen::Index i = 0; i < pixels.rows(); ++i) {
+      const Eigen::Vector2d pixel = pixels.row(i).transpose();
+      if (!pixel.allFinite()) {  // reported by the solver's own input check
+        undistorted.row(i) = pixel.transpose();
+        continue;
+      }
+      const Eigen::Vector2d ideal = camera.undistort_pixel(pixel);
+      require(ideal.allFinite(), name, "row ", i, " cannot be undistorted with dist_coeffs");
+      undistorted.row(i) = ideal.transpose();
+    }
+  }
+  RowsArgument<2>::View rows() const {
+    return distorted ? RowsArgument<2>::View(undistorted.data(), undistorted.rows(), 2) : given.rows();
+  }
 };
 
 Intrinsics<double> intrinsics_argument(const py::object& object, const char* name = "K") {
   const DoubleArray array = object.is_none() ? DoubleArray() : DoubleArray::ensure(object);
   require(bool(array) && array.ndim() == 2 && array.shape(0) == 3 && array.shape(1) == 3, name,
-          "must be a (3, 3) camera matrix");
+          "must be a (3, 3) camera matrix, got ", shape_text(object));
   const Eigen::Matrix3d K = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(array.data());
   try {
     return Intrinsics<double>::from_matrix(K);
@@ -168,10 +240,10 @@ local_refinement_iterations (2), refinement_max_iterations (50).
   m.def(
       "epnp",
       [](const py::object& points_world, const py::object& pixels, const py::object& K, bool gauss_newton,
-         int control_point_signs) {
+         int control_point_signs, const py::object& dist_coeffs) {
         const RowsArgument<3> points(points_world, "points_world");
-        const RowsArgument<2> image(pixels, "pixels");
         const Intrinsics<double> intrinsics = intrinsics_argument(K);
+        const PixelsArgument image(pixels, "pixels", intrinsics, distortion_argument(dist_coeffs));
         EPnPOptions options;
         options.gauss_newton = gauss_newton;
         options.control_point_signs = control_point_signs;
@@ -184,7 +256,7 @@ local_refinement_iterations (2), refinement_max_iterations (50).
         return result;
       },
       py::arg("points_world"), py::arg("pixels"), py::arg("K"), py::arg("gauss_newton") = true,
-      py::arg("control_point_signs") = 0, R"doc(
+      py::arg("control_point_signs") = 0, py::arg("dist_coeffs") = py::none(), R"doc(
 EPnP (Lepetit, Moreno-Noguer, Fua 2009): cam_from_world from n >= 4 pairs, non-planar or planar.
 
 Each point is X_i = sum_j alpha_ij c_j (4 control points, 3 when planar); the camera-frame
@@ -193,12 +265,15 @@ the control-point distances (eqs 9-13) for N = 1..4 and polished by Gauss-Newton
 
 Parameters
 ----------
-points_world : (N, 3) float64, metres
-pixels : (N, 2) float64, undistorted pixels (u, v)
+points_world : (N, 3) or OpenCV's (N, 1, 3), metres
+pixels : (N, 2) or (N, 1, 2), pixels (u, v)
 K : (3, 3) camera matrix
 gauss_newton : polish the betas (default True)
 control_point_signs : 3-bit mask; bit j puts control point j+1 on the negative side of PCA
     axis j. Under noise the answer depends on it (docs/pose.md); 0 is rigsense's fixed choice.
+dist_coeffs : None, or OpenCV's 4, 5 or 8 coefficients (k1, k2, p1, p2[, k3[, k4, k5, k6]]);
+    the pixels are undistorted first (PinholeCamera.undistort_pixel), so reprojection_errors_px
+    are in the undistorted image. Every PnP function here takes it.
 
 Returns
 -------
@@ -213,10 +288,10 @@ for bad shapes, NaN or fewer than 4 pairs.
       "refine_pose",
       [](const py::object& initial_object, const py::object& points_world, const py::object& pixels,
          const py::object& K, const std::string& loss, double loss_scale_px, int max_iterations,
-         std::optional<PnPMask> mask) {
+         std::optional<PnPMask> mask, const py::object& dist_coeffs) {
         const RowsArgument<3> points(points_world, "points_world");
-        const RowsArgument<2> image(pixels, "pixels");
         const Intrinsics<double> intrinsics = intrinsics_argument(K);
+        const PixelsArgument image(pixels, "pixels", intrinsics, distortion_argument(dist_coeffs));
         const Pose<double> initial = pose_argument(initial_object, "pose");
         PoseRefinementOptions options;
         options.loss = loss_from(loss);
@@ -227,7 +302,8 @@ for bad shapes, NaN or fewer than 4 pairs.
                                    mask.value_or(PnPMask()));
       },
       py::arg("pose"), py::arg("points_world"), py::arg("pixels"), py::arg("K"), py::arg("loss") = "squared",
-      py::arg("loss_scale_px") = 2.0, py::arg("max_iterations") = 50, py::arg("mask") = py::none(), R"doc(
+      py::arg("loss_scale_px") = 2.0, py::arg("max_iterations") = 50, py::arg("mask") = py::none(),
+      py::arg("dist_coeffs") = py::none(), R"doc(
 Levenberg-Marquardt on the pixel reprojection error, min sum_i rho(|pi(K(R X_i + t)) - u_i|):
 the maximum-likelihood pose under Gaussian pixel noise (what OpenCV's ITERATIVE minimises).
 
@@ -245,10 +321,11 @@ PoseResult (iterations = LM steps).
   m.def(
       "solve_pnp_resampled",
       [](const py::object& points_world, const py::object& pixels, const py::object& K, double threshold_px,
-         uint64_t seed, double max_outlier_fraction, double subset_fraction, int max_loops) {
+         uint64_t seed, double max_outlier_fraction, double subset_fraction, int max_loops,
+         const py::object& dist_coeffs) {
         const RowsArgument<3> points(points_world, "points_world");
-        const RowsArgument<2> image(pixels, "pixels");
         const Intrinsics<double> intrinsics = intrinsics_argument(K);
+        const PixelsArgument image(pixels, "pixels", intrinsics, distortion_argument(dist_coeffs));
         ResampledPnPOptions options;
         options.threshold_px = threshold_px;
         options.seed = seed;
@@ -260,7 +337,7 @@ PoseResult (iterations = LM steps).
       },
       py::arg("points_world"), py::arg("pixels"), py::arg("K"), py::arg("threshold_px") = 8.0,
       py::arg("seed") = 0, py::arg("max_outlier_fraction") = 0.4, py::arg("subset_fraction") = 0.6,
-      py::arg("max_loops") = 100, R"doc(
+      py::arg("max_loops") = 100, py::arg("dist_coeffs") = py::none(), R"doc(
 EPnP with resampling as reports 001 §5.2.1 / 000 §2.2.2 describe it: EPnP on all pairs, count
 pairs reprojecting worse than threshold_px; while they exceed max_outlier_fraction (40 %) of
 all pairs, EPnP again on a random subset_fraction (60 %) of them, up to max_loops.
@@ -277,10 +354,10 @@ PoseResult (iterations = loops).
       "solve_pnp_robust",
       [](const py::object& points_world, const py::object& pixels, const py::object& K,
          std::optional<double> threshold_px, std::optional<uint64_t> seed,
-         std::optional<RobustPnPOptions> options) {
+         std::optional<RobustPnPOptions> options, const py::object& dist_coeffs) {
         const RowsArgument<3> points(points_world, "points_world");
-        const RowsArgument<2> image(pixels, "pixels");
         const Intrinsics<double> intrinsics = intrinsics_argument(K);
+        const PixelsArgument image(pixels, "pixels", intrinsics, distortion_argument(dist_coeffs));
         RobustPnPOptions chosen = options.value_or(RobustPnPOptions{});
         if (threshold_px) chosen.threshold_px = *threshold_px;
         if (seed) chosen.seed = *seed;
@@ -288,7 +365,8 @@ PoseResult (iterations = loops).
         return solve_pnp_robust<double>(points.rows(), image.rows(), intrinsics, chosen);
       },
       py::arg("points_world"), py::arg("pixels"), py::arg("K"), py::arg("threshold_px") = py::none(),
-      py::arg("seed") = py::none(), py::arg("options") = py::none(), R"doc(
+      py::arg("seed") = py::none(), py::arg("options") = py::none(), py::arg("dist_coeffs") = py::none(),
+      R"doc(
 Robust PnP: LO-MSAC over P3P minimal samples, score sum_i min(e_i^2, tau^2), adaptive
 hypothesis count k = log(1 - confidence) / log(1 - w^3), local optimisation (EPnP + LM on the
 inliers) of each new best, then LM refinement on the final inliers. Seeded.
@@ -307,10 +385,10 @@ PoseResult with pose, inlier_mask (N,) bool, iterations (hypotheses drawn), succ
   m.def(
       "posit",
       [](const py::object& points_model, const py::object& pixels, const py::object& K, int max_iterations,
-         double epsilon_tolerance, int reference_index) {
+         double epsilon_tolerance, int reference_index, const py::object& dist_coeffs) {
         const RowsArgument<3> points(points_model, "points_model");
-        const RowsArgument<2> image(pixels, "pixels");
         const Intrinsics<double> intrinsics = intrinsics_argument(K);
+        const PixelsArgument image(pixels, "pixels", intrinsics, distortion_argument(dist_coeffs));
         PositOptions options;
         options.max_iterations = max_iterations;
         options.epsilon_tolerance = epsilon_tolerance;
@@ -319,7 +397,9 @@ PoseResult with pose, inlier_mask (N,) bool, iterations (hypotheses drawn), succ
         return posit<double>(points.rows(), image.rows(), intrinsics, options);
       },
       py::arg("points_model"), py::arg("pixels"), py::arg("K"), py::arg("max_iterations") = 100,
-      py::arg("epsilon_tolerance") = 1e-8, py::arg("reference_index") = 0, R"doc(
+      py::arg("epsilon_tolerance") = 1e-8, py::arg("reference_index") = 0,
+      py::arg("dist_coeffs") = py::none(),
+      R"doc(
 POSIT (DeMenthon and Davis 1995) for head pose from landmarks and a 3-D face model
 (report 001 §3.1). With B = pinv([M_i - M_0]) iterate I = B(x_i(1+eps_i) - x_0),
 J = B(y_i(1+eps_i) - y_0), k = i x j, Z_0 = 1/sqrt(|I||J|), eps_i = (M_i - M_0).k / Z_0.
@@ -337,11 +417,13 @@ PoseResult (cam_from_model; iterations = POSIT rounds). Refine with refine_pose 
 
   m.def(
       "p3p",
-      [](const Eigen::Matrix3d& points_world, const Eigen::Matrix3d& bearings) {
+      [](const py::object& points_world, const py::object& bearings) {
+        const RowsArgument<3> points(points_world, "points_world", 3);
+        const RowsArgument<3> rays(bearings, "bearings", 3);
         std::array<Eigen::Vector3d, 3> X, f;
         for (int i = 0; i < 3; ++i) {
-          X[i] = points_world.row(i).transpose();
-          f[i] = bearings.row(i).transpose();
+          X[i] = points.rows().row(i).transpose();
+          f[i] = rays.rows().row(i).transpose();
         }
         std::array<Transform, 4> poses;
         const int count = p3p<double>(X, f, poses);

@@ -305,3 +305,89 @@ def test_calibrate_rig_rebuilds_table_5_1(tmp_path):
     np.testing.assert_allclose(from_file[1]["kinect_from_cam"].t, truth[1][1], atol=1e-6)
     with pytest.raises(ValueError, match="method"):
         geometry.calibrate_rig(rig, depth, rows, method="magic")
+
+
+def distorted_problem(n, dist, seed=0):
+    """Pixels of a real (distorted) camera, from cv2.projectPoints (the independent model)."""
+    world, _, R, t, _ = problem(n, seed=seed)
+    pixels, _ = cv2.projectPoints(world, cv2.Rodrigues(R)[0], t, K, np.asarray(dist, float))
+    return world, pixels.reshape(-1, 2), R, t
+
+
+def test_opencv_shapes_give_the_same_poses():
+    """(N, 1, 3) / (N, 1, 2), what cv2 hands out (projectPoints, goodFeaturesToTrack), as (N, 3) / (N, 2)."""
+    world, pixels, R, t, _ = problem(30, sigma=1.0, outliers=0.2, seed=11)
+    w3, p3 = world.reshape(-1, 1, 3), pixels.reshape(-1, 1, 2)
+    np.testing.assert_array_equal(geometry.epnp(w3, p3, K).R, geometry.epnp(world, pixels, K).R)
+    np.testing.assert_array_equal(geometry.solve_pnp_robust(w3, p3, K, seed=1).inlier_mask,
+                                  geometry.solve_pnp_robust(world, pixels, K, seed=1).inlier_mask)
+    np.testing.assert_array_equal(geometry.solve_pnp_resampled(w3, p3, K).pose.R,
+                                  geometry.solve_pnp_resampled(world, pixels, K).pose.R)
+    start = geometry.epnp(world, pixels, K)
+    np.testing.assert_array_equal(geometry.refine_pose(start, w3, p3, K).pose.R,
+                                  geometry.refine_pose(start, world, pixels, K).pose.R)
+    np.testing.assert_array_equal(geometry.posit(w3, p3, K).pose.R, geometry.posit(world, pixels, K).pose.R)
+    # float32 and lists convert, as before
+    np.testing.assert_allclose(geometry.epnp(w3.astype(np.float32), p3.astype(np.float32).tolist(), K).R,
+                               geometry.epnp(world, pixels, K).R, atol=1e-4)
+
+
+@pytest.mark.parametrize("dist", [
+    [-0.25, 0.08, 0.001, -0.0005],                                 # OpenCV's 4
+    [-0.25, 0.08, 0.001, -0.0005, -0.01],                          # 5
+    [0.3, -0.1, 0.001, -0.0005, 0.02, 0.55, -0.05, 0.05],          # 8 (rational)
+])
+def test_distortion_coefficients_undistort_before_solving(dist):
+    world, pixels, R, t = distorted_problem(20, dist, seed=5)
+    for layout in (np.array(dist), np.array(dist).reshape(1, -1), np.array(dist).reshape(-1, 1), list(dist)):
+        pose = geometry.epnp(world, pixels, K, dist_coeffs=layout)
+        assert pose.success
+        np.testing.assert_allclose(pose.R, R, atol=1e-7)
+        np.testing.assert_allclose(pose.t, t, atol=1e-7)
+    assert rotation_error_deg(geometry.epnp(world, pixels, K).R, R) > 0.01  # without them: off
+    robust = geometry.solve_pnp_robust(world.reshape(-1, 1, 3), pixels.reshape(-1, 1, 2), K, dist_coeffs=dist)
+    assert robust.success and robust.num_inliers == 20 and robust.rms_inlier_error_px < 1e-6
+    np.testing.assert_allclose(robust.pose.R, R, atol=1e-7)
+    refined = geometry.refine_pose(geometry.epnp(world, pixels, K, dist_coeffs=dist), world, pixels, K,
+                                   dist_coeffs=dist)
+    np.testing.assert_allclose(refined.pose.t, t, atol=1e-7)
+    assert geometry.solve_pnp_resampled(world, pixels, K, dist_coeffs=dist).success
+    assert geometry.posit(world, pixels, K, dist_coeffs=dist).success
+    # cv2.solvePnP with the same coefficients: the same pose
+    ok, rvec, tvec = cv2.solvePnP(world, pixels, K, np.array(dist), flags=cv2.SOLVEPNP_EPNP)
+    np.testing.assert_allclose(pose.t, tvec.ravel(), atol=1e-5)
+    # all zeros is no distortion
+    np.testing.assert_array_equal(geometry.epnp(world, pixels, K, dist_coeffs=np.zeros(5)).R,
+                                  geometry.epnp(world, pixels, K).R)
+
+
+def test_wrong_shapes_name_the_argument_the_expected_and_the_received_shape():
+    world, pixels, *_ = problem(10)
+
+    def message(call):
+        with pytest.raises(ValueError) as raised:
+            call()
+        text = str(raised.value)
+        assert "array(" not in text and "[[" not in text and len(text) < 200, text  # never the array
+        return text
+
+    assert message(lambda: geometry.epnp(world[:, :2], pixels, K)) == \
+        "points_world: must have shape (N, 3) or (N, 1, 3), got (10, 2)"
+    assert message(lambda: geometry.epnp(world, pixels.reshape(10, 2, 1), K)) == \
+        "pixels: must have shape (N, 2) or (N, 1, 2), got (10, 2, 1)"
+    assert message(lambda: geometry.solve_pnp_robust(world, pixels.ravel(), K)) == \
+        "pixels: must have shape (N, 2) or (N, 1, 2), got (20,)"
+    assert message(lambda: geometry.epnp(world, pixels, np.eye(4))) == \
+        "K: must be a (3, 3) camera matrix, got (4, 4)"
+    assert message(lambda: geometry.refine_pose(geometry.epnp(world, pixels, K), world, pixels, "K")) == \
+        "K: must be a (3, 3) camera matrix, got str"
+    assert message(lambda: geometry.posit(world, pixels, K.ravel())) == \
+        "K: must be a (3, 3) camera matrix, got (9,)"
+    assert message(lambda: geometry.epnp(world, pixels, K, dist_coeffs=np.zeros(14))).startswith(
+        "dist_coeffs: must be OpenCV's 4, 5 or 8 distortion coefficients")
+    assert message(lambda: geometry.epnp(world, pixels, K, dist_coeffs=np.zeros((2, 4)))).endswith("got (2, 4)")
+    assert "dist_coeffs" in message(lambda: geometry.epnp(world, pixels, K, dist_coeffs=[np.nan, 0, 0, 0]))
+    assert message(lambda: geometry.p3p(world[:4], world[:3])) == \
+        "points_world: must have shape (3, 3) or (3, 1, 3), got (4, 3)"
+    assert message(lambda: geometry.p3p(world[:3], np.eye(2))) == \
+        "bearings: must have shape (3, 3) or (3, 1, 3), got (2, 2)"
