@@ -16,8 +16,8 @@ from ._rig import *  # noqa: F401,F403
 from .body_sender import BodySender, play_skeleton, read_skeleton_file  # noqa: F401
 
 __all__ = [
-    "PRIMITIVE_TOPICS", "BodySender", "play_skeleton", "read_skeleton_file", "control", "people_time_per_category",
-    "read_log", "subscribe", "write_report",
+    "PRIMITIVE_TOPICS", "PEOPLE_VALUES_PER_PERSON", "BodySender", "play_skeleton", "read_skeleton_file", "control",
+    "people_of", "people_time_per_category", "read_log", "subscribe", "write_report",
 ]
 
 
@@ -140,17 +140,39 @@ def read_log(path: Union[str, Path]) -> List[dict]:
         return [json.loads(line) for line in lines if line.strip()]
 
 
+#: ``/rigsense/people:o``'s values per person: id, is_child, head x, y, z, shoulder centre x, y, z,
+#: unseen_s.
+PEOPLE_VALUES_PER_PERSON = 9
+
+
+def people_of(message) -> List[dict]:
+    """The people of a ``/rigsense/people:o`` message (or its ``vector``): ``[{"id", "is_child",
+    "head_in_world" (3,), "torso_in_world" (3,) (the shoulder centre), "unseen_s"}]``, metres,
+    world frame; ``unseen_s`` is 0 for a person seen now, else how long ago a sensor last saw it
+    (the child hidden behind someone, kept where it was last seen). Raises ValueError on a vector
+    of the wrong length."""
+    import numpy as np
+    v = message["vector"] if isinstance(message, dict) else message
+    n = int(v[0]) if v else 0
+    if len(v) != 1 + PEOPLE_VALUES_PER_PERSON * n:
+        raise ValueError(f"people: {len(v)} values; {n} people need {1 + PEOPLE_VALUES_PER_PERSON * n}")
+    out = []
+    for k in range(n):
+        p = [np.nan if x is None else float(x) for x in v[1 + PEOPLE_VALUES_PER_PERSON * k:1 + PEOPLE_VALUES_PER_PERSON * (k + 1)]]
+        out.append({"id": int(p[0]), "is_child": p[1] > 0.5, "head_in_world": np.array(p[2:5]),
+                    "torso_in_world": np.array(p[5:8]), "unseen_s": p[8]})
+    return out
+
+
 def _child_ids(log: List[dict]) -> Dict[int, int]:
     """Per person id, in how many frame sets ``/rigsense/people:o`` marked it the child."""
     counts: Dict[int, int] = {}
     for m in log:
         if m.get("topic") != "/rigsense/people:o" or m.get("state") != 1:
             continue
-        v = m["vector"]
-        for k in range(int(v[0])):
-            if v[2 + 8 * k] == 1:
-                pid = int(v[1 + 8 * k])
-                counts[pid] = counts.get(pid, 0) + 1
+        for person in people_of(m):
+            if person["is_child"]:
+                counts[person["id"]] = counts.get(person["id"], 0) + 1
     return counts
 
 

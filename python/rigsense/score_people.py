@@ -31,6 +31,7 @@ from typing import Dict, List, Optional
 import numpy as np
 
 from .score import _Truth, _median
+from .rig import people_of
 from .world import open_session
 
 __all__ = [
@@ -53,13 +54,8 @@ def _read_messages(run_dir) -> List[dict]:
 
 
 def _persons(vector) -> List[tuple]:
-    """people:o's vector -> [(id, is_child, head (3,), torso (3,))]."""
-    n = int(vector[0]) if vector else 0
-    out = []
-    for k in range(n):
-        v = vector[1 + 8 * k:1 + 8 * (k + 1)]
-        out.append((int(v[0]), v[1] > 0.5, np.asarray(v[2:5], float), np.asarray(v[5:8], float)))
-    return out
+    """people:o's vector -> [(id, is_child, head (3,), torso (3,), unseen_s)]."""
+    return [(p["id"], p["is_child"], p["head_in_world"], p["torso_in_world"], p["unseen_s"]) for p in people_of(vector)]
 
 
 def _assign(true_torsos: List[np.ndarray], found: List[np.ndarray], gate: float) -> Dict[int, int]:
@@ -144,7 +140,7 @@ def _score_people_messages(truth, messages, match_m) -> Dict[str, object]:
     times = np.array([m["timestamp_s"] for m in messages])
     minutes = max(float(times[-1] - times[0]) + float(np.median(np.diff(times)) if len(times) > 1 else 0.0),
                   1e-9) / 60.0
-    picked, marked, child_ids, child_errors = [], [], [], []
+    picked, marked, child_ids, child_errors, child_hidden = [], [], [], [], []
     counts = []
     matched_ids: Dict[str, List[int]] = {}
     matched_frames: Dict[str, int] = {}
@@ -156,6 +152,7 @@ def _score_people_messages(truth, messages, match_m) -> Dict[str, object]:
         children = [p for p in people if p[1]]
         child = children[0] if children else None
         marked.append(child is not None)
+        child_hidden.append(child is not None and child[4] > 0)
         ok = child is not None and np.linalg.norm(child[3] - true["child"]) < match_m
         picked.append(bool(ok))
         if ok:
@@ -173,6 +170,8 @@ def _score_people_messages(truth, messages, match_m) -> Dict[str, object]:
     out["child_picked_fraction"] = float(np.mean(picked))
     out["child_marked_fraction"] = float(np.mean(marked))
     out["child_picked_fraction_of_marked"] = (float(np.sum(picked) / np.sum(marked)) if np.any(marked) else None)
+    # Sets whose child is marked while no sensor sees it (kept where it was last seen).
+    out["child_marked_hidden_fraction"] = float(np.mean(child_hidden))
     out["child_torso_error_cm_median"] = _median(child_errors)
     out["child_id_changes"] = _switches(child_ids)
     out["child_id_changes_per_minute"] = _switches(child_ids) / minutes

@@ -285,12 +285,14 @@ void register_state(py::module_& m) {
                 d["id"] = p.id;
                 d["is_child"] = p.is_child;
                 d["joints_in_world"] = joints_of(p.skeleton_in_world);
+                d["unseen_s"] = p.unseen_s;
                 out.push_back(d);
               }
               return out;
             });
           },
-          "V30: everyone tracked, [{id, is_child, joints_in_world (10, 3)}], or None");
+          "V30: everyone tracked, [{id, is_child, joints_in_world (10, 3), unseen_s}], or None "
+          "(unseen_s > 0: hidden now, kept where last seen that long ago)");
 
   py::class_<WorldState>(m, "WorldState", R"doc(
 The world state: report 001 §2's global buffer V1-V29, typed and timestamped, in the world frame

@@ -141,9 +141,8 @@ def test_nodes_send_everyone_and_the_fuser_tracks_people_across_nodes(tmp_path):
         listener.close()
         return out
 
-    def people_of(message):  # [N, then per person id, is_child, head xyz, shoulder centre xyz]
-        v = message["vector"]
-        return {int(v[1 + 8 * k]): (v[2 + 8 * k], v[6 + 8 * k:9 + 8 * k]) for k in range(int(v[0]))}
+    def people_of(message):  # id -> (is_child, shoulder centre)
+        return {p["id"]: (p["is_child"], p["torso_in_world"]) for p in rig.people_of(message)}
 
     processes = [start(runner, n["config"]) for n in nodes]
     fuser = start(runner, fuser_config)

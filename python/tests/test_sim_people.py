@@ -7,6 +7,7 @@ import json
 import numpy as np
 import pytest
 
+from rigsense import rig
 from rigsense.sim import simulate, therapist
 from rigsense.sim import scenario
 from rigsense.world import open_session
@@ -85,7 +86,7 @@ def test_two_person_session_replayed_by_the_runner(tmp_path):
               "people": {"seat": {"min": [-0.20, -0.30, 0.70], "max": [0.30, 0.50, 1.15]}}}
     messages = run_runner(config, tmp_path, "two-run", timeout_s=120)
     people = [m for m in messages if m["function"] == "people" and m["state"] == 1]
-    ids = {int(m["vector"][1 + 8 * k]) for m in people for k in range(int(m["vector"][0]))}
+    ids = {p["id"] for m in people for p in rig.people_of(m)}
     assert len(people) >= 25 and len(ids) == 2, ids
     metrics = score_people(session_dir, tmp_path / "two-run")
     assert metrics["child_picked_fraction"] >= 0.9, metrics

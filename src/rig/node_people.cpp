@@ -10,8 +10,10 @@ namespace rigsense::rig {
 std::vector<double> encode_node_people(const std::vector<world::Person>& people) {
   std::vector<double> vector;
   vector.reserve(1 + people.size() * std::size_t(kNodePersonValues));
-  vector.push_back(double(people.size()));
+  vector.push_back(0);
   for (const auto& p : people) {
+    if (p.unseen_s > 0) continue;
+    vector[0] += 1;
     vector.push_back(double(p.id));
     vector.push_back(p.is_child ? 1.0 : 0.0);
     for (const auto& joint : p.skeleton_in_world.joints) {

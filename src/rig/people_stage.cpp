@@ -1,5 +1,6 @@
 #include "people_stage.hpp"
 
+#include <algorithm>
 #include <sstream>
 
 #include "rigsense/rig/skeleton_conversion.hpp"
@@ -46,14 +47,27 @@ bool PeopleStage::update(double timestamp_s, const std::vector<body::BodyView>& 
       selector_.update(timestamp_s, people, table_centre_in_world, identified, live_ids);
   std::vector<world::Person> persons;
   const body::TrackedPerson* child = nullptr;
-  for (const auto& p : people) {
-    world::Person person{p.id, p.id == choice.child_id, to_world_skeleton(p.skeleton_in_world)};
+  const auto add_person = [&](const body::TrackedPerson& p) {
+    world::Person person{p.id, p.id == choice.child_id, to_world_skeleton(p.skeleton_in_world),
+                         std::max(0.0, timestamp_s - p.last_seen_s)};
     person.skeleton_in_world.id = p.id;
     persons.push_back(person);
-    if (person.is_child) child = &p;
+  };
+  for (const auto& p : people) {
+    add_person(p);
+    if (p.id == choice.child_id) child = &p;
+  }
+  // The child hidden now (behind the therapist) is still in the room: V30 keeps it where it was
+  // last seen, marked by its unseen_s, while its track lives; its skeleton primitives go
+  // invalid below, as nothing measures its joints now.
+  const body::TrackedPerson* hidden_child = nullptr;
+  if (!child && choice.child_id >= 0) {
+    hidden_child = tracker_.find(choice.child_id);
+    if (hidden_child) add_person(*hidden_child);
   }
   people_count_ = int(people.size());
-  child_id_ = child ? child->id : -1;
+  child_id_ = child || hidden_child ? choice.child_id : -1;
+  child_hidden_ = hidden_child != nullptr;
   child_rule_ = choice.rule;
   if (persons.empty()) {
     world.invalidate("people", timestamp_s);
@@ -83,7 +97,7 @@ bool PeopleStage::update(double timestamp_s, const std::vector<body::BodyView>& 
 std::map<std::string, std::string> PeopleStage::status() const {
   std::ostringstream child;
   if (child_id_ >= 0) {
-    child << "person " << child_id_ << " (" << child_rule_ << ")";
+    child << "person " << child_id_ << " (" << child_rule_ << (child_hidden_ ? ", hidden now" : "") << ")";
   } else {
     child << "none";
   }

@@ -42,7 +42,7 @@ class PeopleStage {
 
   /// 1 while the child is seen, 0 otherwise (the module's tracking confidence).
   double confidence() const { return confidence_; }
-  /// "people": how many are seen; "child": "person 3 (seat)" or "none".
+  /// "people": how many are seen; "child": "person 3 (seat)", "person 3 (seat, hidden now)" or "none".
   std::map<std::string, std::string> status() const;
 
  private:
@@ -51,6 +51,7 @@ class PeopleStage {
   double last_timestamp_s_ = -std::numeric_limits<double>::infinity();
   double confidence_ = 1;
   int people_count_ = 0, child_id_ = -1;
+  bool child_hidden_ = false;
   std::string child_rule_;
 };
 

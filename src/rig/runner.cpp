@@ -565,7 +565,9 @@ struct Runner::Impl {
   }
 
   /// /rigsense/people:o (beyond the 25 primitives): everyone tracked (V30), [N, then per person
-  /// id, is_child (0/1), head x, y, z, shoulder centre x, y, z], metres, world frame.
+  /// id, is_child (0/1), head x, y, z, shoulder centre x, y, z, unseen_s], metres, world frame;
+  /// unseen_s is 0 for a person seen now, else how long ago a sensor last saw it (a hidden child,
+  /// kept where it was last seen).
   Message people_message(const world::WorldSnapshot& snapshot, double timestamp_s,
                          const std::string& source) {
     Message m;
@@ -590,6 +592,7 @@ struct Runner::Impl {
       for (const world::Joint j : {world::Joint::head, world::Joint::shoulder_centre}) {
         for (int c = 0; c < 3; ++c) m.vector.push_back(p.skeleton_in_world[j](c));
       }
+      m.vector.push_back(p.unseen_s);
     }
     return m;
   }
@@ -629,6 +632,7 @@ struct Runner::Impl {
         timestamp_s > people_logged_at_s) {
       people_logged_at_s = timestamp_s;
       for (const auto& person : snapshot.people.value) {
+        if (person.unseen_s > 0) continue;  // hidden now: its last joints are no new sample
         body::Skeleton s = to_body_skeleton(person.skeleton_in_world, timestamp_s);
         s.body_id = person.id;
         people_log->write(s);

@@ -11,6 +11,8 @@ namespace rigsense::rig {
 
 inline constexpr int kNodePersonValues = 2 + 3 * world::kJointCount;
 
+/// The people seen now (world::Person::unseen_s 0): a person the node's tracker keeps while hidden
+/// is no observation, and the fuser's own tracker keeps it the same way.
 std::vector<double> encode_node_people(const std::vector<world::Person>& people);
 /// Throws InvalidArgument("people: ...") when the vector is not [N, N x 32 values].
 std::vector<world::Person> decode_node_people(const std::vector<double>& vector);

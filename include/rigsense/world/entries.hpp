@@ -79,7 +79,11 @@ struct TablePoints {
 struct Person {
   int id = 0;
   bool is_child = false;
-  Skeleton skeleton_in_world;
+  Skeleton skeleton_in_world;  ///< the latest one a sensor saw
+  /// 0 while a sensor sees this person's body; else how long ago one last did (the person is hidden
+  /// and its track kept: the child behind the therapist stays in V30, where it was last seen, until
+  /// its track ends).
+  double unseen_s = 0;
 };
 
 /// V21/V22/V25: one tracked object (toy) with its id.

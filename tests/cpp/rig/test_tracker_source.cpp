@@ -7,7 +7,10 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <thread>
 #include <zmq.hpp>
 
@@ -441,14 +444,23 @@ std::vector<json> read_jsonl(const std::string& path) {
   for (std::string line; std::getline(in, line);) out.push_back(json::parse(line));
   return out;
 }
-}  // namespace
 
-TEST(TrackerSource, TwoPeopleInTheRunnerTheChildInItsSeatIsF4AndF7ListsBoth) {
-  // A therapist beside the child (report 000): the tracker sends both bodies, in an order and with
-  // ids that change halfway (the tracker lost and re-found them). F4 must stay the child's
-  // (the person in the seat region), F7 must list two people with the child's head first.
+/// An upper body (the 10-joint set) at (x, z), with tracker body id `id`.
+json upper_body_at(double x, double z, int id) {
+  json joints = json::object();
+  for (const auto& [name, j] : upper_joints_by_sdk_name("upper_body")) {
+    const Eigen::Vector3d p(x + 0.05 * (j % 3), 0.1 * j - 0.3, z);
+    joints[name] = {p.x(), p.y(), p.z()};
+  }
+  return json{{"id", id}, {"joints", joints}};
+}
+
+/// The skeleton module for 2.5 s on a tracker sending `bodies_at(k)` every 20 ms, the child's seat
+/// around x = 0, z = 2: primitives.jsonl's messages (and the output folder in `out`).
+std::vector<json> run_people(const std::string& name, const std::function<json(std::int64_t)>& bodies_at,
+                             std::filesystem::path& out) {
   Tracker tracker;
-  const auto out = rigsense::testing::process_scratch_dir("rigsense_tracker_test") / "two_people";
+  out = rigsense::testing::process_scratch_dir("rigsense_tracker_test") / name;
   std::filesystem::remove_all(out);
   RunnerConfig c;
   c.publish.bind.endpoint = "tcp://127.0.0.1:*";
@@ -456,26 +468,13 @@ TEST(TrackerSource, TwoPeopleInTheRunnerTheChildInItsSeatIsF4AndF7ListsBoth) {
   c.output_dir = out.string();
   c.modules = {"skeleton"};
   c.duration_s = 2.5;
-  SourceConfig s = tracker_config(tracker.endpoint);
-  c.sources.push_back(s);
+  c.sources.push_back(tracker_config(tracker.endpoint));
   c.people.child_seat_in_world =
       Eigen::AlignedBox3d(Eigen::Vector3d(-0.4, -1, 1.5), Eigen::Vector3d(0.4, 1, 2.5));
-  const auto body_at = [](double x, double z, int id) {
-    json joints = json::object();
-    for (const auto& [name, j] : upper_joints_by_sdk_name("upper_body")) {
-      const Eigen::Vector3d p(x + 0.05 * (j % 3), 0.1 * j - 0.3, z);
-      joints[name] = {p.x(), p.y(), p.z()};
-    }
-    return json{{"id", id}, {"joints", joints}};
-  };
   std::atomic<bool> done{false};
   std::thread sender([&] {
     for (std::int64_t k = 0; !done; ++k) {
-      const bool second_half = k >= 60;
-      json child = body_at(0.0, 2.0, second_half ? 11 : 1),
-           therapist = body_at(0.8, 2.2, second_half ? 10 : 2);
-      const json bodies = second_half ? json::array({therapist, child}) : json::array({child, therapist});
-      tracker.send(message("upper_body", wall_time_s(), k, bodies));
+      tracker.send(message("upper_body", wall_time_s(), k, bodies_at(k)));
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
   });
@@ -485,9 +484,27 @@ TEST(TrackerSource, TwoPeopleInTheRunnerTheChildInItsSeatIsF4AndF7ListsBoth) {
   const RunnerSummary summary = runner.finish();
   done = true;
   sender.join();
-  ASSERT_GT(summary.frame_sets, 40);
+  EXPECT_GT(summary.frame_sets, 40);
+  return read_jsonl((out / "primitives.jsonl").string());
+}
+}  // namespace
+
+TEST(TrackerSource, TwoPeopleInTheRunnerTheChildInItsSeatIsF4AndF7ListsBoth) {
+  // A therapist beside the child (report 000): the tracker sends both bodies, in an order and with
+  // ids that change halfway (the tracker lost and re-found them). F4 must stay the child's
+  // (the person in the seat region), F7 must list two people with the child's head first.
+  std::filesystem::path out;
+  const auto messages = run_people(
+      "two_people",
+      [](std::int64_t k) {
+        const bool second_half = k >= 60;
+        json child = upper_body_at(0.0, 2.0, second_half ? 11 : 1),
+             therapist = upper_body_at(0.8, 2.2, second_half ? 10 : 2);
+        return second_half ? json::array({therapist, child}) : json::array({child, therapist});
+      },
+      out);
   int poses = 0, faces = 0, people = 0;
-  for (const auto& m : read_jsonl((out / "primitives.jsonl").string())) {
+  for (const auto& m : messages) {
     if (m["state"] != 1) continue;
     const auto v = m["vector"].get<std::vector<double>>();
     if (m["function"] == "getBodyPose") {
@@ -497,10 +514,11 @@ TEST(TrackerSource, TwoPeopleInTheRunnerTheChildInItsSeatIsF4AndF7ListsBoth) {
     }
     if (m["topic"] == "/rigsense/people:o") {
       ++people;
-      ASSERT_EQ(v.size(), 1u + 2 * 8);
+      ASSERT_EQ(v.size(), 1u + 2 * 9);  // per person: id, is_child, head, shoulder centre, unseen_s
       EXPECT_EQ(v[0], 2);
-      EXPECT_EQ(v[2] + v[10], 1);  // one child
-      const double child_head_x = v[2] == 1 ? v[3] : v[11];
+      EXPECT_EQ(v[2] + v[11], 1);  // one child
+      EXPECT_EQ(v[9] + v[18], 0);  // both seen
+      const double child_head_x = v[2] == 1 ? v[3] : v[12];
       EXPECT_NEAR(child_head_x, 0.05, 1e-9);
     }
     if (m["function"] == "getFaces") {
@@ -514,4 +532,56 @@ TEST(TrackerSource, TwoPeopleInTheRunnerTheChildInItsSeatIsF4AndF7ListsBoth) {
   EXPECT_GT(poses, 40);
   EXPECT_EQ(faces, poses);
   EXPECT_EQ(people, poses);
+}
+
+TEST(TrackerSource, AHiddenChildStaysInThePeopleListWhereLastSeenAndComesBackUnderItsId) {
+  // The therapist leans across in front of the Kinect: for 0.5 s (sets 40-64) the tracker sees
+  // only her. The child stays in /rigsense/people:o, marked the child, at its last place, with
+  // unseen_s growing; its skeleton primitives are invalid meanwhile; people.csv has no row for it
+  // then; it comes back under the same id.
+  const auto hidden = [](std::int64_t k) { return k >= 40 && k < 65; };
+  std::filesystem::path out;
+  const auto messages = run_people(
+      "hidden_child",
+      [&](std::int64_t k) {
+        json therapist = upper_body_at(0.8, 2.2, 2);
+        return hidden(k) ? json::array({therapist}) : json::array({upper_body_at(0.0, 2.0, 1), therapist});
+      },
+      out);
+  int hidden_sets = 0, invalid_poses = 0;
+  double longest_unseen_s = 0;
+  std::set<int> child_ids;
+  for (const auto& m : messages) {
+    if (m["function"] == "getBodyPose" && m["state"] == 0) ++invalid_poses;
+    if (m["topic"] != "/rigsense/people:o" || m["state"] != 1) continue;
+    const auto v = m["vector"].get<std::vector<double>>();
+    ASSERT_EQ(v.size(), 1 + 9 * std::size_t(v[0]));
+    int children = 0;
+    for (std::size_t k = 0; k < std::size_t(v[0]); ++k) {
+      const double* p = v.data() + 1 + 9 * k;
+      if (p[1] != 1) continue;
+      ++children;
+      child_ids.insert(int(p[0]));
+      EXPECT_NEAR(p[2], 0.05, 1e-9);  // the head where it was last seen
+      if (p[8] > 0) ++hidden_sets;
+      longest_unseen_s = std::max(longest_unseen_s, p[8]);
+    }
+    EXPECT_EQ(children, 1) << m.dump();
+  }
+  EXPECT_EQ(child_ids.size(), 1u);  // the same id before, while hidden and after
+  EXPECT_GT(hidden_sets, 15);
+  EXPECT_GT(invalid_poses, 15);
+  EXPECT_GT(longest_unseen_s, 0.3);
+  EXPECT_LT(longest_unseen_s, 0.7);
+  // people.csv: the child's rows stop while it is hidden (no stale joints logged as samples).
+  std::ifstream csv(out / "people.csv");
+  std::string line;
+  std::getline(csv, line);  // header: timestamp_s,body_id,...
+  std::map<int, int> rows_by_id;
+  for (; std::getline(csv, line);) ++rows_by_id[std::stoi(line.substr(line.find(',') + 1))];
+  ASSERT_EQ(rows_by_id.size(), 2u);
+  const int child_id = *child_ids.begin(), therapist_id = rows_by_id.begin()->first == child_id
+                                                              ? rows_by_id.rbegin()->first
+                                                              : rows_by_id.begin()->first;
+  EXPECT_GE(rows_by_id[therapist_id] - rows_by_id[child_id], 15);
 }

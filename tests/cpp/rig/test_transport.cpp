@@ -94,6 +94,15 @@ TEST(NodePeople, RoundTripKeepsIdsChildAndUnusableJointsAndRejectsABadLength) {
   Message m;
   m.vector = encode_node_people(people);
   ASSERT_EQ(m.vector.size(), 1u + 2u * std::size_t(kNodePersonValues));
+  // A person kept while hidden (last seen before the instant) is not sent: it is no observation.
+  std::vector<rigsense::world::Person> with_hidden = people;
+  with_hidden.push_back(people[0]);
+  with_hidden.back().id = 9;
+  with_hidden.back().unseen_s = 0.5;
+  const auto without_hidden = encode_node_people(with_hidden);
+  ASSERT_EQ(without_hidden.size(), m.vector.size());
+  EXPECT_EQ(without_hidden[0], 2);
+  EXPECT_EQ(without_hidden[1 + std::size_t(kNodePersonValues)], 8);  // the second person sent is id 8
   const auto back = decode_node_people(message_from_json(to_json(m)).vector);
   ASSERT_EQ(back.size(), 2u);
   EXPECT_EQ(back[0].id, 7);
