@@ -1,11 +1,26 @@
 """Type stub of rigsense._eyes (re-exported by rigsense.face): eye centres, gaze, mutual gaze."""
-from typing import Any, Dict, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, Iterator, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
 
 Region = Tuple[int, int, int, int]
-EyeCentre = Tuple[float, float, float, float]  # x, y, radius, confidence
+
+class EyeCentreResult:
+    """Unpacks as (x, y, radius, confidence), the tuple it replaced."""
+    success: bool
+    x: float
+    y: float
+    centre_px: Tuple[float, float]
+    radius_px: float
+    confidence: float
+    message: str
+    def __bool__(self) -> bool: ...
+    def __len__(self) -> int: ...
+    def __getitem__(self, index: Union[int, slice]) -> Any: ...
+    def __iter__(self) -> Iterator[float]: ...
+
+EyeCentre = EyeCentreResult
 Point = Tuple[float, float]
 
 class ConvolutionMode:

@@ -1,5 +1,5 @@
 """Stubs of rigsense._face_frontend (issue 4): detection, landmarks, head pose, camera scoring/selection."""
-from typing import Callable, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, Iterator, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -18,15 +18,44 @@ class FaceDetectorOptions:
     def __init__(self) -> None: ...
     def check(self) -> None: ...
 
+class FaceDetection:
+    """Unpacks as (x, y, w, h, score), the tuple it replaced."""
+    x: int
+    y: int
+    w: int
+    h: int
+    box: Tuple[int, int, int, int]
+    score: float
+    confidence: float
+    def __len__(self) -> int: ...
+    def __getitem__(self, index: Union[int, slice]) -> Any: ...
+    def __iter__(self) -> Iterator[Union[int, float]]: ...
+
 class FaceDetector:
     def __init__(self, options: FaceDetectorOptions = ...) -> None: ...
     @property
     def cascade_path(self) -> str: ...
-    def detect(self, image: npt.NDArray[np.uint8]) -> List[Tuple[int, int, int, int, float]]: ...
+    def detect(self, image: npt.NDArray[np.uint8]) -> List[FaceDetection]: ...
 
 def detect_faces(
     image: npt.NDArray[np.uint8], options: Optional[FaceDetectorOptions] = None
-) -> List[Tuple[int, int, int, int, float]]: ...
+) -> List[FaceDetection]: ...
+
+class CheckedFaceDetection:
+    """Unpacks as (x, y, w, h, score, evidence), the tuple it replaced."""
+    x: int
+    y: int
+    w: int
+    h: int
+    box: Tuple[int, int, int, int]
+    score: float
+    evidence: str
+    confidence: float
+    primary_score: float
+    checker_score: float
+    def __len__(self) -> int: ...
+    def __getitem__(self, index: Union[int, slice]) -> Any: ...
+    def __iter__(self) -> Iterator[Union[int, float, str]]: ...
 
 class CheckedFaceDetectorOptions:
     primary: FaceDetectorOptions
@@ -41,7 +70,7 @@ class CheckedFaceDetectorOptions:
 
 class CheckedFaceDetector:
     def __init__(self, options: CheckedFaceDetectorOptions = ...) -> None: ...
-    def detect(self, image: npt.NDArray[np.uint8]) -> List[Tuple[int, int, int, int, float, str]]: ...
+    def detect(self, image: npt.NDArray[np.uint8]) -> List[CheckedFaceDetection]: ...
 
 Box = Sequence[float]  # (x, y, w, h) pixels
 

@@ -12,13 +12,14 @@ from ._lbp import *  # noqa: F401,F403  (issue 7: LBP, SVM, kNN, recognisers)
 # and a new binding that is not added here fails python/tests/test_module_all.py.
 __all__ = [
     # _face_frontend: detection, landmarks, head pose, camera selection
-    "CameraSelection", "CameraSelector", "CameraSelectorOptions", "CheckedFaceDetector",
-    "CheckedFaceDetectorOptions", "FaceDetector", "FaceDetectorOptions", "FaceTracker", "FaceTrackerOptions",
+    "CameraSelection", "CameraSelector", "CameraSelectorOptions", "CheckedFaceDetection", "CheckedFaceDetector",
+    "CheckedFaceDetectorOptions", "FaceDetection", "FaceDetector", "FaceDetectorOptions", "FaceTracker",
+    "FaceTrackerOptions",
     "FaceTrackerResult", "FrontalMeasure", "HeadPoseMethod", "HeadPoseResult", "LandmarkDetector",
     "MultiViewHeadPoseResult", "detect_faces", "euler_from_rotation", "face_model_points", "head_pose",
     "head_pose_multi_view", "rotation_from_euler",
     # _eyes: eye centres, gaze, mutual gaze
-    "ConvolutionMode", "DaugmanOptions", "ImprovedIdoOptions", "MutualGazeTracker", "PupilRefiner",
+    "ConvolutionMode", "DaugmanOptions", "EyeCentreResult", "ImprovedIdoOptions", "MutualGazeTracker", "PupilRefiner",
     "PupilRefinerGeometry", "PupilRefinerTrainingOptions", "TimmBarthOptions", "angle_to_target_deg",
     "calibrate_gaze", "eye_centre", "eye_centres_in_face", "eye_region_from_contour", "eye_region_from_corners",
     "eye_regions_from_face_box", "gaze_angles", "gaze_direction", "gaze_ray", "intersect_plane", "mutual_gaze",

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "module_common.hpp"
+#include "named_result.hpp"
 #include "numpy_views.hpp"
 #include "packaged_model.hpp"
 #include "rigsense/face/eye_centre.hpp"
@@ -68,11 +69,53 @@ T options_from(const py::object& object, const char* argument) {
   return options.cast<T>();
 }
 
+/// The tuple eye_centre returned before issue 29, in its order: what EyeCentreResult unpacks as.
 py::tuple result_tuple(const EyeCentreResult& result) {
   return py::make_tuple(result.centre_px.x, result.centre_px.y, result.radius_px, result.confidence);
 }
 
+void register_eye_centre_result(py::module_ m) {
+  py::class_<EyeCentreResult> cls(m, "EyeCentreResult", R"doc(
+What eye_centre (and each eye of eye_centres_in_face) returns.
+
+``success`` False (see ``message``) is a miss: the region was too small, outside the image,
+uniform or featureless; ``x``, ``y`` are then the region's centre, ``radius_px`` and
+``confidence`` 0 (never NaN). It unpacks as the tuple it replaced,
+``x, y, radius, confidence = eye_centre(...)`` (also ``result[0]``, ``len(result) == 4``, and
+``==`` with that tuple).
+)doc");
+  cls.def_readonly("success", &EyeCentreResult::success)
+      .def_property_readonly(
+          "x", [](const EyeCentreResult& r) { return r.centre_px.x; }, "image pixels, right")
+      .def_property_readonly(
+          "y", [](const EyeCentreResult& r) { return r.centre_px.y; }, "image pixels, down")
+      .def_property_readonly(
+          "centre_px", [](const EyeCentreResult& r) { return py::make_tuple(r.centre_px.x, r.centre_px.y); },
+          "(x, y)")
+      .def_readonly("radius_px", &EyeCentreResult::radius_px, "iris radius (0 for 'gradient' and on a miss)")
+      .def_readonly("confidence", &EyeCentreResult::confidence, "in [0, 1]; 0 on a miss")
+      .def_property_readonly(
+          "message",
+          [](const EyeCentreResult& r) {
+            return std::string(r.success
+                                   ? ""
+                                   : "no eye centre in the region (too small, outside the image, uniform "
+                                     "or featureless)");
+          },
+          "why success is False (empty on success)")
+      .def("__bool__", [](const EyeCentreResult& r) { return r.success; })
+      .def("__repr__", [](const EyeCentreResult& r) {
+        return "EyeCentreResult(success=" + std::string(r.success ? "True" : "False") +
+               ", x=" + std::string(py::repr(py::float_(r.centre_px.x))) +
+               ", y=" + std::string(py::repr(py::float_(r.centre_px.y))) +
+               ", radius_px=" + std::string(py::repr(py::float_(r.radius_px))) +
+               ", confidence=" + std::string(py::repr(py::float_(r.confidence))) + ")";
+      });
+  add_tuple_protocol(cls, result_tuple);
+}
+
 void register_eye_centres(py::module_ m) {
+  register_eye_centre_result(m);
   py::enum_<ConvolutionMode>(m, "ConvolutionMode", "How the improved IDO convolves: by FFT or directly.")
       .value("automatic", ConvolutionMode::automatic)
       .value("direct", ConvolutionMode::direct)
@@ -206,7 +249,7 @@ Both eye regions from a face box (x, y, w, h) by anthropometric ratios: (image-l
           py::gil_scoped_release release;
           found = locate_eyes_in_face_box(image, box, kind, {}, ido, daugman, gradient, cascade);
         }
-        return py::make_tuple(result_tuple(found.first), result_tuple(found.second));
+        return py::make_tuple(found.first, found.second);
       },
       py::arg("gray"), py::arg("face_box"), py::arg("method") = "ido", py::arg("options") = py::none(),
       py::arg("eye_cascade_path") = py::none(), R"doc(
@@ -219,7 +262,8 @@ where it finds one; radii from the corner distance the box implies.
 
 Returns
 -------
-((x, y, radius, confidence), (x, y, radius, confidence)) : the image's left eye, then its right.
+(EyeCentreResult, EyeCentreResult) : the image's left eye, then its right; each unpacks as
+    (x, y, radius, confidence) and has ``success``.
 )doc");
 
   m.def(
@@ -241,7 +285,7 @@ Returns
           py::gil_scoped_release release;
           result = locate_eye_centre(image, box, kind, ido, daugman, gradient);
         }
-        return result_tuple(result);
+        return result;
       },
       py::arg("gray"), py::arg("region"), py::arg("method") = "ido", py::arg("options") = py::none(), R"doc(
 Eye centre inside ``region`` of a grey image.
@@ -260,8 +304,9 @@ options : None, the method's options object (ImprovedIdoOptions, DaugmanOptions,
 
 Returns
 -------
-(x, y, radius, confidence) : image pixels, iris radius in pixels (0 for 'gradient'),
-    confidence in [0, 1]; a miss is the region's centre with confidence 0 (never NaN).
+EyeCentreResult : ``success``, ``x``, ``y`` (image pixels), ``radius_px`` (the iris radius, 0 for
+    'gradient'), ``confidence`` in [0, 1], ``message``; a miss is ``success`` False at the
+    region's centre with confidence 0 (never NaN). Unpacks as (x, y, radius, confidence).
 )doc");
 }
 

@@ -8,6 +8,7 @@
 #include <mutex>
 
 #include "module_common.hpp"
+#include "named_result.hpp"
 #include "numpy_views.hpp"
 #include "packaged_model.hpp"
 #include "rigsense/face/camera_selector.hpp"
@@ -39,7 +40,73 @@ Landmarks landmarks_from(const py::object& object, const char* argument) {
   return Eigen::Map<const Landmarks>(array.data(), array.shape(0), 2);
 }
 
+/// The tuples detect_faces / FaceDetector.detect / CheckedFaceDetector.detect returned before
+/// issue 29, in their order: what their named results unpack as.
+py::tuple detection_tuple(const FaceDetection& f) {
+  return py::make_tuple(f.box.x, f.box.y, f.box.width, f.box.height, f.score);
+}
+double checked_score(const CheckedFaceDetection& f) {
+  return f.evidence == FaceEvidence::checker_only ? f.checker_score : f.primary_score;
+}
+py::tuple checked_detection_tuple(const CheckedFaceDetection& f) {
+  return py::make_tuple(f.box.x, f.box.y, f.box.width, f.box.height, checked_score(f), to_string(f.evidence));
+}
+py::tuple box_tuple(const cv::Rect& box) { return py::make_tuple(box.x, box.y, box.width, box.height); }
+
+void register_detection_results(py::module_ m) {
+  py::class_<FaceDetection> face(m, "FaceDetection", R"doc(
+One face of detect_faces / FaceDetector.detect: ``x``, ``y``, ``w``, ``h`` (pixels), ``score``
+(the cascade's final-stage level weight) and ``confidence`` in [0, 1] (the logistic of the score
+with the detector's ``confidence_offset`` and ``confidence_scale``; ``detection_confidence``).
+It unpacks as the tuple it replaced, ``x, y, w, h, score = face`` (also ``face[:4]``,
+``len(face) == 5`` and ``==`` with that tuple); ``box`` is ``(x, y, w, h)``.
+)doc");
+  face.def_property_readonly("x", [](const FaceDetection& f) { return f.box.x; })
+      .def_property_readonly("y", [](const FaceDetection& f) { return f.box.y; })
+      .def_property_readonly("w", [](const FaceDetection& f) { return f.box.width; })
+      .def_property_readonly("h", [](const FaceDetection& f) { return f.box.height; })
+      .def_property_readonly(
+          "box", [](const FaceDetection& f) { return box_tuple(f.box); }, "(x, y, w, h)")
+      .def_readonly("score", &FaceDetection::score)
+      .def_readonly("confidence", &FaceDetection::confidence)
+      .def("__repr__", [](const FaceDetection& f) {
+        return "FaceDetection(x=" + std::to_string(f.box.x) + ", y=" + std::to_string(f.box.y) +
+               ", w=" + std::to_string(f.box.width) + ", h=" + std::to_string(f.box.height) +
+               ", score=" + std::string(py::repr(py::float_(f.score))) +
+               ", confidence=" + std::string(py::repr(py::float_(f.confidence))) + ")";
+      });
+  add_tuple_protocol(face, detection_tuple);
+
+  py::class_<CheckedFaceDetection> checked(m, "CheckedFaceDetection", R"doc(
+One face of CheckedFaceDetector.detect: ``x``, ``y``, ``w``, ``h``, ``score`` (alt2's level
+weight, or LBP's for "checker_only"), ``evidence`` ("both", "checker_only" or "primary_only"),
+``confidence`` in [0, 1] (the primary's where it found the face, else the checker's),
+``primary_score`` and ``checker_score`` (NaN where that cascade did not find it). It unpacks as
+the tuple it replaced, ``x, y, w, h, score, evidence = face``.
+)doc");
+  checked.def_property_readonly("x", [](const CheckedFaceDetection& f) { return f.box.x; })
+      .def_property_readonly("y", [](const CheckedFaceDetection& f) { return f.box.y; })
+      .def_property_readonly("w", [](const CheckedFaceDetection& f) { return f.box.width; })
+      .def_property_readonly("h", [](const CheckedFaceDetection& f) { return f.box.height; })
+      .def_property_readonly(
+          "box", [](const CheckedFaceDetection& f) { return box_tuple(f.box); }, "(x, y, w, h)")
+      .def_property_readonly("score", &checked_score)
+      .def_property_readonly("evidence", [](const CheckedFaceDetection& f) { return to_string(f.evidence); })
+      .def_readonly("confidence", &CheckedFaceDetection::confidence)
+      .def_readonly("primary_score", &CheckedFaceDetection::primary_score)
+      .def_readonly("checker_score", &CheckedFaceDetection::checker_score)
+      .def("__repr__", [](const CheckedFaceDetection& f) {
+        return "CheckedFaceDetection(x=" + std::to_string(f.box.x) + ", y=" + std::to_string(f.box.y) +
+               ", w=" + std::to_string(f.box.width) + ", h=" + std::to_string(f.box.height) +
+               ", score=" + std::string(py::repr(py::float_(checked_score(f)))) + ", evidence='" +
+               to_string(f.evidence) + "', confidence=" + std::string(py::repr(py::float_(f.confidence))) +
+               ")";
+      });
+  add_tuple_protocol(checked, checked_detection_tuple);
+}
+
 void register_detection(py::module_ m) {
+  register_detection_results(m);
   py::class_<FaceDetectorOptions>(m, "FaceDetectorOptions", "Options of detect_faces / FaceDetector.")
       .def(py::init<>())
       .def_readwrite("cascade", &FaceDetectorOptions::cascade,
@@ -73,12 +140,10 @@ Not thread-safe; one detector per thread.
               py::gil_scoped_release release;
               faces = self.detect(view);
             }
-            py::list out;
-            for (const auto& f : faces)
-              out.append(py::make_tuple(f.box.x, f.box.y, f.box.width, f.box.height, f.score));
-            return out;
+            return faces;
           },
-          py::arg("image"), "List of (x, y, w, h, score), best score first.");
+          py::arg("image"),
+          "List of FaceDetection (unpacks as (x, y, w, h, score); with confidence), best score first.");
 
   m.def(
       "detect_faces",
@@ -100,10 +165,7 @@ Not thread-safe; one detector per thread.
             faces = default_detector->detect(view);
           }
         }
-        py::list out;
-        for (const auto& f : faces)
-          out.append(py::make_tuple(f.box.x, f.box.y, f.box.width, f.box.height, f.score));
-        return out;
+        return faces;
       },
       py::arg("image"), py::arg("options") = py::none(), R"doc(
 Faces in a grey (H, W) or BGR (H, W, 3) uint8 image.
@@ -113,8 +175,9 @@ weight (``detectMultiScale(..., outputRejectLevels=True)``).
 
 Returns
 -------
-list of (x, y, w, h, score), best score first; empty when no face (or the image is smaller
-than ``min_size_px``).
+list of FaceDetection, best score first; empty when no face (or the image is smaller than
+``min_size_px``). Each unpacks as the tuple (x, y, w, h, score) it was before issue 29 and has
+``confidence`` in [0, 1] (the logistic of the score, ``detection_confidence``).
 
 Raises
 ------
@@ -160,17 +223,11 @@ largest (docs/face-frontend.md). Not thread-safe; one detector per thread.
               py::gil_scoped_release release;
               faces = self.detect(view);
             }
-            py::list out;
-            for (const auto& f : faces) {
-              const double score =
-                  f.evidence == FaceEvidence::checker_only ? f.checker_score : f.primary_score;
-              out.append(
-                  py::make_tuple(f.box.x, f.box.y, f.box.width, f.box.height, score, to_string(f.evidence)));
-            }
-            return out;
+            return faces;
           },
           py::arg("image"), R"doc(
-List of (x, y, w, h, score, evidence): evidence "both", "checker_only" or "primary_only" (that
+List of CheckedFaceDetection, each unpacking as (x, y, w, h, score, evidence), with confidence,
+primary_score and checker_score: evidence "both", "checker_only" or "primary_only" (that
 order), the largest first within each; score is alt2's level weight, or LBP's for
 "checker_only". A "checker_only" box may extend past the image border.)doc");
 }

@@ -330,3 +330,25 @@ def test_fgnet_eyes_for_the_refiner_tools(tmp_path):
     shutil.copy(fgnet / "eyes.csv", tmp_path / "eyes.csv")
     with pytest.raises(OSError, match=next(iter(rows))):
         ido_started_eyes(tmp_path, 2, 2)
+
+
+def test_eye_centre_is_a_named_result_that_unpacks_as_the_old_tuple():
+    """Issue 29: `success` and named fields; callers of the (x, y, radius, confidence) tuple keep working."""
+    gray = synthetic_eye()
+    region = face.eye_region_from_corners((50.0, 60.0), (110.0, 60.0))
+    result = face.eye_centre(gray, region)
+    assert isinstance(result, face.EyeCentreResult)
+    assert result.success and bool(result) and result.message == ""
+    x, y, radius, confidence = result
+    assert (x, y, radius, confidence) == (result.x, result.y, result.radius_px, result.confidence)
+    assert result == (x, y, radius, confidence) and tuple(result) == (x, y, radius, confidence)
+    assert len(result) == 4 and result[0] == x and result[-1] == confidence and result[:2] == result.centre_px
+    assert hash(result) == hash((x, y, radius, confidence))
+    assert "EyeCentreResult(success=True" in repr(result)
+    miss = face.eye_centre(np.full((80, 80), 128, np.uint8), (20, 20, 30, 20))
+    assert not miss.success and not miss and miss.confidence == 0 and "no eye centre" in miss.message
+    assert (miss.x, miss.y) == (34.5, 29.5)  # the region's centre (pixel centres), never NaN
+    left, right = face.eye_centres_in_face(gray, (40, 20, 80, 80))
+    assert isinstance(left, face.EyeCentreResult) and isinstance(right, face.EyeCentreResult)
+    (ax, ay, _, _), (bx, by, _, _) = left, right
+    assert (ax, ay, bx, by) == (left.x, left.y, right.x, right.y)

@@ -273,3 +273,26 @@ def test_camera_selector_takes_images():
     assert selector.update({0: blank, 1: cv2.cvtColor(blank, cv2.COLOR_BGR2GRAY)}).as_list() == [1, 0]
     landmarks = face.LandmarkDetector.default().fit(photo, max(face.detect_faces(photo), key=lambda f: f[2])[:4])
     assert selector.update({0: (landmarks, 0.9), 1: None}).state == 1  # landmarks and images mix
+
+
+def test_detections_are_named_results_with_a_confidence_that_unpack_as_the_old_tuples():
+    """Issue 29: detect_faces' faces carry the detector's confidence; (x, y, w, h, score) unpacking stays."""
+    grey = cv2.imread(str(data_path("landmarks/fgnet/images") / "001A02.jpg"), cv2.IMREAD_GRAYSCALE)
+    faces = face.detect_faces(grey)
+    assert faces
+    for f in faces:
+        assert isinstance(f, face.FaceDetection)
+        x, y, w, h, score = f
+        assert (x, y, w, h) == f.box == f[:4] and score == f.score == f[4] and len(f) == 5
+        assert f == (x, y, w, h, score)
+        assert 0 <= f.confidence <= 1
+        assert f.confidence == pytest.approx(face.detection_confidence(score))
+    assert [tuple(f) for f in face.FaceDetector().detect(grey)] == [tuple(f) for f in faces]
+    checked = face.CheckedFaceDetector().detect(grey)
+    assert checked
+    for f in checked:
+        assert isinstance(f, face.CheckedFaceDetection)
+        x, y, w, h, score, evidence = f
+        assert (x, y, w, h) == f.box and evidence == f.evidence and len(f) == 6
+        assert 0 <= f.confidence <= 1
+        assert score == (f.checker_score if evidence == "checker_only" else f.primary_score)
