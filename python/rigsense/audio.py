@@ -84,14 +84,16 @@ def estimate_doa(samples, fs: float, mic_positions, **options) -> Tuple[float, f
 
     Parameters
     ----------
-    samples : (N, C) array
-        float32 in [-1, 1] (int16 / int32 PCM is scaled), one column per microphone.
+    samples : (N, C) array, or (C, N) with ``axis=1``
+        float32 in [-1, 1] (int16 / int32 PCM is scaled), one column per microphone. Channels x
+        samples (pyroomacoustics' ``room.mic_array.signals``) needs ``axis=1`` (the time axis);
+        without it an array with more channels than samples is refused as transposed.
     fs : float
         Sample rate in Hz.
     mic_positions : (C, 3) array or MicArray
         Microphone positions in metres, array frame (see the module docstring).
     **options
-        Passed to :func:`estimate_doa_full` (frame_length, hop_length, onset_ratio, min_rms_dbfs,
+        Passed to :func:`estimate_doa_full` (axis, frame_length, hop_length, onset_ratio, min_rms_dbfs,
         noise_floor_percentile, noisy_onset_ratio, noise_limited_snr_db, coherence_memory, ...).
 
     Returns
@@ -105,7 +107,8 @@ def estimate_doa(samples, fs: float, mic_positions, **options) -> Tuple[float, f
     Raises
     ------
     ValueError
-        Channel count different from the number of microphones, NaN / inf samples, bad options.
+        Channel count different from the number of microphones, an array that looks transposed
+        (more channels than samples, without ``axis``), NaN / inf samples, bad options.
     """
     estimate = estimate_doa_full(samples, fs, mic_positions, **options)
     if not estimate.success:

@@ -1,7 +1,7 @@
 """Type stubs of rigsense.audio (hand-written; see audio.py and docs/audio.md)."""
 import enum
 import os
-from typing import Iterable, List, Mapping, Sequence, Tuple, Union
+from typing import Iterable, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -74,6 +74,7 @@ def estimate_doa_full(
     noisy_onset_ratio: float = 4.0,
     noise_limited_snr_db: float = 4.0,
     coherence_memory: float = 0.68,
+    axis: Optional[int] = None,
 ) -> DoaEstimate: ...
 def gcc_phat(
     x_i: ArrayLike,

@@ -59,7 +59,10 @@ Samples samples_from(const py::object& object, const char* argument) {
     for (py::ssize_t i = 0; i < asdouble.size(); ++i) out[i] = float(asdouble.data()[i] / 2147483648.0);
     array = scaled;
   }
-  Samples samples = Samples::ensure(array);
+  // float64 (numpy's default, pyroomacoustics' signals) and other dtypes are cast to float32
+  // (Samples::ensure alone refused them: "cannot be converted to float32").
+  Samples samples =
+      Samples::ensure(py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(array));
   require(bool(samples), argument, "cannot be converted to float32");
   if (samples.ndim() == 1) samples = samples.reshape({samples.shape(0), py::ssize_t(1)});
   return samples;
@@ -94,6 +97,27 @@ py::array_t<float> clip_to_numpy(AudioClip clip) {
   py::capsule free_when_done(owner, [](void* v) { delete static_cast<std::vector<float>*>(v); });
   return py::array_t<float>({py::ssize_t(owner->size() / size_t(clip.channels)), py::ssize_t(clip.channels)},
                             owner->data(), free_when_done);
+}
+
+/// A multichannel block as (N, C) float32 from either layout. `axis` is the time axis: None or 0
+/// for (N, C), samples x channels (read_wav's, the default); 1 or -1 for (C, N), channels x
+/// samples (pyroomacoustics' room.mic_array.signals). Without `axis`, a 2-D array with more
+/// channels than samples whose channel count is not the array's is refused as transposed.
+Samples multichannel_from(const py::object& object, const std::optional<int>& axis, int microphones,
+                          const char* argument) {
+  require(!axis || *axis == 0 || *axis == 1 || *axis == -1, "axis",
+          "must be 0 ((N, C): samples x channels) or 1 / -1 ((C, N): channels x samples), got ", *axis);
+  const py::array raw = py::array::ensure(object);
+  if (axis && *axis != 0 && raw && raw.ndim() == 2) return samples_from(raw.attr("T"), argument);
+  const Samples s = samples_from(object, argument);
+  if (!axis && raw && raw.ndim() == 2 && s.shape(1) > s.shape(0) && s.shape(1) != microphones) {
+    throw InvalidArgument(std::string(argument) + ": has shape (" + std::to_string(s.shape(0)) + ", " +
+                          std::to_string(s.shape(1)) + "), more channels than samples: it looks like " +
+                          "channels x samples (C, N), pyroomacoustics' layout; pass axis=1 for that (the " +
+                          "default is (N, C), one column per microphone, " + std::to_string(microphones) +
+                          " here)");
+  }
+  return s;
 }
 
 /// One mono utterance as float32 (N,) from any (N,) or (N, 1) array.
@@ -322,10 +346,11 @@ or (without ``allow_truncated``) truncated file.)doc");
                      int hop_length, double min_frequency_hz, double max_frequency_hz, double onset_ratio,
                      double min_rms_dbfs, double azimuth_min_deg, double azimuth_max_deg,
                      double speed_of_sound_m_per_s, double source_distance_m, double noise_floor_percentile,
-                     double noisy_onset_ratio, double noise_limited_snr_db, double coherence_memory) {
-        const Samples s = samples_from(samples, "samples");
+                     double noisy_onset_ratio, double noise_limited_snr_db, double coherence_memory,
+                     const std::optional<int>& axis) {
         require(std::isfinite(fs) && fs > 0, "fs", "must be a positive sample rate, got ", fs);
         MicArray array = array_from_positions(mic_positions, fs, "mic_positions");
+        const Samples s = multichannel_from(samples, axis, array.channels(), "samples");
         const DoaOptions o = options_from(frame_length, hop_length, min_frequency_hz, max_frequency_hz,
                                           onset_ratio, min_rms_dbfs, azimuth_min_deg, azimuth_max_deg,
                                           speed_of_sound_m_per_s, source_distance_m, noise_floor_percentile,
@@ -339,10 +364,12 @@ or (without ``allow_truncated``) truncated file.)doc");
       py::arg("azimuth_max_deg") = 90.0, py::arg("speed_of_sound_m_per_s") = 343.0,
       py::arg("source_distance_m") = 0.0, py::arg("noise_floor_percentile") = 20.0,
       py::arg("noisy_onset_ratio") = 4.0, py::arg("noise_limited_snr_db") = 4.0,
-      py::arg("coherence_memory") = 0.68,
+      py::arg("coherence_memory") = 0.68, py::arg("axis") = py::none(),
       "SRP-PHAT with direct-path and noise-aware weighting on one block; returns a DoaEstimate "
       "(see rigsense.audio.estimate_doa; noise_floor_percentile=0 turns the noise-aware "
-      "weighting off, coherence_memory=0 its coherent-to-diffuse ratio weighting).");
+      "weighting off, coherence_memory=0 its coherent-to-diffuse ratio weighting). axis: the time "
+      "axis of samples, None or 0 for (N, C) samples x channels, 1 or -1 for (C, N) channels x "
+      "samples (pyroomacoustics' room.mic_array.signals).");
 
   py::class_<StreamingDoa>(m, "StreamingDoa", R"doc(
 Live direction of arrival: push (N, C) buffers of any length, get a list of DoaEstimate, one per

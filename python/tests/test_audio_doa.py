@@ -142,3 +142,31 @@ def test_truncated_and_mono_files(tmp_path):
     mono, fs = audio.read_wav(tmp_path / "mono.wav")
     with pytest.raises(ValueError, match="1 channel"):
         audio.estimate_doa(mono, fs, audio.MicArray.kinect_v1())
+
+
+def test_channels_by_samples_with_axis_and_a_clear_message_without():
+    """pyroomacoustics hands (C, N) (room.mic_array.signals): axis=1 takes it; without it an array
+    with more channels than samples is refused as transposed, naming the shape (issue 29)."""
+    rng = np.random.default_rng(3)
+    fs = 16000
+    dry = rng.standard_normal(fs // 2 + 600)
+    spectrum, f = np.fft.rfft(dry), np.fft.rfftfreq(len(dry), 1 / fs)
+    delays = -KINECT_X * math.sin(math.radians(20.0)) / 343.0
+    x = np.stack([np.fft.irfft(spectrum * np.exp(-2j * np.pi * f * d), len(dry)) for d in delays], 1)
+    x = (0.3 * x / np.abs(x).max()).astype(np.float32)[300:-300]
+    expected = audio.estimate_doa_full(x, fs, KINECT)
+    for channels_first in (x.T, np.ascontiguousarray(x.T), (x.T * 32767).astype(np.int16)):
+        for axis in (1, -1):
+            got = audio.estimate_doa_full(channels_first, fs, KINECT, axis=axis)
+            assert got.success and abs(got.azimuth_deg - expected.azimuth_deg) < 0.01
+    assert audio.estimate_doa(x.T, fs, KINECT, axis=1) == audio.estimate_doa(x, fs, KINECT)
+    assert audio.estimate_doa(x, fs, KINECT, axis=0) == audio.estimate_doa(x, fs, KINECT)
+    with pytest.raises(ValueError) as raised:
+        audio.estimate_doa(x.T, fs, KINECT)
+    message = str(raised.value)
+    assert message.startswith("samples: has shape (4, 8000), more channels than samples")
+    assert "axis=1" in message and "channel(s)" not in message
+    with pytest.raises(ValueError, match="^axis: must be 0"):
+        audio.estimate_doa_full(x, fs, KINECT, axis=2)
+    # a short block with as many channels as microphones is not mistaken for a transposed one
+    assert not audio.estimate_doa_full(x[:3], fs, KINECT).success
