@@ -310,6 +310,30 @@ or (without ``allow_truncated``) truncated file.)doc");
       .def_readonly("clipped_fraction", &DoaEstimate::clipped_fraction)
       .def_readonly("frames_used", &DoaEstimate::frames_used)
       .def_readonly("time_s", &DoaEstimate::time_s)
+      .def(py::pickle(
+          [](const DoaEstimate& e) {
+            return py::make_tuple(e.success, int(e.status), e.azimuth_rad, e.azimuth_deg, e.confidence,
+                                  e.coherence, e.rms_dbfs, e.clipped_fraction, e.frames_used, e.time_s);
+          },
+          [](const py::tuple& state) {
+            require(state.size() == 10, "DoaEstimate", "pickled state must have 10 fields, got ",
+                    state.size());
+            const int status = state[1].cast<int>();
+            require(status >= 0 && status <= int(DoaStatus::clipped), "DoaEstimate", "pickled status ",
+                    status, " is not a DoaStatus");
+            DoaEstimate e;
+            e.success = state[0].cast<bool>();
+            e.status = DoaStatus(status);
+            e.azimuth_rad = state[2].cast<double>();
+            e.azimuth_deg = state[3].cast<double>();
+            e.confidence = state[4].cast<double>();
+            e.coherence = state[5].cast<double>();
+            e.rms_dbfs = state[6].cast<double>();
+            e.clipped_fraction = state[7].cast<double>();
+            e.frames_used = state[8].cast<int>();
+            e.time_s = state[9].cast<double>();
+            return e;
+          }))
       .def("__repr__", [](const DoaEstimate& e) {
         return std::string("DoaEstimate(success=") + (e.success ? "True" : "False") +
                ", status=" + to_string(e.status) + ", azimuth_deg=" + std::to_string(e.azimuth_deg) +

@@ -112,6 +112,19 @@ uniform or featureless; ``x``, ``y`` are then the region's centre, ``radius_px``
                ", confidence=" + std::string(py::repr(py::float_(r.confidence))) + ")";
       });
   add_tuple_protocol(cls, result_tuple);
+  cls.def(py::pickle(
+      [](const EyeCentreResult& r) {
+        return py::make_tuple(r.success, r.centre_px.x, r.centre_px.y, r.radius_px, r.confidence);
+      },
+      [](const py::tuple& state) {
+        require(state.size() == 5, "EyeCentreResult", "pickled state must have 5 fields, got ", state.size());
+        EyeCentreResult r;
+        r.success = state[0].cast<bool>();
+        r.centre_px = {state[1].cast<double>(), state[2].cast<double>()};
+        r.radius_px = state[3].cast<double>();
+        r.confidence = state[4].cast<double>();
+        return r;
+      }));
 }
 
 void register_eye_centres(py::module_ m) {

@@ -76,6 +76,18 @@ It unpacks as the tuple it replaced, ``x, y, w, h, score = face`` (also ``face[:
                ", confidence=" + std::string(py::repr(py::float_(f.confidence))) + ")";
       });
   add_tuple_protocol(face, detection_tuple);
+  face.def(py::pickle(
+      [](const FaceDetection& f) {
+        return py::make_tuple(f.box.x, f.box.y, f.box.width, f.box.height, f.score, f.confidence);
+      },
+      [](const py::tuple& state) {
+        require(state.size() == 6, "FaceDetection", "pickled state must have 6 fields, got ", state.size());
+        FaceDetection f;
+        f.box = {state[0].cast<int>(), state[1].cast<int>(), state[2].cast<int>(), state[3].cast<int>()};
+        f.score = state[4].cast<double>();
+        f.confidence = state[5].cast<double>();
+        return f;
+      }));
 
   py::class_<CheckedFaceDetection> checked(m, "CheckedFaceDetection", R"doc(
 One face of CheckedFaceDetector.detect: ``x``, ``y``, ``w``, ``h``, ``score`` (alt2's level
@@ -103,6 +115,25 @@ the tuple it replaced, ``x, y, w, h, score, evidence = face``.
                ")";
       });
   add_tuple_protocol(checked, checked_detection_tuple);
+  checked.def(py::pickle(
+      [](const CheckedFaceDetection& f) {
+        return py::make_tuple(f.box.x, f.box.y, f.box.width, f.box.height, int(f.evidence), f.primary_score,
+                              f.checker_score, f.confidence);
+      },
+      [](const py::tuple& state) {
+        require(state.size() == 8, "CheckedFaceDetection", "pickled state must have 8 fields, got ",
+                state.size());
+        const int evidence = state[4].cast<int>();
+        require(evidence >= 0 && evidence <= int(FaceEvidence::primary_only), "CheckedFaceDetection",
+                "pickled evidence ", evidence, " is not a FaceEvidence");
+        CheckedFaceDetection f;
+        f.box = {state[0].cast<int>(), state[1].cast<int>(), state[2].cast<int>(), state[3].cast<int>()};
+        f.evidence = FaceEvidence(evidence);
+        f.primary_score = state[5].cast<double>();
+        f.checker_score = state[6].cast<double>();
+        f.confidence = state[7].cast<double>();
+        return f;
+      }));
 }
 
 void register_detection(py::module_ m) {

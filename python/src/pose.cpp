@@ -149,6 +149,15 @@ Pose<double> pose_argument(const py::object& object, const char* name) {
   return object.cast<Pose<double>>();
 }
 
+/// Pickled as (R, t): the transform is rebuilt through RigidTransform's own checks.
+py::tuple pose_state(const Pose<double>& pose) {
+  return py::make_tuple(Eigen::Matrix3d(pose.R()), Eigen::Vector3d(pose.t()));
+}
+Pose<double> pose_from_state(const py::tuple& state, const char* name) {
+  require(state.size() == 2, name, "pickled pose must be (R, t), got ", state.size(), " fields");
+  return Pose<double>{Transform(state[0].cast<Eigen::Matrix3d>(), state[1].cast<Eigen::Vector3d>())};
+}
+
 std::string format_pose(const Pose<double>& pose) {
   std::ostringstream out;
   const Eigen::IOFormat f(6, 0, ", ", "; ", "", "", "[", "]");
@@ -171,7 +180,9 @@ Report 001 eq 5-3 ``P = R P' + t`` is the inverse, ``world_from_cam``.
       .def_readonly("cam_from_world", &Pose<double>::cam_from_world)
       .def_property_readonly("world_from_cam", &Pose<double>::world_from_cam)
       .def_property_readonly("centre_in_world", &Pose<double>::centre_in_world, "camera centre -R^T t")
-      .def("__repr__", &format_pose);
+      .def("__repr__", &format_pose)
+      .def(py::pickle([](const Pose<double>& pose) { return pose_state(pose); },
+                      [](const py::tuple& state) { return pose_from_state(state, "Pose"); }));
 
   py::class_<PoseResult<double>>(m, "PoseResult", R"doc(
 What every pose estimator returns. ``success`` False (see ``message``) means: do not use ``pose``.
@@ -207,6 +218,24 @@ What every pose estimator returns. ``success`` False (see ``message``) means: do
           "centre_in_world", [](const PoseResult<double>& r) { return successful_pose(r).centre_in_world(); },
           "pose.centre_in_world; raises ValueError when success is False")
       .def("__bool__", [](const PoseResult<double>& r) { return r.success; })
+      .def(py::pickle(
+          [](const PoseResult<double>& r) {
+            return py::make_tuple(r.success, pose_state(r.pose), r.inlier_mask, r.reprojection_errors_px,
+                                  r.num_inliers, r.iterations, r.rms_inlier_error_px, r.message);
+          },
+          [](const py::tuple& state) {
+            require(state.size() == 8, "PoseResult", "pickled state must have 8 fields, got ", state.size());
+            PoseResult<double> r;
+            r.success = state[0].cast<bool>();
+            r.pose = pose_from_state(state[1].cast<py::tuple>(), "PoseResult");
+            r.inlier_mask = state[2].cast<PnPMask>();
+            r.reprojection_errors_px = state[3].cast<Eigen::VectorXd>();
+            r.num_inliers = state[4].cast<int>();
+            r.iterations = state[5].cast<int>();
+            r.rms_inlier_error_px = state[6].cast<double>();
+            r.message = state[7].cast<std::string>();
+            return r;
+          }))
       .def("__repr__", [](const PoseResult<double>& r) {
         std::ostringstream out;
         out << "PoseResult(success=" << (r.success ? "True" : "False") << ", inliers=" << r.num_inliers << "/"

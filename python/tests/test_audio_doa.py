@@ -170,3 +170,16 @@ def test_channels_by_samples_with_axis_and_a_clear_message_without():
         audio.estimate_doa_full(x, fs, KINECT, axis=2)
     # a short block with as many channels as microphones is not mistaken for a transposed one
     assert not audio.estimate_doa_full(x[:3], fs, KINECT).success
+
+
+def test_doa_estimates_pickle():
+    import pickle
+    rng = np.random.default_rng(4)
+    x = (0.1 * rng.standard_normal((8000, 4))).astype(np.float32)
+    for estimate in (audio.estimate_doa_full(x, 16000, KINECT),
+                     audio.estimate_doa_full(np.zeros((8000, 4), np.float32), 16000, KINECT)):
+        back = pickle.loads(pickle.dumps(estimate))
+        for name in ("success", "status", "confidence", "coherence", "rms_dbfs", "clipped_fraction",
+                     "frames_used", "time_s"):
+            assert getattr(back, name) == getattr(estimate, name), name
+        np.testing.assert_equal([back.azimuth_deg, back.azimuth_rad], [estimate.azimuth_deg, estimate.azimuth_rad])

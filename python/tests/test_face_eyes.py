@@ -352,3 +352,12 @@ def test_eye_centre_is_a_named_result_that_unpacks_as_the_old_tuple():
     assert isinstance(left, face.EyeCentreResult) and isinstance(right, face.EyeCentreResult)
     (ax, ay, _, _), (bx, by, _, _) = left, right
     assert (ax, ay, bx, by) == (left.x, left.y, right.x, right.y)
+
+
+def test_eye_centre_results_pickle():
+    import pickle
+    gray = synthetic_eye()
+    for result in (face.eye_centre(gray, face.eye_region_from_corners((50.0, 60.0), (110.0, 60.0))),
+                   face.eye_centre(np.full((80, 80), 128, np.uint8), (20, 20, 30, 20))):
+        back = pickle.loads(pickle.dumps(result))
+        assert isinstance(back, face.EyeCentreResult) and back == result and back.success == result.success

@@ -296,3 +296,14 @@ def test_detections_are_named_results_with_a_confidence_that_unpack_as_the_old_t
         assert (x, y, w, h) == f.box and evidence == f.evidence and len(f) == 6
         assert 0 <= f.confidence <= 1
         assert score == (f.checker_score if evidence == "checker_only" else f.primary_score)
+
+
+def test_detections_pickle():
+    import pickle
+    grey = cv2.imread(str(data_path("landmarks/fgnet/images") / "001A02.jpg"), cv2.IMREAD_GRAYSCALE)
+    for found in (face.detect_faces(grey), face.CheckedFaceDetector().detect(grey)):
+        back = pickle.loads(pickle.dumps(found))
+        assert back == found and [type(f) for f in back] == [type(f) for f in found]
+        assert [f.confidence for f in back] == [f.confidence for f in found]
+    checked = pickle.loads(pickle.dumps(face.CheckedFaceDetector().detect(grey)))
+    assert all(f.evidence in ("both", "checker_only", "primary_only") for f in checked)

@@ -391,3 +391,19 @@ def test_wrong_shapes_name_the_argument_the_expected_and_the_received_shape():
         "points_world: must have shape (3, 3) or (3, 1, 3), got (4, 3)"
     assert message(lambda: geometry.p3p(world[:3], np.eye(2))) == \
         "bearings: must have shape (3, 3) or (3, 1, 3), got (2, 2)"
+
+
+def test_pose_results_pickle():
+    import pickle
+    world, pixels, *_ = problem(30, sigma=1.0, outliers=0.2, seed=2)
+    result = geometry.solve_pnp_robust(world, pixels, K, seed=3)
+    back = pickle.loads(pickle.dumps(result))
+    assert isinstance(back, geometry.PoseResult) and back.success == result.success
+    for name in ("inlier_mask", "reprojection_errors_px", "R", "t"):
+        np.testing.assert_array_equal(getattr(back, name), getattr(result, name))
+    assert (back.num_inliers, back.iterations, back.rms_inlier_error_px, back.message) == \
+        (result.num_inliers, result.iterations, result.rms_inlier_error_px, result.message)
+    failed = pickle.loads(pickle.dumps(geometry.epnp(np.outer(np.arange(10.0), [0.1, 0.2, 0.3]), pixels[:10], K)))
+    assert not failed.success and "collinear" in failed.message
+    pose = pickle.loads(pickle.dumps(result.pose))
+    np.testing.assert_array_equal(pose.cam_from_world.matrix, result.pose.cam_from_world.matrix)
