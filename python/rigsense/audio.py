@@ -72,7 +72,7 @@ def write_wav(path, samples, sample_rate_hz: float, format: str = "int16") -> No
     _write_wav(os.fspath(path), samples, sample_rate_hz, format)
 
 
-def estimate_doa(samples, fs: float, mic_positions, **options) -> Tuple[float, float]:
+def estimate_doa(samples, fs: float, mic_positions, **options) -> DoaEstimate:
     """Direction of arrival of the loudest sound in one block.
 
     SRP-PHAT (DiBiase 2000) with direct-path (onset) weighting, and in noise-limited blocks a
@@ -98,11 +98,12 @@ def estimate_doa(samples, fs: float, mic_positions, **options) -> Tuple[float, f
 
     Returns
     -------
-    azimuth_deg : float
-        Positive towards +x (the user's right); NaN when the block is too quiet, clipped or too
-        short (no direction is invented from silence).
-    confidence : float
-        In [0, 1]; 0 when there is no direction. Falls with noise and reverberation.
+    DoaEstimate
+        ``success``, ``status`` and ``message``, ``azimuth_deg`` (positive towards +x, the user's
+        right; NaN when the block is too quiet, clipped or too short: no direction is invented
+        from silence), ``confidence`` in [0, 1] (0 when there is no direction; falls with noise
+        and reverberation) and the rest of :func:`estimate_doa_full`'s estimate. It unpacks as
+        the tuple this returned before issue 29: ``azimuth_deg, confidence = estimate_doa(...)``.
 
     Raises
     ------
@@ -110,10 +111,7 @@ def estimate_doa(samples, fs: float, mic_positions, **options) -> Tuple[float, f
         Channel count different from the number of microphones, an array that looks transposed
         (more channels than samples, without ``axis``), NaN / inf samples, bad options.
     """
-    estimate = estimate_doa_full(samples, fs, mic_positions, **options)
-    if not estimate.success:
-        return float("nan"), 0.0
-    return float(estimate.azimuth_deg), float(estimate.confidence)
+    return estimate_doa_full(samples, fs, mic_positions, **options)
 
 
 Dictionary = Union[str, os.PathLike, Iterable[str], Mapping[str, str]]

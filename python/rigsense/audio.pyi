@@ -1,7 +1,7 @@
 """Type stubs of rigsense.audio (hand-written; see audio.py and docs/audio.md)."""
 import enum
 import os
-from typing import Iterable, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Iterable, Iterator, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -40,6 +40,11 @@ class DoaEstimate:
     clipped_fraction: float
     frames_used: int
     time_s: float
+    message: str
+    def __bool__(self) -> bool: ...
+    def __len__(self) -> int: ...
+    def __getitem__(self, index: Union[int, slice]) -> Any: ...
+    def __iter__(self) -> Iterator[float]: ...
 
 class SoundSide(enum.Enum):
     left: int
@@ -55,7 +60,7 @@ class KeywordHit:
 
 def read_wav(path: Union[str, os.PathLike], allow_truncated: bool = ...) -> Tuple[npt.NDArray[np.float32], float]: ...
 def write_wav(path: Union[str, os.PathLike], samples: ArrayLike, sample_rate_hz: float, format: str = "int16") -> None: ...
-def estimate_doa(samples: ArrayLike, fs: float, mic_positions: Union[ArrayLike, MicArray], **options: float) -> Tuple[float, float]: ...
+def estimate_doa(samples: ArrayLike, fs: float, mic_positions: Union[ArrayLike, MicArray], **options: Any) -> DoaEstimate: ...
 def estimate_doa_full(
     samples: ArrayLike,
     fs: float,

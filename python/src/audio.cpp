@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "module_common.hpp"
+#include "named_result.hpp"
 #include "numpy_views.hpp"
 #include "rigsense/audio/audio_clip.hpp"
 #include "rigsense/audio/doa.hpp"
@@ -118,6 +119,22 @@ Samples multichannel_from(const py::object& object, const std::optional<int>& ax
                           " here)");
   }
   return s;
+}
+
+/// Why an estimate has no direction, from its status (empty on success).
+std::string doa_message(const DoaEstimate& e) {
+  if (e.success) return "";
+  switch (e.status) {
+    case DoaStatus::too_short:
+      return "too short: the block is shorter than one frame (frame_length)";
+    case DoaStatus::too_quiet:
+      return "too quiet: no frame above min_rms_dbfs";
+    case DoaStatus::clipped:
+      return "clipped: too many samples at full scale";
+    case DoaStatus::ok:
+      break;
+  }
+  return "no direction: the steered response has no peak";
 }
 
 /// One mono utterance as float32 (N,) from any (N,) or (N, 1) array.
@@ -299,8 +316,15 @@ or (without ``allow_truncated``) truncated file.)doc");
       .value("too_quiet", DoaStatus::too_quiet)
       .value("clipped", DoaStatus::clipped);
 
-  py::class_<DoaEstimate>(m, "DoaEstimate", "One direction-of-arrival estimate (see estimate_doa_full).")
-      .def_readonly("success", &DoaEstimate::success)
+  py::class_<DoaEstimate> estimate(m, "DoaEstimate", R"doc(
+One direction-of-arrival estimate (estimate_doa, estimate_doa_full, StreamingDoa).
+
+``success`` False (see ``status`` and ``message``) is an expected miss: a block too short, too
+quiet or clipped; ``azimuth_deg`` is then NaN and ``confidence`` 0. It unpacks as the tuple
+estimate_doa returned before issue 29, ``azimuth_deg, confidence = estimate_doa(...)`` (NaN and
+0.0 on a miss; also ``[0]``, ``len() == 2`` and ``==`` with that tuple).
+)doc");
+  estimate.def_readonly("success", &DoaEstimate::success)
       .def_readonly("status", &DoaEstimate::status)
       .def_readonly("azimuth_deg", &DoaEstimate::azimuth_deg)
       .def_readonly("azimuth_rad", &DoaEstimate::azimuth_rad)
@@ -334,11 +358,17 @@ or (without ``allow_truncated``) truncated file.)doc");
             e.time_s = state[9].cast<double>();
             return e;
           }))
+      .def_property_readonly("message", &doa_message, "why success is False (empty on success)")
+      .def("__bool__", [](const DoaEstimate& e) { return e.success; })
       .def("__repr__", [](const DoaEstimate& e) {
         return std::string("DoaEstimate(success=") + (e.success ? "True" : "False") +
                ", status=" + to_string(e.status) + ", azimuth_deg=" + std::to_string(e.azimuth_deg) +
                ", confidence=" + std::to_string(e.confidence) + ")";
       });
+  add_tuple_protocol(estimate, [](const DoaEstimate& e) {
+    return e.success ? py::make_tuple(e.azimuth_deg, e.confidence)
+                     : py::make_tuple(std::numeric_limits<double>::quiet_NaN(), 0.0);
+  });
 
   const auto options_from =
       [](int frame_length, int hop_length, double min_frequency_hz, double max_frequency_hz,

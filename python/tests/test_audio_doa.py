@@ -183,3 +183,22 @@ def test_doa_estimates_pickle():
                      "frames_used", "time_s"):
             assert getattr(back, name) == getattr(estimate, name), name
         np.testing.assert_equal([back.azimuth_deg, back.azimuth_rad], [estimate.azimuth_deg, estimate.azimuth_rad])
+
+
+def test_estimate_doa_returns_the_estimate_which_unpacks_as_the_old_tuple():
+    """Issue 29: estimate_doa and estimate_doa_full return one type, with success and a message;
+    `azimuth_deg, confidence = estimate_doa(...)` keeps working (NaN, 0.0 on a miss)."""
+    rng = np.random.default_rng(5)
+    x = (0.1 * rng.standard_normal((8000, 4))).astype(np.float32)
+    estimate = audio.estimate_doa(x, 16000, KINECT)
+    assert isinstance(estimate, audio.DoaEstimate) and estimate.success and estimate.message == ""
+    az, confidence = estimate
+    assert (az, confidence) == (estimate.azimuth_deg, estimate.confidence) == tuple(estimate)
+    assert estimate == (az, confidence) and len(estimate) == 2 and estimate[0] == az
+    for block, status, words in ((np.zeros((8000, 4), np.float32), audio.DoaStatus.too_quiet, "too quiet"),
+                                 (x[:100], audio.DoaStatus.too_short, "too short"),
+                                 (np.clip(x * 50, -1, 1), audio.DoaStatus.clipped, "clipped")):
+        miss = audio.estimate_doa(block, 16000, KINECT)
+        assert not miss.success and not miss and miss.status == status and words in miss.message
+        az, confidence = miss
+        assert math.isnan(az) and confidence == 0.0
