@@ -31,7 +31,7 @@ def entry_points() -> list:
 def test_the_known_entry_points_are_found():
     found = entry_points()
     for name in ("rigsense.rig", "rigsense.sim", "rigsense.score", "rigsense.score_people",
-                 "rigsense.sim.gestures", "rigsense.eval_faces"):
+                 "rigsense.sim.gestures", "rigsense.eval_faces", "rigsense.extract"):
         assert name in found, (name, found)
 
 
