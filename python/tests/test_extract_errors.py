@@ -5,6 +5,14 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
+from conftest import app_path
+
+
+@pytest.fixture(autouse=True)
+def built_command():
+    """Skips (naming it) when rigsense-extract is not built; python -m rigsense.extract runs it."""
+    return app_path("rigsense-extract")
 
 
 def extract(*args):

@@ -11,10 +11,17 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 
-from conftest import data_path
+from conftest import app_path, data_path
 
 SUBSET_STEP = 6
+
+
+@pytest.fixture(autouse=True)
+def built_command():
+    """Skips (naming it) when rigsense-extract is not built; python -m rigsense.extract runs it."""
+    return app_path("rigsense-extract")
 
 
 def reference_chain(face, gray, detectors, landmarks, refiner):

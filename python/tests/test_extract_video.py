@@ -7,8 +7,15 @@ import subprocess
 import sys
 
 import pytest
+from conftest import app_path
 
 FPS = 5
+
+
+@pytest.fixture(autouse=True)
+def built_command():
+    """Skips (naming it) when rigsense-extract is not built; python -m rigsense.extract runs it."""
+    return app_path("rigsense-extract")
 
 
 @pytest.fixture(scope="module")
