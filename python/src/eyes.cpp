@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include "array_arguments.hpp"
 #include "module_common.hpp"
 #include "named_result.hpp"
 #include "numpy_views.hpp"
@@ -474,10 +475,11 @@ the face, y to the chin, x = y cross z). Without ``world_from_head``: in the hea
 
   m.def(
       "gaze_ray",
-      [](const Eigen::Matrix3d& K, const py::sequence& pupil_xy, double depth_m,
+      [](const py::object& K_object, const py::sequence& pupil_xy, double depth_m,
          const py::object& world_from_cam, const py::object& world_from_head,
          const py::sequence& angles_rad) -> py::object {
         require(py::len(angles_rad) == 2, "angles_rad", "must be (theta, phi)");
+        const Eigen::Matrix3d K = matrix3_argument(K_object, "K");
         geometry::Intrinsics<double> intrinsics;
         try {
           intrinsics = geometry::Intrinsics<double>::from_matrix(K);

@@ -7,6 +7,7 @@
 #include <memory>
 #include <mutex>
 
+#include "array_arguments.hpp"
 #include "module_common.hpp"
 #include "named_result.hpp"
 #include "numpy_views.hpp"
@@ -33,11 +34,9 @@ geometry::Intrinsics<double> intrinsics_from(const Eigen::Matrix3d& K, const cha
   }
 }
 
+/// (N, 2) pixels, or OpenCV's (N, 1, 2).
 Landmarks landmarks_from(const py::object& object, const char* argument) {
-  const auto array = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(object);
-  require(bool(array) && array.ndim() == 2 && array.shape(1) == 2, argument,
-          "must be an (N, 2) array of pixels");
-  return Eigen::Map<const Landmarks>(array.data(), array.shape(0), 2);
+  return RowsArgument<2>(object, argument).rows();
 }
 
 /// The tuples detect_faces / FaceDetector.detect / CheckedFaceDetector.detect returned before
@@ -419,9 +418,9 @@ void register_pose(py::module_ m) {
 
   m.def(
       "head_pose",
-      [](const py::object& landmarks, const Eigen::Matrix3d& K, HeadPoseMethod method) {
+      [](const py::object& landmarks, const py::object& K, HeadPoseMethod method) {
         const Landmarks points = landmarks_from(landmarks, "landmarks");
-        const auto intrinsics = intrinsics_from(K, "K");
+        const auto intrinsics = intrinsics_from(matrix3_argument(K, "K"), "K");
         HeadPoseOptions options;
         options.method = method;
         return head_pose(points, intrinsics, FaceModel3D::fgnet_generic(), options);
@@ -467,7 +466,8 @@ HeadPoseResult (success, yaw_rad, pitch_rad, roll_rad, rms_residual_px, R, t_m)
           const py::sequence triple = view.cast<py::sequence>();
           HeadPoseView v;
           v.landmarks = landmarks_from(triple[0], (name + " landmarks").c_str());
-          v.intrinsics = intrinsics_from(triple[1].cast<Eigen::Matrix3d>(), (name + " K").c_str());
+          v.intrinsics =
+              intrinsics_from(matrix3_argument(triple[1], (name + " K").c_str()), (name + " K").c_str());
           v.world_from_camera =
               geometry::RigidTransform<double>::from_matrix(triple[2].cast<Eigen::Matrix4d>(), 1e-6);
           in.push_back(std::move(v));

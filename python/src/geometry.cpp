@@ -2,6 +2,7 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include "array_arguments.hpp"
 #include "geometry_dream_bindings.hpp"
 #include "module_common.hpp"
 #include "numpy_views.hpp"
@@ -20,8 +21,10 @@ using Transform = RigidTransform<double>;
 using PointsD = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
 using PixelsD = Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>;
 
-Intrinsics<double> intrinsics_from(const Eigen::Matrix3d& K, const char* argument, int width = 0,
+/// A (3, 3) camera matrix from an array or nested lists (a wrong shape named, never printed).
+Intrinsics<double> intrinsics_from(const py::object& K_object, const char* argument, int width = 0,
                                    int height = 0) {
+  const Eigen::Matrix3d K = matrix3_argument(K_object, argument);
   try {
     return Intrinsics<double>::from_matrix(K, width, height);
   } catch (const InvalidArgument& e) {
@@ -29,13 +32,21 @@ Intrinsics<double> intrinsics_from(const Eigen::Matrix3d& K, const char* argumen
   }
 }
 
-Distortion<double> distortion_from(const std::optional<std::vector<double>>& coefficients,
-                                   const char* argument) {
+/// Up to 8 coefficients in OpenCV's order, as a list or an array of shape (k,), (1, k) or (k, 1)
+/// (OpenCV's calibrateCamera returns (1, 5)); None: no distortion.
+Distortion<double> distortion_from(const py::object& coefficients, const char* argument) {
   Distortion<double> d;
-  if (!coefficients) return d;
-  require(coefficients->size() <= 8, argument, "takes up to 8 coefficients (k1 k2 p1 p2 k3 k4 k5 k6), got ",
-          coefficients->size());
-  std::copy(coefficients->begin(), coefficients->end(), d.coefficients.begin());
+  if (coefficients.is_none()) return d;
+  const DoubleArray array = DoubleArray::ensure(coefficients);
+  const bool vector_like =
+      bool(array) &&
+      (array.ndim() == 1 || (array.ndim() == 2 && (array.shape(0) == 1 || array.shape(1) == 1)));
+  require(vector_like, argument,
+          "must be up to 8 coefficients (k1 k2 p1 p2 k3 k4 k5 k6) of shape (k,), (1, k) or (k, 1), got ",
+          shape_text(coefficients));
+  require(array.size() <= 8, argument, "takes up to 8 coefficients (k1 k2 p1 p2 k3 k4 k5 k6), got ",
+          array.size());
+  std::copy(array.data(), array.data() + array.size(), d.coefficients.begin());
   d.check(argument);
   return d;
 }
@@ -141,11 +152,10 @@ K : (3, 3) camera matrix [[fx, s, cx], [0, fy, cy], [0, 0, 1]]
 dist : up to 8 distortion coefficients in OpenCV's order (none: no distortion)
 width, height : image size in pixels
 )doc")
-      .def(py::init(
-               [](const Eigen::Matrix3d& K, std::optional<std::vector<double>> dist, int width, int height) {
-                 return PinholeCamera<double>(intrinsics_from(K, "K", width, height),
-                                              distortion_from(dist, "dist"));
-               }),
+      .def(py::init([](const py::object& K, const py::object& dist, int width, int height) {
+             return PinholeCamera<double>(intrinsics_from(K, "K", width, height),
+                                          distortion_from(dist, "dist"));
+           }),
            py::arg("K"), py::arg("dist") = py::none(), py::arg("width") = 0, py::arg("height") = 0)
       .def_property_readonly("K", [](const PinholeCamera<double>& c) { return c.intrinsics().matrix(); })
       .def_property_readonly("dist",
@@ -187,8 +197,8 @@ width, height : image size in pixels
 
   m.def(
       "backproject",
-      [](const py::array& depth, const Eigen::Matrix3d& K, double depth_scale, double min_depth_m,
-         double max_depth_m, std::optional<std::vector<double>> dist) {
+      [](const py::array& depth, const py::object& K, double depth_scale, double min_depth_m,
+         double max_depth_m, const py::object& dist) {
         const cv::Mat depth_view = mat_view(depth, "depth", {CV_16U, CV_32F}, {1});
         Intrinsics<double> intrinsics = intrinsics_from(K, "K", depth_view.cols, depth_view.rows);
         const DepthBackprojector backprojector(
@@ -222,10 +232,10 @@ Returns
 
   m.def(
       "register_depth",
-      [](const py::array& depth, const Eigen::Matrix3d& K_depth, const Eigen::Matrix3d& K_color,
+      [](const py::array& depth, const py::object& K_depth, const py::object& K_color,
          const py::object& color_from_depth, std::pair<int, int> color_size, double depth_scale,
-         std::optional<std::vector<double>> dist_depth, std::optional<std::vector<double>> dist_color,
-         bool fill_cracks, double min_depth_m, double max_depth_m) {
+         const py::object& dist_depth, const py::object& dist_color, bool fill_cracks, double min_depth_m,
+         double max_depth_m) {
         const cv::Mat depth_view = mat_view(depth, "depth", {CV_16U, CV_32F}, {1});
         require(color_size.first > 0 && color_size.second > 0, "color_size",
                 "must be (width, height) > 0, got (", color_size.first, ", ", color_size.second, ")");

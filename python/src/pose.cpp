@@ -10,6 +10,7 @@
 #include <optional>
 #include <sstream>
 
+#include "array_arguments.hpp"
 #include "module_common.hpp"
 #include "numpy_views.hpp"
 #include "rigsense/geometry/epnp.hpp"
@@ -26,42 +27,6 @@ namespace {
 namespace py = pybind11;
 using namespace rigsense::geometry;
 using Transform = RigidTransform<double>;
-using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
-
-/// "(10, 1, 2)" for anything numpy reads as an array, else the Python type's name: a message
-/// names the shape it got, never the values.
-std::string shape_text(const py::object& object) {
-  if (!object.is_none() && !py::isinstance<py::str>(object) && !py::isinstance<py::bytes>(object)) {
-    const py::array array = py::array::ensure(object);
-    if (array && array.ndim() > 0) {
-      std::string shape = "(";
-      for (py::ssize_t d = 0; d < array.ndim(); ++d)
-        shape += (d ? ", " : "") + std::to_string(array.shape(d));
-      return shape + (array.ndim() == 1 ? ",)" : ")");
-    }
-  }
-  return std::string(py::str(py::type::of(object).attr("__name__")));
-}
-
-/// (N, cols) or OpenCV's (N, 1, cols), as float64 (converted if needed), viewed row-major
-/// without a copy: both layouts are the same C-contiguous buffer.
-template <int Cols>
-struct RowsArgument {
-  using View = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Cols, Eigen::RowMajor>>;
-  DoubleArray array;
-
-  RowsArgument(const py::object& object, const char* name, py::ssize_t rows = -1) {
-    if (!object.is_none()) array = DoubleArray::ensure(object);
-    const bool shape_ok = bool(array) &&
-                          ((array.ndim() == 2 && array.shape(1) == Cols) ||
-                           (array.ndim() == 3 && array.shape(1) == 1 && array.shape(2) == Cols)) &&
-                          (rows < 0 || array.shape(0) == rows);
-    const std::string n = rows < 0 ? "N" : std::to_string(rows);
-    require(shape_ok, name, "must have shape (", n, ", ", Cols, ") or (", n, ", 1, ", Cols, "), got ",
-            bool(array) ? shape_text(array) : shape_text(object));
-  }
-  View rows() const { return View(array.data(), array.shape(0), Cols); }
-};
 
 /// OpenCV's distCoeffs: 4, 5 or 8 numbers (k1 k2 p1 p2 [k3 [k4 k5 k6]]) in any of its layouts,
 /// (k,), (1, k) or (k, 1); None or all zeros: no distortion.
@@ -116,10 +81,7 @@ struct PixelsArgument {
 };
 
 Intrinsics<double> intrinsics_argument(const py::object& object, const char* name = "K") {
-  const DoubleArray array = object.is_none() ? DoubleArray() : DoubleArray::ensure(object);
-  require(bool(array) && array.ndim() == 2 && array.shape(0) == 3 && array.shape(1) == 3, name,
-          "must be a (3, 3) camera matrix, got ", shape_text(object));
-  const Eigen::Matrix3d K = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(array.data());
+  const Eigen::Matrix3d K = matrix3_argument(object, name);
   try {
     return Intrinsics<double>::from_matrix(K);
   } catch (const InvalidArgument& e) {

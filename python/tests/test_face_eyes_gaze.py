@@ -61,6 +61,8 @@ def test_gaze_direction_and_ray():
     assert np.allclose(origin, [1 + 1.5 * 50 / 500, 2 - 1.5 * 50 / 500, 3 + 1.5])
     assert np.allclose(direction, [0, 0, 1])
     assert face.gaze_ray(K, (370.0, 190.0), 0.0) is None
+    with pytest.raises(ValueError, match=r"^K: must be a \(3, 3\) camera matrix, got \(2, 2\)$"):
+        face.gaze_ray(np.eye(2), (370.0, 190.0), 1.5)
 
 
 def test_plane_hit_closed_form():

@@ -1,6 +1,7 @@
 """rigsense.face front end: detect_faces against OpenCV's cascade, head pose on synthetic
 projections of the face model, camera selection, and bad input."""
 import math
+import re
 import numpy as np
 import pytest
 import cv2
@@ -164,6 +165,18 @@ def test_head_pose_bad_input():
         face.head_pose(np.zeros((11, 3)), K)
     with pytest.raises(ValueError, match="K"):
         face.head_pose(np.zeros((11, 2)), np.eye(3) * 2)
+    # issue 29: shapes named, never the array; OpenCV's (N, 1, 2) landmarks taken
+    with pytest.raises(ValueError, match=re.escape("K: must be a (3, 3) camera matrix, got (4, 4)")):
+        face.head_pose(np.zeros((11, 2)), np.eye(4))
+    with pytest.raises(ValueError, match=re.escape("landmarks: must have shape (N, 2) or (N, 1, 2), got (11, 3)")):
+        face.head_pose(np.zeros((11, 3)), K)
+
+
+def test_head_pose_takes_opencvs_point_layout():
+    rng = np.random.default_rng(13)
+    uv = _project(face.rotation_from_euler(0.2, 0.1, 0.0), np.array([0.0, 0.0, 0.7]), 0.5, rng)
+    a, b = face.head_pose(uv, K), face.head_pose(uv.reshape(-1, 1, 2), K.tolist())
+    assert a.success and (a.yaw_rad, a.pitch_rad, a.roll_rad) == (b.yaw_rad, b.pitch_rad, b.roll_rad)
 
 
 def _camera_around(azimuth_deg, head):

@@ -152,6 +152,14 @@ def test_point_at_reference_depth_eq_5_4():
         (lambda: g.register_depth(np.zeros((4, 4), np.uint16), K, K, np.eye(4), (0, 4)), "color_size"),
         (lambda: g.register_depth(np.zeros((4, 4), np.uint16), K, K, np.ones((4, 4)), (4, 4)), "color_from_depth"),
         (lambda: g.RigidTransform(np.diag([1.0, 1.0, -1.0]), np.zeros(3)), "rotation"),
+        # issue 29: a wrong shape names the argument, the expected and the received shape
+        (lambda: g.backproject(np.zeros((4, 4), np.uint16), np.eye(4)), "K: must be a (3, 3) camera matrix, got (4, 4)"),
+        (lambda: g.PinholeCamera(K.ravel()), "K: must be a (3, 3) camera matrix, got (9,)"),
+        (lambda: g.PinholeCamera("K"), "K: must be a (3, 3) camera matrix, got str"),
+        (lambda: g.register_depth(np.zeros((4, 4), np.uint16), K, K[:2], np.eye(4), (4, 4)),
+         "K_color: must be a (3, 3) camera matrix, got (2, 3)"),
+        (lambda: g.PinholeCamera(K, np.zeros((2, 5))), "dist: must be up to 8 coefficients"),
+        (lambda: g.PinholeCamera(K, np.zeros(14)), "dist: takes up to 8 coefficients"),
     ],
 )
 def test_bad_input_raises_value_error_naming_the_argument(call, needle):
@@ -207,3 +215,18 @@ def test_nyu_registration_aligns_depth_edges_with_colour_edges():
                                   dist_depth=dist_depth, dist_color=dist_colour)
     assert registered.shape == (480, 640)
     assert edge_distance(registered) < 0.6 * edge_distance(depth)
+
+
+def test_wrong_shapes_never_print_the_array_and_opencvs_distortion_layouts_are_taken():
+    """Issue 29: pybind11's TypeError for an Eigen parameter printed the whole array."""
+    with pytest.raises(ValueError) as raised:
+        g.backproject(np.zeros((4, 4), np.uint16), np.arange(16.0).reshape(4, 4))
+    assert "[" not in str(raised.value) and "array(" not in str(raised.value)
+    dist = [0.207966, -0.586138, 0.000722, 0.001048, 0.498570]
+    pixels = np.array([[10.0, 20.0], [600.0, 400.0]])
+    expected = g.PinholeCamera(K, dist).undistort_pixels(pixels)
+    for layout in (np.array(dist), np.array(dist).reshape(1, 5), np.array(dist).reshape(5, 1), tuple(dist)):
+        camera = g.PinholeCamera(K.tolist(), layout, 640, 480)  # cv2.calibrateCamera's (1, 5) too
+        np.testing.assert_array_equal(camera.undistort_pixels(pixels), expected)
+    np.testing.assert_array_equal(g.backproject(np.full((4, 4), 1000, np.uint16), K, dist=np.array(dist).reshape(1, 5)),
+                                  g.backproject(np.full((4, 4), 1000, np.uint16), K, dist=dist))
