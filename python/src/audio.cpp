@@ -444,12 +444,16 @@ with time constant ``history_s`` (0: each estimate stands alone).)doc")
            py::arg("history_s") = 0.1, py::arg("noise_floor_percentile") = 20.0)
       .def(
           "push",
-          [](StreamingDoa& self, const py::object& samples) {
-            const Samples s = samples_from(samples, "samples");
+          [](StreamingDoa& self, const py::object& samples, const std::optional<int>& axis) {
+            // A live buffer may be shorter than the array is wide, so no transposition guess
+            // here; axis=1 takes channels x samples.
+            const Samples s =
+                axis ? multichannel_from(samples, axis, -1, "samples") : samples_from(samples, "samples");
             py::gil_scoped_release release;
             return self.push(s.data(), size_t(s.shape(0)));
           },
-          py::arg("samples"))
+          py::arg("samples"), py::arg("axis") = py::none(),
+          "Push (N, C) samples (or (C, N) with axis=1); the estimates completed by them.")
       .def("reset", &StreamingDoa::reset);
 
   py::class_<DoaSmoother>(m, "DoaSmoother",

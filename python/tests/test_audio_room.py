@@ -61,3 +61,18 @@ def test_streaming_per_frame_with_smoothing():
                 last = smoothed.azimuth_deg
     assert count == (len(x) - 512) // 128 + 1
     assert last is not None and abs(last - 15.0) < 2.0
+
+
+def test_streaming_takes_channels_by_samples_with_axis():
+    """Issue 29: StreamingDoa.push(samples, axis=1) for (C, N) buffers, as pyroomacoustics holds them."""
+    array = audio.MicArray.kinect_v1()
+    x = audio.simulate_room(bursts(1.0, seed=7), array, -20.0, rt60_s=0.2, snr_db=20, seed=3)
+    a, b = audio.StreamingDoa(array), audio.StreamingDoa(array)
+    successes = 0
+    for start in range(0, len(x), 1000):
+        ours = a.push(x[start:start + 1000])
+        theirs = b.push(np.ascontiguousarray(x[start:start + 1000].T), axis=1)
+        assert [e.success for e in ours] == [e.success for e in theirs]
+        np.testing.assert_array_equal([e.azimuth_deg for e in ours], [e.azimuth_deg for e in theirs])
+        successes += sum(e.success for e in ours)
+    assert successes > 0
