@@ -59,7 +59,11 @@ FaceExtractor::FaceExtractor(const FaceExtractorOptions& options) : options_(opt
                                                                              : options_.pupil_refiner_model));
   }
   if (options_.mode == ExtractionMode::video) {
-    tracker_ = std::make_unique<FaceTracker>(options_.tracker, landmarks_);
+    if (options_.max_faces == 1) {
+      tracker_ = std::make_unique<FaceTracker>(options_.tracker, landmarks_);
+    } else {
+      spawn_detector_ = std::make_unique<FaceDetector>(options_.tracker.detector);
+    }
   } else {
     // scripts/eval-eyes --protocol l: CheckedFaceDetector (its defaults), then frontalface_default.
     photo_detector_ = std::make_unique<CheckedFaceDetector>();
@@ -71,6 +75,8 @@ FaceExtractor::FaceExtractor(const FaceExtractorOptions& options) : options_(opt
 
 void FaceExtractor::reset() {
   if (tracker_) tracker_->reset();
+  tracks_.clear();
+  frames_since_spawn_ = 0;
   current_id_ = -1;
 }
 
@@ -94,6 +100,11 @@ std::vector<ExtractedFace> FaceExtractor::process(
   }
   const geometry::Intrinsics<double> k = intrinsics ? *intrinsics : intrinsics_for_image_size(grey.size());
 
+  if (options_.mode == ExtractionMode::video && options_.max_faces > 1) {
+    faces = process_several(grey, k);
+    for (auto& face : faces) face.time_ms = ms_since(start) / double(faces.size());
+    return faces;
+  }
   if (options_.mode == ExtractionMode::video) {
     const FaceTrackerResult tracked = tracker_->update(grey);
     ExtractedFace face;
@@ -146,6 +157,73 @@ std::vector<ExtractedFace> FaceExtractor::process(
     faces.push_back(lost);
   }
   for (auto& face : faces) face.time_ms = ms_since(start) / double(faces.size());
+  return faces;
+}
+
+std::vector<ExtractedFace> FaceExtractor::process_several(const cv::Mat& grey,
+                                                          const geometry::Intrinsics<double>& k) {
+  const auto centre = [](const cv::Rect& box) {
+    return Eigen::Vector2d(box.x + box.width / 2.0, box.y + box.height / 2.0);
+  };
+  std::vector<ExtractedFace> faces;
+  const auto row = [&](const Track& track, const FaceTrackerResult& result) {
+    ExtractedFace face;
+    face.face_id = track.id;
+    face.success = true;
+    face.stage = to_string(result.stage);
+    face.confidence = result.confidence;
+    face.box = result.box;
+    face.landmarks = result.landmarks;
+    complete(grey, k, face);
+    faces.push_back(std::move(face));
+  };
+  // The followed faces, each tracker kept on its own face by the expected point.
+  std::vector<Track> kept;
+  std::vector<FaceTrackerResult> results;
+  for (Track& track : tracks_) {
+    track.tracker->set_expected_face_px(centre(track.box));
+    FaceTrackerResult result = track.tracker->update(grey);
+    if (!result.has_face()) continue;
+    bool duplicate = false;
+    for (const Track& other : kept) duplicate |= intersection_over_union(other.box, result.box) > 0.5;
+    if (duplicate) continue;  // the older tracker (lower id) keeps the face
+    track.box = result.box;
+    kept.push_back(std::move(track));
+    results.push_back(std::move(result));
+  }
+  tracks_ = std::move(kept);
+  for (std::size_t i = 0; i < tracks_.size(); ++i) row(tracks_[i], results[i]);
+  // New faces: every detect_every-th frame, and every frame while none is followed.
+  const bool due = tracks_.empty() || ++frames_since_spawn_ >= options_.tracker.detect_every;
+  if (due && int(tracks_.size()) < options_.max_faces) {
+    frames_since_spawn_ = 0;
+    for (const FaceDetection& found : spawn_detector_->detect(grey)) {
+      if (int(tracks_.size()) >= options_.max_faces) break;
+      bool held = false;
+      for (const Track& track : tracks_) {
+        held |= intersection_over_union(track.box, found.box) >= options_.same_face_min_iou;
+      }
+      if (held) continue;
+      Track track{std::make_unique<FaceTracker>(options_.tracker, landmarks_), 0, found.box};
+      track.tracker->set_expected_face_px(centre(found.box));
+      const FaceTrackerResult result = track.tracker->update(grey);
+      if (!result.has_face()) continue;
+      bool duplicate = false;
+      for (const Track& other : tracks_) duplicate |= intersection_over_union(other.box, result.box) > 0.5;
+      if (duplicate) continue;
+      track.id = next_id_++;
+      track.box = result.box;
+      row(track, result);
+      tracks_.push_back(std::move(track));
+    }
+  }
+  std::sort(faces.begin(), faces.end(),
+            [](const ExtractedFace& a, const ExtractedFace& b) { return a.face_id < b.face_id; });
+  if (faces.empty()) {
+    ExtractedFace lost;
+    lost.stage = "lost";
+    faces.push_back(lost);
+  }
   return faces;
 }
 

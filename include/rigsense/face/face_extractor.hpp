@@ -10,9 +10,15 @@
 // the improved IDO in the region of the landmarks' eye corners refined by PupilRefiner (the runner's
 // gaze module), and the gaze angles of eq 3-4, composed with the head pose into the camera frame.
 //
-// Face ids: video mode follows one face (FaceTracker's); its id is kept while the tracker keeps the
-// face and a detection's box overlaps the last box with IoU >= same_face_min_iou, else the face
-// gets the next id. Photos: the face's rank in the detector's order (0 the first).
+// Face ids: video mode with max_faces = 1 follows one face (FaceTracker's); its id is kept while
+// the tracker keeps the face and a detection's box overlaps the last box with IoU >=
+// same_face_min_iou, else the face gets the next id. With max_faces > 1, one FaceTracker per face:
+// every detect_every-th frame (and every frame while none is followed) the detector looks for faces
+// no tracker holds (box IoU < same_face_min_iou with every followed box); each new one gets a
+// FaceTracker whose expected face is the box's centre (so its own re-detections stay on that face)
+// and the next id. A tracker that loses its face is dropped (the face, found again, gets a new id),
+// and of two trackers on one face (IoU > 0.5) the newer. Photos: the face's rank in the detector's
+// order (0 the first).
 //
 // Not thread-safe (FaceTracker, FaceDetector are not): one FaceExtractor per thread.
 #include <opencv2/core.hpp>
@@ -42,8 +48,10 @@ const char* to_string(ExtractionMode mode);
 
 struct FaceExtractorOptions {
   ExtractionMode mode = ExtractionMode::video;
-  FaceTrackerOptions tracker;       ///< video mode (FaceTracker's defaults)
-  int max_faces = 1;                ///< photos: rows for at most this many faces, in the detector's order
+  FaceTrackerOptions tracker;  ///< video mode (FaceTracker's defaults)
+  /// Photos: rows for at most this many faces, in the detector's order. Video: 1 follows one face
+  /// (FaceTracker's, as the runner); more follow up to this many at once (below).
+  int max_faces = 1;
   std::string landmark_model;       ///< SDM model file (empty: default_landmark_model_path())
   bool refine_pupils = true;        ///< PupilRefiner after the IDO, as the runner's gaze module
   std::string pupil_refiner_model;  ///< empty: default_pupil_refiner_path()
@@ -91,9 +99,9 @@ class FaceExtractor {
   /// Loads the cascades and the models; FileError naming a file that does not load.
   explicit FaceExtractor(const FaceExtractorOptions& options = {});
 
-  /// The faces of one frame (CV_8UC1 grey or CV_8UC3 BGR): video mode one row (face_id -1,
-  /// success false when lost), photo mode one per face up to max_faces, or one row with
-  /// face_id -1 when there is none. An empty image gives that failed row too (a broken frame),
+  /// The faces of one frame (CV_8UC1 grey or CV_8UC3 BGR): one row per face (video: each followed
+  /// face, by id; photos: up to max_faces in the detector's order), or one row with face_id -1 and
+  /// success false when there is none. An empty image gives that failed row too (a broken frame),
   /// and resets the tracker. `intrinsics` for the head pose (intrinsics_for_image_size when
   /// nullopt).
   std::vector<ExtractedFace> process(
@@ -110,7 +118,17 @@ class FaceExtractor {
   FaceExtractorOptions options_;
   std::shared_ptr<const SdmLandmarkDetector> landmarks_;
   std::optional<PupilRefiner> refiner_;
-  std::unique_ptr<FaceTracker> tracker_;                 // video
+  std::vector<ExtractedFace> process_several(const cv::Mat& grey, const geometry::Intrinsics<double>& k);
+
+  struct Track {
+    std::unique_ptr<FaceTracker> tracker;
+    int id = 0;
+    cv::Rect box;
+  };
+  std::unique_ptr<FaceTracker> tracker_;          // video, one face
+  std::vector<Track> tracks_;                     // video, several faces
+  std::unique_ptr<FaceDetector> spawn_detector_;  // video, several faces: finds new ones
+  int frames_since_spawn_ = 0;
   std::unique_ptr<CheckedFaceDetector> photo_detector_;  // photos
   std::unique_ptr<FaceDetector> photo_fallback_;         // photos: frontalface_default
   int next_id_ = 0;

@@ -1,13 +1,14 @@
-// FaceExtractor (face_extractor.hpp): video mode on a synthetic video made from a real FG-NET
-// photo (a stable id while the face is tracked, a broken frame is a failed row and a new id after
-// it); photo mode against the chain it runs, called step by step (CheckedFaceDetector's first
-// face, SDM fit, IDO in the corners' region, the committed refiner, eq 3-4); options and
-// intrinsics.
+// FaceExtractor (face_extractor.hpp): video mode on synthetic videos made from real FG-NET photos
+// (a stable id while the face is tracked, a broken frame is a failed row and a new id after it;
+// two faces followed at once, each with its own id); photo mode against the chain it runs, called step by
+// step (CheckedFaceDetector's first face, SDM fit, IDO in the corners' region, the committed refiner, eq
+// 3-4); options and intrinsics.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <set>
 
 #include "../../support/data_path.hpp"
 #include "rigsense/face/eye_centre.hpp"
@@ -60,6 +61,36 @@ TEST(FaceExtractor, VideoModeKeepsTheIdAndABrokenFrameStartsANewOne) {
   ASSERT_TRUE(after[0].success);
   EXPECT_EQ(after[0].face_id, 1);
   EXPECT_EQ(after[0].stage, "detection");
+}
+
+TEST(FaceExtractor, VideoModeFollowsSeveralFacesWithTheirOwnIds) {
+  RIGSENSE_REQUIRE_DATA(images, "landmarks/fgnet/images");
+  cv::Mat a = cv::imread((images / "051A00.jpg").string(), cv::IMREAD_COLOR);
+  cv::Mat b = cv::imread((images / "060A05.jpg").string(), cv::IMREAD_COLOR);
+  ASSERT_FALSE(a.empty() || b.empty());
+  const double scale = 0.42 * 480 / a.rows;
+  cv::resize(a, a, cv::Size(), scale, scale, cv::INTER_AREA);
+  cv::resize(b, b, cv::Size(), 0.42 * 480 / b.rows, 0.42 * 480 / b.rows, cv::INTER_AREA);
+  FaceExtractorOptions options;
+  options.max_faces = 2;
+  FaceExtractor extractor(options);
+  std::vector<int> left_ids, right_ids;
+  for (int k = 0; k < 14; ++k) {  // past a re-detection (every 10th frame)
+    cv::Mat frame(480, 640, CV_8UC3, cv::Scalar(90, 110, 130));
+    a.copyTo(frame(cv::Rect(20 + k, (480 - a.rows) / 2, a.cols, a.rows)));
+    b.copyTo(frame(cv::Rect(640 - b.cols - 20 - k, (480 - b.rows) / 2, b.cols, b.rows)));
+    const auto faces = extractor.process(frame);
+    ASSERT_EQ(faces.size(), 2u) << "frame " << k;
+    for (const auto& face : faces) {
+      ASSERT_TRUE(face.success);
+      (face.box.x < 320 ? left_ids : right_ids).push_back(face.face_id);
+    }
+  }
+  ASSERT_EQ(left_ids.size(), 14u);
+  ASSERT_EQ(right_ids.size(), 14u);
+  EXPECT_EQ(std::set<int>(left_ids.begin(), left_ids.end()).size(), 1u);
+  EXPECT_EQ(std::set<int>(right_ids.begin(), right_ids.end()).size(), 1u);
+  EXPECT_NE(left_ids[0], right_ids[0]);
 }
 
 TEST(FaceExtractor, PhotoModeIsTheChainStepByStep) {
