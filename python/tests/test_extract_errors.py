@@ -1,5 +1,6 @@
 """rigsense-extract on bad input: an unreadable input exits 2 with a message naming it; a broken
-image inside a folder is a row with success 0 and the run goes on; a bad argument exits 2."""
+image inside a folder is a row with success 0 and the run goes on; a video cut short keeps the
+rows of the frames it has and says it ended early; a bad argument exits 2."""
 import csv
 import subprocess
 import sys
@@ -70,3 +71,24 @@ def test_bad_arguments_exit_2(tmp_path):
     assert done.returncode == 2 and "--format" in done.stderr
     done = extract(tmp_path / "p")
     assert done.returncode == 2 and "--out" in done.stderr
+
+
+def test_a_video_that_ends_early_keeps_its_rows_and_says_so(tmp_path):
+    import cv2
+
+    whole = tmp_path / "whole.avi"
+    writer = cv2.VideoWriter(str(whole), cv2.VideoWriter_fourcc(*"MJPG"), 10, (160, 120))
+    rng = np.random.default_rng(1)
+    for _ in range(10):
+        writer.write(cv2.GaussianBlur(rng.integers(0, 256, (120, 160, 3), dtype=np.uint8), (0, 0), 3))
+    writer.release()
+    cut = tmp_path / "cut.avi"
+    data = whole.read_bytes()
+    cut.write_bytes(data[:len(data) // 2])  # the header still announces 10 frames
+    done = extract(cut, "--out", tmp_path / "out")
+    assert done.returncode == 0, done.stderr
+    with open(tmp_path / "out" / "cut.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert 0 < len(rows) < 10
+    assert [int(r["frame"]) for r in rows] == list(range(len(rows)))
+    assert f"{cut}: the video ended early: {len(rows)} of 10 frames" in done.stderr
