@@ -52,6 +52,23 @@ def test_the_therapist_occludes_the_child_and_is_hidden_behind_it():
     assert 0.6 <= np.linalg.norm((adult.joints[0] - child.joints[0])[[0, 2]]) <= 0.8
 
 
+def test_the_selected_camera_truth_is_one_that_sees_the_childs_face(tmp_path):
+    """Leaning across (16.7-18.3 s of the script) her head hides the child's face from camera0, the
+    most frontal one: the truth is then the most frontal camera that sees the face; without her
+    face drawn nothing is hidden. A one-person session has no hidden-face columns."""
+    simulate(tmp_path / "two", seconds=0.6, seed=1, fps=5, people=2)
+    log = open_session(str(tmp_path / "two")).find_log("ground_truth/selectedCamera")
+    assert log.columns[-3:] == [f"child_face_hidden_camera{k}" for k in range(3)]
+    from rigsense.sim import ground_truth
+    child = scenario.state_at(17.5)
+    angles = scenario.frontal_angles_deg(child)
+    assert int(np.argmin(angles)) == 0
+    cols, values = ground_truth.rows(child, [True, False, False])["selectedCamera"]
+    assert values[0] == 1 + int(np.argmin(angles[1:])) and values[-3:] == [1.0, 0.0, 0.0]
+    assert ground_truth.rows(child, [False, False, False])["selectedCamera"][1][0] == 0
+    assert len(ground_truth.rows(child)["selectedCamera"][0]) == 5
+
+
 def test_two_person_session_replayed_by_the_runner(tmp_path):
     """12 s at 2.5 fps: the therapist leans in (2.5-5.8 s), stands up and walks behind the child
     (8.5-12 s), where the Kinect loses her and finds her again under a new body id. The runner's

@@ -9,7 +9,9 @@ therapist sits beside the child (:mod:`rigsense.sim.therapist`): both are in the
 skeleton stream (occluded joints inferred with more noise, hidden bodies left out, new body
 ids after a loss), her face
 in the cameras, and ``ground_truth/people.csv`` has both people's heads and torsos; every other
-ground-truth log stays the child's. With ``rig_file=`` (``--rig``) the session is rendered on
+ground-truth log stays the child's (``selectedCamera``'s camera is the most frontal of those whose
+view of the child's face her head does not hide, with one ``child_face_hidden_camera<k>`` column
+per camera). With ``rig_file=`` (``--rig``) the session is rendered on
 that rig instead (e.g. the DREAM rig ``rigsense-calibrate import-dream`` writes): its poses and
 intrinsics, its cameras named camera0/1/2 by camID (:func:`rigsense.sim.rig.use_rig_file`).
 """
@@ -181,7 +183,15 @@ def _simulate(out, seconds, seed, fps, jpeg_quality, people, therapist_face, sca
         end = int(round((i + 1) * samples_per_frame)) if i + 1 < frames else len(samples)
         writer.add_audio("kinect0", 0.0, np.ascontiguousarray(samples[written:end]), audio.SAMPLE_RATE_HZ)
         written = end
-        for name, (columns, values) in ground_truth.rows(truth).items():
+        face_hidden = None
+        if adult is not None:
+            # Her face (drawn at her head) hides the child's from a camera whose line of sight to
+            # the child's face passes through her head; without her face drawn nothing does.
+            her_head = [(adult.head_centre, adult.head_centre, therapist.HEAD_RADIUS_M)]
+            face_hidden = [bool(adult_face is not None and
+                                therapist.occluded(poses[c][:3, 3], truth.face_point[None], her_head)[0])
+                           for c in rig.CAMERAS]
+        for name, (columns, values) in ground_truth.rows(truth, face_hidden).items():
             writer.add_log(f"ground_truth/{name}", t, values, columns)
     writer.close()
     return {"frames": frames, "seconds": float(seconds), "elapsed_s": time.perf_counter() - started,

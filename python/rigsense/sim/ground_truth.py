@@ -33,10 +33,15 @@ def _arm_angles_deg(joints: np.ndarray) -> List[float]:
     return out
 
 
-def rows(truth: WorldTruth) -> Dict[str, Tuple[List[str], List[float]]]:
-    """name -> (columns, values)."""
+def rows(truth: WorldTruth, face_hidden=None) -> Dict[str, Tuple[List[str], List[float]]]:
+    """name -> (columns, values). `face_hidden` (two-person sessions): per camera, whether another
+    person's head hides the child's face from it; the selected camera is then the most frontal of
+    those that see the face (the cameras that do not see it cannot be selected: report 001 §5.1
+    scores the cameras in which the face is detected), and selectedCamera gains one
+    ``child_face_hidden_camera<k>`` column per camera."""
     angles = scenario.frontal_angles_deg(truth)
-    selected = int(np.argmin(angles))
+    selectable = [a if face_hidden is None or not face_hidden[k] else np.inf for k, a in enumerate(angles)]
+    selected = int(np.argmin(selectable if np.isfinite(min(selectable)) else angles))
     robot = scenario.ROBOT_HEAD - truth.gaze_origin
     to_robot_deg = float(np.degrees(np.arctan2(np.linalg.norm(np.cross(truth.gaze_direction, robot)),
                                                truth.gaze_direction.dot(robot))))
@@ -90,6 +95,10 @@ def rows(truth: WorldTruth) -> Dict[str, Tuple[List[str], List[float]]]:
         "headPose": (["r00", "r01", "r02", "r10", "r11", "r12", "r20", "r21", "r22"],
                      list(truth.world_from_head.reshape(-1))),
     }
+    if face_hidden is not None:
+        cols, vals = out["selectedCamera"]
+        out["selectedCamera"] = (cols + [f"child_face_hidden_camera{k}" for k in range(len(face_hidden))],
+                                 vals + [1.0 if h else 0.0 for h in face_hidden])
     return {name: (cols, [float(v) for v in vals]) for name, (cols, vals) in out.items()}
 
 
