@@ -13,8 +13,8 @@ NOTEBOOK = Path(__file__).resolve().parents[2] / "examples" / "notebooks" / "ses
 def test_notebook_executes(monkeypatch, tmp_path):
     # A short session keeps the default test run fast; the notebook itself defaults to 20 s.
     monkeypatch.setenv("RIGSENSE_NOTEBOOK_SECONDS", "4")
-    # The notebook keeps its session under tempfile.mkdtemp() for its reader to look at; here the
-    # kernel's temporary folder is pytest's, so test runs do not pile sessions up in /tmp.
+    # The notebook keeps its session in a tempfile.TemporaryDirectory that its last cell removes;
+    # here the kernel's temporary folder is pytest's, so the test can see that nothing is left.
     monkeypatch.setenv("TMPDIR", str(tmp_path))
     monkeypatch.setenv("RIGSENSE_NOTEBOOK_FPS", "5")
     # The kernel runs in the notebook's folder: make the package path absolute for it.
@@ -26,4 +26,10 @@ def test_notebook_executes(monkeypatch, tmp_path):
     client.execute(env=dict(os.environ))
     outputs = "".join(o.get("text", "") for cell in notebook.cells if cell.cell_type == "code" for o in cell.outputs)
     assert "frames;" in outputs and "median elevation error" in outputs
-    assert any(tmp_path.iterdir()), "the notebook's session was expected under the test's TMPDIR"
+    # The runner replayed the session (found through RIGSENSE_BUILD_DIR) and its gaze was scored.
+    assert "getEyeGaze median error" in outputs, outputs
+    # Plots are shown inline (no Agg backend), one PNG per figure cell.
+    images = [o for cell in notebook.cells if cell.cell_type == "code" for o in cell.outputs
+              if "image/png" in o.get("data", {})]
+    assert len(images) >= 5, len(images)
+    assert not any(tmp_path.iterdir()), f"the notebook left {list(tmp_path.iterdir())} behind"
