@@ -216,7 +216,9 @@ Returns
 
   m.def(
       "eye_region_from_contour",
-      [](const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>>& contour_xy) {
+      [](const py::object& contour_object) {
+        const RowsArgument<2> given(contour_object, "contour_xy");
+        const auto contour_xy = given.rows();
         std::vector<cv::Point2d> contour;
         for (Eigen::Index i = 0; i < contour_xy.rows(); ++i)
           contour.emplace_back(contour_xy(i, 0), contour_xy(i, 1));

@@ -125,14 +125,18 @@ t : (3,) float64, metres (zero if omitted)
               require(points.shape(0) == 3, "points", "a single point must have 3 coordinates");
               return py::cast(Eigen::Vector3d(T * Eigen::Vector3d(points.at(0), points.at(1), points.at(2))));
             }
-            require(points.ndim() == 2 && points.shape(1) == 3, "points", "must be (N, 3) or (3,)");
+            require((points.ndim() == 2 && points.shape(1) == 3) ||
+                        (points.ndim() == 3 && points.shape(1) == 1 && points.shape(2) == 3),
+                    "points", "must have shape (N, 3), (N, 1, 3) or (3,), got ", shape_text(points));
             return py::cast(T.apply(Eigen::Map<const PointsD>(points.data(), points.shape(0), 3)));
           },
           py::is_operator())
       .def(
           "apply",
-          [](const Transform& T, const Eigen::Ref<const PointsD>& points) { return T.apply(points); },
-          py::arg("points"), "Moves (N, 3) points: returns (N, 3).")
+          [](const Transform& T, const py::object& points) {
+            return T.apply(RowsArgument<3>(points, "points").rows());
+          },
+          py::arg("points"), "Moves (N, 3) (or OpenCV's (N, 1, 3)) points: returns (N, 3).")
       .def("rotation_angle_to", &Transform::rotation_angle_to, py::arg("other"),
            "Angle (radians) between rotations.")
       .def("__repr__", [](const Transform& T) {
@@ -164,7 +168,9 @@ width, height : image size in pixels
       .def_property_readonly("height", [](const PinholeCamera<double>& c) { return c.intrinsics().height; })
       .def(
           "project",
-          [](const PinholeCamera<double>& c, const Eigen::Ref<const PointsD>& points_in_cam) {
+          [](const PinholeCamera<double>& c, const py::object& points_object) {
+            const RowsArgument<3> points(points_object, "points_in_cam");
+            const auto points_in_cam = points.rows();
             PixelsD pixels(points_in_cam.rows(), 2);
             for (Eigen::Index i = 0; i < points_in_cam.rows(); ++i)
               pixels.row(i) = c.project(points_in_cam.row(i).transpose());
@@ -174,8 +180,10 @@ width, height : image size in pixels
           "(N, 3) points in the camera frame -> (N, 2) pixels (NaN behind the camera).")
       .def(
           "unproject",
-          [](const PinholeCamera<double>& c, const Eigen::Ref<const PixelsD>& pixels,
+          [](const PinholeCamera<double>& c, const py::object& pixels_object,
              std::optional<Eigen::VectorXd> depth) {
+            const RowsArgument<2> given(pixels_object, "pixels");
+            const auto pixels = given.rows();
             require(!depth || depth->size() == pixels.rows(), "depth", "must have one value per pixel");
             PointsD out(pixels.rows(), 3);
             for (Eigen::Index i = 0; i < pixels.rows(); ++i) {
@@ -187,7 +195,9 @@ width, height : image size in pixels
           "(N, 2) pixels -> (N, 3) points at the given depths (z), or rays (x, y, 1) without depth. Eq 5-2.")
       .def(
           "undistort_pixels",
-          [](const PinholeCamera<double>& c, const Eigen::Ref<const PixelsD>& pixels) {
+          [](const PinholeCamera<double>& c, const py::object& pixels_object) {
+            const RowsArgument<2> given(pixels_object, "pixels");
+            const auto pixels = given.rows();
             PixelsD out(pixels.rows(), 2);
             for (Eigen::Index i = 0; i < pixels.rows(); ++i)
               out.row(i) = c.undistort_pixel(pixels.row(i).transpose());

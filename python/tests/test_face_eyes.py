@@ -361,3 +361,10 @@ def test_eye_centre_results_pickle():
                    face.eye_centre(np.full((80, 80), 128, np.uint8), (20, 20, 30, 20))):
         back = pickle.loads(pickle.dumps(result))
         assert isinstance(back, face.EyeCentreResult) and back == result and back.success == result.success
+
+
+def test_eye_region_from_contour_takes_opencvs_layout():
+    contour = np.array([[100.0, 200], [124, 190], [150, 200], [126, 207]])
+    assert face.eye_region_from_contour(contour.reshape(-1, 1, 2)) == face.eye_region_from_contour(contour)
+    with pytest.raises(ValueError, match=r"^contour_xy: must have shape \(N, 2\) or \(N, 1, 2\), got \(4, 3\)$"):
+        face.eye_region_from_contour(np.zeros((4, 3)))

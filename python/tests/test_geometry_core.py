@@ -230,3 +230,28 @@ def test_wrong_shapes_never_print_the_array_and_opencvs_distortion_layouts_are_t
         np.testing.assert_array_equal(camera.undistort_pixels(pixels), expected)
     np.testing.assert_array_equal(g.backproject(np.full((4, 4), 1000, np.uint16), K, dist=np.array(dist).reshape(1, 5)),
                                   g.backproject(np.full((4, 4), 1000, np.uint16), K, dist=dist))
+
+
+def test_point_arrays_take_opencvs_layout_and_name_a_wrong_shape():
+    """Issue 29: (N, 1, 3) / (N, 1, 2) where (N, 3) / (N, 2) is; a wrong shape named, not printed."""
+    camera = g.PinholeCamera(K, [0.1, -0.05, 0.001, 0.0, 0.0], 640, 480)
+    T = g.RigidTransform.from_axis_angle([0.1, 0.2, 0.0], [0.5, 0.0, 1.0])
+    rng = np.random.default_rng(4)
+    points = np.c_[rng.uniform(-0.5, 0.5, (6, 2)), rng.uniform(1, 3, 6)]
+    pixels = camera.project(points)
+    np.testing.assert_array_equal(camera.project(points.reshape(-1, 1, 3)), pixels)
+    np.testing.assert_array_equal(camera.unproject(pixels.reshape(-1, 1, 2), points[:, 2]),
+                                  camera.unproject(pixels, points[:, 2]))
+    np.testing.assert_array_equal(camera.undistort_pixels(pixels.reshape(-1, 1, 2)), camera.undistort_pixels(pixels))
+    np.testing.assert_array_equal(T.apply(points.reshape(-1, 1, 3)), T.apply(points))
+    np.testing.assert_array_equal(T * points.reshape(-1, 1, 3), T * points)
+    for call, message in [
+        (lambda: camera.project(points[:, :2]), "points_in_cam: must have shape (N, 3) or (N, 1, 3), got (6, 2)"),
+        (lambda: camera.unproject(points), "pixels: must have shape (N, 2) or (N, 1, 2), got (6, 3)"),
+        (lambda: camera.undistort_pixels(pixels.ravel()), "pixels: must have shape (N, 2) or (N, 1, 2), got (12,)"),
+        (lambda: T.apply(points.T), "points: must have shape (N, 3) or (N, 1, 3), got (3, 6)"),
+        (lambda: T * points[:, :2], "points: must have shape (N, 3), (N, 1, 3) or (3,), got (6, 2)"),
+    ]:
+        with pytest.raises(ValueError) as raised:
+            call()
+        assert str(raised.value) == message
