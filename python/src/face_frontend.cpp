@@ -401,6 +401,36 @@ void register_pose(py::module_ m) {
       .def_property_readonly(
           "t_m", [](const HeadPoseResult& r) { return Eigen::Vector3d(r.pose.t()); },
           "cam_from_head translation, metres")
+      // The degrees the repr prints, under the names it prints them (issue 29: it printed
+      // yaw_deg while only yaw_rad existed).
+      .def_property_readonly(
+          "yaw_deg", [](const HeadPoseResult& r) { return r.yaw_rad * 180 / M_PI; }, "yaw_rad in degrees")
+      .def_property_readonly(
+          "pitch_deg", [](const HeadPoseResult& r) { return r.pitch_rad * 180 / M_PI; },
+          "pitch_rad in degrees")
+      .def_property_readonly(
+          "roll_deg", [](const HeadPoseResult& r) { return r.roll_rad * 180 / M_PI; }, "roll_rad in degrees")
+      .def(py::pickle(
+          [](const HeadPoseResult& r) {
+            return py::make_tuple(r.success, Eigen::Matrix3d(r.pose.R()), Eigen::Vector3d(r.pose.t()),
+                                  r.yaw_rad, r.pitch_rad, r.roll_rad, r.rms_residual_px,
+                                  r.rms_residual_per_iod, r.message);
+          },
+          [](const py::tuple& state) {
+            require(state.size() == 9, "HeadPoseResult", "pickled state must have 9 fields, got ",
+                    state.size());
+            HeadPoseResult r;
+            r.success = state[0].cast<bool>();
+            r.pose.cam_from_world = geometry::RigidTransform<double>(state[1].cast<Eigen::Matrix3d>(),
+                                                                     state[2].cast<Eigen::Vector3d>());
+            r.yaw_rad = state[3].cast<double>();
+            r.pitch_rad = state[4].cast<double>();
+            r.roll_rad = state[5].cast<double>();
+            r.rms_residual_px = state[6].cast<double>();
+            r.rms_residual_per_iod = state[7].cast<double>();
+            r.message = state[8].cast<std::string>();
+            return r;
+          }))
       .def("__repr__", [](const HeadPoseResult& r) {
         return "HeadPoseResult(success=" + std::string(r.success ? "True" : "False") +
                ", yaw_deg=" + std::to_string(r.yaw_rad * 180 / M_PI) +

@@ -320,3 +320,19 @@ def test_detections_pickle():
         assert [f.confidence for f in back] == [f.confidence for f in found]
     checked = pickle.loads(pickle.dumps(face.CheckedFaceDetector().detect(grey)))
     assert all(f.evidence in ("both", "checker_only", "primary_only") for f in checked)
+
+
+def test_head_pose_result_names_its_units_and_pickles():
+    """Issue 29: the repr's yaw_deg / pitch_deg / roll_deg exist as attributes; the result pickles."""
+    import pickle
+    rng = np.random.default_rng(14)
+    pose = face.head_pose(_project(face.rotation_from_euler(0.3, -0.1, 0.05), np.array([0.0, 0.0, 0.7]), 0.5, rng), K)
+    assert pose.success
+    assert (pose.yaw_deg, pose.pitch_deg, pose.roll_deg) == pytest.approx(
+        tuple(np.degrees([pose.yaw_rad, pose.pitch_rad, pose.roll_rad])))
+    assert f"yaw_deg={pose.yaw_deg:.6f}" in repr(pose)
+    back = pickle.loads(pickle.dumps(pose))
+    assert (back.success, back.yaw_rad, back.pitch_rad, back.roll_rad, back.rms_residual_px, back.message) == \
+        (pose.success, pose.yaw_rad, pose.pitch_rad, pose.roll_rad, pose.rms_residual_px, pose.message)
+    np.testing.assert_array_equal(back.R, pose.R)
+    np.testing.assert_array_equal(back.t_m, pose.t_m)
