@@ -635,7 +635,10 @@ def draw_rig(rig, table=None, skeletons=None, joint_set=None, depth_m=0.3, up="y
     ax.set_xlim(centre[0] - half, centre[0] + half)
     ax.set_ylim(centre[1] - half, centre[1] + half)
     ax.set_zlim(centre[2] - half, centre[2] + half)
-    ax.set_box_aspect((1, 1, 1))
+    try:
+        ax.set_box_aspect((1, 1, 1), zoom=0.9)  # a little room for the axis labels
+    except TypeError:  # matplotlib < 3.6: no zoom
+        ax.set_box_aspect((1, 1, 1))
     labels = [names[a0], names[a1], ("-" if sign < 0 else "") + names[a2]]
     ax.set_xlabel(f"{labels[0]} (m)")
     ax.set_ylabel(f"{labels[1]} (m)")
