@@ -237,7 +237,8 @@ def write_report(run_dir: Union[str, Path], session_dir: Union[None, str, Path] 
     tabulates time per zone and per posture for each person (:func:`people_time_per_category`: the
     library's ZoneMap, PostureClassifier and TimeAccounting; posture needs ``floor_y``), draws the
     child's pie charts (§VI.C, Fig. 24) and trajectory (Fig. 25) with ``rigsense.plots``; includes
-    the scorer's table when ``scores`` (``rigsense.score`` JSON) is given. Returns the report's path.
+    the scorer's table when ``scores`` (``rigsense.score`` JSON) is given, and with ``session_dir``
+    the session's rig as frusta (``rig.png``, ``rigsense.draw.draw_rig``). Returns the report's path.
     """
     import numpy as np
 
@@ -309,9 +310,30 @@ def write_report(run_dir: Union[str, Path], session_dir: Union[None, str, Path] 
                                path=run_dir / "pie_posture.png")
                 figures += " ![posture](pie_posture.png)"
             lines += ["", f"The child (person {child}, the most sets marked child):", "", figures]
+    if session_dir is not None:
+        lines += _rig_figure(run_dir, session_dir)
     report = run_dir / "report.md"
     report.write_text("\n".join(lines) + "\n")
     return report
+
+
+def _rig_figure(run_dir: Path, session_dir: Union[str, Path]) -> List[str]:
+    """The session's rig drawn by rigsense.draw.draw_rig into run_dir/rig.png; the report's lines."""
+    from . import world
+
+    try:
+        session_rig = world.open_session(str(session_dir)).rig
+    except Exception:  # the report goes on without the rig's figure
+        return []
+    import matplotlib.pyplot as plt
+
+    from . import draw
+
+    fig = draw.draw_rig(session_rig, title="The rig's sensors in the world frame", path=run_dir / "rig.png")
+    plt.close(fig)
+    return ["", "## The rig (rigsense.draw.draw_rig)", "",
+            f"Each sensor's frustum in the world frame `{session_rig.world_frame}` (0.3 m deep, the image's "
+            "top edge thicker), from the session's rig file:", "", "![rig](rig.png)"]
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:

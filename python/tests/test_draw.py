@@ -233,3 +233,18 @@ def test_bad_shapes_name_the_argument(index):
     argument, call = bad_calls()[index]
     with pytest.raises(ValueError, match=rf"^{argument}: "):
         call()
+
+
+def test_the_runner_report_draws_the_sessions_rig(tmp_path):
+    from rigsense import rig as rig_module
+
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "status.json").write_text('{"frame_sets": 0, "messages": 0, "latency_ms": {}, "streams": {}}')
+    report = rig_module.write_report(run, RIG.parent).read_text()
+    assert "![rig](rig.png)" in report and (run / "rig.png").stat().st_size > 5000
+    # Without a session there is no rig to draw.
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "status.json").write_text((run / "status.json").read_text())
+    assert "rig.png" not in rig_module.write_report(other).read_text()
