@@ -26,8 +26,8 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = [
-    "BONES", "project", "direction_from_angles", "draw_faces", "draw_landmarks", "draw_eyes", "draw_gaze", "draw_head_pose_axes",
-    "draw_skeleton", "draw_objects", "draw_rig",
+    "BONES", "project", "direction_from_angles", "draw_faces", "draw_landmarks", "draw_eyes", "draw_gaze",
+    "draw_head_pose_axes", "draw_skeleton", "draw_objects", "draw_rig",
 ]
 
 # --- joint sets: bones as pairs of joint names -------------------------------------------------------

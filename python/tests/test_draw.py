@@ -145,6 +145,12 @@ def test_skeleton_projected_from_3d_and_from_keypoints():
     lone = draw.draw_skeleton(black(), keypoints[:, :2], "blazepose", confidence=keypoints[:, 2],
                               joint_colour=(0, 0, 255), colour=(255, 0, 0))
     assert np.array_equal(lone, image)
+
+    class Person:  # rigsense.body.DetectedPerson: (33, 3) keypoints, taken as BlazePose
+        pass
+    person = Person()
+    person.keypoints = keypoints
+    assert np.array_equal(draw.draw_skeleton(black(), person, joint_colour=(0, 0, 255), colour=(255, 0, 0)), image)
     # Every project joint set has its bones within its joints.
     for name in ("upper_body", "kinect_v1", "kinect_v2", "azure_kinect"):
         n = len(body.joint_names(name))
