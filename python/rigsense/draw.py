@@ -10,7 +10,8 @@ returns it):
 - :func:`draw_head_pose_axes` — the head frame's axes, ``K (R e_i L + t)``;
 - :func:`draw_skeleton` — the project's joint sets (``'upper_body'``, ``'blazepose'``, the Kinects'),
   2-D keypoints with confidence or 3-D joints projected with ``K`` and a pose;
-- :func:`draw_objects` — table object tracks with their ids.
+- :func:`draw_objects` — table object tracks with their ids;
+- :func:`draw_extracted` — rows of ``rigsense-extract``'s table, as its ``--annotate`` draws them.
 
 :func:`draw_rig` draws the rig in 3-D with matplotlib: every sensor's frustum, optionally the table
 and skeletons, and returns the ``Figure``. :func:`project` is the pinhole projection they share.
@@ -27,7 +28,7 @@ import numpy as np
 
 __all__ = [
     "BONES", "project", "direction_from_angles", "draw_faces", "draw_landmarks", "draw_eyes", "draw_gaze",
-    "draw_head_pose_axes", "draw_skeleton", "draw_objects", "draw_rig",
+    "draw_head_pose_axes", "draw_skeleton", "draw_objects", "draw_extracted", "draw_rig",
 ]
 
 # --- joint sets: bones as pairs of joint names -------------------------------------------------------
@@ -81,9 +82,12 @@ order of ``rigsense.body.pose_keypoint_names()`` (``PoseEstimator``'s keypoints)
 _JOINT_COUNTS = {"blazepose": 33, **{name: 1 + max(max(p) for p in pairs) for name, pairs in BONES.items()
                                      if name != "blazepose"}}
 
-# The 68-point (iBUG 300-W) contours: jaw, brows, nose bridge, nostrils open; eyes and lips closed.
-_LANDMARK_CONTOURS = [(0, 17, False), (17, 22, False), (22, 27, False), (27, 31, False), (31, 36, False),
-                      (36, 42, True), (42, 48, True), (48, 60, True), (60, 68, True)]
+# The contours of rigsense's 68-point FG-NET layout (include/rigsense/face/landmarks.hpp, not
+# iBUG 300-W): the jaw 0-14 and the nose 37-45 open; the brows 15-20, 21-26, the eyes 27-30,
+# 32-35 and the lips 48-59 (outer), 60-65 (inner) closed. 31, 36 (pupils), 46, 47 (nostrils), 66
+# (the mouth's centre) and 67 (the nose tip) are dots only.
+_LANDMARK_CONTOURS = [(0, 15, False), (15, 21, True), (21, 27, True), (27, 31, True), (32, 36, True),
+                      (37, 46, False), (48, 60, True), (60, 66, True)]
 
 # --- argument checks -----------------------------------------------------------------------------------
 
@@ -201,8 +205,14 @@ def _project(points, K, pose, points_name="points", pose_name="cam_from_points")
     return out
 
 
+def _round(x):
+    """Half away from zero, as C++'s std::lround (the extractor's annotate.cpp), not Python's half-even."""
+    x = float(x)
+    return int(np.sign(x) * np.floor(abs(x) + 0.5))
+
+
 def _pt(p):
-    return int(round(float(p[0]))), int(round(float(p[1])))
+    return _round(p[0]), _round(p[1])
 
 
 def _drawable(p):
@@ -245,7 +255,7 @@ def draw_faces(image, boxes, ids=None, confidences=None, labels=None, colour=(25
     for i, (x, y, w, h) in enumerate(b):
         if not _drawable((x, y, w, h)):
             continue
-        cv2.rectangle(image, _pt((x, y)), _pt((x + w, y + h)), c, th)
+        cv2.rectangle(image, _pt((x, y)), _pt((x + w - 1, y + h - 1)), c, th)  # as cv::Rect: w pixels wide
         if labels is not None:
             text = str(labels[i])
         else:
@@ -254,16 +264,16 @@ def draw_faces(image, boxes, ids=None, confidences=None, labels=None, colour=(25
                 parts.append(f"{conf[i]:.2f}")
             text = "  ".join(parts)
         if text:
-            cv2.putText(image, text, (int(round(x)), max(12, int(round(y)) - 4)), cv2.FONT_HERSHEY_SIMPLEX, scale,
-                        c, th, cv2.LINE_AA)
+            cv2.putText(image, text, (_round(x), max(12, _round(y) - 4)), cv2.FONT_HERSHEY_SIMPLEX, scale, c, th)
     return image
 
 
 def draw_landmarks(image, landmarks, colour=(0, 255, 0), radius=None, connect=False, thickness=None):
     """Landmarks as filled dots: ``(68, 2)`` for one face, ``(F, 68, 2)`` for several (any point count).
 
-    ``connect=True`` (68 points only) also joins them as the iBUG 300-W contours (jaw, brows, nose,
-    eyes and lips). NaN points are skipped.
+    ``connect=True`` (68 points only) also joins them as the contours of the FG-NET layout that
+    ``rigsense.face.LandmarkDetector`` and the extractor's ``x_*``, ``y_*`` use (jaw, brows, eyes,
+    nose, lips). NaN points are skipped.
     """
     import cv2
 
@@ -286,7 +296,7 @@ def draw_landmarks(image, landmarks, colour=(0, 255, 0), radius=None, connect=Fa
                                   cv2.LINE_AA)
         for p in face:
             if _drawable(p):
-                cv2.circle(image, _pt(p), r, c, cv2.FILLED, cv2.LINE_AA)
+                cv2.circle(image, _pt(p), r, c, cv2.FILLED)
     return image
 
 
@@ -310,7 +320,7 @@ def draw_eyes(image, centres, radii=None, colour=(0, 0, 255), thickness=None, ma
         if not _drawable(centre):
             continue
         if r is not None and np.isfinite(r[i]) and r[i] > 0:
-            cv2.circle(image, _pt(centre), max(2, int(round(r[i]))), c, th, cv2.LINE_AA)
+            cv2.circle(image, _pt(centre), max(2, _round(r[i])), c, th, cv2.LINE_AA)
         cv2.drawMarker(image, _pt(centre), c, cv2.MARKER_CROSS, size, th)
     return image
 
@@ -522,7 +532,7 @@ def draw_objects(image, positions, ids=None, K=None, cam_from_world=None, boxes=
         c = _colour(colour) if colour is not None else _id_colour(ids[k] if ids is not None else k)
         if b is not None and _drawable(b[k]):
             x, y, w, h = b[k]
-            cv2.rectangle(image, _pt((x, y)), _pt((x + w, y + h)), c, th)
+            cv2.rectangle(image, _pt((x, y)), _pt((x + w - 1, y + h - 1)), c, th)  # as cv::Rect: w pixels wide
         if not _drawable(px[k]):
             continue
         cv2.circle(image, _pt(px[k]), r, c, th + 1, cv2.LINE_AA)
@@ -530,6 +540,74 @@ def draw_objects(image, positions, ids=None, K=None, cam_from_world=None, boxes=
         if ids is not None:
             cv2.putText(image, f"#{int(ids[k])}", (int(round(px[k][0])) + r + 2, int(round(px[k][1])) + 4),
                         cv2.FONT_HERSHEY_SIMPLEX, 0.45 * th, c, th, cv2.LINE_AA)
+    return image
+
+
+def _value(row, name):
+    try:
+        v = row[name]
+    except (KeyError, IndexError, TypeError):
+        return np.nan
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return np.nan
+
+
+def draw_extracted(image, rows, K=None, thickness=None):
+    """One frame's rows of ``rigsense-extract``'s table (docs/extract.md, "Columns") drawn as its
+    ``--annotate`` does: the box with ``id``, confidence and stage (red when ``success`` is 0), the 68
+    landmarks, the head-pose axes (``pose_R*``, ``pose_T*``, 5 cm), the eye centres with their iris
+    radius and the gaze rays (``gaze_cam_*``'s image-plane part, 0.6 box widths long).
+
+    Parameters
+    ----------
+    rows : one row or a sequence of rows (the frame's faces): mappings from column name to value,
+        as ``csv.DictReader`` or ``json.loads`` of a JSON lines row give them (strings are converted;
+        absent columns, e.g. left out by ``--columns``, are not drawn)
+    K : (3, 3) the camera matrix the extractor used; None: its guess, fx = fy = 500 · width / 640,
+        the centre at the image's centre
+    """
+    _image(image)
+    if hasattr(rows, "keys"):
+        rows = [rows]
+    h, w = image.shape[:2]
+    if K is None:
+        f = 500.0 * w / 640.0
+        K = np.array([[f, 0, (w - 1) / 2], [0, f, (h - 1) / 2], [0, 0, 1]])
+    k = _K(K)
+    th = _thickness(image, thickness)
+    for row in rows:
+        if not hasattr(row, "keys"):
+            raise ValueError(f"rows: must be a mapping of column names (or a sequence of them), got "
+                             f"{type(row).__name__}")
+        face_id = _value(row, "face_id")
+        if not face_id >= 0:
+            continue
+        ok = _value(row, "success") == 1
+        box = [_value(row, f"box_{c}") for c in "xywh"]
+        if np.all(np.isfinite(box)):
+            confidence, stage = _value(row, "confidence"), row.get("stage", "") if hasattr(row, "get") else ""
+            label = "  ".join([f"id {int(face_id)}"] + ([f"{confidence:.2f}"] if np.isfinite(confidence) else [])
+                              + ([str(stage)] if stage else []))
+            draw_faces(image, [box], labels=[label], colour=(255, 200, 0) if ok else (0, 0, 255), thickness=th)
+        if not ok:
+            continue
+        landmarks = np.array([[_value(row, f"x_{i}"), _value(row, f"y_{i}")] for i in range(68)])
+        draw_landmarks(image, landmarks, thickness=th)
+        rvec = np.array([_value(row, f"pose_R{c}") for c in "xyz"])
+        t = np.array([_value(row, f"pose_T{c}") for c in "xyz"])
+        if _value(row, "pose_success") == 1 and np.all(np.isfinite(rvec)) and np.all(np.isfinite(t)):
+            draw_head_pose_axes(image, rvec, t, k, thickness=th)
+        gaze = np.array([_value(row, f"gaze_cam_{c}") for c in "xyz"])
+        for side in ("left", "right"):
+            centre = np.array([_value(row, f"eye_{side}_x"), _value(row, f"eye_{side}_y")])
+            if _value(row, f"eye_{side}_success") == 0 or not np.all(np.isfinite(centre)):
+                continue
+            radius = _value(row, f"eye_{side}_radius_px")
+            draw_eyes(image, [centre], radii=None if not np.isfinite(radius) else max(2.0, radius), thickness=th)
+            if _value(row, "gaze_success") == 1 and np.all(np.isfinite(gaze)) and np.isfinite(box[2]):
+                draw_gaze(image, [centre], directions=gaze, length_px=0.6 * box[2], thickness=th)
     return image
 
 

@@ -1,6 +1,6 @@
 """Type stubs of rigsense.draw (hand-written; see draw.py and docs/draw.md)."""
 from pathlib import Path
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -37,6 +37,8 @@ def draw_objects(image: Image, positions: npt.ArrayLike, ids: Optional[Sequence[
                  K: Optional[npt.ArrayLike] = ..., cam_from_world: Optional[Pose] = ...,
                  boxes: Optional[npt.ArrayLike] = ..., colour: Optional[Colour] = ..., radius: Optional[int] = ...,
                  thickness: Optional[int] = ...) -> Image: ...
+def draw_extracted(image: Image, rows: Union[Mapping[str, Any], Sequence[Mapping[str, Any]]],
+                   K: Optional[npt.ArrayLike] = ..., thickness: Optional[int] = ...) -> Image: ...
 def draw_rig(rig: Union[Rig, str, Path], table: Optional[npt.ArrayLike] = ...,
              skeletons: Optional[npt.ArrayLike] = ..., joint_set: Optional[str] = ..., depth_m: float = ...,
              up: str = ..., ax: Optional[Any] = ..., title: Optional[str] = ...,

@@ -72,13 +72,27 @@ def test_landmarks_faces_and_eyes_land_on_their_pixels():
     draw.draw_landmarks(image, points, colour=(0, 255, 0), connect=True)
     for p in points:
         assert pixel(image, p) == (0, 255, 0)
+    # The contours are the FG-NET layout's (include/rigsense/face/landmarks.hpp): on points laid
+    # round a circle in index order, a contour's neighbours are joined, a pupil and the jaw's end
+    # are not.
+    angle = 2 * np.pi * np.arange(68) / 68
+    ring = np.c_[320 + 200 * np.cos(angle), 240 + 200 * np.sin(angle)]
+    image = draw.draw_landmarks(black(), ring, colour=(0, 255, 0), connect=True, thickness=1, radius=1)
+    middle = lambda i, j: (ring[i] + ring[j]) / 2  # noqa: E731
+    for i, j in [(0, 1), (13, 14), (15, 16), (20, 15), (27, 28), (30, 27), (32, 33), (37, 38), (44, 45),
+                 (48, 49), (59, 48), (60, 61), (65, 60)]:
+        assert near(image, middle(i, j), (0, 255, 0), tolerance=120), (i, j)
+    for i, j in [(14, 15), (30, 31), (31, 32), (35, 36), (36, 37), (45, 46), (47, 48), (65, 66), (66, 67)]:
+        assert not image[int(round(middle(i, j)[1])), int(round(middle(i, j)[0]))].any(), (i, j)
     # Several faces at once: (F, 68, 2).
     two = draw.draw_landmarks(black(), np.stack([points, points + 5]))
     assert pixel(two, points[0] + 5) == (0, 255, 0)
 
     image = black()
     draw.draw_faces(image, [[50, 60, 100, 80]], ids=[3], confidences=[0.87], colour=(255, 200, 0))
-    assert pixel(image, (50, 100)) == (255, 200, 0) and pixel(image, (150, 140)) == (255, 200, 0)
+    # x, y, w, h as cv::Rect: the last column and row are x + w - 1, y + h - 1
+    assert pixel(image, (50, 100)) == (255, 200, 0) and pixel(image, (149, 139)) == (255, 200, 0)
+    assert not image[100, 151:].any() and not image[141:, 100].any()
     assert image[40:56, 50:150].any()  # the label above the box
     assert not image[70:130, 60:140].any()  # the box is not filled
 
@@ -108,7 +122,11 @@ def test_gaze_ray_tip_is_the_projected_point():
     world_from_cam = cam_from_world.inverse()
     again = draw.draw_gaze(black(), world_from_cam.apply(eyes), directions=d @ np.asarray(world_from_cam.R).T,
                            K=K, cam_from_world=cam_from_world, length_m=0.1, colour=(0, 255, 255))
-    assert np.array_equal(again, image)
+    for e in eyes:
+        start, tip = K @ e, K @ (e + 0.1 * d)
+        assert near(again, start[:2] / start[2], (0, 255, 255)) and near(again, tip[:2] / tip[2], (0, 255, 255))
+    # (not pixel-equal: an end at x.5 may round either way after the round trip through the world)
+    assert abs(np.count_nonzero(again) - np.count_nonzero(image)) < 0.1 * np.count_nonzero(image)
     # 2-D eyes and the extractor's angles: pitch > 0 is down, yaw > 0 towards the image's left.
     image = draw.draw_gaze(black(), [[320, 240]], angles_rad=[[0.0, 0.3]], length_px=100)
     assert near(image, (320, 240 + 100 * np.sin(0.3)), (0, 255, 255), radius=2)
@@ -254,3 +272,64 @@ def test_the_runner_report_draws_the_sessions_rig(tmp_path):
     other.mkdir()
     (other / "status.json").write_text((run / "status.json").read_text())
     assert "rig.png" not in rig_module.write_report(other).read_text()
+
+
+def extractor_row(face_id=0, success=1):
+    """A row of rigsense-extract's table (docs/extract.md), as csv.DictReader gives it: strings."""
+    angle = 2 * np.pi * np.arange(68) / 68
+    row = {"frame": "0", "face_id": str(face_id), "success": str(success), "stage": "photo", "confidence": "0.9",
+           "box_x": "220", "box_y": "140", "box_w": "200", "box_h": "200", "pose_success": "1",
+           "pose_Rx": "0.1", "pose_Ry": "-0.2", "pose_Rz": "0.05", "pose_Tx": "0.01", "pose_Ty": "0.0",
+           "pose_Tz": "0.6", "eye_left_success": "1", "eye_left_x": "280.4", "eye_left_y": "200.2",
+           "eye_left_radius_px": "6", "eye_right_success": "0", "eye_right_x": "nan", "eye_right_y": "nan",
+           "gaze_success": "1", "gaze_cam_x": "0.3", "gaze_cam_y": "0.1", "gaze_cam_z": "-0.95"}
+    for i in range(68):
+        row[f"x_{i}"], row[f"y_{i}"] = str(320 + 90 * np.cos(angle[i])), str(240 + 90 * np.sin(angle[i]))
+    return row
+
+
+def test_draw_extracted_draws_a_row_with_the_helpers():
+    row = extractor_row()
+    image = draw.draw_extracted(black(), row)  # K: the extractor's guess, fx = 500, the image's centre
+    K_guess = np.array([[500.0, 0, 319.5], [0, 500.0, 239.5], [0, 0, 1]])
+    same = black()
+    draw.draw_faces(same, [[220, 140, 200, 200]], labels=["id 0  0.90  photo"])
+    landmarks = np.array([[float(row[f"x_{i}"]), float(row[f"y_{i}"])] for i in range(68)])
+    draw.draw_landmarks(same, landmarks)
+    draw.draw_head_pose_axes(same, [0.1, -0.2, 0.05], [0.01, 0.0, 0.6], K_guess)
+    draw.draw_eyes(same, [[280.4, 200.2]], radii=6)
+    draw.draw_gaze(same, [[280.4, 200.2]], directions=[0.3, 0.1, -0.95], length_px=0.6 * 200)
+    assert np.array_equal(image, same)
+    # A face without landmarks: its box in red, nothing else; a lost frame (face_id -1): nothing.
+    failed = draw.draw_extracted(black(), [extractor_row(success=0), extractor_row(face_id=-1)])
+    assert pixel(failed, (220, 240)) == (0, 0, 255) and not failed[150:330, 230:410].any()
+    with pytest.raises(ValueError, match="^rows: "):
+        draw.draw_extracted(black(), [[1, 2, 3]])
+
+
+def test_draw_extracted_equals_the_commands_annotate(tmp_path):
+    """rigsense-extract --annotate (src/apps/extract/annotate.cpp) and draw_extracted on its CSV rows
+    draw the same pixels: the Python helpers are the C++ overlay's counterpart."""
+    import csv
+    import subprocess
+
+    from conftest import app_path
+
+    extract = app_path("rigsense-extract")
+    frames = tmp_path / "frames"
+    frames.mkdir()
+    for path in sorted((RIG.parent / "camera0" / "colour").glob("*.jpg"))[:3]:
+        cv2.imwrite(str(frames / (path.stem + ".png")), cv2.imread(str(path)))  # PNG: lossless annotated frames
+    K_rig = np.asarray(geometry.load_rig(str(RIG)).sensor("camera0").colour.K)
+    subprocess.run([str(extract), str(frames), "--out", str(tmp_path / "out"), "--annotate", "--quiet",
+                    "--fx", str(K_rig[0, 0]), "--fy", str(K_rig[1, 1]), "--cx", str(K_rig[0, 2]),
+                    "--cy", str(K_rig[1, 2])], check=True, timeout=120)
+    rows = list(csv.DictReader(open(tmp_path / "out" / "frames.csv")))
+    assert rows and any(r["success"] == "1" and r["gaze_success"] == "1" for r in rows)
+    for source in sorted({r["source"] for r in rows}):
+        raw = cv2.imread(str(frames / source))
+        ours = draw.draw_extracted(raw.copy(), [r for r in rows if r["source"] == source], K=K_rig)
+        theirs = cv2.imread(str(tmp_path / "out" / "frames_annotated" / source))
+        assert np.any(theirs != raw), source
+        differ = np.any(ours != theirs, axis=2)
+        assert differ.sum() <= 20, f"{source}: {differ.sum()} pixels differ from --annotate's"
