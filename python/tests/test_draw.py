@@ -333,3 +333,24 @@ def test_draw_extracted_equals_the_commands_annotate(tmp_path):
         assert np.any(theirs != raw), source
         differ = np.any(ours != theirs, axis=2)
         assert differ.sum() <= 20, f"{source}: {differ.sum()} pixels differ from --annotate's"
+
+
+def test_blazepose_people_of_the_pose_estimator(tmp_path):
+    """PoseEstimator's people (33 BlazePose keypoints) drawn as they come: each keypoint it is
+    confident of is a joint dot, the others are left out."""
+    if not (ROOT / "models" / "pose" / "pose_landmark_full.onnx").exists():
+        pytest.skip("models/pose/pose_landmark_full.onnx absent (scripts/fetch-pose-model)")
+    skimage_data = pytest.importorskip("skimage.data")
+    bgr = np.ascontiguousarray(cv2.cvtColor(skimage_data.astronaut(), cv2.COLOR_RGB2BGR))
+    people = body.PoseEstimator.default().detect(bgr)
+    assert people
+    drawn = draw.draw_skeleton(bgr.copy(), people[0], joint_colour=(255, 0, 255), colour=(255, 255, 0))
+    keypoints = np.asarray(people[0].keypoints)
+    confident = keypoints[:, 2] >= 0.5
+    assert confident.sum() >= 5
+    for x, y, _ in keypoints[confident]:
+        assert pixel(drawn, (x, y)) == (255, 0, 255)
+    unsure = [k for k in np.flatnonzero(~confident)
+              if np.all(np.isfinite(keypoints[k, :2])) and 0 <= keypoints[k, 0] < 512 and 0 <= keypoints[k, 1] < 512
+              and np.min(np.linalg.norm(keypoints[confident, :2] - keypoints[k, :2], axis=1)) > 6]
+    assert all(pixel(drawn, keypoints[k]) != (255, 0, 255) for k in unsure)
