@@ -33,12 +33,20 @@ std::vector<world::Person> decode_node_people(const std::vector<double>& vector)
   for (std::size_t k = 0; k < count; ++k) {
     const double* v = vector.data() + 1 + k * std::size_t(kNodePersonValues);
     world::Person& p = people[k];
+    // The id is an integer a node's tracker gave (from 1); anything else is no person of ours.
+    require(std::isfinite(v[0]) && v[0] == std::floor(v[0]) && std::abs(v[0]) <= 1e9, "people", "person ", k,
+            ": the id must be an integer, got ", v[0]);
     p.id = int(v[0]);
-    p.is_child = v[1] != 0;
+    p.is_child = v[1] == 1;
     p.skeleton_in_world.id = p.id;
     p.skeleton_in_world.tracked = true;
-    for (int j = 0; j < world::kJointCount; ++j)
-      p.skeleton_in_world.joints[std::size_t(j)] = Eigen::Vector3d(v[2 + 3 * j], v[3 + 3 * j], v[4 + 3 * j]);
+    for (int j = 0; j < world::kJointCount; ++j) {
+      Eigen::Vector3d joint(v[2 + 3 * j], v[3 + 3 * j], v[4 + 3 * j]);
+      // A joint not finite, or farther than any room (1e300 from a broken node), is unusable.
+      if (!joint.allFinite() || joint.cwiseAbs().maxCoeff() > kMaxJointDistanceM)
+        joint.setConstant(std::nan(""));
+      p.skeleton_in_world.joints[std::size_t(j)] = joint;
+    }
   }
   return people;
 }

@@ -59,7 +59,8 @@ struct NodeState {
   std::optional<Message> skeleton, faces, people;
   std::int64_t bad_messages = 0;     ///< results the fuser could not read (reported in status)
   std::int64_t future_messages = 0;  ///< results stamped too far ahead, refused (status)
-  double future_said_at_s = -1e300;
+  std::int64_t past_messages = 0;    ///< results stamped too far back, refused (status)
+  double refused_said_at_s = -1e300;
   std::string last_bad_message;
   double last_arrival_wall_s = 0;
   std::int64_t messages = 0;
@@ -285,13 +286,13 @@ struct Runner::Impl {
     }
     publisher = std::make_unique<Publisher>(config.publish);
     publish_endpoint = publisher->endpoint();
+    // The fuser's nodes and subscriber exist before the control server can ask for status.
+    if (config.mode == "fuse") start_fuser();
     control = std::make_unique<ControlServer>(
         config.control, [this](const std::string& request) { return handle(request); },
         [this] { return node_clock(); });
     control_endpoint = control->endpoint();
-    if (config.mode == "fuse") {
-      start_fuser();
-    } else {
+    if (config.mode != "fuse") {
       prepare_sources();
       for (const auto& name : config.modules) modules.push_back(make_module(name));
       MatcherOptions matcher_options = config.matcher;
@@ -763,8 +764,9 @@ struct Runner::Impl {
       nodes.push_back(state);
       endpoints.push_back(n.publish);
     }
+    // A node sends about 100 messages a second; 3000 queued is seconds of backlog at most.
     node_subscriber = std::make_unique<Subscriber>(endpoints, std::vector<std::string>{"/rigsense/node/"},
-                                                   config.node_curve);
+                                                   config.node_curve, 3000);
     probe_thread = std::thread([this] {
       while (!stop_probes) {
         for (std::size_t i = 0; i < nodes.size() && !stop_probes; ++i) {
@@ -797,7 +799,7 @@ struct Runner::Impl {
           if (n.endpoints.id != m->source) continue;
           n.last_arrival_wall_s = wall_time_s();
           ++n.messages;
-          if (stamped_in_the_future(n, *m)) continue;
+          if (stamp_refused(n, *m)) continue;
           if (m->function == "skeleton") n.skeleton = *m;
           if (m->function == "faces") n.faces = *m;
           if (m->function == "people") n.people = *m;
@@ -805,9 +807,13 @@ struct Runner::Impl {
         said.swap(pending_events);
         lock.unlock();
         for (const auto& text : said) event(text);
-        continue;
       }
-      next_tick += period;
+      // A tick when one is due, whatever arrives: a steady stream of messages must not starve the
+      // fusion, and a receive that returns early (a flood of bad messages) must not bring ticks
+      // forward, nor push the next ones away (each early return once moved it a period later: a
+      // flood then stopped the fusion for a minute). Due ticks are not made up after a stall.
+      if (monotonic_time_s() < next_tick) continue;
+      next_tick = std::max(next_tick + period, monotonic_time_s());
       fuse_tick();
       if (duration_reached()) break;
       report_status_every_second(on_status, next_status);
@@ -865,19 +871,26 @@ struct Runner::Impl {
 
   /// A node result stamped more than kMaxFutureS ahead of the fuser's clock (a node clock that
   /// jumped, a forged message) is refused and counted: kept, it would be "the newest" for an hour
-  /// and hold back every other node's results (fuse_tolerance_s from the newest). Called under
-  /// status_mutex; said in an event at most once a second per node.
+  /// and hold back every other node's results (fuse_tolerance_s from the newest). One stamped
+  /// further back than the node timeout (or kMinPastS) is refused too: it would replace the node's
+  /// current result with one the fuser leaves out as stale, so a node whose clock stepped back
+  /// would look live and never be fused. A stamp that is not finite is refused as either. Called
+  /// under status_mutex; said in an event at most once a second per node.
   static constexpr double kMaxFutureS = 2.0;
-  bool stamped_in_the_future(NodeState& n, const Message& m) {
+  static constexpr double kMinPastS = 2.0;
+  bool stamp_refused(NodeState& n, const Message& m) {
     if (!n.clock.valid()) return false;  // not judged before the first clock probe
     const double ahead_s = n.clock.to_local(m.timestamp_s) - wall_time_s();
-    if (!(ahead_s > kMaxFutureS) && std::isfinite(ahead_s)) return false;
-    ++n.future_messages;
-    if (wall_time_s() - n.future_said_at_s >= 1.0) {
-      n.future_said_at_s = wall_time_s();
+    const double max_past_s = std::max(kMinPastS, config.node_timeout_s);
+    const bool future = !std::isfinite(ahead_s) || ahead_s > kMaxFutureS;
+    if (!future && ahead_s >= -max_past_s) return false;
+    std::int64_t& count = future ? n.future_messages : n.past_messages;
+    ++count;
+    if (wall_time_s() - n.refused_said_at_s >= 1.0) {
+      n.refused_said_at_s = wall_time_s();
       pending_events.push_back("node " + n.endpoints.id + ": " + m.function + " stamped " +
-                               std::to_string(ahead_s) + " s ahead of this clock, refused (" +
-                               std::to_string(n.future_messages) + " so far)");
+                               std::to_string(std::abs(ahead_s)) + " s " + (future ? "ahead of" : "behind") +
+                               " this clock, refused (" + std::to_string(count) + " so far)");
     }
     return true;
   }
@@ -1018,15 +1031,20 @@ struct Runner::Impl {
       nodes_json[n.endpoints.id] = {
           {"live", n.live},
           {"messages", n.messages},
+          {"last_message_age_s",
+           n.messages > 0 ? json(wall_time_s() - n.last_arrival_wall_s) : json(nullptr)},
           {"clock_offset_s", n.clock.valid() ? json(n.clock.offset_s()) : json(nullptr)},
           {"clock_uncertainty_s", n.clock.valid() ? json(n.clock.uncertainty_s()) : json(nullptr)},
           {"failed_probes", n.failed_probes},
           {"bad_messages", n.bad_messages},
-          {"future_messages", n.future_messages}};
+          {"future_messages", n.future_messages},
+          {"past_messages", n.past_messages}};
       if (!n.last_bad_message.empty()) nodes_json[n.endpoints.id]["last_bad_message"] = n.last_bad_message;
     }
     if (!nodes.empty()) {
       j["nodes"] = nodes_json;
+      // Node messages that did not parse (no node to blame: the source is inside the payload).
+      j["malformed_node_messages"] = node_subscriber ? node_subscriber->malformed() : 0;
       j["last_fused_nodes"] = last_fused_nodes;
       j["people"] = fused_people_status;
     }

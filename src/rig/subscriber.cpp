@@ -10,11 +10,12 @@ struct Subscriber::Impl {
 };
 
 Subscriber::Subscriber(const std::vector<std::string>& endpoints, const std::vector<std::string>& topics,
-                       const CurveKeys& curve)
+                       const CurveKeys& curve, int queue_messages)
     : impl_(std::make_unique<Impl>()) {
   require(!endpoints.empty(), "endpoints", "needs at least one endpoint");
   detail::configure_common(impl_->socket);
-  impl_->socket.set(zmq::sockopt::rcvhwm, 100000);
+  require(queue_messages > 0, "queue_messages", "must be positive, got ", queue_messages);
+  impl_->socket.set(zmq::sockopt::rcvhwm, queue_messages);
   detail::configure_curve_client(impl_->socket, curve);
   if (topics.empty()) impl_->socket.set(zmq::sockopt::subscribe, "");
   for (const auto& topic : topics) impl_->socket.set(zmq::sockopt::subscribe, topic);
@@ -31,8 +32,12 @@ Subscriber::~Subscriber() = default;
 
 std::optional<Message> Subscriber::receive(double timeout_s) {
   zmq::pollitem_t item{impl_->socket.handle(), 0, ZMQ_POLLIN, 0};
-  while (true) {
+  // A flood of bad messages must not keep the caller (the fuser's loop, which also fuses on a
+  // clock) in here: after kMaxSkipped of them the call returns empty-handed.
+  constexpr int kMaxSkipped = 1000;
+  for (int skipped = 0; skipped < kMaxSkipped; ++skipped) {
     if (detail::poll(&item, 1, std::chrono::milliseconds(long(timeout_s * 1000))) == 0) return std::nullopt;
+    timeout_s = 0;  // after a skipped message, look only at what is already queued
     zmq::message_t topic, payload;
     if (!impl_->socket.recv(topic, zmq::recv_flags::dontwait)) return std::nullopt;
     if (!topic.more()) {
@@ -45,13 +50,17 @@ std::optional<Message> Subscriber::receive(double timeout_s) {
       if (!impl_->socket.recv(extra, zmq::recv_flags::dontwait)) break;
       payload.swap(extra);
     }
+    if (payload.size() > kMaxMessageBytes) {  // no node message is this large: not parsed
+      ++malformed_;
+      continue;
+    }
     try {
       return message_from_json(payload.to_string());
     } catch (const InvalidArgument&) {
       ++malformed_;
     }
-    timeout_s = 0;  // a malformed message is skipped; look only at what is already queued
   }
+  return std::nullopt;
 }
 
 }  // namespace rigsense::rig

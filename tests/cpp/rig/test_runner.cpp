@@ -10,8 +10,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
+#include <random>
 #include <set>
 #include <thread>
+#include <zmq.hpp>
 
 #include "rigsense/body/features.hpp"
 #include "rigsense/face/landmark_detector.hpp"
@@ -23,6 +25,7 @@
 #include "rigsense/rig/runner.hpp"
 #include "rigsense/rig/session_writer.hpp"
 #include "rigsense/rig/skeleton_conversion.hpp"
+#include "rigsense/rig/subscriber.hpp"
 #include "rigsense/rig/synthetic_person.hpp"
 #include "rigsense/world/primitives.hpp"
 #include "scratch_dir.hpp"
@@ -64,6 +67,12 @@ std::vector<json> read_jsonl(const fs::path& path) {
   std::ifstream in(path);
   for (std::string line; std::getline(in, line);) out.push_back(json::parse(line));
   return out;
+}
+
+/// A people vector of one person: [1, the person's values].
+std::vector<double> concat_count(std::vector<double> person) {
+  person.insert(person.begin(), 1.0);
+  return person;
 }
 
 RunnerSummary run_to_end(RunnerConfig config) {
@@ -589,4 +598,142 @@ TEST(LatencyHistogram, QuantilesWithinOnePercentInConstantMemory) {
     EXPECT_NEAR(h.quantile(q), exact, 0.01 * exact) << q;
   }
   static_assert(sizeof(LatencyHistogram) < 20000, "the histogram's size does not grow with the run");
+}
+
+TEST(Fuser, NoNodeInputStopsItBadOnesAreCountedAndTheGoodOnesAreFused) {
+  // A node that sends, for two seconds, everything a broken or hostile peer could: one-part and
+  // many-part messages of random bytes, payloads that are not JSON or not a message, messages of
+  // the node with the wrong types, people vectors of every wrong length, count and value (NaN,
+  // infinities, 1e300), stamps an hour ahead and an hour back, an oversized message; then good
+  // people messages. The fuser must live, count each kind (per node where the node is known), and
+  // fuse the good person afterwards.
+  zmq::context_t context;
+  zmq::socket_t pub(context, zmq::socket_type::pub);
+  pub.set(zmq::sockopt::linger, 0);
+  pub.bind("tcp://127.0.0.1:*");
+  const std::string node_publish = pub.get(zmq::sockopt::last_endpoint);
+  ControlServer node_clock(
+      EndpointOptions("tcp://127.0.0.1:*"), [](const std::string&) { return "{}"; },
+      [] { return wall_time_s(); });
+  const auto out = fresh_dir("fuser_fuzz");
+  RunnerConfig c = base_config(out);
+  c.mode = "fuse";
+  c.nodes = {{"n1", node_publish, node_clock.endpoint()}};
+  c.clock_probe_every_s = 0.1;
+  c.node_timeout_s = 1.0;
+  c.duration_s = 30;  // ended by the test
+  Runner runner(c);
+  runner.start();
+  std::atomic<bool> stop{false};
+  std::thread thread([&] { runner.run(stop); });
+  const auto status = [&] {
+    return json::parse(control_request(runner.control_endpoint(), R"({"cmd":"status"})", 2.0));
+  };
+  // Wait for the first clock probe, so stamps are judged.
+  for (int i = 0; i < 100 && status()["nodes"]["n1"]["clock_offset_s"].is_null(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  ASSERT_FALSE(status()["nodes"]["n1"]["clock_offset_s"].is_null()) << status().dump();
+
+  const std::string topic = "/rigsense/node/n1/people";
+  const auto person = [](double x) {
+    std::vector<double> v = {7, 0};
+    for (int j = 0; j < rigsense::world::kJointCount; ++j) {
+      for (const double c : {x, 0.1 * j, 2.0}) v.push_back(c);
+    }
+    return v;
+  };
+  const auto people_message = [&](std::vector<double> vector, double stamp_s) {
+    json values = json::array();
+    for (const double v : vector) values.push_back(std::isfinite(v) ? json(v) : json(nullptr));
+    return json{{"topic", topic},
+                {"function", "people"},
+                {"timestamp_s", stamp_s},
+                {"vector", values},
+                {"state", 1},
+                {"source", "n1"},
+                {"seq", 1},
+                {"published_s", wall_time_s()}}
+        .dump();
+  };
+  const auto send = [&](const std::vector<std::string>& parts) {
+    for (std::size_t i = 0; i < parts.size(); ++i)
+      pub.send(zmq::buffer(parts[i]),
+               i + 1 < parts.size() ? zmq::send_flags::sndmore : zmq::send_flags::none);
+  };
+  std::mt19937 rng(5);
+  const auto random_bytes = [&](std::size_t n) {
+    std::string s(n, '\0');
+    for (auto& ch : s) ch = char(rng() & 0xff);
+    return s;
+  };
+  const double weird[] = {std::nan(""),
+                          std::numeric_limits<double>::infinity(),
+                          -std::numeric_limits<double>::infinity(),
+                          1e300,
+                          -1e300,
+                          0.0};
+  int sent = 0;
+  const double fuzz_until = monotonic_time_s() + 2.0;
+  while (monotonic_time_s() < fuzz_until) {
+    const double now = wall_time_s();
+    switch (sent % 9) {
+      case 0:
+        send({random_bytes(rng() % 64)});
+        break;  // one part
+      case 1:
+        send({topic, random_bytes(rng() % 512)});
+        break;
+      case 2:
+        send({topic, random_bytes(16), random_bytes(16), random_bytes(16)});
+        break;
+      case 3:
+        send({topic, R"({"topic": 1, "vector": "x"})"});
+        break;   // a message of wrong types
+      case 4: {  // a vector of the wrong length or count
+        std::vector<double> v = person(0.3);
+        v.resize(rng() % v.size());
+        if (!v.empty()) v[0] = double(int(rng() % 5) - 1);
+        send({topic, people_message(v, now)});
+        break;
+      }
+      case 5: {  // values no body has
+        std::vector<double> v = {1};
+        for (const double x : person(0.0)) v.push_back(rng() % 3 ? weird[rng() % 6] : x);
+        send({topic, people_message(v, now)});
+        break;
+      }
+      case 6:
+        send({topic, people_message(concat_count(person(0.3)), now + 3600)});
+        break;
+      case 7:
+        send({topic, people_message(concat_count(person(0.3)), now - 3600)});
+        break;
+      default:
+        send({topic, people_message(concat_count(person(0.3)), std::nan(""))});
+        break;
+    }
+    ++sent;
+    if (sent % 20 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  send({topic, std::string(Subscriber::kMaxMessageBytes + 10, 'x')});  // over the limit: not parsed
+  // Then a good node: its person is fused and published.
+  bool fused = false;
+  const double good_until = monotonic_time_s() + 15.0;  // a sanitized build drains the backlog slowly
+  while (!fused && monotonic_time_s() < good_until) {
+    send({topic, people_message(concat_count(person(0.3)), wall_time_s())});
+    std::this_thread::sleep_for(std::chrono::milliseconds(30));
+    const auto s = status();
+    fused = !s["last_fused_nodes"].empty() && s["people"]["people"] == "1";
+  }
+  const auto s = status();
+  stop = true;
+  thread.join();
+  runner.finish();
+  EXPECT_TRUE(fused) << s.dump();
+  EXPECT_GT(sent, 500);
+  EXPECT_GT(s["malformed_node_messages"].get<int>(), 0) << s.dump();
+  EXPECT_GT(s["nodes"]["n1"]["bad_messages"].get<int>(), 0) << s.dump();
+  EXPECT_GT(s["nodes"]["n1"]["future_messages"].get<int>(), 0) << s.dump();
+  EXPECT_GT(s["nodes"]["n1"]["past_messages"].get<int>(), 0) << s.dump();
+  EXPECT_LT(s["nodes"]["n1"]["last_message_age_s"].get<double>(), 1.0) << s.dump();
 }
