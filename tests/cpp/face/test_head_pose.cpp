@@ -8,6 +8,7 @@
 
 #include "../../support/face_projection.hpp"
 #include "rigsense/face/head_pose.hpp"
+#include "statistics.hpp"
 
 namespace rigsense::face {
 namespace {
@@ -29,10 +30,7 @@ Landmarks project(const FaceModel3D& model, const Eigen::Matrix3d& R, const Eige
   return testing::project_face_model(model, R, t, K, noise_px, rng);
 }
 
-double median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
+using rigsense::testing::median;
 
 TEST(HeadPose, EulerRoundTripAndSigns) {
   for (double yaw : {-60.0, -10.0, 0.0, 35.0}) {

@@ -8,14 +8,12 @@
 #include "pnp_peer.hpp"
 #include "rigsense/geometry/epnp.hpp"
 #include "rigsense/geometry/pnp_synthetic.hpp"
+#include "statistics.hpp"
 
 namespace {
 using namespace rigsense::geometry;
 
-double median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
+using rigsense::testing::median;
 
 TEST(EPnP, ExactOnNoiseFreeDataNonPlanarAndPlanar) {
   for (bool planar : {false, true}) {

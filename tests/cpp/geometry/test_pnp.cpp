@@ -11,15 +11,13 @@
 #include "rigsense/geometry/pnp_refine.hpp"
 #include "rigsense/geometry/pnp_resampled.hpp"
 #include "rigsense/geometry/pnp_robust.hpp"
+#include "statistics.hpp"
 
 namespace {
 using namespace rigsense::geometry;
 using rigsense::testing::OpenCVPnPInput;
 
-double median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
+using rigsense::testing::median;
 
 SyntheticPnP problem_of(int n, double sigma, double outliers, uint64_t seed) {
   SyntheticPnPOptions options;

@@ -9,6 +9,7 @@
 #include "pnp_peer.hpp"
 #include "rigsense/geometry/pnp_refine.hpp"
 #include "rigsense/geometry/posit.hpp"
+#include "statistics.hpp"
 
 namespace {
 using namespace rigsense::geometry;
@@ -44,10 +45,7 @@ SyntheticPnP face_problem(uint64_t seed, double sigma_px) {
   return problem;
 }
 
-double median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
+using rigsense::testing::median;
 
 TEST(Posit, ExactOnNoiseFreeFaceAndGeneralPoints) {
   for (uint64_t seed = 0; seed < 50; ++seed) {
