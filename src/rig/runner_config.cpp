@@ -196,28 +196,20 @@ namespace {
 /// The "gaze_calibration" object: eq 3-4's parameters as rigsense.face.calibrate_gaze returns them.
 /// Its report-only keys (success, message, rms_*) may stay in; a failed calibration is refused.
 face::GazeAngleParameters gaze_calibration_from(const nlohmann::json& object) {
-  if (!object.is_object()) {
-    throw InvalidArgument("gaze_calibration: must be an object {gamma, epsilon, theta_bias, phi_bias}");
-  }
-  if (object.contains("success") && !object["success"].get<bool>()) {
+  ConfigObject o(object, "gaze_calibration");
+  if (!o.boolean("success", true)) {
     throw InvalidArgument("gaze_calibration: the calibration it comes from failed (" +
-                          object.value("message", std::string("no message")) + ")");
+                          o.text("message", "no message") + ")");
   }
+  o.text("message", "");
+  o.number("rms_theta_rad", 0);
+  o.number("rms_phi_rad", 0);
   face::GazeAngleParameters p;
-  for (const auto& [key, value] : object.items()) {
-    if (key == "gamma")
-      p.gamma = value.get<double>();
-    else if (key == "epsilon")
-      p.epsilon = value.get<double>();
-    else if (key == "theta_bias")
-      p.theta_bias = value.get<double>();
-    else if (key == "phi_bias")
-      p.phi_bias = value.get<double>();
-    else if (key != "success" && key != "message" && key != "rms_theta_rad" && key != "rms_phi_rad") {
-      throw InvalidArgument("gaze_calibration: unknown field '" + key +
-                            "' (gamma, epsilon, theta_bias, phi_bias)");
-    }
-  }
+  p.gamma = o.number("gamma", p.gamma);
+  p.epsilon = o.number("epsilon", p.epsilon);
+  p.theta_bias = o.number("theta_bias", p.theta_bias);
+  p.phi_bias = o.number("phi_bias", p.phi_bias);
+  o.finish();
   return p;
 }
 
@@ -230,65 +222,42 @@ Eigen::Vector3d point_from(const json& value, const std::string& where) {
 
 /// The "people" object: the person tracker's gates and the child's seat and table (people_options.hpp).
 PeopleOptions people_from(const json& object) {
-  if (!object.is_object()) throw InvalidArgument("people: must be an object");
+  ConfigObject o(object, "people");
   PeopleOptions p;
-  for (const auto& [key, value] : object.items()) {
-    const std::string where = "people." + key;
-    if (key == "seat") {
-      if (!value.is_object() || !value.contains("min") || !value.contains("max") || value.size() != 2)
-        throw InvalidArgument(where +
-                              ": must be {\"min\": [x, y, z], \"max\": [x, y, z]} (world frame, metres)");
-      p.child_seat_in_world = Eigen::AlignedBox3d(point_from(value["min"], where + ".min"),
-                                                  point_from(value["max"], where + ".max"));
-    } else if (key == "table_centre") {
-      p.table_centre_in_world = point_from(value, where);
-    } else if (key == "child_switch_after_s") {
-      p.child_switch_after_s = value.get<double>();
-    } else if (key == "child_face_id") {
-      p.child_face_id = value.get<int>();
-    } else if (key == "gate_m") {
-      p.tracker.gate_m = value.get<double>();
-    } else if (key == "max_gate_m") {
-      p.tracker.max_gate_m = value.get<double>();
-    } else if (key == "max_speed_m_s") {
-      p.tracker.max_speed_m_s = value.get<double>();
-    } else if (key == "confirm_hits") {
-      p.tracker.confirm_hits = value.get<int>();
-    } else if (key == "forget_after_s") {
-      p.tracker.forget_after_s = value.get<double>();
-    } else {
+  if (o.has("seat")) {
+    const json& value = o.raw("seat");
+    if (!value.is_object() || !value.contains("min") || !value.contains("max") || value.size() != 2)
       throw InvalidArgument(
-          "people: unknown field '" + key +
-          "' (seat, table_centre, child_switch_after_s, child_face_id, gate_m, max_gate_m, max_speed_m_s, "
-          "confirm_hits, forget_after_s)");
-    }
+          "people.seat: must be {\"min\": [x, y, z], \"max\": [x, y, z]} (world frame, metres)");
+    p.child_seat_in_world = Eigen::AlignedBox3d(point_from(value["min"], "people.seat.min"),
+                                                point_from(value["max"], "people.seat.max"));
   }
+  if (o.has("table_centre"))
+    p.table_centre_in_world = point_from(o.raw("table_centre"), "people.table_centre");
+  p.child_switch_after_s = o.number("child_switch_after_s", p.child_switch_after_s);
+  if (o.has("child_face_id")) p.child_face_id = int(o.integer("child_face_id", 0));
+  p.tracker.gate_m = o.number("gate_m", p.tracker.gate_m);
+  p.tracker.max_gate_m = o.number("max_gate_m", p.tracker.max_gate_m);
+  p.tracker.max_speed_m_s = o.number("max_speed_m_s", p.tracker.max_speed_m_s);
+  p.tracker.confirm_hits = int(o.integer("confirm_hits", p.tracker.confirm_hits));
+  p.tracker.forget_after_s = o.number("forget_after_s", p.tracker.forget_after_s);
+  o.finish();
   return p;
 }
 
 /// The "body_pose" object: the pose network's variant, rate and models (people_options.hpp).
 BodyPoseOptions body_pose_from(const json& object, const std::string& base_dir) {
-  if (!object.is_object()) throw InvalidArgument("body_pose: must be an object");
+  ConfigObject o(object, "body_pose");
   BodyPoseOptions p;
-  for (const auto& [key, value] : object.items()) {
-    if (key == "variant") {
-      p.estimator.variant = body::pose_model_variant_from_name(value.get<std::string>(), "body_pose.variant");
-    } else if (key == "every") {
-      p.every = value.get<int>();
-    } else if (key == "redetect_interval") {
-      p.estimator.redetect_interval = value.get<int>();
-    } else if (key == "empty_redetect_interval") {
-      p.estimator.empty_redetect_interval = value.get<int>();
-    } else if (key == "max_people") {
-      p.estimator.max_people = value.get<int>();
-    } else if (key == "model_dir") {
-      p.estimator.model_dir = resolve(value.get<std::string>(), base_dir);
-    } else {
-      throw InvalidArgument(
-          "body_pose: unknown field '" + key +
-          "' (variant, every, redetect_interval, empty_redetect_interval, max_people, model_dir)");
-    }
-  }
+  if (o.has("variant"))
+    p.estimator.variant = body::pose_model_variant_from_name(o.text("variant", ""), "body_pose.variant");
+  p.every = int(o.integer("every", p.every));
+  p.estimator.redetect_interval = int(o.integer("redetect_interval", p.estimator.redetect_interval));
+  p.estimator.empty_redetect_interval =
+      int(o.integer("empty_redetect_interval", p.estimator.empty_redetect_interval));
+  p.estimator.max_people = int(o.integer("max_people", p.estimator.max_people));
+  if (o.has("model_dir")) p.estimator.model_dir = resolve(o.text("model_dir", ""), base_dir);
+  o.finish();
   return p;
 }
 

@@ -438,6 +438,16 @@ TEST(RunnerConfig, EveryLevelRefusesUnknownKeysAndNamesTheKeyOfAWrongType) {
                "modules: must be a list of strings");
   fails_naming(R"({"sources": [{"id": "c", "kind": "synthetic", "width": 320.5}]})",
                "sources[0].width: must be a whole number");
+  // ... in the people, body_pose and gaze_calibration objects too (they once said only
+  // "type must be number, but is string")
+  fails_naming(R"({"sources": [)" + ok_source + R"(], "people": {"gate_m": "x"}})",
+               "people.gate_m: must be a number, got \"x\"");
+  fails_naming(
+      R"({"sources": [)" + ok_source + R"(], "modules": ["body_pose"], "body_pose": {"every": 1.5}})",
+      "body_pose.every: must be a whole number");
+  fails_naming(
+      R"({"sources": [)" + ok_source + R"(], "modules": ["gaze"], "gaze_calibration": {"gamma": "a"}})",
+      "gaze_calibration.gamma: must be a number");
   // ranges: an unbounded queue, a source twice, a port that does not exist
   fails_naming(R"({"sources": [{"id": "c", "kind": "synthetic", "queue": -1}]})",
                "sources[0].queue: must be at least 1");
