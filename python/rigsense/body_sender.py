@@ -56,7 +56,8 @@ class BodySender:
     def __init__(self, endpoint: str = "tcp://127.0.0.1:5570", sensor: str = "kinect0",
                  joint_set: str = "kinect_v1", clock_endpoint: Optional[str] = None,
                  clock_offset_s: float = 0.0):
-        import zmq  # python3-zmq
+        from .optional_imports import require as _require
+        zmq = _require("zmq", "rigsense.rig.BodySender")
 
         if not isinstance(endpoint, str) or "://" not in endpoint:
             raise ValueError(f"endpoint: must be a ZeroMQ endpoint like tcp://127.0.0.1:5570, got {endpoint!r}")

@@ -1,4 +1,4 @@
-"""rigsense.plots: the thesis's figures with matplotlib (Agg backend, files or Figure objects).
+"""rigsense.plots: the thesis's figures with matplotlib (files or Figure objects).
 
 - :func:`trajectory_scatter` — the path walked, in the world frame, seen from above (thesis Fig. 25);
 - :func:`joint_time_series` — one coordinate of a joint over time (thesis Fig. 26);
@@ -8,11 +8,13 @@ Every function returns the ``matplotlib.figure.Figure`` and, with ``path``, also
 """
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")  # no display on rig machines and in tests
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from .optional_imports import require as _require
+
+# No backend is forced: a notebook keeps its inline one, and without a display matplotlib picks
+# Agg by itself (forcing Agg here once hid every plot of a notebook that imported this module).
+plt = _require("matplotlib.pyplot", "rigsense.plots")
 
 __all__ = ["trajectory_scatter", "joint_time_series", "time_pie"]
 

@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 from typing import Dict, Iterable, Iterator, List, Optional, Sequence, Union
 
+from .optional_imports import require as _require
 from ._rig import *  # noqa: F401,F403
 from .body_sender import BodySender, play_skeleton, read_skeleton_file  # noqa: F401
 
@@ -68,7 +69,7 @@ def subscribe(address: str, topics: Union[None, str, Sequence[str]] = None, time
         The payload (``topic``, ``function``, ``timestamp_s``, ``vector``, ``state``, ``seq``,
         ``latency_ms``, ``note``...), ``vector`` entries ``None`` -> ``nan``.
     """
-    import zmq  # python3-zmq; imported here so the rest of rigsense works without it
+    zmq = _require("zmq", "rigsense.rig.subscribe")  # here, so the rest of rigsense works without it
 
     if not isinstance(address, str) or "://" not in address:
         raise ValueError(f"address: must be a ZeroMQ endpoint like tcp://127.0.0.1:5560, got {address!r}")
@@ -115,7 +116,7 @@ def control(address: str, cmd: str, timeout_s: float = 2.0, **fields) -> dict:
     ``cmd`` is ``"status"``, ``"start"``, ``"stop"``, ``"set_threshold"`` (with ``name`` and
     ``value``), ``"time"`` or ``"shutdown"``. Raises ``TimeoutError`` when nobody answers.
     """
-    import zmq
+    zmq = _require("zmq", "rigsense.rig.control")
 
     if not isinstance(cmd, str) or not cmd:
         raise ValueError(f"cmd: must be a non-empty str, got {cmd!r}")

@@ -19,10 +19,10 @@ from __future__ import annotations
 import dataclasses
 from typing import Dict, List, Sequence, Tuple
 
-import cv2
 import numpy as np
 
 from . import render, rig, scenario
+from .render import cv2
 
 __all__ = ["Billboard", "billboard", "render_kinect_view", "room_depth_m"]
 

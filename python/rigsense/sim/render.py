@@ -17,8 +17,11 @@ import zlib
 from functools import lru_cache
 from typing import Dict
 
-import cv2
 import numpy as np
+
+from ..optional_imports import require as _require
+
+cv2 = _require("cv2", "rigsense.sim")
 
 __all__ = [
     "NoiseBank", "add_noise", "depth_mm", "draw_face", "face_relief_m", "kinect0_depth",
@@ -45,9 +48,9 @@ SKIN_BGR = (120, 150, 200)
 @lru_cache(maxsize=1)
 def face_texture() -> np.ndarray:
     """(160, 140, 3) BGR face with the photo's irises replaced by sclera."""
-    import skimage.data
+    skimage_data = _require("skimage.data", "rigsense.sim's face texture")
 
-    texture = np.ascontiguousarray(skimage.data.astronaut()[FACE_CROP][:, :, ::-1])
+    texture = np.ascontiguousarray(skimage_data.astronaut()[FACE_CROP][:, :, ::-1])
     for u, v in EYE_CENTRES_PX.values():
         cv2.ellipse(texture, (int(round(u * 4)), int(round(v * 4))),
                     (int(EYE_HALF_AXES_PX[0] * 4), int(EYE_HALF_AXES_PX[1] * 4)), 0, 0, 360, SCLERA_BGR, -1,
