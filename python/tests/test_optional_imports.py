@@ -34,7 +34,12 @@ def test_every_extra_the_helper_names_is_declared():
 
 
 def test_plots_force_no_backend():
+    # A backend chosen before importing rigsense.plots (as a notebook's inline one is) stays.
+    import importlib
+
     import matplotlib
-    before = matplotlib.get_backend()
-    import rigsense.plots  # noqa: F401
-    assert matplotlib.get_backend() == before
+    import rigsense.plots
+    chosen = "svg" if matplotlib.get_backend().lower() != "svg" else "pdf"
+    matplotlib.use(chosen)
+    importlib.reload(rigsense.plots)
+    assert matplotlib.get_backend().lower() == chosen
