@@ -24,7 +24,7 @@ import cv2
 import numpy as np
 
 from . import eval_body_pose
-from .sim import bodies, rig, scenario
+from .sim import bodies, render, rig, scenario
 
 __all__ = ["ARM_JOINTS", "PLACEMENTS", "evaluate", "format_table", "main", "people_to_place", "summary"]
 
@@ -48,11 +48,6 @@ def people_to_place(people_dir: Path):
             if "left_shoulder" in person.joints and "right_shoulder" in person.joints:
                 out.append((image, person))
     return out
-
-
-def _project(K, world_from_sensor, point):
-    p = (np.asarray(point) - world_from_sensor[:3, 3]) @ world_from_sensor[:3, :3]
-    return (K @ p)[:2] / p[2], p[2]
 
 
 def evaluate(people_dir: Path, placements: Optional[Dict[str, tuple]] = None, variant: str = "full",
@@ -112,7 +107,9 @@ def _score_view(estimator, colour, depth_m, board, K, world_from_sensor, image_n
     one rendered view. A joint's 2-D keypoint is right when within half the head segment (PCKh@0.5,
     the segment scaled from the photo by the shoulders' width)."""
     from . import body
-    truth_px = {k: _project(K, world_from_sensor, p) for k, p in board.joints_in_world.items()}
+    joint_names = list(board.joints_in_world)
+    uv, z = render.project(np.array([board.joints_in_world[k] for k in joint_names]), world_from_sensor, K)
+    truth_px = {k: (uv[i], z[i]) for i, k in enumerate(joint_names)}  # joint -> (pixel, depth)
     centre_px = 0.5 * (truth_px["left_shoulder"][0] + truth_px["right_shoulder"][0])
     width_px = np.linalg.norm(truth_px["left_shoulder"][0] - truth_px["right_shoulder"][0])
     head_px = head_per_shoulder_width * width_px
