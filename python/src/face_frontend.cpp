@@ -52,6 +52,17 @@ py::tuple checked_detection_tuple(const CheckedFaceDetection& f) {
 }
 py::tuple box_tuple(const cv::Rect& box) { return py::make_tuple(box.x, box.y, box.width, box.height); }
 
+/// x, y, w, h and box (x, y, w, h) of a detection result's cv::Rect `box`, in pixels.
+template <typename T, typename... Options>
+void add_box_properties(py::class_<T, Options...>& cls) {
+  cls.def_property_readonly("x", [](const T& f) { return f.box.x; })
+      .def_property_readonly("y", [](const T& f) { return f.box.y; })
+      .def_property_readonly("w", [](const T& f) { return f.box.width; })
+      .def_property_readonly("h", [](const T& f) { return f.box.height; })
+      .def_property_readonly(
+          "box", [](const T& f) { return box_tuple(f.box); }, "(x, y, w, h)");
+}
+
 void register_detection_results(py::module_ m) {
   py::class_<FaceDetection> face(m, "FaceDetection", R"doc(
 One face of detect_faces / FaceDetector.detect: ``x``, ``y``, ``w``, ``h`` (pixels), ``score``
@@ -60,13 +71,8 @@ with the detector's ``confidence_offset`` and ``confidence_scale``; ``detection_
 It unpacks as the tuple it replaced, ``x, y, w, h, score = face`` (also ``face[:4]``,
 ``len(face) == 5`` and ``==`` with that tuple); ``box`` is ``(x, y, w, h)``.
 )doc");
-  face.def_property_readonly("x", [](const FaceDetection& f) { return f.box.x; })
-      .def_property_readonly("y", [](const FaceDetection& f) { return f.box.y; })
-      .def_property_readonly("w", [](const FaceDetection& f) { return f.box.width; })
-      .def_property_readonly("h", [](const FaceDetection& f) { return f.box.height; })
-      .def_property_readonly(
-          "box", [](const FaceDetection& f) { return box_tuple(f.box); }, "(x, y, w, h)")
-      .def_readonly("score", &FaceDetection::score)
+  add_box_properties(face);
+  face.def_readonly("score", &FaceDetection::score)
       .def_readonly("confidence", &FaceDetection::confidence)
       .def("__repr__", [](const FaceDetection& f) {
         return "FaceDetection(x=" + std::to_string(f.box.x) + ", y=" + std::to_string(f.box.y) +
@@ -95,13 +101,8 @@ weight, or LBP's for "checker_only"), ``evidence`` ("both", "checker_only" or "p
 ``primary_score`` and ``checker_score`` (NaN where that cascade did not find it). It unpacks as
 the tuple it replaced, ``x, y, w, h, score, evidence = face``.
 )doc");
-  checked.def_property_readonly("x", [](const CheckedFaceDetection& f) { return f.box.x; })
-      .def_property_readonly("y", [](const CheckedFaceDetection& f) { return f.box.y; })
-      .def_property_readonly("w", [](const CheckedFaceDetection& f) { return f.box.width; })
-      .def_property_readonly("h", [](const CheckedFaceDetection& f) { return f.box.height; })
-      .def_property_readonly(
-          "box", [](const CheckedFaceDetection& f) { return box_tuple(f.box); }, "(x, y, w, h)")
-      .def_property_readonly("score", &checked_score)
+  add_box_properties(checked);
+  checked.def_property_readonly("score", &checked_score)
       .def_property_readonly("evidence", [](const CheckedFaceDetection& f) { return to_string(f.evidence); })
       .def_readonly("confidence", &CheckedFaceDetection::confidence)
       .def_readonly("primary_score", &CheckedFaceDetection::primary_score)
