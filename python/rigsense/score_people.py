@@ -53,11 +53,6 @@ def _read_messages(run_dir) -> List[dict]:
         return [json.loads(line) for line in f if line.strip()]
 
 
-def _persons(vector) -> List[tuple]:
-    """people:o's vector -> [(id, is_child, head (3,), torso (3,), unseen_s)]."""
-    return [(p["id"], p["is_child"], p["head_in_world"], p["torso_in_world"], p["unseen_s"]) for p in people_of(vector)]
-
-
 def _assign(true_torsos: List[np.ndarray], found: List[np.ndarray], gate: float) -> Dict[int, int]:
     """Minimum-cost assignment of true people to found ones within `gate`: the most pairs, then the
     smallest total distance (brute force over a handful of people)."""
@@ -145,27 +140,27 @@ def _score_people_messages(truth, messages, match_m) -> Dict[str, object]:
     matched_ids: Dict[str, List[int]] = {}
     matched_frames: Dict[str, int] = {}
     for m in messages:
-        people = _persons(m["vector"]) if m["state"] == 1 else []
+        people = people_of(m) if m["state"] == 1 else []
         counts.append(len(people))
         true = _true_people(truth, m["timestamp_s"])
         names = list(true)
-        children = [p for p in people if p[1]]
+        children = [p for p in people if p["is_child"]]
         child = children[0] if children else None
         marked.append(child is not None)
-        child_hidden.append(child is not None and child[4] > 0)
-        ok = child is not None and np.linalg.norm(child[3] - true["child"]) < match_m
+        child_hidden.append(child is not None and child["unseen_s"] > 0)
+        ok = child is not None and np.linalg.norm(child["torso_in_world"] - true["child"]) < match_m
         picked.append(bool(ok))
         if ok:
             out["_picked_times"].append(round(m["timestamp_s"], 6))
         if child is not None:
-            child_ids.append(child[0])
-            child_errors.append(100 * np.linalg.norm(child[3] - true["child"]))
-        assignment = _assign([true[n] for n in names], [p[3] for p in people], match_m)
+            child_ids.append(child["id"])
+            child_errors.append(100 * np.linalg.norm(child["torso_in_world"] - true["child"]))
+        assignment = _assign([true[n] for n in names], [p["torso_in_world"] for p in people], match_m)
         for i, name in enumerate(names):
             matched_ids.setdefault(name, [])
             matched_frames.setdefault(name, 0)
             if i in assignment:
-                matched_ids[name].append(people[assignment[i]][0])
+                matched_ids[name].append(people[assignment[i]]["id"])
                 matched_frames[name] += 1
     out["child_picked_fraction"] = float(np.mean(picked))
     out["child_marked_fraction"] = float(np.mean(marked))
