@@ -59,6 +59,17 @@ void Publisher::publish(Message message) {
   ++published_;
 }
 
+void Publisher::publish_preview(const std::string& topic, const std::string& header,
+                                const std::vector<unsigned char>* image) {
+  if (impl_->closed) return;
+  const auto more = image ? zmq::send_flags::sndmore : zmq::send_flags::none;
+  impl_->socket.send(zmq::buffer(topic), zmq::send_flags::sndmore | zmq::send_flags::dontwait);
+  impl_->socket.send(zmq::buffer(header), more | zmq::send_flags::dontwait);
+  if (image) impl_->socket.send(zmq::buffer(*image), zmq::send_flags::dontwait);
+  ++previews_published_;
+  preview_bytes_ += std::int64_t(header.size() + (image ? image->size() : 0));
+}
+
 void Publisher::flush() {
   if (impl_->log.is_open()) impl_->log.flush();
   impl_->unflushed = 0;

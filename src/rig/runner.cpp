@@ -20,6 +20,7 @@
 #include "rigsense/rig/latency_histogram.hpp"
 #include "rigsense/rig/module.hpp"
 #include "rigsense/rig/node_people.hpp"
+#include "rigsense/rig/preview.hpp"
 #include "rigsense/rig/primitive_topics.hpp"
 #include "rigsense/rig/recorder.hpp"
 #include "rigsense/rig/session.hpp"
@@ -137,6 +138,13 @@ struct Runner::Impl {
   std::vector<std::string> pending_events;  ///< said under status_mutex, logged after it is released
   std::string publish_endpoint, control_endpoint;
   std::vector<std::string> session_issues;  ///< what the replayed folders' readers skipped
+  /// The preview stream (preview.hpp): when it is next due (monotonic) and what it has cost the
+  /// pipeline thread (status.json "preview"; its fields under status_mutex).
+  std::map<std::string, double> preview_due_s;  ///< by sensor id, and the scene's topic
+  struct PreviewCost {
+    std::int64_t scenes = 0, images = 0;
+    double encode_ms = 0, scene_ms = 0;
+  } preview_cost;
 
   double node_clock() const { return wall_time_s() + config.simulated_clock_offset_s; }
 
@@ -497,6 +505,7 @@ struct Runner::Impl {
     } else {
       publish_primitives(set.timestamp_s, set.frame_in_host_s, "runner");
     }
+    publish_preview_if_due(set);
     std::lock_guard<std::mutex> lock(status_mutex);
     for (const auto& [name, ms] : module_times_ms) module_costs[name].add(ms);
     ++frame_sets;
@@ -626,6 +635,56 @@ struct Runner::Impl {
     publisher->publish(std::move(people));
     record_latency((wall_time_s() - frame_in_wall_s) * 1e3);
     write_trajectory(*snapshot, timestamp_s);
+  }
+
+  /// The live view's thumbnails and scene, each sensor's and the scene's at most preview.fps times
+  /// a second of wall time (a flat-out replay does not encode more), on this thread: the frames
+  /// are the set's own, and the cost shows in status.json beside the modules'. Each has its own
+  /// due time because a set need not hold every sensor (an audio-led set holds no image).
+  void publish_preview_if_due(const FrameSet& set) {
+    if (!config.preview.enabled || paused) return;
+    const double period_s = 1.0 / config.preview.fps;
+    // Due again one period after now, not after the previous due time: a pipeline that stalled
+    // does not catch up with a burst of encodes.
+    const auto due = [&](double& due_s) {
+      const double now_s = monotonic_time_s();
+      if (now_s < due_s) return false;
+      due_s = now_s + period_s;
+      return true;
+    };
+    std::int64_t images = 0;
+    double encode_ms = 0;
+    for (const auto& [key, frame] : set.frames) {
+      if (frame.stream != StreamKind::colour || frame.image.empty()) continue;
+      if (!due(preview_due_s[frame.sensor_id])) continue;
+      const double started_s = monotonic_time_s();
+      PreviewImage image;
+      try {
+        image = preview_image(frame.image, config.preview.max_width, config.preview.jpeg_quality);
+      } catch (const InvalidArgument&) {
+        continue;  // an image of another type (a corrupt frame's placeholder): no thumbnail this time
+      }
+      const double ms = (monotonic_time_s() - started_s) * 1e3;
+      publisher->publish_preview(kPreviewTopicPrefix + frame.sensor_id,
+                                 preview_header_json(frame.sensor_id, frame.capture_time_s,
+                                                     frame.image.size(), image, ms, frame.corrupt),
+                                 &image.jpeg);
+      encode_ms += ms;
+      ++images;
+    }
+    double scene_ms = 0;
+    const bool scene_due = due(preview_due_s[kPreviewSceneTopic]);
+    if (scene_due) {
+      const double started_s = monotonic_time_s();
+      publisher->publish_preview(kPreviewSceneTopic,
+                                 scene_json(*world.snapshot(), rig, set.timestamp_s, config.stale_after_s));
+      scene_ms = (monotonic_time_s() - started_s) * 1e3;
+    }
+    std::lock_guard<std::mutex> lock(status_mutex);
+    preview_cost.scenes += scene_due ? 1 : 0;
+    preview_cost.images += images;
+    preview_cost.encode_ms += encode_ms;
+    preview_cost.scene_ms += scene_ms;
   }
 
   void write_trajectory(const world::WorldSnapshot& snapshot, double timestamp_s) {
@@ -1020,6 +1079,19 @@ struct Runner::Impl {
                          {"p95", percentile(cost.recent_ms, 0.95)}};
     }
     j["module_ms"] = module_ms;
+    if (config.preview.enabled) {
+      const auto& c = preview_cost;
+      const double up_s = std::max(1e-9, wall_time_s() - start_wall_s);
+      j["preview"] = {{"fps", config.preview.fps},
+                      {"max_width", config.preview.max_width},
+                      {"scenes", c.scenes},
+                      {"images", c.images},
+                      {"bytes", publisher ? publisher->preview_bytes() : 0},
+                      {"encode_ms_per_image", c.images ? c.encode_ms / double(c.images) : 0.0},
+                      {"scene_ms_per_scene", c.scenes ? c.scene_ms / double(c.scenes) : 0.0},
+                      // the share of one core the preview took from the pipeline thread
+                      {"pipeline_ms_per_s", (c.encode_ms + c.scene_ms) / up_s}};
+    }
     j["curve_clients_refused"] = curve_clients_refused();
     j["modules"] = module_status;
     {

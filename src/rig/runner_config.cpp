@@ -125,6 +125,7 @@ void RunnerConfig::check() const {
   require(!robot_head_in_world || robot_head_in_world->allFinite(), "robot_head", "must be finite");
   people.check();
   body_pose.check();
+  preview.check();
   require(primitive_layout == "rigsense" || primitive_layout == "dream", "primitive_layout",
           "must be rigsense (report 001's ports) or dream (the DREAM component's), got '", primitive_layout,
           "'");
@@ -261,6 +262,20 @@ BodyPoseOptions body_pose_from(const json& object, const std::string& base_dir) 
   return p;
 }
 
+/// The "preview" object: the live view's thumbnails (preview.hpp). Its presence turns them on
+/// unless it says "enabled": false.
+PreviewOptions preview_from(const json& object) {
+  ConfigObject o(object, "preview");
+  PreviewOptions p;
+  p.enabled = o.boolean("enabled", true);
+  p.fps = o.number("fps", p.fps);
+  p.max_width = int(o.integer("max_width", p.max_width));
+  p.jpeg_quality = int(o.integer("jpeg_quality", p.jpeg_quality));
+  o.finish();
+  p.check();
+  return p;
+}
+
 /// The "dream" object: DREAM's layout options and ObjectFile.xml's settings (runner_config.hpp).
 void dream_from(const json& j, DreamLayoutOptions& layout, RunnerConfig::DreamSettings& settings) {
   ConfigObject o(j, "dream");
@@ -363,6 +378,7 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
                                                  "multi_view_head_pose",
                                                  "people",
                                                  "body_pose",
+                                                 "preview",
                                                  "primitive_layout",
                                                  "overwrite_output",
                                                  "dream",
@@ -445,6 +461,7 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
     }
     if (root.contains("people")) c.people = people_from(root["people"]);
     if (root.contains("body_pose")) c.body_pose = body_pose_from(root["body_pose"], base_dir);
+    if (root.contains("preview")) c.preview = preview_from(root["preview"]);
     c.primitive_layout = top.text("primitive_layout", c.primitive_layout);
     if (root.contains("dream")) dream_from(root["dream"], c.dream_layout, c.dream);
     c.dream_layout.up_in_world = c.world_up;
@@ -549,6 +566,9 @@ std::string runner_config_help() {
   body_pose       the body_pose module's pose network (docs/runner.md, "Skeletons from colour + depth"):
                   {variant: "full" | "lite" | "heavy", every: 1, redetect_interval: 15,
                   empty_redetect_interval: 5, max_people: 3, model_dir: "" (scripts/fetch-pose-model's)}
+  preview         the live view's stream (docs/live-view.md; off without this object): {fps: 4,
+                  max_width: 640, jpeg_quality: 75, enabled: true}: JPEG thumbnails of every colour
+                  frame on /rigsense/preview/<sensor> and the 3-D scene on /rigsense/preview/scene
   primitive_layout "rigsense" (default: report 001's ports, every result with its state) or "dream"
                   (the DREAM component's /sensoryAnalysis/<name>:o ports and layouts, valid results
                   only, millimetres; + dream_log.csv): docs/primitives.md

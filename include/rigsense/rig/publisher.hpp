@@ -9,6 +9,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "rigsense/rig/endpoint.hpp"
 #include "rigsense/rig/message.hpp"
@@ -34,6 +35,13 @@ class Publisher {
 
   /// Stamps sequence and published_s, logs, sends. Never blocks on subscribers.
   void publish(Message message);
+  /// A preview message (preview.hpp): [topic, header] and, with `image`, a third part of raw bytes.
+  /// Not logged and not counted in published(): the log is the primitives' record, and a
+  /// thumbnail in it would multiply its size. Never blocks on subscribers either.
+  void publish_preview(const std::string& topic, const std::string& header,
+                       const std::vector<unsigned char>* image = nullptr);
+  std::int64_t previews_published() const { return previews_published_; }
+  std::int64_t preview_bytes() const { return preview_bytes_; }
   void flush();
   /// Flushes when the oldest unflushed line is flush_every_s old.
   void flush_if_due();
@@ -50,6 +58,7 @@ class Publisher {
   PublisherOptions options_;
   std::string endpoint_;
   std::int64_t published_ = 0;
+  std::int64_t previews_published_ = 0, preview_bytes_ = 0;
   std::map<std::string, std::int64_t> per_topic_;
 };
 

@@ -12,6 +12,7 @@
 #include "rigsense/rig/control.hpp"
 #include "rigsense/rig/dream_layout.hpp"
 #include "rigsense/rig/people_options.hpp"
+#include "rigsense/rig/preview.hpp"
 #include "rigsense/rig/publisher.hpp"
 #include "rigsense/rig/sources.hpp"
 #include "rigsense/rig/stream_matcher.hpp"
@@ -77,6 +78,9 @@ struct RunnerConfig {
   PeopleOptions people;
   /// body_pose: the pose network (the config's "body_pose" object).
   BodyPoseOptions body_pose;
+  /// The live view's thumbnails and scene on the PUB socket (the config's "preview" object; off
+  /// without it): preview.hpp, docs/live-view.md.
+  PreviewOptions preview;
   /// "rigsense" (report 001's ports, every result with its state) or "dream" (the DREAM component's
   /// ports and layouts, valid results only, millimetres: dream_layout.hpp), with dream_log.csv in
   /// the output folder in DREAM's sensoryInterpretationLogger form.
