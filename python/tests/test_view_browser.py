@@ -105,7 +105,7 @@ def test_the_page_shows_every_sensor_the_room_and_survives_losing_the_runner(tmp
                     and sorted(panes) == SENSORS and all(p["loaded"] >= 2 and p["width"] > 0 for p in panes.values())
                     and scene["sensors"] == len(SENSORS) and scene["frusta"] == len(SENSORS)
                     and any(p["is_child"] and p["joints"] == 10 for p in scene["people"]) and scene["bones"] >= 9
-                    and scene["robot_head"] and scene["rendered"] > 5
+                    and scene["robot_head"] and scene["table"] and scene["objects"] and scene["rendered"] > 5
                     and state["primitives"]["total"] >= 27 and state["primitives"]["valid"] >= 5)
 
         state = browser.wait_for(full, 40, "a frame in every pane, the frusta and the skeleton")

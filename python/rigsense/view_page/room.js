@@ -8,6 +8,7 @@ import {CSS2DObject, CSS2DRenderer} from "three/addons/renderers/CSS2DRenderer.j
 import {BONES, personColour} from "./view.js";
 
 const FRUSTUM_DEPTH_M = 0.25;
+const TABLE_M = [1.0, 0.7];  // the patch of the table plane drawn: across, then along its second axis
 
 const v3 = (p) => new THREE.Vector3(p[0], p[1], p[2]);
 
@@ -62,9 +63,9 @@ export class Room {
     this.scene.background = new THREE.Color(0x15171b);
     this.camera = new THREE.PerspectiveCamera(55, 1, 0.05, 50);
     // behind and above the front Kinect (the world origin of report 001's rig), looking into the room
-    this.camera.position.set(0.6, 1.6, -1.6);
+    this.camera.position.set(0.9, 1.1, -1.0);
     this.controls = new OrbitControls(this.camera, this.renderer.domElement);
-    this.controls.target.set(0, -0.2, 1.2);
+    this.controls.target.set(0, -0.1, 0.9);
     this.controls.update();
     this.scene.add(new THREE.AxesHelper(0.2));
     const grid = new THREE.GridHelper(4, 16, 0x333a44, 0x262b33);
@@ -162,20 +163,31 @@ export class Room {
       rays++;
     }
     if (scene.table) {
+      // V19 is three points on the table top, not its outline: draw a TABLE_M patch of that plane
+      // around the toys (or the first point), which is where the table is known to be.
       const [p0, p1, p2] = scene.table.map(v3);
-      const p3 = p0.clone().add(p2).sub(p1);  // the desk points are three corners; the fourth completes it
-      const geometry = new THREE.BufferGeometry().setFromPoints([p0, p1, p2, p0, p2, p3]);
-      const top = new THREE.Mesh(geometry, new THREE.MeshBasicMaterial(
-          {color: 0x8b6b4a, side: THREE.DoubleSide, transparent: true, opacity: 0.55}));
-      d.add(top);
-      d.add(segments([p0, p1, p1, p2, p2, p3, p3, p0], 0xc09060));
+      const u = p1.clone().sub(p0).normalize();
+      const n = u.clone().cross(p2.clone().sub(p0)).normalize();
+      const w = n.clone().cross(u);
+      const toys = (scene.objects || []).filter((o) => o.position).map((o) => v3(o.position));
+      const centre = toys.length ? toys.reduce((a, b) => a.add(b), new THREE.Vector3()).divideScalar(toys.length) : p0.clone();
+      centre.sub(n.clone().multiplyScalar(centre.clone().sub(p0).dot(n)));  // onto the plane
+      const corner = (a, b) => centre.clone().add(u.clone().multiplyScalar(a * TABLE_M[0] / 2)).add(w.clone().multiplyScalar(b * TABLE_M[1] / 2));
+      const c = [corner(-1, -1), corner(1, -1), corner(1, 1), corner(-1, 1)];
+      const geometry = new THREE.BufferGeometry().setFromPoints([c[0], c[1], c[2], c[0], c[2], c[3]]);
+      d.add(new THREE.Mesh(geometry, new THREE.MeshBasicMaterial(
+          {color: 0x8b6b4a, side: THREE.DoubleSide, transparent: true, opacity: 0.45})));
+      d.add(segments([c[0], c[1], c[1], c[2], c[2], c[3], c[3], c[0]], 0xc09060));
+      const tag = label("table", "#c96");
+      tag.position.copy(c[3]);
+      d.add(tag);
     }
     if (scene.robot_head) {
-      const robot = new THREE.Mesh(new THREE.SphereGeometry(0.09, 16, 12), new THREE.MeshBasicMaterial({color: 0xcccccc, wireframe: true}));
+      const robot = new THREE.Mesh(new THREE.SphereGeometry(0.07, 16, 12), new THREE.MeshBasicMaterial({color: 0xcccccc, wireframe: true}));
       robot.position.copy(v3(scene.robot_head));
       d.add(robot);
       const tag = label("robot", "#ddd");
-      tag.position.copy(robot.position).add(new THREE.Vector3(0, 0.14, 0));
+      tag.position.copy(robot.position).add(new THREE.Vector3(0, 0.11, 0));
       d.add(tag);
     }
     const objects = [];
