@@ -13,6 +13,8 @@
 //    tracking stage under 10 ms per frame set.
 //  - detection at 1280x960 with max_detection_width_px = 640 vs the raw cascade at full size.
 //  - CheckedFaceDetector (alt2 cross-checked by the LBP frontal cascade) vs FaceDetector (alt2).
+//  - NeuralFaceDetector (BlazeFace short and full range, OpenCV dnn) vs FaceDetector (alt2), the
+//    same frames (skipped when scripts/fetch-pose-model has not built the models).
 //  - head_pose_multi_view on three cameras vs the three single-view head poses it starts from.
 // OpenCV runs single-threaded (cv::setNumThreads(1)): times are one core's.
 // The frames hold an FG-NET photo (a real face) when the data is present, else noise.
@@ -30,6 +32,7 @@
 #include "rigsense/face/face_tracker.hpp"
 #include "rigsense/face/head_pose_multi_view.hpp"
 #include "rigsense/face/landmark_detector.hpp"
+#include "rigsense/face/neural_face_detector.hpp"
 
 namespace {
 using namespace rigsense::face;
@@ -114,6 +117,27 @@ void BM_CheckedFaceDetector(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(detector.detect(f.grey));
 }
 BENCHMARK(BM_CheckedFaceDetector)->Arg(640)->Unit(benchmark::kMillisecond);
+
+// BlazeFace on the same frames (range(1): 0 short range, 1 full range); the detector sees the
+// frame letterboxed into 128 (192) pixels, so its cost hardly depends on the frame's size.
+void BM_NeuralFaceDetector(benchmark::State& state) {
+  const Frame& f = frame(int(state.range(0)));
+  NeuralFaceDetectorOptions options;
+  options.model = state.range(1) == 0 ? NeuralFaceModel::short_range : NeuralFaceModel::full_range;
+  options.threads = 0;  // main() set one thread
+  try {
+    NeuralFaceDetector detector(options);
+    if (detector.detect(f.grey).empty()) state.SkipWithError("no face detected");
+    for (auto _ : state) benchmark::DoNotOptimize(detector.detect(f.grey));
+  } catch (const rigsense::FileError& e) {
+    state.SkipWithError(e.what());
+  }
+}
+BENCHMARK(BM_NeuralFaceDetector)
+    ->Args({640, 0})
+    ->Args({640, 1})
+    ->Args({1280, 1})
+    ->Unit(benchmark::kMillisecond);
 
 // Head pose from three cameras around the head (the model projected with 1 px noise):
 // head_pose_multi_view (three single-view poses, then the joint fit) vs the three single-view
@@ -294,6 +318,12 @@ int main(int argc, char** argv) {
        {"BM_FaceDetector/640", "BM_RawCascade/640", 0, "FaceDetector (with scores) vs raw cascade, 640x480"},
        {"BM_CheckedFaceDetector/640", "BM_FaceDetector/640", 0,
         "CheckedFaceDetector (alt2 + LBP cross-check) vs FaceDetector (alt2), 640x480"},
+       {"BM_NeuralFaceDetector/640/0", "BM_FaceDetector/640", 0,
+        "NeuralFaceDetector (BlazeFace short range) vs FaceDetector (alt2), 640x480"},
+       {"BM_NeuralFaceDetector/640/1", "BM_FaceDetector/640", 0,
+        "NeuralFaceDetector (BlazeFace full range) vs FaceDetector (alt2), 640x480"},
+       {"BM_NeuralFaceDetector/1280/1", "BM_FaceDetector/1280", 0,
+        "NeuralFaceDetector (BlazeFace full range) vs FaceDetector (alt2), 1280x960"},
        {"BM_HeadPoseMultiView3", "BM_HeadPoseSingle3", 0,
         "head_pose_multi_view on three cameras vs the three single-view head poses it starts from"},
        {"BM_FaceDetector/1280", "BM_RawCascade/1280", 0,

@@ -72,6 +72,35 @@ class CheckedFaceDetector:
     def __init__(self, options: CheckedFaceDetectorOptions = ...) -> None: ...
     def detect(self, image: npt.NDArray[np.uint8]) -> List[CheckedFaceDetection]: ...
 
+NEURAL_FACE_KEYPOINTS: Tuple[str, ...]
+
+class NeuralFaceDetectorOptions:
+    model_dir: str
+    model: str  # "short_range" | "full_range"
+    score_threshold: float
+    nms_iou: float
+    max_faces: int
+    tiles: bool
+    threads: int
+    def __init__(self) -> None: ...
+    def check(self) -> None: ...
+
+class NeuralFaceDetection:
+    box: Tuple[float, float, float, float]
+    confidence: float
+    keypoints: npt.NDArray[np.float64]  # (6, 2) pixels, NEURAL_FACE_KEYPOINTS order
+    cascade_box: Tuple[int, int, int, int]
+
+class NeuralFaceDetector:
+    def __init__(self, options: NeuralFaceDetectorOptions = ...) -> None: ...
+    @staticmethod
+    def default(model: str = "short_range") -> "NeuralFaceDetector": ...
+    def detect(self, image: npt.NDArray[np.uint8]) -> List[NeuralFaceDetection]: ...
+    @property
+    def options(self) -> NeuralFaceDetectorOptions: ...
+
+def default_face_detection_model_dir() -> str: ...
+
 Box = Sequence[float]  # (x, y, w, h) pixels
 
 class LandmarkDetector:

@@ -16,7 +16,8 @@ __all__ = [
     "CheckedFaceDetectorOptions", "FaceDetection", "FaceDetector", "FaceDetectorOptions", "FaceTracker",
     "FaceTrackerOptions",
     "FaceTrackerResult", "FrontalMeasure", "HeadPoseMethod", "HeadPoseResult", "LandmarkDetector",
-    "MultiViewHeadPoseResult", "detect_faces", "euler_from_rotation", "face_model_points", "head_pose",
+    "MultiViewHeadPoseResult", "NEURAL_FACE_KEYPOINTS", "NeuralFaceDetection", "NeuralFaceDetector",
+    "NeuralFaceDetectorOptions", "default_face_detection_model_dir", "detect_faces", "euler_from_rotation", "face_model_points", "head_pose",
     "head_pose_multi_view", "rotation_from_euler",
     # _eyes: eye centres, gaze, mutual gaze
     "ConvolutionMode", "DaugmanOptions", "EyeCentreResult", "ImprovedIdoOptions", "MutualGazeTracker", "PupilRefiner",

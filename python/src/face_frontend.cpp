@@ -11,6 +11,7 @@
 #include "module_common.hpp"
 #include "named_result.hpp"
 #include "numpy_views.hpp"
+#include "face_neural_detector_bindings.hpp"
 #include "packaged_model.hpp"
 #include "rigsense/face/camera_selector.hpp"
 #include "rigsense/face/checked_face_detector.hpp"
@@ -745,6 +746,7 @@ PYBIND11_MODULE(_face_frontend, m) {
   m.doc() = "rigsense face front end: detection, landmarks, head pose, camera scoring and selection";
   rigsense::python::register_detection(m);
   rigsense::python::register_checked_detection(m);
+  rigsense::python::neural_face_bindings::register_neural_face_detector(m);
   rigsense::python::register_landmarks(m);
   rigsense::python::register_pose(m);
   rigsense::python::register_selection(m);

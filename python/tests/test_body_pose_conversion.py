@@ -1,4 +1,4 @@
-"""The ONNX rebuilt from MediaPipe's TFLite pose networks (scripts/fetch-pose-model) against an
+"""The ONNX rebuilt from MediaPipe's TFLite pose and face detection networks (scripts/fetch-pose-model) against an
 independent oracle: a numpy interpreter of the TFLite graph itself (NHWC, each operator's TFLite
 semantics written out below), both run on the same real photographs.
 
@@ -19,7 +19,8 @@ from conftest import ROOT, data_path
 
 sys.path.insert(0, str(ROOT / "scripts" / "pose_model"))
 MODELS = Path(os.environ.get("RIGSENSE_POSE_MODEL_DIR", ROOT / "models" / "pose"))
-NPM = ROOT / ".models" / "node_modules" / "@mediapipe" / "pose"
+FACE_MODELS = Path(os.environ.get("RIGSENSE_FACE_DETECTION_MODEL_DIR", ROOT / "models" / "face_detection"))
+NPM = ROOT / ".models" / "node_modules" / "@mediapipe"
 
 
 def require(path: Path) -> Path:
@@ -108,6 +109,8 @@ def run_tflite(graph, image_nhwc, wanted):
             val[out] = np.concatenate([val[i] for i in ins], axis=o["axis"])
         elif op.op == "LOGISTIC":
             val[out] = 1 / (1 + np.exp(-val[ins[0]]))
+        elif op.op == "RELU":
+            val[out] = np.maximum(val[ins[0]], 0)
         else:
             raise NotImplementedError(op.op)
     by_name = {graph.tensors[i].name: i for i in graph.outputs}
@@ -129,14 +132,20 @@ def crops(size, count):
     return out
 
 
-@pytest.mark.parametrize("tflite,onnx_name,size,outputs,scale", [
-    ("pose_landmark_lite.tflite", "pose_landmark_lite.onnx", 256, ["Identity", "Identity_1"], (0, 1)),
-    ("pose_solution_packed_assets.data", "pose_detection.onnx", 224, ["Identity", "Identity_1"], (-1, 1)),
-])
-def test_onnx_matches_numpy_interpreter_of_tflite(tflite, onnx_name, size, outputs, scale):
+@pytest.mark.parametrize("tflite,onnx_path,size,outputs,scale", [
+    ("pose/pose_landmark_lite.tflite", MODELS / "pose_landmark_lite.onnx", 256, ["Identity", "Identity_1"], (0, 1)),
+    ("pose/pose_solution_packed_assets.data", MODELS / "pose_detection.onnx", 224, ["Identity", "Identity_1"],
+     (-1, 1)),
+    ("face_detection/face_detection_short_range.tflite", FACE_MODELS / "face_detection_short_range.onnx", 128,
+     ["regressors", "classificators"], (-1, 1)),
+    ("face_detection/face_detection_full_range.tflite", FACE_MODELS / "face_detection_full_range.onnx", 192,
+     ["reshaped_regressor_face_4", "reshaped_classifier_face_4"], (-1, 1)),
+], ids=lambda v: v.name if isinstance(v, Path) else None)
+def test_onnx_matches_numpy_interpreter_of_tflite(tflite, onnx_path, size, outputs, scale):
     from tflite_reader import read_tflite
     graph = read_tflite(str(require(NPM / tflite)))
-    net = cv2.dnn.readNetFromONNX(str(require(MODELS / onnx_name)))
+    onnx_name = onnx_path.name
+    net = cv2.dnn.readNetFromONNX(str(require(onnx_path)))
     lo, hi = scale
     for rgb in crops(size, 2):
         x = rgb * (hi - lo) + lo

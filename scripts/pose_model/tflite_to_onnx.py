@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Rebuilds a float TFLite graph (MediaPipe's BlazePose landmark and pose detection networks) as ONNX
+"""Rebuilds a float TFLite graph (MediaPipe's BlazePose landmark, pose detection and BlazeFace face detection networks) as ONNX
 that OpenCV dnn 4.6 loads.
 
     tflite_to_onnx.py in.tflite out.onnx [--outputs NAME ...]
@@ -203,6 +203,8 @@ class Converter:
             self.nodes.append(helper.make_node("Concat", [self.name(i) for i in ins], [target], axis=axis))
         elif op.op == "LOGISTIC":
             self.nodes.append(helper.make_node("Sigmoid", [self.name(ins[0])], [target]))
+        elif op.op == "RELU":  # a standalone RELU (BlazeFace's after each residual ADD)
+            self.nodes.append(helper.make_node("Relu", [self.name(ins[0])], [target]))
         else:
             raise ValueError(f"operator {op.op} is not supported by this converter")
         self.activation(name, act)

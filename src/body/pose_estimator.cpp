@@ -15,16 +15,19 @@
 #include <opencv2/imgproc.hpp>
 
 #include "rigsense/core/errors.hpp"
+#include "rigsense/core/onnx_network.hpp"
+#include "rigsense/core/ssd_detector.hpp"
 
 namespace rigsense::body {
 namespace {
 namespace fs = std::filesystem;
 constexpr double kPi = 3.14159265358979323846;
 
-// pose_detection_cpu.pbtxt: SsdAnchorsCalculator and TensorsToDetectionsCalculator options.
+// pose_detection_cpu.pbtxt: SsdAnchorsCalculator (num_layers 5, strides 8 16 32 32 32,
+// interpolated_scale_aspect_ratio 1.0: 2254 anchors) and TensorsToDetectionsCalculator options
+// (num_coords 12: box and 4 keypoints).
 constexpr int kDetectorSize = 224;
-constexpr int kAnchors = 2254;
-constexpr int kCoords = 12;  // box (4) + 4 keypoints x 2
+constexpr int kDetectorKeypoints = 4;
 constexpr int kLandmarkSize = 256;
 constexpr int kLandmarks = 39;  // 33 body + 6 auxiliary (33, 34: the next frame's ROI)
 constexpr int kBodyKeypoints = 33;
@@ -33,58 +36,12 @@ double sigmoid(double x) { return 1.0 / (1.0 + std::exp(-x)); }
 
 double normalize_radians(double a) { return a - 2 * kPi * std::floor((a + kPi) / (2 * kPi)); }
 
-struct Anchor {
-  double x, y;  // centre, normalised; fixed_anchor_size: w = h = 1
-};
-
-std::vector<Anchor> ssd_anchors() {
-  // num_layers 5, strides 8 16 32 32 32, aspect_ratios [1.0], interpolated_scale_aspect_ratio 1.0
-  // (a second anchor per ratio), anchor_offset 0.5, fixed_anchor_size: two anchors per layer and
-  // cell, layers of the same stride sharing their cells.
-  const int strides[] = {8, 16, 32, 32, 32};
-  std::vector<Anchor> anchors;
-  int layer = 0;
-  while (layer < 5) {
-    int last = layer, per_cell = 0;
-    while (last < 5 && strides[last] == strides[layer]) {
-      per_cell += 2;
-      ++last;
-    }
-    const int cells = int(std::ceil(double(kDetectorSize) / strides[layer]));
-    for (int y = 0; y < cells; ++y)
-      for (int x = 0; x < cells; ++x)
-        for (int a = 0; a < per_cell; ++a) anchors.push_back({(x + 0.5) / cells, (y + 0.5) / cells});
-    layer = last;
-  }
-  RIGSENSE_ASSERT(int(anchors.size()) == kAnchors);
-  return anchors;
-}
-
-double iou(const cv::Rect2d& a, const cv::Rect2d& b) {
-  const double inter = (a & b).area();
-  const double uni = a.area() + b.area() - inter;
-  return uni > 0 ? inter / uni : 0.0;
-}
-
 /// The axis-aligned square of a region of interest, ignoring its rotation.
 cv::Rect2d square_of(const PoseRoi& r) {
   return {r.centre_px.x() - r.size_px / 2, r.centre_px.y() - r.size_px / 2, r.size_px, r.size_px};
 }
 
-cv::dnn::Net load_net(const fs::path& path, const char* what) {
-  if (!fs::is_regular_file(path)) {
-    throw FileError(std::string(what) + " " + path.string() +
-                    ": not found (scripts/fetch-pose-model builds it; or set RIGSENSE_POSE_MODEL_DIR)");
-  }
-  try {
-    cv::dnn::Net net = cv::dnn::readNetFromONNX(path.string());
-    net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
-    net.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
-    return net;
-  } catch (const cv::Exception& e) {
-    throw FileError(std::string(what) + " " + path.string() + ": OpenCV dnn cannot read it: " + e.what());
-  }
-}
+constexpr const char* kModelHint = "scripts/fetch-pose-model builds it; or set RIGSENSE_POSE_MODEL_DIR";
 
 /// Rotation and centre of an "alignment points" rect (MediaPipe's AlignmentPointsRectsCalculator):
 /// centred on `start`, side 2 |end - start|, turned so start -> end points up (target 90 deg).
@@ -225,9 +182,8 @@ std::string default_pose_model_path(PoseModelVariant variant) {
 }
 
 struct PoseEstimator::Impl {
-  cv::dnn::Net detector, landmarks;
-  std::vector<Anchor> anchors = ssd_anchors();
-  std::vector<cv::String> detector_outputs{"Identity", "Identity_1"};
+  std::unique_ptr<SsdDetector> detector;
+  cv::dnn::Net landmarks;
   std::vector<cv::String> landmark_outputs{"Identity", "Identity_1"};
   bool has_heatmap = false;      // the landmark ONNX has Identity_3 (1, 64, 64, 39)
   std::vector<PoseRoi> tracked;  // track(): the people's next_roi
@@ -240,10 +196,21 @@ PoseEstimator::PoseEstimator(const PoseEstimatorOptions& options)
   const fs::path dir =
       options_.model_dir.empty() ? fs::path(default_pose_model_dir()) : fs::path(options_.model_dir);
   if (options_.threads > 0) cv::setNumThreads(options_.threads);
-  impl_->detector = load_net(dir / "pose_detection.onnx", "pose detector");
-  impl_->landmarks =
-      load_net(dir / (std::string("pose_landmark_") + pose_model_variant_name(options_.variant) + ".onnx"),
-               "pose landmark model");
+  SsdDetectorOptions detector;
+  detector.input_size = kDetectorSize;
+  detector.strides = {8, 16, 32, 32, 32};
+  detector.anchors_per_layer = 2;
+  detector.keypoints = kDetectorKeypoints;
+  detector.score_threshold = options_.detection_threshold;
+  detector.nms_iou = options_.nms_iou;
+  detector.max_detections = options_.max_people;
+  detector.box_output = "Identity";
+  detector.score_output = "Identity_1";
+  impl_->detector = std::make_unique<SsdDetector>((dir / "pose_detection.onnx").string(), detector,
+                                                  "pose detector", kModelHint);
+  impl_->landmarks = load_onnx_network(
+      (dir / (std::string("pose_landmark_") + pose_model_variant_name(options_.variant) + ".onnx")).string(),
+      "pose landmark model", kModelHint);
   const std::vector<cv::String> names = impl_->landmarks.getUnconnectedOutLayersNames();
   impl_->has_heatmap = std::find(names.begin(), names.end(), "Identity_3") != names.end();
   if (impl_->has_heatmap && options_.refine_from_heatmap) impl_->landmark_outputs.push_back("Identity_3");
@@ -257,21 +224,15 @@ std::vector<PersonDetection> PoseEstimator::detect_people(const cv::Mat& image) 
   const cv::Mat bgr = as_bgr(image);
   std::vector<PersonDetection> people = detect_in(bgr, cv::Rect(0, 0, bgr.cols, bgr.rows));
   if (options_.detector_tiles && bgr.cols != bgr.rows) {
-    const int side = std::min(bgr.cols, bgr.rows), length = std::max(bgr.cols, bgr.rows);
-    const int tiles = std::max(2, int(std::ceil(2.0 * length / side)) - 1);
-    for (int t = 0; t < tiles; ++t) {
-      const int offset = int(std::lround(double(length - side) * t / (tiles - 1)));
-      const cv::Rect tile =
-          bgr.cols > bgr.rows ? cv::Rect(offset, 0, side, side) : cv::Rect(0, offset, side, side);
-      for (PersonDetection& d : detect_in(bgr, tile)) people.push_back(std::move(d));
-    }
+    for (const cv::Rect& tile : square_tiles(bgr.size()))
+      for (auto& d : detect_in(bgr, tile)) people.push_back(std::move(d));
     // One person seen in several tiles: keep the best-scored region of interest.
     std::stable_sort(people.begin(), people.end(),
                      [](const auto& a, const auto& b) { return a.score > b.score; });
     std::vector<PersonDetection> kept;
     for (PersonDetection& d : people) {
       const bool seen = std::any_of(kept.begin(), kept.end(), [&](const PersonDetection& k) {
-        return iou(square_of(d.roi), square_of(k.roi)) > 0.5;
+        return box_iou(square_of(d.roi), square_of(k.roi)) > 0.5;
       });
       if (!seen) kept.push_back(std::move(d));
     }
@@ -283,76 +244,12 @@ std::vector<PersonDetection> PoseEstimator::detect_people(const cv::Mat& image) 
 
 std::vector<PersonDetection> PoseEstimator::detect_in(const cv::Mat& whole, const cv::Rect& region) {
   ++impl_->detector_runs;
-  const cv::Mat bgr = whole(region);
-  // Letterbox into 224 x 224 (keep_aspect_ratio, zero border), RGB in [-1, 1].
-  const double scale = double(kDetectorSize) / std::max(bgr.cols, bgr.rows);
-  const int rw = std::clamp(int(std::lround(bgr.cols * scale)), 1, kDetectorSize);
-  const int rh = std::clamp(int(std::lround(bgr.rows * scale)), 1, kDetectorSize);
-  const int left = (kDetectorSize - rw) / 2, top = (kDetectorSize - rh) / 2;
-  const double sx = double(rw) / bgr.cols, sy = double(rh) / bgr.rows;
-  cv::Mat resized, input;
-  cv::resize(bgr, resized, cv::Size(rw, rh), 0, 0, cv::INTER_AREA);
-  cv::copyMakeBorder(resized, input, top, kDetectorSize - rh - top, left, kDetectorSize - rw - left,
-                     cv::BORDER_CONSTANT, cv::Scalar::all(0));
-  impl_->detector.setInput(
-      cv::dnn::blobFromImage(input, 1.0 / 127.5, cv::Size(), cv::Scalar::all(127.5), true, false), "input");
-  std::vector<cv::Mat> out;
-  impl_->detector.forward(out, impl_->detector_outputs);
-  const float* raw = out[0].ptr<float>();
-  const float* logits = out[1].ptr<float>();
-  // TensorsToDetections: sigmoid score (clipped at +-100), boxes and keypoints relative to the
-  // anchor, in units of the 224-pixel input (reverse_output_order: x before y).
-  struct Candidate {
-    double score;
-    Eigen::Matrix<double, kCoords, 1> v;  // x_c, y_c, w, h, kp0x, kp0y, ... normalised
-  };
-  std::vector<Candidate> candidates;
-  for (int i = 0; i < kAnchors; ++i) {
-    const double score = sigmoid(std::clamp(double(logits[i]), -100.0, 100.0));
-    if (score < options_.detection_threshold) continue;
-    const float* r = raw + i * kCoords;
-    const Anchor& a = impl_->anchors[std::size_t(i)];
-    Candidate c{score, {}};
-    c.v(0) = r[0] / kDetectorSize + a.x;
-    c.v(1) = r[1] / kDetectorSize + a.y;
-    c.v(2) = r[2] / kDetectorSize;
-    c.v(3) = r[3] / kDetectorSize;
-    for (int k = 0; k < 4; ++k) {
-      c.v(4 + 2 * k) = r[4 + 2 * k] / kDetectorSize + a.x;
-      c.v(5 + 2 * k) = r[5 + 2 * k] / kDetectorSize + a.y;
-    }
-    candidates.push_back(c);
-  }
-  std::sort(candidates.begin(), candidates.end(),
-            [](const auto& a, const auto& b) { return a.score > b.score; });
-  auto box_of = [](const Candidate& c) {
-    return cv::Rect2d(c.v(0) - c.v(2) / 2, c.v(1) - c.v(3) / 2, c.v(2), c.v(3));
-  };
-  // Weighted non-maximum suppression (NonMaxSuppressionCalculator, WEIGHTED, IoU 0.3).
   std::vector<PersonDetection> people;
-  std::vector<bool> used(candidates.size(), false);
-  for (std::size_t i = 0; i < candidates.size() && int(people.size()) < options_.max_people; ++i) {
-    if (used[i]) continue;
-    const cv::Rect2d best = box_of(candidates[i]);
-    Eigen::Matrix<double, kCoords, 1> sum = Eigen::Matrix<double, kCoords, 1>::Zero();
-    double weight = 0;
-    for (std::size_t j = i; j < candidates.size(); ++j) {
-      if (used[j] || iou(best, box_of(candidates[j])) <= options_.nms_iou) continue;
-      used[j] = true;
-      sum += candidates[j].score * candidates[j].v;
-      weight += candidates[j].score;
-    }
-    const Eigen::Matrix<double, kCoords, 1> v = sum / weight;
-    // Letterbox removal: tensor-normalised -> image pixels.
-    auto to_image = [&](double u, double w) {
-      return Eigen::Vector2d((u * kDetectorSize - left) / sx + region.x,
-                             (w * kDetectorSize - top) / sy + region.y);
-    };
+  for (const SsdDetection& d : impl_->detector->detect(whole, region)) {
     PersonDetection p;
-    p.score = candidates[i].score;
-    const Eigen::Vector2d corner = to_image(v(0) - v(2) / 2, v(1) - v(3) / 2);
-    p.face_box = cv::Rect2d(corner.x(), corner.y(), v(2) * kDetectorSize / sx, v(3) * kDetectorSize / sy);
-    for (int k = 0; k < 4; ++k) p.keypoints[std::size_t(k)] = to_image(v(4 + 2 * k), v(5 + 2 * k));
+    p.score = d.score;
+    p.face_box = d.box;  // BlazePose's box is the face
+    for (int k = 0; k < kDetectorKeypoints; ++k) p.keypoints[std::size_t(k)] = d.keypoints[std::size_t(k)];
     // pose_detection_to_roi: hip centre -> full-body circle point, x 1.25, square.
     p.roi = alignment_roi(p.keypoints[0], p.keypoints[1], options_.roi_scale);
     people.push_back(p);
@@ -424,8 +321,8 @@ std::vector<DetectedPerson> PoseEstimator::detect(const cv::Mat& image) {
       if (p.score < options_.presence_threshold) continue;
       p.detection_score = d.score;
       // Two detections of one person give one skeleton twice: keep the first (higher detector score).
-      const bool duplicate = std::any_of(people.begin(), people.end(),
-                                         [&](const DetectedPerson& q) { return iou(p.box, q.box) > 0.7; });
+      const bool duplicate = std::any_of(
+          people.begin(), people.end(), [&](const DetectedPerson& q) { return box_iou(p.box, q.box) > 0.7; });
       if (duplicate) continue;
       people.push_back(std::move(p));
       ++found;
@@ -450,8 +347,8 @@ std::vector<DetectedPerson> PoseEstimator::track(const cv::Mat& image) {
     for (const PoseRoi& roi : st.tracked) {
       DetectedPerson p = landmarks_in(bgr, roi);
       if (p.score < options_.presence_threshold) continue;
-      const bool duplicate = std::any_of(people.begin(), people.end(),
-                                         [&](const DetectedPerson& q) { return iou(p.box, q.box) > 0.7; });
+      const bool duplicate = std::any_of(
+          people.begin(), people.end(), [&](const DetectedPerson& q) { return box_iou(p.box, q.box) > 0.7; });
       if (!duplicate) people.push_back(std::move(p));
     }
     ++st.frames_since_detection;

@@ -31,9 +31,20 @@ const Eigen::Matrix3d kModelFromGazeHead = Eigen::Vector3d(-1, 1, -1).asDiagonal
 
 const char* to_string(ExtractionMode mode) { return mode == ExtractionMode::photos ? "photos" : "video"; }
 
+const char* to_string(PhotoFaceDetector detector) {
+  return detector == PhotoFaceDetector::neural ? "neural" : "cascades";
+}
+
+PhotoFaceDetector photo_face_detector_from_name(const std::string& name, const char* argument) {
+  if (name == "cascades") return PhotoFaceDetector::cascades;
+  if (name == "neural") return PhotoFaceDetector::neural;
+  throw InvalidArgument(std::string(argument) + ": must be 'cascades' or 'neural', got '" + name + "'");
+}
+
 void FaceExtractorOptions::check() const {
   tracker.check();
   gaze.check();
+  neural_detector.check();
   require(max_faces >= 1, "max_faces", "must be at least 1, got ", max_faces);
   require(std::isfinite(same_face_min_iou) && same_face_min_iou >= 0 && same_face_min_iou <= 1,
           "same_face_min_iou", "must be in [0, 1], got ", same_face_min_iou);
@@ -70,6 +81,8 @@ FaceExtractor::FaceExtractor(const FaceExtractorOptions& options) : options_(opt
     FaceDetectorOptions fallback;
     fallback.cascade = "haarcascade_frontalface_default.xml";
     photo_fallback_ = std::make_unique<FaceDetector>(fallback);
+    if (options_.photo_detector == PhotoFaceDetector::neural)
+      photo_network_ = std::make_unique<NeuralFaceDetector>(options_.neural_detector);
   }
 }
 
@@ -129,9 +142,13 @@ std::vector<ExtractedFace> FaceExtractor::process(
     return faces;
   }
 
-  // Photos: the checked detector's faces in its order, else the fallback's, the largest first.
+  // Photos: the network's faces, best first, in alt2's frame; else (or without the network) the
+  // checked detector's faces in its order, else the fallback's, the largest first.
   std::vector<std::pair<cv::Rect, double>> boxes;
-  for (const auto& f : photo_detector_->detect(grey)) boxes.emplace_back(f.box, f.confidence);
+  if (photo_network_)
+    for (const auto& f : photo_network_->detect(grey)) boxes.emplace_back(f.cascade_box, f.confidence);
+  if (boxes.empty())
+    for (const auto& f : photo_detector_->detect(grey)) boxes.emplace_back(f.box, f.confidence);
   if (boxes.empty()) {
     std::vector<FaceDetection> found = photo_fallback_->detect(grey);
     std::stable_sort(found.begin(), found.end(), [](const FaceDetection& a, const FaceDetection& b) {

@@ -5,7 +5,9 @@
 //  - video frames: FaceTracker (detection + SDM landmarks, then KLT + SDM tracking; the runner's
 //    camera_selection module's stages);
 //  - photographs: CheckedFaceDetector's faces, frontalface_default's where it finds none, and
-//    SdmLandmarkDetector::fit in the box (the chain of scripts/eval-eyes --protocol l);
+//    SdmLandmarkDetector::fit in the box (the chain of scripts/eval-eyes --protocol l); or, with
+//    photo_detector = neural, BlazeFace's faces (NeuralFaceDetector, their boxes in alt2's frame),
+//    the cascades' where it finds none;
 // then, for every face, the head pose (face::head_pose on the 68 landmarks), each eye's centre by
 // the improved IDO in the region of the landmarks' eye corners refined by PupilRefiner (the runner's
 // gaze module), and the gaze angles of eq 3-4, composed with the head pose into the camera frame.
@@ -35,6 +37,7 @@
 #include "rigsense/face/gaze_angles.hpp"
 #include "rigsense/face/head_pose.hpp"
 #include "rigsense/face/landmark_detector.hpp"
+#include "rigsense/face/neural_face_detector.hpp"
 #include "rigsense/face/pupil_refiner.hpp"
 #include "rigsense/geometry/camera.hpp"
 
@@ -45,6 +48,15 @@ enum class ExtractionMode {
   photos,  ///< unrelated photographs: every image detected on its own
 };
 const char* to_string(ExtractionMode mode);
+
+enum class PhotoFaceDetector {
+  cascades,  ///< CheckedFaceDetector, then frontalface_default (the evaluations' chain)
+  neural,    ///< NeuralFaceDetector (short range), then the cascades where it finds none
+};
+const char* to_string(PhotoFaceDetector detector);
+/// "cascades" / "neural"; InvalidArgument naming `argument` otherwise.
+PhotoFaceDetector photo_face_detector_from_name(const std::string& name,
+                                                const char* argument = "photo_detector");
 
 struct FaceExtractorOptions {
   ExtractionMode mode = ExtractionMode::video;
@@ -57,6 +69,8 @@ struct FaceExtractorOptions {
   std::string pupil_refiner_model;  ///< empty: default_pupil_refiner_path()
   GazeAngleParameters gaze;         ///< eq 3-4 (uncalibrated defaults)
   double same_face_min_iou = 0.3;   ///< video: a re-detected face keeps its id from this overlap
+  PhotoFaceDetector photo_detector = PhotoFaceDetector::cascades;  ///< photos mode
+  NeuralFaceDetectorOptions neural_detector;                       ///< photo_detector = neural
 
   void check() const;  ///< InvalidArgument naming the field
 };
@@ -131,6 +145,7 @@ class FaceExtractor {
   int frames_since_spawn_ = 0;
   std::unique_ptr<CheckedFaceDetector> photo_detector_;  // photos
   std::unique_ptr<FaceDetector> photo_fallback_;         // photos: frontalface_default
+  std::unique_ptr<NeuralFaceDetector> photo_network_;    // photos, photo_detector = neural
   int next_id_ = 0;
   int current_id_ = -1;
   cv::Rect last_box_;

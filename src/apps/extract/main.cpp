@@ -58,7 +58,7 @@ void print_help() {
       << " INPUT --out DIR [--format csv|jsonl] [--columns LIST] [--annotate] [--quiet]\n"
          "       [--mode auto|video|photos] [--max-frames N] [--max-faces N] [--detect-every N]\n"
          "       [--equalize] [--no-refiner] [--fx F --fy F --cx C --cy C] [--fps F]\n"
-         "       [--landmark-model NAME|FILE]\n"
+         "       [--landmark-model NAME|FILE] [--photo-detector cascades|neural]\n"
          "\n"
          "The rigsense face chain (face detection / FaceTracker, SDM landmarks, head pose, IDO +\n"
          "refiner eye centres, gaze angles) over INPUT, one row per frame and face (docs/extract.md).\n"
@@ -88,12 +88,14 @@ void print_help() {
          "  --fx/--fy/--cx/--cy  intrinsics for the head pose (default: fx = fy = 500 w / 640, centre)\n"
          "  --fps F            image folders: timestamp_s = frame / F (default: nan)\n"
          "  --landmark-model M default, turned, or an .rsm file\n"
+         "  --photo-detector D photos: cascades (default: alt2 checked by LBP, then frontalface_default)\n"
+         "                     or neural (BlazeFace, then the cascades where it finds no face)\n"
          "\n"
          "Exit status: 0 done, 2 unreadable input or bad argument, 1 other failure.\n";
 }
 
 struct Args {
-  std::string input, out, format = "csv", columns, mode = "auto", landmark_model;
+  std::string input, out, format = "csv", columns, mode = "auto", landmark_model, photo_detector = "cascades";
   bool annotate = false, quiet = false, equalize = false, no_refiner = false;
   long long max_frames = 0;
   int max_faces = 1, detect_every = -1;
@@ -156,6 +158,9 @@ Args parse(int argc, char** argv) {
       a.fps = parse_number(s, value());
     } else if (s == "--landmark-model") {
       a.landmark_model = value();
+    } else if (s == "--photo-detector") {
+      a.photo_detector = value();
+      face::photo_face_detector_from_name(a.photo_detector, "--photo-detector");
     } else if (!s.empty() && s[0] == '-' && s != "-") {
       throw InvalidArgument(s + ": unknown option (--help lists them)");
     } else if (a.input.empty()) {
@@ -403,6 +408,7 @@ face::FaceExtractorOptions extractor_options(const Args& args, bool photos) {
   o.mode = photos ? face::ExtractionMode::photos : face::ExtractionMode::video;
   o.max_faces = args.max_faces;
   o.landmark_model = args.landmark_model;
+  o.photo_detector = face::photo_face_detector_from_name(args.photo_detector, "--photo-detector");
   o.tracker.landmark_model = args.landmark_model;
   o.refine_pupils = !args.no_refiner;
   if (args.detect_every > 0) o.tracker.detect_every = args.detect_every;

@@ -1,0 +1,13 @@
+#pragma once
+// Loading an ONNX network for OpenCV dnn with one error path for every model of the library.
+#include <string>
+
+#include <opencv2/dnn.hpp>
+
+namespace rigsense {
+
+/// cv::dnn's ONNX reader on `path`, on OpenCV's own backend and the CPU. Throws FileError naming
+/// `what`, the path and `hint` (how to get the file) when it is missing or OpenCV cannot read it.
+cv::dnn::Net load_onnx_network(const std::string& path, const std::string& what, const std::string& hint);
+
+}  // namespace rigsense
