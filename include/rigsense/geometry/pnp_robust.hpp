@@ -1,10 +1,10 @@
 #pragma once
-// Robust PnP: LO-MSAC over P3P minimal samples with an adaptive number of hypotheses, then the
-// refit and 6-DoF refinement on the inliers (Fischler & Bolles 1981; Torr & Zisserman 2000
-// MSAC; Chum, Matas, Kittler 2003 LO-RANSAC).
+// Robust PnP: LO-MSAC over Lambda Twist P3P samples, an estimator of the generic loop in
+// ransac.hpp (Fischler & Bolles 1981; Torr & Zisserman 2000 MSAC; Chum, Matas, Kittler 2003
+// LO-RANSAC; Matas & Chum 2005 SPRT), then LM on the inliers.
 //   score(pose) = sum_i min(e_i^2, tau^2),  e_i the pixel reprojection error (MSAC)
-//   hypotheses needed k = log(1 - confidence) / log(1 - w^3),  w = best inlier ratio so far
-//   each new best is locally optimised: EPnP on its inliers, then a few LM steps, rescored
+//   hypotheses needed k = log(1 - confidence) / log(1 - w^3 (1 - 1/A)),  w = best inlier ratio
+//   each new maximum of the inlier count is locally optimised: a few LM steps on its inliers
 //   the final pose: LM on the inliers, inliers recomputed, LM again (the set can only settle).
 // Unlike EPnP with resampling (pnp_resampled.hpp) a sample needs only 3 clean pairs: at 50 %
 // outliers one in 8 samples is clean, so ~55 hypotheses give 99.9 % confidence.
@@ -21,7 +21,13 @@
 namespace rigsense::geometry {
 
 struct RobustPnPOptions {
-  double threshold_px = 8.0;   ///< MSAC inlier threshold tau
+  double threshold_px = 8.0;  ///< MSAC inlier threshold tau, unless noise_sigma_px is given
+  /// The standard deviation of the inliers' pixel noise per coordinate, when known: tau is then
+  /// the `inlier_probability` quantile of an inlier's error, sigma sqrt(-2 ln(1 - p)) (3.03 sigma
+  /// at p = 0.99), and threshold_px is not used. A tau well below 3 sigma cuts true inliers, and
+  /// the pose fitted to the rest is both less accurate and more often refused (min_inliers).
+  double noise_sigma_px = 0.0;
+  double inlier_probability = 0.99;
   double confidence = 0.9999;  ///< of having drawn one all-inlier sample
   int min_iterations = 10;
   int max_iterations = 10000;
@@ -38,9 +44,16 @@ struct RobustPnPOptions {
   int local_refinement_iterations = 2;
   PoseRefinementOptions refinement;  ///< the final refinement on the inliers
 
+  /// tau in pixels: from noise_sigma_px when that is positive, else threshold_px.
+  double inlier_threshold() const;
+
   void check() const {
     require(std::isfinite(threshold_px) && threshold_px > 0, "threshold_px", "must be positive, got ",
             threshold_px);
+    require(std::isfinite(noise_sigma_px) && noise_sigma_px >= 0, "noise_sigma_px", "must be >= 0, got ",
+            noise_sigma_px);
+    require(inlier_probability > 0 && inlier_probability < 1, "inlier_probability", "must be in (0, 1), got ",
+            inlier_probability);
     require(confidence > 0 && confidence < 1, "confidence", "must be in (0, 1), got ", confidence);
     require(min_iterations >= 0 && max_iterations >= 1 && min_iterations <= max_iterations, "max_iterations",
             "needs 0 <= min_iterations <= max_iterations and max_iterations >= 1, got ", min_iterations,

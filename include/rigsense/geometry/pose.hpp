@@ -94,15 +94,25 @@ Eigen::Matrix<Scalar, 2, 1> normalised_from_pixel(const Intrinsics<Scalar>& K, S
   return {(u - K.cx - K.skew * y) / K.fx, y};
 }
 
+/// Squared pixel error of one pair under (R, t), the one reprojection cost the PnP solvers
+/// share; +inf when the point is not in front.
+template <typename Scalar>
+Scalar squared_reprojection_error_px(const Eigen::Matrix<Scalar, 3, 3>& R,
+                                     const Eigen::Matrix<Scalar, 3, 1>& t, const Intrinsics<Scalar>& K,
+                                     const Eigen::Matrix<Scalar, 3, 1>& point_world, Scalar u, Scalar v) {
+  const Eigen::Matrix<Scalar, 3, 1> p = R * point_world + t;
+  if (!(p.z() > 0)) return std::numeric_limits<Scalar>::infinity();
+  const Scalar inv_z = 1 / p.z(), x = p.x() * inv_z, y = p.y() * inv_z;  // one division, not two
+  const Scalar du = K.fx * x + K.skew * y + K.cx - u, dv = K.fy * y + K.cy - v;
+  return du * du + dv * dv;
+}
+
 /// Pixel error of one pair under `cam_from_world`; +inf when the point is not in front.
 template <typename Scalar>
 Scalar reprojection_error_px(const RigidTransform<Scalar>& cam_from_world, const Intrinsics<Scalar>& K,
                              const Eigen::Matrix<Scalar, 3, 1>& point_world, Scalar u, Scalar v) {
-  const Eigen::Matrix<Scalar, 3, 1> p = cam_from_world * point_world;
-  if (!(p.z() > 0)) return std::numeric_limits<Scalar>::infinity();
-  const Scalar x = p.x() / p.z(), y = p.y() / p.z();
-  const Scalar du = K.fx * x + K.skew * y + K.cx - u, dv = K.fy * y + K.cy - v;
-  return std::sqrt(du * du + dv * dv);
+  return std::sqrt(squared_reprojection_error_px(cam_from_world.rotation(), cam_from_world.translation(), K,
+                                                 point_world, u, v));
 }
 
 /// Every pair's pixel error under `cam_from_world` (+inf behind the camera).

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "rigsense/geometry/detail/point_spread.hpp"
 #include "rigsense/geometry/detail/procrustes.hpp"
 #include "rigsense/geometry/p3p.hpp"
 
@@ -15,6 +16,27 @@ namespace detail {
 
 /// Index of the product beta_k beta_l (k <= l) in the order b11 b12 b22 b13 b23 b33 b14 ...
 constexpr int beta_product_index(int k, int l) { return l * (l + 1) / 2 + k; }
+
+/// Sum of normalised reprojection distances of (R, t) (the authors' and OpenCV's criterion for
+/// choosing among EPnP's solutions); a point behind the camera costs 1e6, so such a pose is
+/// never preferred.
+template <typename Scalar>
+Scalar epnp_reprojection_cost(const Scalar* points, const Scalar* normalised, int n,
+                              const Eigen::Matrix<Scalar, 3, 3>& R, const Eigen::Matrix<Scalar, 3, 1>& t) {
+  using Vector3 = Eigen::Matrix<Scalar, 3, 1>;
+  Scalar cost = 0;
+  for (int i = 0; i < n; ++i) {
+    const Vector3 p = R * Eigen::Map<const Vector3>(points + 3 * i) + t;
+    if (!(p.z() > 0)) {
+      cost += Scalar(1e6);
+      continue;
+    }
+    const Scalar inv_z = 1 / p.z();
+    const Scalar du = p.x() * inv_z - normalised[2 * i], dv = p.y() * inv_z - normalised[2 * i + 1];
+    cost += std::sqrt(du * du + dv * dv);
+  }
+  return cost;
+}
 
 /// The EPnP solver for NC control points (4: general, 3: planar).
 template <typename Scalar, int NC>
@@ -66,7 +88,7 @@ class EPnPKernel {
       Matrix3 R;
       Vector3 t;
       if (!pose_from_betas(betas, R, t)) continue;
-      const Scalar candidate_cost = reprojection_cost(R, t);
+      const Scalar candidate_cost = epnp_reprojection_cost(points_, normalised_, n_, R, t);
       if (candidate_cost < cost) {
         cost = candidate_cost;
         best_R_ = R;
@@ -240,22 +262,6 @@ class EPnPKernel {
     return R.allFinite() && t.allFinite();
   }
 
-  // Sum of normalised reprojection distances (the authors' and OpenCV's choice criterion).
-  Scalar reprojection_cost(const Matrix3& R, const Vector3& t) const {
-    Scalar cost = 0;
-    for (int i = 0; i < n_; ++i) {
-      const Vector3 p = R * Eigen::Map<const Vector3>(points_ + 3 * i) + t;
-      if (!(p.z() > 0)) {
-        cost += Scalar(1e6);  // behind the camera: heavily penalised, never preferred
-        continue;
-      }
-      const Scalar inv_z = 1 / p.z();
-      const Scalar du = p.x() * inv_z - normalised_[2 * i], dv = p.y() * inv_z - normalised_[2 * i + 1];
-      cost += std::sqrt(du * du + dv * dv);
-    }
-    return cost;
-  }
-
   const Scalar* points_;
   const Scalar* normalised_;
   int n_;
@@ -271,25 +277,6 @@ class EPnPKernel {
   Vector3 best_t_;
 };
 
-/// Sum of normalised reprojection distances; points behind the camera cost 1e6 each.
-template <typename Scalar>
-Scalar epnp_reprojection_cost(const Scalar* points, const Scalar* normalised, int n,
-                              const RigidTransform<Scalar>& cam_from_world) {
-  Scalar cost = 0;
-  for (int i = 0; i < n; ++i) {
-    const Eigen::Matrix<Scalar, 3, 1> p =
-        cam_from_world *
-        Eigen::Matrix<Scalar, 3, 1>(Eigen::Map<const Eigen::Matrix<Scalar, 3, 1>>(points + 3 * i));
-    if (!(p.z() > 0)) {
-      cost += Scalar(1e6);
-      continue;
-    }
-    const Scalar du = p.x() / p.z() - normalised[2 * i], dv = p.y() / p.z() - normalised[2 * i + 1];
-    cost += std::sqrt(du * du + dv * dv);
-  }
-  return cost;
-}
-
 template <typename Scalar>
 bool epnp_normalised(const Scalar* points, const Scalar* normalised, int n, const EPnPOptions& options,
                      RigidTransform<Scalar>& cam_from_world, std::string* why) {
@@ -300,28 +287,17 @@ bool epnp_normalised(const Scalar* points, const Scalar* normalised, int n, cons
     return false;
   };
   if (n < 4) return fail("EPnP needs at least 4 pairs");
-  Vector3 centroid = Vector3::Zero();
-  for (int i = 0; i < n; ++i) centroid += Eigen::Map<const Vector3>(points + 3 * i);
-  centroid /= Scalar(n);
-  Matrix3 scatter = Matrix3::Zero();
-  for (int i = 0; i < n; ++i) {
-    const Vector3 d = Eigen::Map<const Vector3>(points + 3 * i) - centroid;
-    scatter.noalias() += d * d.transpose();
-  }
-  const Eigen::SelfAdjointEigenSolver<Matrix3> pca(scatter);
-  const Vector3 spread = pca.eigenvalues();  // ascending
+  const PointSpread<Scalar> pca = point_spread(points, n, true);
+  if (const char* degenerate = pca.degeneracy(Scalar(options.collinear_eigenvalue_ratio)))
+    return fail(degenerate);
+  const Vector3& spread = pca.eigenvalues;  // ascending
+  const Vector3& centroid = pca.centroid;
   const Scalar largest = spread(2);
   const Scalar epsilon = std::numeric_limits<Scalar>::epsilon();
-  if (!(largest > epsilon * epsilon * (centroid.squaredNorm() + 1) * Scalar(n))) {
-    return fail("the 3-D points coincide");
-  }
-  if (spread(1) <= std::max(Scalar(options.collinear_eigenvalue_ratio), 100 * epsilon) * largest) {
-    return fail("the 3-D points are collinear");
-  }
   Matrix3 axes;  // largest spread first
   Vector3 scales;
   for (int j = 0; j < 3; ++j) {
-    axes.col(j) = pca.eigenvectors().col(2 - j);
+    axes.col(j) = pca.eigenvectors.col(2 - j);
     // The eigen-solver's sign is arbitrary and moves the control points: fix it (largest
     // component positive) so the answer does not depend on the solver's internals.
     Eigen::Index largest_component = 0;
@@ -344,7 +320,8 @@ bool epnp_normalised(const Scalar* points, const Scalar* normalised, int n, cons
   // recover (OpenCV's EPnP misses the exact pose on 2 of 3 noise-free random 4-point sets):
   // the P3P solutions of the four triples compete, scored on all four pairs.
   if (n == 4) {
-    Scalar best = solved ? epnp_reprojection_cost(points, normalised, n, cam_from_world)
+    Scalar best = solved ? epnp_reprojection_cost(points, normalised, n, cam_from_world.rotation(),
+                                                  cam_from_world.translation())
                          : std::numeric_limits<Scalar>::infinity();
     std::array<RigidTransform<Scalar>, 4> poses;
     for (int skip = 0; skip < 4; ++skip) {
@@ -356,7 +333,8 @@ bool epnp_normalised(const Scalar* points, const Scalar* normalised, int n, cons
       }
       const int count = p3p<Scalar>(X, f, poses);
       for (int s = 0; s < count; ++s) {
-        const Scalar cost_s = epnp_reprojection_cost(points, normalised, n, poses[s]);
+        const Scalar cost_s =
+            epnp_reprojection_cost(points, normalised, n, poses[s].rotation(), poses[s].translation());
         if (cost_s < best) {
           best = cost_s;
           cam_from_world = poses[s];

@@ -1,0 +1,126 @@
+#pragma once
+// The pairs of a PnP problem in the layouts robust PnP's kernels want, and its MSAC scoring.
+#include <Eigen/Dense>
+#include <limits>
+#include <vector>
+
+#include "rigsense/geometry/pose.hpp"
+#include "rigsense/geometry/ransac.hpp"
+
+namespace rigsense::geometry::detail {
+
+/// The pairs in the layouts the kernels want, gathered once per call.
+template <typename Scalar>
+struct PnPData {
+  using Vector3 = Eigen::Matrix<Scalar, 3, 1>;
+  std::vector<Scalar> points;              // n x 3
+  std::vector<Scalar> pixels;              // n x 2
+  std::vector<Vector3> bearings;           // unit rays (x, y, 1) / |(x, y, 1)|, for P3P
+  std::vector<Scalar> xs, ys, zs, us, vs;  // the same pairs, one array per coordinate (scoring)
+  Intrinsics<Scalar> K;
+  int n = 0;
+
+  PnPData(const PointsRef<Scalar>& points_world, const PixelsRef<Scalar>& image, const Intrinsics<Scalar>& k)
+      : K(k), n(int(points_world.rows())) {
+    points.resize(3 * n);
+    pixels.resize(2 * n);
+    bearings.resize(n);
+    for (auto* v : {&xs, &ys, &zs, &us, &vs}) v->resize(n);
+    for (int i = 0; i < n; ++i) {
+      for (int c = 0; c < 3; ++c) points[3 * i + c] = points_world(i, c);
+      pixels[2 * i] = image(i, 0);
+      pixels[2 * i + 1] = image(i, 1);
+      const auto xy = normalised_from_pixel(K, image(i, 0), image(i, 1));
+      bearings[i] = Vector3(xy.x(), xy.y(), 1).normalized();
+      xs[i] = points_world(i, 0), ys[i] = points_world(i, 1), zs[i] = points_world(i, 2);
+      us[i] = image(i, 0), vs[i] = image(i, 1);
+    }
+  }
+  Vector3 point(int i) const { return Eigen::Map<const Vector3>(&points[3 * i]); }
+
+  /// Squared pixel error of pair i; +inf behind the camera.
+  Scalar squared_error(const Eigen::Matrix<Scalar, 3, 3>& R, const Vector3& t, int i) const {
+    return squared_reprojection_error_px(R, t, K, point(i), pixels[2 * i], pixels[2 * i + 1]);
+  }
+
+  /// The MSAC score sum_i min(e_i^2, tau^2) of (R, t) on every pair, with the inlier count.
+  ModelScore<Scalar> msac(const Eigen::Matrix<Scalar, 3, 3>& R, const Vector3& t, Scalar tau2) const {
+    return msac_bounded(R, t, tau2, std::numeric_limits<Scalar>::infinity(), SprtTest(1, 1));
+  }
+
+  /// The MSAC score of (R, t), or a value >= `bound` as soon as the partial sum reaches it: the
+  /// terms are non-negative, so such a hypothesis cannot beat the best and the rest of its
+  /// points need not be looked at (exact: the same hypotheses win as with full scoring).
+  /// K is folded into the rows, P = K [R | t]; the pairs are read from separate coordinate
+  /// arrays and scored without branches (min(e^2, tau^2) as a select), the bound checked once a
+  /// block of 8, so the loop has no data-dependent jumps to mispredict. The sum is taken in
+  /// blocks of 8. `sprt` may reject the hypothesis earlier (checked at the same block ends; the
+  /// cost is then +inf, `inliers` and `checked` say how many pairs were inliers of how many
+  /// looked at).
+  ModelScore<Scalar> msac_bounded(const Eigen::Matrix<Scalar, 3, 3>& R, const Vector3& t, Scalar tau2,
+                                  Scalar bound, const SprtTest& sprt) const {
+    const Eigen::Matrix<Scalar, 1, 3> r0 = K.fx * R.row(0) + K.skew * R.row(1) + K.cx * R.row(2);
+    const Eigen::Matrix<Scalar, 1, 3> r1 = K.fy * R.row(1) + K.cy * R.row(2);
+    const Eigen::Matrix<Scalar, 1, 3> r2 = R.row(2);
+    const Scalar t0 = K.fx * t(0) + K.skew * t(1) + K.cx * t(2), t1 = K.fy * t(1) + K.cy * t(2), t2 = t(2);
+    const Scalar *X = xs.data(), *Y = ys.data(), *Z = zs.data(), *U = us.data(), *V = vs.data();
+    // One pair's term; the block loops below have a fixed trip count so the compiler can run
+    // them two pairs per instruction, and the block sum breaks the chain of dependent adds.
+    const auto term = [&](int i) {
+      const Scalar w = r2(0) * X[i] + r2(1) * Y[i] + r2(2) * Z[i] + t2;
+      const Scalar inv_w = 1 / w;
+      const Scalar du = (r0(0) * X[i] + r0(1) * Y[i] + r0(2) * Z[i] + t0) * inv_w - U[i];
+      const Scalar dv = (r1(0) * X[i] + r1(1) * Y[i] + r1(2) * Z[i] + t1) * inv_w - V[i];
+      const Scalar e2 = du * du + dv * dv;
+      return (w > 0 && e2 <= tau2) ? e2 : tau2;  // NaN (w = 0) fails the test: tau^2
+    };
+    constexpr int kBlock = 8;
+    ModelScore<Scalar> out;
+    Scalar score = 0;
+    int begin = 0, consistent = 0;
+    for (; begin + kBlock <= n; begin += kBlock) {
+      Scalar terms[kBlock];
+      for (int j = 0; j < kBlock; ++j) terms[j] = term(begin + j);
+      for (int j = 0; j < kBlock; ++j) consistent += terms[j] < tau2;
+      score +=
+          ((terms[0] + terms[1]) + (terms[2] + terms[3])) + ((terms[4] + terms[5]) + (terms[6] + terms[7]));
+      out.inliers = consistent, out.checked = begin + kBlock;
+      if (score >= bound) {
+        out.cost = score;
+        return out;
+      }
+      if (sprt.rejects(consistent, out.checked)) {
+        out.sprt_rejected = true;
+        return out;  // cost +inf
+      }
+    }
+    for (; begin < n; ++begin) {
+      const Scalar e2 = term(begin);
+      consistent += e2 < tau2;
+      score += e2;
+    }
+    out.cost = score, out.inliers = consistent, out.checked = n;
+    return out;
+  }
+
+  void inliers_of(const Eigen::Matrix<Scalar, 3, 3>& R, const Vector3& t, Scalar tau2,
+                  std::vector<int>& out) const {
+    out.clear();
+    for (int i = 0; i < n; ++i) {
+      if (squared_error(R, t, i) <= tau2) out.push_back(i);
+    }
+  }
+
+  /// The pairs `indices` as refine_gathered wants them (n x 3 and n x 2, row-major).
+  void gather(const std::vector<int>& indices, std::vector<Scalar>& pts, std::vector<Scalar>& px) const {
+    pts.clear();
+    px.clear();
+    for (int i : indices) {
+      for (int c = 0; c < 3; ++c) pts.push_back(points[3 * i + c]);
+      px.push_back(pixels[2 * i]);
+      px.push_back(pixels[2 * i + 1]);
+    }
+  }
+};
+
+}  // namespace rigsense::geometry::detail
