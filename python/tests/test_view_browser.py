@@ -57,9 +57,9 @@ ROOM_SPREAD = """(() => {
 })()"""
 
 
-def start_runner(folder, name, publish, control):
-    # speed 0.15: the 2 s session lasts about 13 s, time for the page to fill
-    config = {"sources": [{"id": "*", "kind": "replay", "uri": str(SESSION), "realtime": True, "speed": 0.15}],
+def start_runner(folder, name, publish, control, speed):
+    # slowed down, the 2 s session lasts long enough for the page to fill (the test stops it then)
+    config = {"sources": [{"id": "*", "kind": "replay", "uri": str(SESSION), "realtime": True, "speed": speed}],
               "robot_head": [0.0, 0.35, -0.25], "pupil_distance_m": 0.0521,
               "preview": {"fps": 4, "max_width": 320}}
     path = folder / f"{name}.json"
@@ -94,7 +94,7 @@ def test_the_page_shows_every_sensor_the_room_and_survives_losing_the_runner(tmp
     browser = None
     try:
         processes.append(start_view(publish, http_port, tmp_path))
-        processes.append(start_runner(tmp_path, "first", publish, control))
+        processes.append(start_runner(tmp_path, "first", publish, control, 0.1))
         browser = Chromium(binary, log=tmp_path / "chromium.log")
         browser.navigate(f"http://127.0.0.1:{http_port}/")
 
@@ -133,7 +133,7 @@ def test_the_page_shows_every_sensor_the_room_and_survives_losing_the_runner(tmp
         assert status.startswith("runner lost"), status
         assert browser.evaluate("document.body.dataset.runner") == "lost"
         # ... and recovers when it is back on the same endpoint
-        processes[1] = start_runner(tmp_path, "second", publish, control)
+        processes[1] = start_runner(tmp_path, "second", publish, control, 0.3)
         browser.wait_for(lambda s: s["runner"] == "connected"
                          and all(s["panes"][k]["frames"] > frames_before[k] + 2 for k in SENSORS),
                          30, "the runner back and new frames in every pane")
