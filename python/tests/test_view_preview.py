@@ -93,6 +93,7 @@ def test_preview_thumbnails_and_scene_per_sensor(tmp_path):
     assert {h["scale"] for h in by_sensor["kinect0"]} == {1.0}
     assert status["preview"]["images"] == len(images)
     assert status["preview"]["encode_ms_per_image"] > 0
+    assert status["preview"]["bytes"] == sum(len(part) for parts in heard for part in parts[1:])
 
     scene = scenes[-1]
     assert sorted(s["id"] for s in scene["rig"]["sensors"]) == SENSORS

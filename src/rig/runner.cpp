@@ -142,7 +142,7 @@ struct Runner::Impl {
   /// pipeline thread (status.json "preview"; its fields under status_mutex).
   std::map<std::string, double> preview_due_s;  ///< by sensor id, and the scene's topic
   struct PreviewCost {
-    std::int64_t scenes = 0, images = 0;
+    std::int64_t scenes = 0, images = 0, bytes = 0;
     double encode_ms = 0, scene_ms = 0;
   } preview_cost;
 
@@ -652,7 +652,7 @@ struct Runner::Impl {
       due_s = now_s + period_s;
       return true;
     };
-    std::int64_t images = 0;
+    std::int64_t images = 0, bytes = 0;
     double encode_ms = 0;
     for (const auto& [key, frame] : set.frames) {
       if (frame.stream != StreamKind::colour || frame.image.empty()) continue;
@@ -665,10 +665,10 @@ struct Runner::Impl {
         continue;  // an image of another type (a corrupt frame's placeholder): no thumbnail this time
       }
       const double ms = (monotonic_time_s() - started_s) * 1e3;
-      publisher->publish_preview(kPreviewTopicPrefix + frame.sensor_id,
-                                 preview_header_json(frame.sensor_id, frame.capture_time_s,
-                                                     frame.image.size(), image, ms, frame.corrupt),
-                                 &image.jpeg);
+      const std::string header = preview_header_json(frame.sensor_id, frame.capture_time_s,
+                                                     frame.image.size(), image, ms, frame.corrupt);
+      publisher->publish_preview(kPreviewTopicPrefix + frame.sensor_id, header, &image.jpeg);
+      bytes += std::int64_t(header.size() + image.jpeg.size());
       encode_ms += ms;
       ++images;
     }
@@ -676,13 +676,15 @@ struct Runner::Impl {
     const bool scene_due = due(preview_due_s[kPreviewSceneTopic]);
     if (scene_due) {
       const double started_s = monotonic_time_s();
-      publisher->publish_preview(kPreviewSceneTopic,
-                                 scene_json(*world.snapshot(), rig, set.timestamp_s, config.stale_after_s));
+      const std::string scene = scene_json(*world.snapshot(), rig, set.timestamp_s, config.stale_after_s);
+      publisher->publish_preview(kPreviewSceneTopic, scene);
       scene_ms = (monotonic_time_s() - started_s) * 1e3;
+      bytes += std::int64_t(scene.size());
     }
     std::lock_guard<std::mutex> lock(status_mutex);
     preview_cost.scenes += scene_due ? 1 : 0;
     preview_cost.images += images;
+    preview_cost.bytes += bytes;
     preview_cost.encode_ms += encode_ms;
     preview_cost.scene_ms += scene_ms;
   }
@@ -1086,7 +1088,7 @@ struct Runner::Impl {
                       {"max_width", config.preview.max_width},
                       {"scenes", c.scenes},
                       {"images", c.images},
-                      {"bytes", publisher ? publisher->preview_bytes() : 0},
+                      {"bytes", c.bytes},  // counted here: the publisher's counters are the pipeline thread's
                       {"encode_ms_per_image", c.images ? c.encode_ms / double(c.images) : 0.0},
                       {"scene_ms_per_scene", c.scenes ? c.scene_ms / double(c.scenes) : 0.0},
                       // the share of one core the preview took from the pipeline thread
