@@ -66,8 +66,6 @@ void Publisher::publish_preview(const std::string& topic, const std::string& hea
   impl_->socket.send(zmq::buffer(topic), zmq::send_flags::sndmore | zmq::send_flags::dontwait);
   impl_->socket.send(zmq::buffer(header), more | zmq::send_flags::dontwait);
   if (image) impl_->socket.send(zmq::buffer(*image), zmq::send_flags::dontwait);
-  ++previews_published_;
-  preview_bytes_ += std::int64_t(header.size() + (image ? image->size() : 0));
 }
 
 void Publisher::flush() {

@@ -40,8 +40,6 @@ class Publisher {
   /// thumbnail in it would multiply its size. Never blocks on subscribers either.
   void publish_preview(const std::string& topic, const std::string& header,
                        const std::vector<unsigned char>* image = nullptr);
-  std::int64_t previews_published() const { return previews_published_; }
-  std::int64_t preview_bytes() const { return preview_bytes_; }
   void flush();
   /// Flushes when the oldest unflushed line is flush_every_s old.
   void flush_if_due();
@@ -58,7 +56,6 @@ class Publisher {
   PublisherOptions options_;
   std::string endpoint_;
   std::int64_t published_ = 0;
-  std::int64_t previews_published_ = 0, preview_bytes_ = 0;
   std::map<std::string, std::int64_t> per_topic_;
 };
 
