@@ -4,6 +4,9 @@
 //
 // First an accuracy table (median rotation error in degrees, median relative translation error
 // in %, success rate = rotation < 1 deg and translation < 5 %), then the timings and the ratios.
+// The robust estimators run twice in the table: with the fixed 8 px threshold, and with the
+// threshold both get from the protocol's noise (RobustPnPOptions::noise_sigma_px: the 99 %
+// quantile of an inlier's error, 3.03 sigma), so each pair of rows compares them at one tau.
 //   build-pose/bench/bench_geometry_pnp --benchmark_min_time=0.05 [--accuracy_trials=200]
 //   (--accuracy_trials=0 skips the table)
 #include <benchmark/benchmark.h>
@@ -34,6 +37,7 @@ constexpr int kProblems = 32;
 struct Case {
   SyntheticPnP problem;
   OpenCVPnPInput opencv;
+  double noise_sigma_px = 0;  ///< the protocol's noise, for the rows that derive tau from it
 };
 
 const std::vector<Case>& cases(int n, double sigma, double outliers) {
@@ -47,7 +51,7 @@ const std::vector<Case>& cases(int n, double sigma, double outliers) {
       options.outlier_fraction = outliers;
       auto problem = make_synthetic_pnp(options, 1000 * n + k);
       OpenCVPnPInput input(problem);
-      entry.push_back({std::move(problem), std::move(input)});
+      entry.push_back({std::move(problem), std::move(input), sigma});
     }
   }
   return entry;
@@ -78,6 +82,17 @@ bool ours_robust(const Case& c, RigidTransformd& pose) {
   pose = r.pose.cam_from_world;
   return r.success;
 }
+RobustPnPOptions options_from_noise(const Case& c) {
+  RobustPnPOptions options;
+  options.noise_sigma_px = c.noise_sigma_px;  // 0 (noise-free): threshold_px, 8 px
+  return options;
+}
+bool ours_robust_tau_from_noise(const Case& c, RigidTransformd& pose) {
+  const auto r = solve_pnp_robust<double>(c.problem.points_world, c.problem.pixels, c.problem.intrinsics,
+                                          options_from_noise(c));
+  pose = r.pose.cam_from_world;
+  return r.success;
+}
 Solver opencv_flag(int flags) {
   return [flags](const Case& c, RigidTransformd& pose) {
     pose = rigsense::testing::opencv_solve_pnp(c.opencv, flags);
@@ -86,6 +101,9 @@ Solver opencv_flag(int flags) {
 }
 bool opencv_usac(const Case& c, RigidTransformd& pose) {
   return rigsense::testing::opencv_solve_pnp_usac(c.opencv, 8.0, pose);
+}
+bool opencv_usac_tau_from_noise(const Case& c, RigidTransformd& pose) {
+  return rigsense::testing::opencv_solve_pnp_usac(c.opencv, options_from_noise(c).inlier_threshold(), pose);
 }
 
 void time_solver(benchmark::State& state, const Solver& solver, double sigma, double outliers) {
@@ -139,6 +157,8 @@ void accuracy_table(int trials) {
       {"OpenCV ITERATIVE", opencv_flag(cv::SOLVEPNP_ITERATIVE), false},
       {"OpenCV SQPNP", opencv_flag(cv::SOLVEPNP_SQPNP), false},
       {"OpenCV USAC_DEFAULT", opencv_usac, true},
+      {"ours robust, tau 3.03 sigma", ours_robust_tau_from_noise, true},
+      {"USAC, tau 3.03 sigma", opencv_usac_tau_from_noise, true},
   };
   struct Setting {
     int n;
@@ -166,7 +186,7 @@ void accuracy_table(int trials) {
         options.noise_sigma_px = setting.sigma;
         options.outlier_fraction = setting.outliers;
         const SyntheticPnP problem = make_synthetic_pnp(options, 555000 + 7919 * k + setting.n);
-        const Case c{problem, OpenCVPnPInput(problem)};
+        const Case c{problem, OpenCVPnPInput(problem), setting.sigma};
         RigidTransformd pose;
         const bool ok = method.solver(c, pose);
         const double r = rotation_error_deg(pose, problem.cam_from_world);

@@ -131,6 +131,45 @@ TEST(RobustPnP, SucceedsAtFiftyPercentOutliers) {
   }
 }
 
+// tau from the noise: the chi-square (2 dof) quantile, checked against the tabulated 9.2103 at
+// 99 % and 5.9915 at 95 % (Hartley and Zisserman 2004, Table 4.2).
+TEST(RobustPnP, ThresholdFromTheNoiseIsTheChiSquareQuantile) {
+  RobustPnPOptions options;
+  EXPECT_EQ(options.inlier_threshold(), options.threshold_px);  // noise unknown
+  options.noise_sigma_px = 5;
+  EXPECT_NEAR(options.inlier_threshold(), 5 * std::sqrt(9.2103), 1e-3);
+  options.inlier_probability = 0.95;
+  EXPECT_NEAR(options.inlier_threshold(), 5 * std::sqrt(5.9915), 1e-3);
+  options.noise_sigma_px = -1;
+  EXPECT_THROW(options.check(), rigsense::InvalidArgument);
+  options.noise_sigma_px = 1;
+  options.inlier_probability = 1;
+  EXPECT_THROW(options.check(), rigsense::InvalidArgument);
+}
+
+// At 5 px noise an 8 px threshold cuts about 28 % of the true inliers (exp(-64 / 50)); the pose
+// fitted to the rest is less accurate. Telling the solver the noise keeps them, the accuracy of
+// LM on all pairs (the ML estimate; no outliers here) is recovered.
+TEST(RobustPnP, KnownNoiseKeepsTheNoisyInliers) {
+  int fixed_successes = 0, noise_successes = 0, all_inliers = 0;
+  const int trials = 100;
+  for (int trial = 0; trial < trials; ++trial) {
+    const auto problem = problem_of(20, 5.0, 0.0, 8000 + trial);
+    RobustPnPOptions options;
+    options.seed = trial;
+    const auto fixed =
+        solve_pnp_robust<double>(problem.points_world, problem.pixels, problem.intrinsics, options);
+    options.noise_sigma_px = 5;
+    const auto known =
+        solve_pnp_robust<double>(problem.points_world, problem.pixels, problem.intrinsics, options);
+    fixed_successes += fixed.success && good(fixed.pose.cam_from_world, problem.cam_from_world);
+    noise_successes += known.success && good(known.pose.cam_from_world, problem.cam_from_world);
+    all_inliers += known.success && known.num_inliers == 20;
+  }
+  EXPECT_GE(all_inliers, int(0.8 * trials));  // 0.99^20 = 82 % at the truth
+  EXPECT_GT(noise_successes, fixed_successes + trials / 10);
+}
+
 TEST(RobustPnP, SeededAndDeterministic) {
   const auto problem = problem_of(50, 1.0, 0.4, 5);
   RobustPnPOptions options;
