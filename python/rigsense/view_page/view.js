@@ -42,6 +42,8 @@ function setStatus() {
     el.textContent = `waiting for the runner at ${r ? r.endpoint : "?"}...`;
   } else {
     el.textContent = `runner connected (${r.endpoint}), ${r.messages} messages`;
+    // primitives but, after a few updates, no scene: the runner's preview is off
+    if (!latestScene && view.events > 8) el.textContent += ' - no preview stream: add "preview" to the runner\'s config';
   }
 }
 
