@@ -152,3 +152,29 @@ def test_the_page_shows_every_sensor_the_room_and_survives_losing_the_runner(tmp
         if browser is not None:
             browser.close()
         stop_processes(processes)
+
+
+def test_the_page_says_when_the_runner_sends_no_preview(tmp_path):
+    binary = chromium_binary()
+    if binary is None:
+        pytest.skip("chromium not installed (Debian: apt-get install chromium; scripts/packages.txt lists it)")
+    pytest.importorskip("zmq")
+    runner = runner_path()
+    publish, control, http_port = f"tcp://127.0.0.1:{free_port()}", f"tcp://127.0.0.1:{free_port()}", free_port()
+    config = tmp_path / "plain.json"
+    config.write_text(json.dumps({"sources": [{"id": "*", "kind": "replay", "uri": str(SESSION), "speed": 0.2}]}))
+    processes = [start_view(publish, http_port, tmp_path)]
+    browser = None
+    try:
+        processes.append(subprocess.Popen([str(runner), str(config), "--output", str(tmp_path / "out"), "--quiet",
+                                           "--publish", publish, "--control", control], stderr=subprocess.DEVNULL))
+        browser = Chromium(binary, log=tmp_path / "chromium.log")
+        browser.navigate(f"http://127.0.0.1:{http_port}/")
+        state = browser.wait_for(lambda s: s["runner"] == "connected" and s["events"] > 9, 20, "the runner connected")
+        assert state["panes"] == {} and state["primitives"]["total"] >= 27
+        status = browser.evaluate("document.getElementById('status').textContent")
+        assert "no preview stream: add \"preview\" to the runner's config" in status, status
+    finally:
+        if browser is not None:
+            browser.close()
+        stop_processes(processes)
