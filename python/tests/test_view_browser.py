@@ -69,10 +69,10 @@ def start_runner(folder, name, publish, control, speed):
                             stdout=subprocess.DEVNULL, stderr=open(folder / f"{name}.err", "w"))
 
 
-def start_view(publish, port, folder):
+def start_view(publish, port, folder, env=None):
     process = subprocess.Popen([sys.executable, "-m", "rigsense.view", "--connect", publish, "--port", str(port),
                                 "--lost-after", "1.5"], stdout=subprocess.PIPE,
-                               stderr=open(folder / "view.err", "a"), text=True)
+                               stderr=open(folder / "view.err", "a"), text=True, env=env)
     line = process.stdout.readline()
     assert line.startswith("rigsense.view: http://127.0.0.1:"), (line, (folder / "view.err").read_text())
     return process
@@ -154,7 +154,7 @@ def test_the_page_shows_every_sensor_the_room_and_survives_losing_the_runner(tmp
         stop_processes(processes)
 
 
-def test_the_page_says_when_the_runner_sends_no_preview(tmp_path):
+def test_the_page_says_when_the_runner_sends_no_preview_and_three_js_is_missing(tmp_path):
     binary = chromium_binary()
     if binary is None:
         pytest.skip("chromium not installed (Debian: apt-get install chromium; scripts/packages.txt lists it)")
@@ -163,7 +163,9 @@ def test_the_page_says_when_the_runner_sends_no_preview(tmp_path):
     publish, control, http_port = f"tcp://127.0.0.1:{free_port()}", f"tcp://127.0.0.1:{free_port()}", free_port()
     config = tmp_path / "plain.json"
     config.write_text(json.dumps({"sources": [{"id": "*", "kind": "replay", "uri": str(SESSION), "speed": 0.2}]}))
-    processes = [start_view(publish, http_port, tmp_path)]
+    # a view without three.js (as a pip install without RIGSENSE_THREE_DIR)
+    no_three = dict(os.environ, RIGSENSE_THREE_DIR=str(tmp_path / "no-three"))
+    processes = [start_view(publish, http_port, tmp_path, env=no_three)]
     browser = None
     try:
         processes.append(subprocess.Popen([str(runner), str(config), "--output", str(tmp_path / "out"), "--quiet",
@@ -174,6 +176,9 @@ def test_the_page_says_when_the_runner_sends_no_preview(tmp_path):
         assert state["panes"] == {} and state["primitives"]["total"] >= 27
         status = browser.evaluate("document.getElementById('status').textContent")
         assert "no preview stream: add \"preview\" to the runner's config" in status, status
+        assert state["three"] is False
+        note = browser.evaluate("document.getElementById('room-note').textContent")
+        assert note.startswith("3-D view unavailable: three.js is not installed"), note
     finally:
         if browser is not None:
             browser.close()
