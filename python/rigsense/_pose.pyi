@@ -50,6 +50,8 @@ class PoseResult:
 
 class RobustPnPOptions:
     threshold_px: float
+    noise_sigma_px: float
+    inlier_probability: float
     confidence: float
     min_iterations: int
     max_iterations: int
@@ -60,6 +62,7 @@ class RobustPnPOptions:
     local_refinement_iterations: int
     refinement_max_iterations: int
     def __init__(self) -> None: ...
+    def inlier_threshold(self) -> float: ...
     def check(self) -> None: ...
 
 def epnp(points_world: npt.ArrayLike, pixels: npt.ArrayLike, K: npt.ArrayLike, gauss_newton: bool = ...,

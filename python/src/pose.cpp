@@ -209,12 +209,18 @@ What every pose estimator returns. ``success`` False (see ``message``) means: do
 
   py::class_<RobustPnPOptions>(m, "RobustPnPOptions", R"doc(
 Options of solve_pnp_robust (LO-MSAC over Lambda Twist P3P samples). Fields: threshold_px (8),
-confidence (0.9999), min_iterations (10), max_iterations (10000), min_inliers (6), seed (0),
-sprt (True: SPRT hypothesis verification for n >= 50), local_optimisation (True),
-local_refinement_iterations (2), refinement_max_iterations (50).
+noise_sigma_px (0: unknown; when positive the threshold is the inlier_probability (0.99)
+quantile of an inlier's error, noise_sigma_px * sqrt(-2 ln(1 - p)) = 3.03 sigma, and
+threshold_px is not used), confidence (0.9999), min_iterations (10), max_iterations (10000),
+min_inliers (6), seed (0), sprt (True: SPRT hypothesis verification for n >= 50),
+local_optimisation (True), local_refinement_iterations (2), refinement_max_iterations (50).
+inlier_threshold() is the threshold in use.
 )doc")
       .def(py::init<>())
       .def_readwrite("threshold_px", &RobustPnPOptions::threshold_px)
+      .def_readwrite("noise_sigma_px", &RobustPnPOptions::noise_sigma_px)
+      .def_readwrite("inlier_probability", &RobustPnPOptions::inlier_probability)
+      .def("inlier_threshold", &RobustPnPOptions::inlier_threshold, "The inlier threshold tau in pixels.")
       .def_readwrite("confidence", &RobustPnPOptions::confidence)
       .def_readwrite("min_iterations", &RobustPnPOptions::min_iterations)
       .def_readwrite("max_iterations", &RobustPnPOptions::max_iterations)
@@ -359,8 +365,10 @@ PoseResult (iterations = loops).
       py::arg("seed") = py::none(), py::arg("options") = py::none(), py::arg("dist_coeffs") = py::none(),
       R"doc(
 Robust PnP: LO-MSAC over P3P minimal samples, score sum_i min(e_i^2, tau^2), adaptive
-hypothesis count k = log(1 - confidence) / log(1 - w^3), local optimisation (EPnP + LM on the
-inliers) of each new best, then LM refinement on the final inliers. Seeded.
+hypothesis count k = log(1 - confidence) / log(1 - w^3), local optimisation (a few LM steps on
+the inliers) of each new maximum of the inlier count, then LM refinement on the final inliers.
+Seeded. With a known pixel noise set options.noise_sigma_px: a tau below 3 sigma drops true
+inliers and costs accuracy.
 
 Parameters
 ----------

@@ -133,6 +133,21 @@ def test_robust_options_and_seed():
         geometry.solve_pnp_robust(world, pixels, K, options=options)
 
 
+def test_robust_threshold_from_known_noise():
+    # At 5 px noise the default 8 px threshold drops true inliers; the noise-derived 3.03 sigma keeps them.
+    world, pixels, *_ = problem(40, sigma=5.0, outliers=0.0, seed=12)
+    options = geometry.RobustPnPOptions()
+    assert options.inlier_threshold() == options.threshold_px == 8.0
+    fixed = geometry.solve_pnp_robust(world, pixels, K, options=options)
+    options.noise_sigma_px = 5.0
+    assert options.inlier_threshold() == pytest.approx(5.0 * np.sqrt(9.2103), abs=1e-3)  # chi2(2) 99 %
+    known = geometry.solve_pnp_robust(world, pixels, K, options=options)
+    assert known.success and known.num_inliers > fixed.num_inliers
+    options.noise_sigma_px = -1.0
+    with pytest.raises(ValueError, match="noise_sigma_px"):
+        options.check()
+
+
 def test_resampled_contract_and_documented_weakness():
     world, pixels, R, t, _ = problem(20, sigma=0.5, seed=4)
     clean = geometry.solve_pnp_resampled(world, pixels, K, threshold_px=8.0, seed=0)
