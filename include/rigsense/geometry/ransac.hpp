@@ -10,6 +10,7 @@
 //   using Cost = float or double;      // lower is better
 //   static constexpr int kSampleSize;  // data per minimal sample
 //   static constexpr int kMaxModels;   // models one sample can give
+//   static constexpr int kLocalSampleSize;  // data the LO fit needs (LO runs from this many inliers)
 //   int num_data() const;
 //   Cost max_cost() const;             // the cost of explaining nothing: a model must beat it
 //   double model_time() const;         // SPRT t_M: one sample + its models, in units of one datum's check
@@ -47,8 +48,8 @@ struct RansacOptions {
   double confidence = 0.9999;  ///< of having drawn one all-inlier sample
   int min_iterations = 10;
   int max_iterations = 10000;
-  /// A model with fewer inliers is no answer; it is also not locally optimised, and until one
-  /// has this many the SPRT assumes the mild inlier ratio 0.1.
+  /// A model with fewer inliers is no answer (its LO step may still give one), and until one has
+  /// this many the SPRT assumes the mild inlier ratio 0.1.
   int min_inliers = 1;
   bool sprt = true;                ///< verify models with Wald's SPRT (else exact scoring)
   bool local_optimisation = true;  ///< LO step on each new maximum of the inlier count

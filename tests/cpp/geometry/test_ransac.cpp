@@ -89,6 +89,7 @@ class LineEstimator {
   using Cost = double;
   static constexpr int kSampleSize = 2;
   static constexpr int kMaxModels = 1;
+  static constexpr int kLocalSampleSize = 2;
 
   LineEstimator(const LineData& data, double tau) : data_(data), tau2_(tau * tau) {}
 

@@ -38,10 +38,26 @@ struct PnPData {
   }
   Vector3 point(int i) const { return Eigen::Map<const Vector3>(&points[3 * i]); }
 
-  /// Squared pixel error of pair i; +inf behind the camera.
-  Scalar squared_error(const Eigen::Matrix<Scalar, 3, 3>& R, const Vector3& t, int i) const {
-    return squared_reprojection_error_px(R, t, K, point(i), pixels[2 * i], pixels[2 * i + 1]);
-  }
+  /// P = K [R | t] as three rows: a pair's pixel error costs three dot products and one division.
+  struct FoldedProjection {
+    Eigen::Matrix<Scalar, 1, 3> r0, r1, r2;
+    Scalar t0, t1, t2;
+    FoldedProjection(const Intrinsics<Scalar>& K, const Eigen::Matrix<Scalar, 3, 3>& R, const Vector3& t)
+        : r0(K.fx * R.row(0) + K.skew * R.row(1) + K.cx * R.row(2)),
+          r1(K.fy * R.row(1) + K.cy * R.row(2)),
+          r2(R.row(2)),
+          t0(K.fx * t(0) + K.skew * t(1) + K.cx * t(2)),
+          t1(K.fy * t(1) + K.cy * t(2)),
+          t2(t(2)) {}
+    /// The squared pixel error of (x, y, z) against (u, v); `w` is the depth (in front: w > 0).
+    Scalar squared_error(Scalar x, Scalar y, Scalar z, Scalar u, Scalar v, Scalar& w) const {
+      w = r2(0) * x + r2(1) * y + r2(2) * z + t2;
+      const Scalar inv_w = 1 / w;
+      const Scalar du = (r0(0) * x + r0(1) * y + r0(2) * z + t0) * inv_w - u;
+      const Scalar dv = (r1(0) * x + r1(1) * y + r1(2) * z + t1) * inv_w - v;
+      return du * du + dv * dv;
+    }
+  };
 
   /// The MSAC score sum_i min(e_i^2, tau^2) of (R, t) on every pair, with the inlier count.
   ModelScore<Scalar> msac(const Eigen::Matrix<Scalar, 3, 3>& R, const Vector3& t, Scalar tau2) const {
@@ -59,19 +75,13 @@ struct PnPData {
   /// looked at).
   ModelScore<Scalar> msac_bounded(const Eigen::Matrix<Scalar, 3, 3>& R, const Vector3& t, Scalar tau2,
                                   Scalar bound, const SprtTest& sprt) const {
-    const Eigen::Matrix<Scalar, 1, 3> r0 = K.fx * R.row(0) + K.skew * R.row(1) + K.cx * R.row(2);
-    const Eigen::Matrix<Scalar, 1, 3> r1 = K.fy * R.row(1) + K.cy * R.row(2);
-    const Eigen::Matrix<Scalar, 1, 3> r2 = R.row(2);
-    const Scalar t0 = K.fx * t(0) + K.skew * t(1) + K.cx * t(2), t1 = K.fy * t(1) + K.cy * t(2), t2 = t(2);
+    const FoldedProjection P(K, R, t);
     const Scalar *X = xs.data(), *Y = ys.data(), *Z = zs.data(), *U = us.data(), *V = vs.data();
     // One pair's term; the block loops below have a fixed trip count so the compiler can run
     // them two pairs per instruction, and the block sum breaks the chain of dependent adds.
     const auto term = [&](int i) {
-      const Scalar w = r2(0) * X[i] + r2(1) * Y[i] + r2(2) * Z[i] + t2;
-      const Scalar inv_w = 1 / w;
-      const Scalar du = (r0(0) * X[i] + r0(1) * Y[i] + r0(2) * Z[i] + t0) * inv_w - U[i];
-      const Scalar dv = (r1(0) * X[i] + r1(1) * Y[i] + r1(2) * Z[i] + t1) * inv_w - V[i];
-      const Scalar e2 = du * du + dv * dv;
+      Scalar w;
+      const Scalar e2 = P.squared_error(X[i], Y[i], Z[i], U[i], V[i], w);
       return (w > 0 && e2 <= tau2) ? e2 : tau2;  // NaN (w = 0) fails the test: tau^2
     };
     constexpr int kBlock = 8;
@@ -103,11 +113,16 @@ struct PnPData {
     return out;
   }
 
+  /// The pairs whose squared error under (R, t) is at most tau2 (in front of the camera), by the
+  /// same folded projection as the scoring, without branches in the arithmetic.
   void inliers_of(const Eigen::Matrix<Scalar, 3, 3>& R, const Vector3& t, Scalar tau2,
                   std::vector<int>& out) const {
+    const FoldedProjection P(K, R, t);
     out.clear();
     for (int i = 0; i < n; ++i) {
-      if (squared_error(R, t, i) <= tau2) out.push_back(i);
+      Scalar w;
+      const Scalar e2 = P.squared_error(xs[i], ys[i], zs[i], us[i], vs[i], w);
+      if (w > 0 && e2 <= tau2) out.push_back(i);
     }
   }
 

@@ -40,9 +40,9 @@ class RobustPnPEstimator {
   using Vector3 = Eigen::Matrix<Scalar, 3, 1>;
   static constexpr int kSampleSize = 3;
   static constexpr int kMaxModels = 4;
+  static constexpr int kLocalSampleSize = 4;  // LM is well posed on 4 pairs (8 equations, 6 unknowns)
 
-  RobustPnPEstimator(const PnPData<Scalar>& data, const RobustPnPOptions& options)
-      : data_(data), min_inliers_(options.min_inliers) {
+  RobustPnPEstimator(const PnPData<Scalar>& data, const RobustPnPOptions& options) : data_(data) {
     const Scalar tau = Scalar(options.inlier_threshold());
     tau2_ = tau * tau;
     // LO: a few LM steps with loose tolerances (1e-8), since the final refinement polishes to full
@@ -79,9 +79,13 @@ class RobustPnPEstimator {
     return data_.msac_bounded(model.R, model.t, tau2_, bound, sprt);
   }
 
-  /// LM on the model's inliers, rescored on all pairs.
+  /// LM on the pairs within sqrt(2) tau of the model, rescored on all pairs with tau. sqrt(2): a
+  /// pair the model was not fitted to is predicted with error variance sigma^2 (1 + h), h its
+  /// leverage (least squares' prediction variance), up to 2 sigma^2 for h <= 1, so at tau it
+  /// would miss true inliers the refit should use (Lebeda, Matas, Chum, BMVC 2012 widen the LO
+  /// threshold for the same reason). Only the rescoring at tau decides what is kept.
   bool locally_optimise(Model& model, ModelScore<Scalar>& score) const {
-    if (local_lm_.max_iterations == 0 || !refit_inliers(model, local_lm_)) return false;
+    if (local_lm_.max_iterations == 0 || !refit_near_inliers(model, local_lm_)) return false;
     score = data_.msac(model.R, model.t, tau2_);
     return true;
   }
@@ -100,9 +104,9 @@ class RobustPnPEstimator {
   }
 
  private:
-  bool refit_inliers(Model& model, const PoseRefinementOptions& lm) const {
-    data_.inliers_of(model.R, model.t, tau2_, inliers_);
-    return int(inliers_.size()) >= min_inliers_ && refit(inliers_, model, lm);
+  bool refit_near_inliers(Model& model, const PoseRefinementOptions& lm) const {
+    data_.inliers_of(model.R, model.t, 2 * tau2_, inliers_);  // (sqrt(2) tau)^2
+    return int(inliers_.size()) >= kLocalSampleSize && refit(inliers_, model, lm);
   }
   bool refit(const std::vector<int>& indices, Model& model, const PoseRefinementOptions& lm) const {
     data_.gather(indices, points_, pixels_);
@@ -115,7 +119,6 @@ class RobustPnPEstimator {
   }
 
   const PnPData<Scalar>& data_;
-  int min_inliers_;
   Scalar tau2_;
   PoseRefinementOptions local_lm_, final_lm_;
   // Scratch reused by every LO step and the final refinement (one estimator per call, never

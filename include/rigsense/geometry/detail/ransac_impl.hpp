@@ -106,8 +106,10 @@ RansacResult<typename Estimator::Model, typename Estimator::Cost> ransac(const E
     // LO only on a new maximum of the inlier count (Chum, Matas, Kittler 2003): a lower cost
     // with no more inliers is the same consensus set, refitting it gains nothing. One step per
     // maximum: its purpose is the inlier count that ends the sampling early, and the final
-    // refinement iterates on the grown set.
-    if (options.local_optimisation && best.inliers >= options.min_inliers &&
+    // refinement iterates on the grown set. It runs once the LO fit has the data it needs
+    // (kLocalSampleSize, COLMAP's rule), not only from min_inliers: a model short of min_inliers
+    // is often one refit away from it (six pairs, all needed, of which a P3P pose fits three).
+    if (options.local_optimisation && best.inliers >= Estimator::kLocalSampleSize &&
         best.inliers > optimised_inliers) {
       Model candidate = result.model;
       ModelScore<Cost> candidate_score;
