@@ -260,6 +260,27 @@ TEST(Ransac, LocalOptimisationRunsOnEachNewInlierMaximumAndImprovesTheModel) {
   EXPECT_TRUE(plain.optimised_counts.empty());
 }
 
+TEST(Ransac, LocalOptimisationCanLiftAModelToMinInliers) {
+  // Noisy inliers and min_inliers close to their count: the lines through two points fall short
+  // of it, their LO refit does not. LO runs from kLocalSampleSize inliers, not from min_inliers.
+  const LineData data = make_line_data(100, 0.5, 0.02, 23);
+  RansacOptions options;
+  // Of the 50 inliers (tau = 2.5 sigma keeps 98.8 % of them) the best line through two points
+  // of this set has 48, the TLS refit of its inliers 49: with LO gated on min_inliers, as it
+  // was, the loop would never refit and find nothing.
+  options.min_inliers = 49;
+  LineEstimator with(data, 0.05), without(data, 0.05);
+  std::mt19937_64 rng_with(6), rng_without(6);
+  const auto lifted = ransac(with, options, rng_with);
+  options.local_optimisation = false;
+  const auto plain = ransac(without, options, rng_without);
+  EXPECT_LT(plain.score.inliers, 49);
+  EXPECT_FALSE(plain.found);
+  ASSERT_TRUE(lifted.found);
+  EXPECT_GE(lifted.score.inliers, 49);
+  EXPECT_LT(with.optimised_counts.front(), 49);  // the first LO started below min_inliers
+}
+
 TEST(Ransac, TooFewInliersIsNoAnswerAndNoRefinement) {
   const LineData data = make_line_data(100, 0.3, 0.0, 17);
   LineEstimator estimator(data, 0.05);
