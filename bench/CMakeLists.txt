@@ -13,6 +13,13 @@ foreach(bench_source IN LISTS RIGSENSE_BENCHES)
   target_compile_definitions(${name} PRIVATE RIGSENSE_DEFAULT_DATA_DIR="${RIGSENSE_DATA_DIR}"
                                              RIGSENSE_DEFAULT_REFERENCE_DIR="${RIGSENSE_REFERENCE_DIR}")
 endforeach()
+# The face front end's dlib comparison, when Debian's libdlib-dev is there (optional: scripts/setup
+# does not install it).
+find_package(dlib QUIET)
+if(TARGET bench_face_dlib AND TARGET dlib::dlib)
+  target_link_libraries(bench_face_dlib PRIVATE dlib::dlib)
+  target_compile_definitions(bench_face_dlib PRIVATE RIGSENSE_HAVE_DLIB=1)
+endif()
 # The speaker benchmark's peer is sphinxbase's MFCC front end (pocketsphinx's), when it is there.
 if(TARGET bench_audio_speaker AND POCKETSPHINX_FOUND)
   target_sources(bench_audio_speaker PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/support/sphinxbase_mfcc_peer.cpp")
