@@ -117,8 +117,9 @@ class CameraSelectionModule final : public Module {
       updates.emplace_back(&camera, &image->second->image);
     }
     // The child's face, where the tracked skeletons put the child's head (V20, the skeleton module's
-    // last set): a detection takes the face there, not a therapist's beside it.
-    const auto snapshot = context.world.snapshot();
+    // last set: the world before this set, the other lane's entry): a detection takes the face
+    // there, not a therapist's beside it.
+    const auto snapshot = context.world_before_set();
     const auto& child = snapshot->skeleton;
     const bool child_known = child.valid && child.value.tracked &&
                              child.value[world::Joint::head].allFinite() &&

@@ -58,11 +58,12 @@ class SkeletonModule final : public Module {
 
  private:
   /// The person the face module identified as the child (V23 = the config's child_face_id, seen
-  /// where V11 puts the selected camera's face within the last second), or -1.
+  /// where V11 puts the selected camera's face within the last second, as of the set before), or -1.
   static int face_identified_child(const FrameSet& set, const std::vector<body::TrackedPerson>& people,
                                    const ModuleContext& context) {
     if (!context.people.child_face_id || people.empty()) return -1;
-    const auto snapshot = context.world.snapshot();
+    // The face modules' entries as they were before this set (their lane may run beside this one).
+    const auto snapshot = context.world_before_set();
     const auto& id = snapshot->face_id;
     const auto& head = snapshot->head_in_world;
     if (!id.valid || id.value != *context.people.child_face_id || !head.valid) return -1;

@@ -4,8 +4,10 @@
 #include <cmath>
 #include <condition_variable>
 #include <ctime>
+#include <exception>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <iomanip>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -29,6 +31,13 @@
 #include "rigsense/rig/thresholds.hpp"
 
 namespace rigsense::rig {
+namespace {
+/// The modules of the face lane (parallel_modules): they read and write the face entries only, and
+/// read the other lane's (the people) from ModuleContext::before_set.
+bool is_face_module(const std::string& name) {
+  return name == "camera_selection" || name == "gaze" || name == "face_recognition";
+}
+}  // namespace
 namespace fs = std::filesystem;
 using nlohmann::json;
 
@@ -492,13 +501,38 @@ struct Runner::Impl {
                           config.multi_view_head_pose,
                           config.people,
                           config.body_pose};
+    context.before_set = world.snapshot();
     std::map<std::string, std::string> statuses;
     std::vector<std::pair<std::string, double>> module_times_ms;
-    for (auto& m : modules) {
-      const double started_s = monotonic_time_s();
-      m->process(set, detection, context);
-      module_times_ms.emplace_back(m->name(), (monotonic_time_s() - started_s) * 1e3);
-      for (auto& [k, v] : m->status()) statuses[k] = v;
+    // One lane: every module in the config's order. Two (parallel_modules): the face modules on a
+    // thread of their own, the rest here, each in the config's order.
+    auto run_lane = [&](std::optional<bool> face_lane, std::vector<std::pair<std::string, double>>& times,
+                        std::map<std::string, std::string>& lane_statuses) {
+      for (auto& m : modules) {
+        if (face_lane && is_face_module(m->name()) != *face_lane) continue;
+        const double started_s = monotonic_time_s();
+        m->process(set, detection, context);
+        times.emplace_back(m->name(), (monotonic_time_s() - started_s) * 1e3);
+        for (auto& [k, v] : m->status()) lane_statuses[k] = v;
+      }
+    };
+    if (config.parallel_modules) {
+      std::vector<std::pair<std::string, double>> face_times;
+      std::map<std::string, std::string> face_statuses;
+      auto faces = std::async(std::launch::async, [&] { run_lane(true, face_times, face_statuses); });
+      std::exception_ptr failed;
+      try {
+        run_lane(false, module_times_ms, statuses);
+      } catch (...) {
+        failed = std::current_exception();
+      }
+      faces.get();  // waits; rethrows the face lane's failure
+      if (failed) std::rethrow_exception(failed);
+      module_times_ms.insert(module_times_ms.begin(), face_times.begin(), face_times.end());
+      for (auto& [k, v] : statuses) face_statuses[k] = v;
+      statuses = std::move(face_statuses);
+    } else {
+      run_lane(std::nullopt, module_times_ms, statuses);
     }
     if (config.mode == "node") {
       publish_node_results(set);

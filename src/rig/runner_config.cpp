@@ -376,6 +376,7 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
                                                  "landmark_model",
                                                  "gaze_calibration",
                                                  "multi_view_head_pose",
+                                                 "parallel_modules",
                                                  "people",
                                                  "body_pose",
                                                  "preview",
@@ -454,6 +455,11 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
     c.landmark_model = landmark_model_setting_path(top.text("landmark_model", ""), base_dir);
     if (root.contains("gaze_calibration"))
       c.gaze_calibration = gaze_calibration_from(root["gaze_calibration"]);
+    if (root.contains("parallel_modules")) {
+      if (!root["parallel_modules"].is_boolean())
+        throw InvalidArgument("parallel_modules: must be true or false");
+      c.parallel_modules = root["parallel_modules"].get<bool>();
+    }
     if (root.contains("multi_view_head_pose")) {
       if (!root["multi_view_head_pose"].is_boolean())
         throw InvalidArgument("multi_view_head_pose: must be true or false");
@@ -602,6 +608,8 @@ std::string runner_config_help() {
                   no biases, uncalibrated)
   multi_view_head_pose true: the head rotation is fitted to every camera that sees the face
                   (rigsense.face.head_pose_multi_view), not the selected camera's alone (default false)
+  parallel_modules true: the face modules (camera_selection, gaze, face_recognition) run on a thread
+                  of their own beside the others, the same primitives in less time per set (default false)
   node            {id, simulated_clock_offset_s}                              (node mode)
   nodes           [{id, publish, control}]                                    (fuse mode)
   fuse            {node_timeout_s, clock_probe_every_s, rate_hz, tolerance_s, curve: {server_public,

@@ -53,6 +53,15 @@ struct ModuleContext {
   /// Skeleton frames a module made from images in this set (body_pose), for the skeleton module
   /// after it: every body the network found, in the sensor's frame.
   std::vector<Frame> skeletons_from_images{};
+  /// The world as it was when this set's modules began. A module reads here what modules of the
+  /// other lane write (parallel_modules): camera_selection the people, skeleton the face identity,
+  /// so that one lane never sees the other half-way (one set behind, as in the config's order).
+  std::shared_ptr<const world::WorldSnapshot> before_set{};
+
+  /// before_set, or the world now when the runner gave none.
+  std::shared_ptr<const world::WorldSnapshot> world_before_set() const {
+    return before_set ? before_set : world.snapshot();
+  }
 
   double threshold(const std::string& name, double fallback) const {
     return threshold_or(thresholds, name, fallback);

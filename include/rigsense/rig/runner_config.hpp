@@ -74,6 +74,11 @@ struct RunnerConfig {
   /// camera_selection: the head rotation (V5) fitted to every camera that sees the face
   /// (face::head_pose_multi_view) instead of the selected camera's alone.
   bool multi_view_head_pose = false;
+  /// The face modules (camera_selection, gaze, face_recognition) on a thread of their own beside
+  /// the other modules (two lanes on two cores); each lane keeps the config's order. A module reads
+  /// the other lane's entries as they were when the set began (ModuleContext::before_set), so the
+  /// primitives are the same as one after the other (docs/runner.md, "Module lanes").
+  bool parallel_modules = false;
   /// skeleton: the people tracker and the child rule (the config's "people" object).
   PeopleOptions people;
   /// body_pose: the pose network (the config's "body_pose" object).

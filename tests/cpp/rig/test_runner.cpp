@@ -146,6 +146,38 @@ TEST(Runner, FlatOutSyntheticRunPublishesEveryTopicAndTheSkeletonMatchesTheTruth
   EXPECT_EQ(rows, 60);
 }
 
+// parallel_modules: the face modules on a thread of their own (a second lane) publish, message by
+// message, what the modules publish one after the other (the wall-clock fields aside).
+TEST(Runner, ParallelModulesPublishWhatTheModulesPublishOneAfterTheOther) {
+  std::vector<std::vector<json>> logs;
+  for (const bool parallel : {false, true}) {
+    const auto out = fresh_dir(parallel ? "lanes2" : "lanes1");
+    RunnerConfig c = base_config(out);
+    for (auto id : {"camera0", "camera1"}) {
+      auto s = synthetic(id, {"colour"});
+      s.realtime = false, s.duration_s = 1.0, s.worker.drop_policy = DropPolicy::block;
+      c.sources.push_back(s);
+    }
+    auto kinect = synthetic("kinect0", {"depth", "skeleton"});
+    kinect.realtime = false, kinect.duration_s = 1.0, kinect.worker.drop_policy = DropPolicy::block;
+    c.sources.push_back(kinect);
+    c.matcher.max_wait_s = 2.0;
+    c.parallel_modules = parallel;
+    const RunnerSummary summary = run_to_end(c);
+    EXPECT_EQ(summary.frame_sets, 30);
+    logs.push_back(read_jsonl(out / "primitives.jsonl"));
+    // the synthetic sensors stamp their frames from the wall clock at start: times from the first
+    const double t0 = logs.back().front()["timestamp_s"].get<double>();
+    for (auto& m : logs.back()) {
+      m.erase("latency_ms"), m.erase("published_s");
+      m["timestamp_s"] = std::round((m["timestamp_s"].get<double>() - t0) * 1e6) / 1e6;
+    }
+  }
+  ASSERT_EQ(logs[0].size(), logs[1].size());
+  ASSERT_GT(logs[0].size(), 30u * 20u);
+  for (std::size_t i = 0; i < logs[0].size(); ++i) ASSERT_EQ(logs[0][i], logs[1][i]) << "message " << i;
+}
+
 TEST(Runner, ASensorThatDropsOutIsReportedAndItsPrimitivesGoInvalidWhileTheRestGoOn) {
   const auto out = fresh_dir("dropout");
   RunnerConfig c = base_config(out);
@@ -540,6 +572,9 @@ TEST(RunnerConfig, MultiViewHeadPoseIsAFlagOfTheCameraSelectionModule) {
   EXPECT_TRUE(parse_runner_config("{" + sources + R"(, "multi_view_head_pose": true})", "x.json", "/tmp")
                   .multi_view_head_pose);
   fails_naming("{" + sources + R"(, "multi_view_head_pose": "yes"})", "multi_view_head_pose");
+  EXPECT_TRUE(parse_runner_config("{" + sources + R"(, "parallel_modules": true})", "x.json", "/tmp")
+                  .parallel_modules);
+  fails_naming("{" + sources + R"(, "parallel_modules": 1})", "parallel_modules");
   fails_naming("{" + sources + R"(, "modules": ["skeleton"], "multi_view_head_pose": true})",
                "camera_selection");
 }
