@@ -178,6 +178,8 @@ void SourceWorker::run() {
             copy_for_count.stream = frame.stream;
             copy_for_count.corrupt = frame.corrupt;
             copy_for_count.host_time_s = frame.host_time_s;
+            if (streams_seen_.insert(frame.stream).second)
+              queue_.set_capacity(options_.queue_capacity * streams_seen_.size());
             const bool kept = queue_.push(std::move(frame));
             count(copy_for_count, kept || stop_requested_);
             if (on_frame_) on_frame_();

@@ -89,11 +89,23 @@ class BoundedQueue {
     std::lock_guard<std::mutex> lock(mutex_);
     return closed_;
   }
-  std::size_t capacity() const { return capacity_; }
+  std::size_t capacity() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return capacity_;
+  }
+  /// A new capacity (at least 1); a larger one wakes a blocked producer. Items already queued stay.
+  void set_capacity(std::size_t capacity) {
+    require(capacity > 0, "capacity", "must be at least 1, got ", capacity);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      capacity_ = capacity;
+    }
+    not_full_.notify_all();
+  }
   DropPolicy policy() const { return policy_; }
 
  private:
-  const std::size_t capacity_;
+  std::size_t capacity_;
   const DropPolicy policy_;
   mutable std::mutex mutex_;
   std::condition_variable not_empty_, not_full_;

@@ -11,6 +11,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <string>
 #include <thread>
 
@@ -20,6 +21,9 @@
 namespace rigsense::rig {
 
 struct SourceWorkerOptions {
+  /// Frames held per stream of the source (the queue holds this many times the streams it has
+  /// seen): a Kinect's colour, depth, skeleton and audio each get as much slack as a camera's one
+  /// stream (4: 160 ms at 25 Hz) instead of sharing it.
   std::size_t queue_capacity = 4;
   DropPolicy drop_policy = DropPolicy::drop_oldest;
   double reconnect_initial_s = 0.25;  ///< first wait after a failure
@@ -84,6 +88,7 @@ class SourceWorker {
   std::function<void()> on_frame_;
   const std::string id_;
   BoundedQueue<Frame> queue_;
+  std::set<StreamKind> streams_seen_;  // the worker thread's: the queue's capacity counts them
   std::thread thread_;
   std::atomic<bool> stop_requested_{false};
   std::mutex wait_mutex_;

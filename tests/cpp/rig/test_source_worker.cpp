@@ -54,6 +54,19 @@ TEST(BoundedQueue, BlockLosesNothingAndCloseWakesTheProducer) {
 
 TEST(BoundedQueue, RejectsZeroCapacity) { EXPECT_THROW(BoundedQueue<int>(0), rigsense::InvalidArgument); }
 
+TEST(BoundedQueue, ALargerCapacityWakesABlockedProducer) {
+  BoundedQueue<int> q(1, DropPolicy::block);
+  ASSERT_TRUE(q.push(1));
+  std::thread producer([&] { EXPECT_TRUE(q.push(2)); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_EQ(q.size(), 1u);  // still blocked
+  q.set_capacity(2);
+  producer.join();
+  EXPECT_EQ(q.size(), 2u);
+  EXPECT_EQ(q.capacity(), 2u);
+  EXPECT_THROW(q.set_capacity(0), rigsense::InvalidArgument);
+}
+
 namespace {
 SourceConfig synthetic(const std::string& id) {
   SourceConfig config;
@@ -193,6 +206,25 @@ TEST(SourceWorker, DropOldestUnderASlowConsumerCountsDrops) {
   EXPECT_EQ(stream.frames, 60);
   EXPECT_GT(stream.dropped, 20);
   EXPECT_EQ(received + stream.dropped, 60);
+}
+
+// The queue holds queue_capacity frames per stream: a Kinect's three streams get three times a
+// camera's room, so one stream's frames do not push out the others' (a set needs them all).
+TEST(SourceWorker, TheQueueHoldsItsCapacityPerStream) {
+  SourceConfig config = synthetic("kinect0");
+  config.streams = {"colour", "depth", "skeleton"};
+  config.duration_s = 0.1;
+  config.worker.queue_capacity = 2;
+  config.worker.drop_policy = DropPolicy::block;
+  SourceWorker worker(make_source(config), config.worker);
+  worker.start();
+  while (worker.queue().size() < 6 && !worker.finished())
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_EQ(worker.queue().capacity(), 6u);
+  EXPECT_EQ(worker.queue().size(), 6u);  // blocked at 2 frames of each stream
+  while (!worker.finished()) worker.queue().pop(std::chrono::milliseconds(10));
+  worker.stop();
 }
 
 TEST(SourceConfig, RejectsUnknownKindNamingIt) {
