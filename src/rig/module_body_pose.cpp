@@ -25,6 +25,25 @@ class BodyPoseModule final : public Module {
  public:
   std::string name() const override { return "body_pose"; }
 
+  /// One estimator per Kinect of the rig, made before the sensors start.
+  void prepare(ModuleContext& context) override {
+    for (const auto& sensor : context.rig.sensors) {
+      if (sensor.kind.rfind("kinect", 0) != 0 && sensor.kind != "openni") continue;
+      Camera& camera = cameras_[sensor.id];
+      if (camera.estimator || !load(camera, context)) continue;
+      // OpenCV dnn sets each network up at its first forward pass (about 0.1 s): run both once now.
+      const auto& k = sensor.colour.intrinsics();
+      const cv::Mat blank(k.height > 0 ? k.height : 480, k.width > 0 ? k.width : 640, CV_8UC3,
+                          cv::Scalar::all(0));
+      camera.estimator->detect(blank);
+      body::PoseRoi roi;
+      roi.centre_px = {blank.cols / 2.0, blank.rows / 2.0};
+      roi.size_px = blank.rows / 2.0;
+      camera.estimator->landmarks_in(blank, roi);
+      camera.estimator->reset_tracking();
+    }
+  }
+
   void process(const FrameSet& set, bool, ModuleContext& context) override {
     for (const auto& sensor : context.rig.sensors) {
       if (sensor.kind.rfind("kinect", 0) != 0 && sensor.kind != "openni") continue;

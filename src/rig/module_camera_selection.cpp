@@ -85,6 +85,10 @@ class CameraSelectionModule final : public Module {
  public:
   std::string name() const override { return "camera_selection"; }
 
+  void prepare(ModuleContext& context) override {
+    if (!initialised_) initialise(context.rig, context.pupil_distance_m, context.landmark_model);
+  }
+
   void process(const FrameSet& set, bool detection_stage, ModuleContext& context) override {
     const std::map<std::string, const Frame*> images = camera_images(set, context.rig);
     if (images.empty()) return;  // no camera frame in this set: the entries keep their last values

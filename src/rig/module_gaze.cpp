@@ -148,6 +148,9 @@ class GazeModule final : public Module {
     }
   }
 
+ public:
+  void prepare(ModuleContext& context) override { load_refiner(context); }
+
  private:
   /// Loads the config's refiner once; false (with refiner_error_) when it does not load.
   bool load_refiner(const ModuleContext& context) {

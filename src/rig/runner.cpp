@@ -312,6 +312,15 @@ struct Runner::Impl {
     if (config.mode != "fuse") {
       prepare_sources();
       for (const auto& name : config.modules) modules.push_back(make_module(name));
+      // The models load now, before the sensors start: a live sensor's frames would be dropped
+      // while the first set waited for them (DREAM scale: the first 0.24 s of sets).
+      std::map<std::string, double> thresholds_at_start;
+      {
+        std::lock_guard<std::mutex> lock(thresholds_mutex);  // the control server is up already
+        thresholds_at_start = thresholds;
+      }
+      ModuleContext context = module_context(thresholds_at_start);
+      for (auto& m : modules) m->prepare(context);
       MatcherOptions matcher_options = config.matcher;
       // A source read flat out (realtime false: replay, synthetic, files) is paced by the CPU, not a
       // clock, so its frames can trail the lead by seconds on a loaded or sanitized build: the
@@ -474,6 +483,26 @@ struct Runner::Impl {
     return true;  // not one of ours (fuser: nodes report their own)
   }
 
+  /// What the modules see of the config and the world, with `thresholds` as they are now.
+  ModuleContext module_context(std::map<std::string, double>& thresholds_now) {
+    return ModuleContext{rig,
+                         world,
+                         entry_sources,
+                         thresholds_now,
+                         config.world_up,
+                         config.pupil_distance_m,
+                         config.speech_dictionary,
+                         config.identity_model,
+                         config.expression_model,
+                         config.voice_model,
+                         config.pupil_refiner_model,
+                         config.landmark_model,
+                         config.gaze_calibration.value_or(face::GazeAngleParameters{}),
+                         config.multi_view_head_pose,
+                         config.people,
+                         config.body_pose};
+  }
+
   void process(const FrameSet& set) {
     const bool detection = sets_since_detection >= config.detection_every ||
                            std::any_of(modules.begin(), modules.end(), [&](const auto& m) {
@@ -485,22 +514,7 @@ struct Runner::Impl {
       std::lock_guard<std::mutex> lock(thresholds_mutex);
       thresholds_now = thresholds;
     }
-    ModuleContext context{rig,
-                          world,
-                          entry_sources,
-                          thresholds_now,
-                          config.world_up,
-                          config.pupil_distance_m,
-                          config.speech_dictionary,
-                          config.identity_model,
-                          config.expression_model,
-                          config.voice_model,
-                          config.pupil_refiner_model,
-                          config.landmark_model,
-                          config.gaze_calibration.value_or(face::GazeAngleParameters{}),
-                          config.multi_view_head_pose,
-                          config.people,
-                          config.body_pose};
+    ModuleContext context = module_context(thresholds_now);
     context.before_set = world.snapshot();
     std::map<std::string, std::string> statuses;
     std::vector<std::pair<std::string, double>> module_times_ms;

@@ -72,6 +72,10 @@ class Module {
  public:
   virtual ~Module() = default;
   virtual std::string name() const = 0;
+  /// Loads what the module needs (models, trackers) before the sensors start, so the first frame
+  /// set does not pay for it (a live sensor's frames would be dropped meanwhile). Optional: a
+  /// module that is not prepared loads at its first set.
+  virtual void prepare(ModuleContext& /*context*/) {}
   /// `detection_stage`: run the expensive detectors; else track from the last detection.
   virtual void process(const FrameSet& frames, bool detection_stage, ModuleContext& context) = 0;
   /// In [0, 1]; below the runner's threshold the next set runs the detection stage.
