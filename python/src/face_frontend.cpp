@@ -8,10 +8,10 @@
 #include <mutex>
 
 #include "array_arguments.hpp"
+#include "face_neural_detector_bindings.hpp"
 #include "module_common.hpp"
 #include "named_result.hpp"
 #include "numpy_views.hpp"
-#include "face_neural_detector_bindings.hpp"
 #include "packaged_model.hpp"
 #include "rigsense/face/camera_selector.hpp"
 #include "rigsense/face/checked_face_detector.hpp"
