@@ -13,6 +13,7 @@
 
 #include "module_common.hpp"
 #include "numpy_views.hpp"
+#include "packaged_model.hpp"
 #include "rigsense/body/lift_keypoints.hpp"
 #include "rigsense/body/pose_estimator.hpp"
 #include "rigsense/body/pose_skeleton.hpp"
@@ -25,14 +26,8 @@ using namespace rigsense::body;
 /// The folder of the pose models: $RIGSENSE_POSE_MODEL_DIR, else rigsense/models/pose beside the
 /// package when a copy is there, else the source tree's models/pose (default_pose_model_dir()).
 inline std::string model_dir() {
-  namespace fs = std::filesystem;
-  const char* env = std::getenv("RIGSENSE_POSE_MODEL_DIR");
-  if (!(env && *env)) {
-    const auto package = py::module_::import("rigsense").attr("__file__").cast<std::string>();
-    const fs::path beside = fs::path(package).parent_path() / "models" / "pose";
-    if (fs::is_regular_file(beside / "pose_detection.onnx")) return beside.string();
-  }
-  return default_pose_model_dir();
+  return packaged_model_dir("RIGSENSE_POSE_MODEL_DIR", "pose", "pose_detection.onnx",
+                            [] { return default_pose_model_dir(); });
 }
 
 inline py::array_t<double> keypoints_array(const Keypoints2d& k) {

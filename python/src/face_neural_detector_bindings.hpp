@@ -5,12 +5,11 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include <cstdlib>
-#include <filesystem>
 #include <string>
 
 #include "module_common.hpp"
 #include "numpy_views.hpp"
+#include "packaged_model.hpp"
 #include "rigsense/face/neural_face_detector.hpp"
 
 namespace rigsense::python {
@@ -21,14 +20,8 @@ using namespace rigsense::face;
 /// $RIGSENSE_FACE_DETECTION_MODEL_DIR, else rigsense/models/face_detection beside the package
 /// when a copy is there, else the source tree's models/face_detection.
 inline std::string model_dir() {
-  namespace fs = std::filesystem;
-  const char* env = std::getenv("RIGSENSE_FACE_DETECTION_MODEL_DIR");
-  if (!(env && *env)) {
-    const auto package = py::module_::import("rigsense").attr("__file__").cast<std::string>();
-    const fs::path beside = fs::path(package).parent_path() / "models" / "face_detection";
-    if (fs::is_directory(beside)) return beside.string();
-  }
-  return default_face_detection_model_dir();
+  return packaged_model_dir("RIGSENSE_FACE_DETECTION_MODEL_DIR", "face_detection", "",
+                            [] { return default_face_detection_model_dir(); });
 }
 
 inline py::tuple rect_tuple(const cv::Rect2d& r) { return py::make_tuple(r.x, r.y, r.width, r.height); }

@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <numeric>
 
@@ -160,16 +159,8 @@ PoseRoi roi_from_box(const cv::Rect2d& box, double scale) {
 }
 
 std::string default_pose_model_dir() {
-  if (const char* env = std::getenv("RIGSENSE_POSE_MODEL_DIR"); env && *env) {
-    if (!fs::is_directory(env))
-      throw FileError(std::string("RIGSENSE_POSE_MODEL_DIR=") + env + ": not a folder");
-    return env;
-  }
-  // This file is src/body/pose_estimator.cpp of the source tree.
-  const fs::path dir = fs::path(__FILE__).parent_path().parent_path().parent_path() / "models" / "pose";
-  if (fs::is_directory(dir)) return dir.string();
-  throw FileError("pose models " + dir.string() +
-                  ": not found (run scripts/fetch-pose-model, or set RIGSENSE_POSE_MODEL_DIR)");
+  return fetched_model_dir("RIGSENSE_POSE_MODEL_DIR", "pose", "pose models",
+                           "run scripts/fetch-pose-model, or set RIGSENSE_POSE_MODEL_DIR");
 }
 
 std::string default_pose_model_path(PoseModelVariant variant) {
@@ -227,16 +218,8 @@ std::vector<PersonDetection> PoseEstimator::detect_people(const cv::Mat& image) 
     for (const cv::Rect& tile : square_tiles(bgr.size()))
       for (auto& d : detect_in(bgr, tile)) people.push_back(std::move(d));
     // One person seen in several tiles: keep the best-scored region of interest.
-    std::stable_sort(people.begin(), people.end(),
-                     [](const auto& a, const auto& b) { return a.score > b.score; });
-    std::vector<PersonDetection> kept;
-    for (PersonDetection& d : people) {
-      const bool seen = std::any_of(kept.begin(), kept.end(), [&](const PersonDetection& k) {
-        return box_iou(square_of(d.roi), square_of(k.roi)) > 0.5;
-      });
-      if (!seen) kept.push_back(std::move(d));
-    }
-    people = std::move(kept);
+    people = best_scored_distinct(
+        std::move(people), [](const PersonDetection& d) { return square_of(d.roi); }, 0.5);
   }
   if (int(people.size()) > options_.max_people) people.resize(std::size_t(options_.max_people));
   return people;

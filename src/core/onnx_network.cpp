@@ -1,5 +1,6 @@
 #include "rigsense/core/onnx_network.hpp"
 
+#include <cstdlib>
 #include <filesystem>
 
 #include "rigsense/core/errors.hpp"
@@ -17,6 +18,19 @@ cv::dnn::Net load_onnx_network(const std::string& path, const std::string& what,
   } catch (const cv::Exception& e) {
     throw FileError(what + " " + path + ": OpenCV dnn cannot read it: " + e.what());
   }
+}
+
+std::string fetched_model_dir(const char* env_variable, const std::string& folder, const std::string& what,
+                              const std::string& hint) {
+  namespace fs = std::filesystem;
+  if (const char* env = std::getenv(env_variable); env && *env) {
+    if (!fs::is_directory(env)) throw FileError(std::string(env_variable) + "=" + env + ": not a folder");
+    return env;
+  }
+  // This file is src/core/onnx_network.cpp of the source tree.
+  const fs::path dir = fs::path(__FILE__).parent_path().parent_path().parent_path() / "models" / folder;
+  if (fs::is_directory(dir)) return dir.string();
+  throw FileError(what + " " + dir.string() + ": not found (" + hint + ")");
 }
 
 }  // namespace rigsense

@@ -5,13 +5,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "rigsense/core/errors.hpp"
+#include "rigsense/core/onnx_network.hpp"
 #include "rigsense/core/ssd_detector.hpp"
 
 namespace rigsense::face {
@@ -81,16 +81,8 @@ cv::Rect cascade_box_from_eyes(const Eigen::Vector2d& right_eye, const Eigen::Ve
 }
 
 std::string default_face_detection_model_dir() {
-  if (const char* env = std::getenv("RIGSENSE_FACE_DETECTION_MODEL_DIR"); env && *env) {
-    if (!fs::is_directory(env))
-      throw FileError(std::string("RIGSENSE_FACE_DETECTION_MODEL_DIR=") + env + ": not a folder");
-    return env;
-  }
-  // This file is src/face/neural_face_detector.cpp of the source tree.
-  const fs::path dir =
-      fs::path(__FILE__).parent_path().parent_path().parent_path() / "models" / "face_detection";
-  if (fs::is_directory(dir)) return dir.string();
-  throw FileError("face detection models " + dir.string() + ": not found (" + kModelHint + ")");
+  return fetched_model_dir("RIGSENSE_FACE_DETECTION_MODEL_DIR", "face_detection", "face detection models",
+                           kModelHint);
 }
 
 struct NeuralFaceDetector::Impl {
@@ -121,17 +113,8 @@ std::vector<NeuralFaceDetection> NeuralFaceDetector::detect(const cv::Mat& image
   if (options_.tiles && bgr.cols != bgr.rows) {
     for (const cv::Rect& tile : square_tiles(bgr.size()))
       for (auto& d : impl_->network->detect(bgr, tile)) found.push_back(std::move(d));
-    // One face seen whole and in a tile, or in two tiles: keep the best-scored.
-    std::stable_sort(found.begin(), found.end(),
-                     [](const auto& a, const auto& b) { return a.score > b.score; });
-    std::vector<SsdDetection> kept;
-    for (SsdDetection& d : found) {
-      const bool seen = std::any_of(kept.begin(), kept.end(), [&](const SsdDetection& k) {
-        return box_iou(d.box, k.box) > options_.nms_iou;
-      });
-      if (!seen) kept.push_back(std::move(d));
-    }
-    found = std::move(kept);
+    found = best_scored_distinct(
+        std::move(found), [](const SsdDetection& d) { return d.box; }, options_.nms_iou);
   }
   std::vector<NeuralFaceDetection> faces;
   for (const SsdDetection& d : found) {

@@ -455,16 +455,8 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
     c.landmark_model = landmark_model_setting_path(top.text("landmark_model", ""), base_dir);
     if (root.contains("gaze_calibration"))
       c.gaze_calibration = gaze_calibration_from(root["gaze_calibration"]);
-    if (root.contains("parallel_modules")) {
-      if (!root["parallel_modules"].is_boolean())
-        throw InvalidArgument("parallel_modules: must be true or false");
-      c.parallel_modules = root["parallel_modules"].get<bool>();
-    }
-    if (root.contains("multi_view_head_pose")) {
-      if (!root["multi_view_head_pose"].is_boolean())
-        throw InvalidArgument("multi_view_head_pose: must be true or false");
-      c.multi_view_head_pose = root["multi_view_head_pose"].get<bool>();
-    }
+    c.parallel_modules = top.boolean("parallel_modules", c.parallel_modules);
+    c.multi_view_head_pose = top.boolean("multi_view_head_pose", c.multi_view_head_pose);
     if (root.contains("people")) c.people = people_from(root["people"]);
     if (root.contains("body_pose")) c.body_pose = body_pose_from(root["body_pose"], base_dir);
     if (root.contains("preview")) c.preview = preview_from(root["preview"]);

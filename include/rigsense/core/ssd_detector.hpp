@@ -14,6 +14,7 @@
 //    score, into one detection with the best one's score.
 // Boxes and keypoints are returned in the pixels of the image given, the letterbox removed.
 // Not thread-safe (cv::dnn::Net::forward is not): one per thread.
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <vector>
@@ -55,6 +56,20 @@ std::vector<cv::Rect> square_tiles(const cv::Size& size);
 
 /// Intersection over union of two boxes (0 when both are empty).
 double box_iou(const cv::Rect2d& a, const cv::Rect2d& b);
+
+/// `items` (each with a `score`) best first, without those whose box_of overlaps a better one's by
+/// an IoU above `max_iou`: one thing seen in the whole image and in a tile, or in two tiles, once.
+template <typename T, typename BoxOf>
+std::vector<T> best_scored_distinct(std::vector<T> items, BoxOf box_of, double max_iou) {
+  std::stable_sort(items.begin(), items.end(), [](const T& a, const T& b) { return a.score > b.score; });
+  std::vector<T> kept;
+  for (T& item : items) {
+    const bool seen = std::any_of(kept.begin(), kept.end(),
+                                  [&](const T& k) { return box_iou(box_of(item), box_of(k)) > max_iou; });
+    if (!seen) kept.push_back(std::move(item));
+  }
+  return kept;
+}
 
 class SsdDetector {
  public:
