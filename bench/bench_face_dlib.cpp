@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "data_path.hpp"
+#include "fgnet_eyes.hpp"
 #include "ratios.hpp"
 
 #if RIGSENSE_HAVE_DLIB
@@ -32,8 +33,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -122,27 +121,6 @@ void BM_SdmFit(benchmark::State& state) {
 }
 BENCHMARK(BM_SdmFit)->Unit(benchmark::kMicrosecond);
 
-struct FgnetRow {
-  std::string image;
-  cv::Point2d pupil_a, pupil_b;  // a: the image's left eye
-};
-
-std::vector<FgnetRow> read_rows(const std::string& csv) {
-  std::ifstream in(csv);
-  std::string line;
-  std::getline(in, line);
-  std::vector<FgnetRow> rows;
-  while (std::getline(in, line)) {
-    std::stringstream fields(line);
-    std::string cell;
-    std::vector<std::string> c;
-    while (std::getline(fields, cell, ',')) c.push_back(cell);
-    if (c.size() >= 7)
-      rows.push_back({c[0], {std::stod(c[3]), std::stod(c[4])}, {std::stod(c[5]), std::stod(c[6])}});
-  }
-  return rows;
-}
-
 bool holds(const cv::Rect2d& box, const cv::Point2d& p) {
   return p.x >= box.x && p.x <= box.x + box.width && p.y >= box.y && p.y <= box.y + box.height;
 }
@@ -164,7 +142,7 @@ void fgnet_table() {
     return;
   }
   const auto dir = csv->parent_path() / "images";
-  const auto rows = read_rows(csv->string());
+  const auto rows = rigsense::testing::read_fgnet_eyes(csv->string());
   // Detection on all photographs: dlib HOG (no upsampling, its default call), the largest first.
   int found = 0, first_right = 0, other = 0;
   std::vector<double> ms;
@@ -175,11 +153,11 @@ void fgnet_table() {
   FaceExtractor chain_cascades(cascades), chain_neural(neural);
   std::vector<double> e_dlib, e_dlib_ido, e_cascades, e_neural, ms_dlib_chain;
   const PupilRefiner refiner = PupilRefiner::load(default_pupil_refiner_path());
-  auto eye_error = [](const cv::Point2d& a, const cv::Point2d& b, const FgnetRow& r) {
+  auto eye_error = [](const cv::Point2d& a, const cv::Point2d& b, const rigsense::testing::FgnetEyes& r) {
     const double iod = cv::norm(r.pupil_b - r.pupil_a);
     return std::max(cv::norm(a - r.pupil_a), cv::norm(b - r.pupil_b)) / iod;
   };
-  for (const FgnetRow& r : rows) {
+  for (const rigsense::testing::FgnetEyes& r : rows) {
     const cv::Mat grey = cv::imread((dir / r.image).string(), cv::IMREAD_GRAYSCALE);
     const dlib::cv_image<unsigned char> image(grey);
     const auto start = std::chrono::steady_clock::now();

@@ -75,6 +75,22 @@ std::vector<double> concat_count(std::vector<double> person) {
   return person;
 }
 
+/// Two synthetic cameras and a synthetic Kinect (depth, skeleton) read flat out for `duration_s`,
+/// nothing dropped (block), the matcher waiting for a stream that is still delivering.
+RunnerConfig flat_out_two_cameras_and_a_kinect(const fs::path& out, double duration_s) {
+  RunnerConfig c = base_config(out);
+  for (auto id : {"camera0", "camera1"}) {
+    auto s = synthetic(id, {"colour"});
+    s.realtime = false, s.duration_s = duration_s, s.worker.drop_policy = DropPolicy::block;
+    c.sources.push_back(s);
+  }
+  auto kinect = synthetic("kinect0", {"depth", "skeleton"});
+  kinect.realtime = false, kinect.duration_s = duration_s, kinect.worker.drop_policy = DropPolicy::block;
+  c.sources.push_back(kinect);
+  c.matcher.max_wait_s = 2.0;
+  return c;
+}
+
 RunnerSummary run_to_end(RunnerConfig config) {
   Runner runner(std::move(config));
   std::atomic<bool> stop{false};
@@ -86,16 +102,7 @@ RunnerSummary run_to_end(RunnerConfig config) {
 
 TEST(Runner, FlatOutSyntheticRunPublishesEveryTopicAndTheSkeletonMatchesTheTruth) {
   const auto out = fresh_dir("flat");
-  RunnerConfig c = base_config(out);
-  for (auto id : {"camera0", "camera1"}) {
-    auto s = synthetic(id, {"colour"});
-    s.realtime = false, s.duration_s = 2.0, s.worker.drop_policy = DropPolicy::block;
-    c.sources.push_back(s);
-  }
-  auto kinect = synthetic("kinect0", {"depth", "skeleton"});
-  kinect.realtime = false, kinect.duration_s = 2.0, kinect.worker.drop_policy = DropPolicy::block;
-  c.sources.push_back(kinect);
-  c.matcher.max_wait_s = 2.0;
+  const RunnerConfig c = flat_out_two_cameras_and_a_kinect(out, 2.0);
   const RunnerSummary summary = run_to_end(c);
   EXPECT_EQ(summary.frame_sets, 60);  // 2 s at 30 fps, nothing lost
   EXPECT_EQ(summary.stream_frames.at("kinect0/skeleton"), 60);
@@ -152,16 +159,7 @@ TEST(Runner, ParallelModulesPublishWhatTheModulesPublishOneAfterTheOther) {
   std::vector<std::vector<json>> logs;
   for (const bool parallel : {false, true}) {
     const auto out = fresh_dir(parallel ? "lanes2" : "lanes1");
-    RunnerConfig c = base_config(out);
-    for (auto id : {"camera0", "camera1"}) {
-      auto s = synthetic(id, {"colour"});
-      s.realtime = false, s.duration_s = 1.0, s.worker.drop_policy = DropPolicy::block;
-      c.sources.push_back(s);
-    }
-    auto kinect = synthetic("kinect0", {"depth", "skeleton"});
-    kinect.realtime = false, kinect.duration_s = 1.0, kinect.worker.drop_policy = DropPolicy::block;
-    c.sources.push_back(kinect);
-    c.matcher.max_wait_s = 2.0;
+    RunnerConfig c = flat_out_two_cameras_and_a_kinect(out, 1.0);
     c.parallel_modules = parallel;
     const RunnerSummary summary = run_to_end(c);
     EXPECT_EQ(summary.frame_sets, 30);

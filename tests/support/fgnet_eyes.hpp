@@ -1,5 +1,5 @@
 #pragma once
-// Reads FG-NET's eyes.csv (true pupils and eye corners) for the eye-centre tests.
+// Reads FG-NET's eyes.csv (true pupils and eye corners) for the eye-centre tests and benchmarks.
 #include <fstream>
 #include <sstream>
 #include <string>
