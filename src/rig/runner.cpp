@@ -262,9 +262,7 @@ struct Runner::Impl {
         sources.push_back(s);
       }
     }
-    const double replay_start = monotonic_time_s() + 0.3;  // every replay thread plays origin at once
     for (SourceConfig& s : sources) {
-      if (s.kind == "replay" && s.replay_start_monotonic_s == 0) s.replay_start_monotonic_s = replay_start;
       bool known = false;
       for (const auto& sensor : rig.sensors) known |= sensor.id == s.id;
       if (!known) rig.sensors.push_back(nominal_sensor(s));
@@ -321,6 +319,12 @@ struct Runner::Impl {
       }
       ModuleContext context = module_context(thresholds_at_start);
       for (auto& m : modules) m->prepare(context);
+      // Every replay thread plays the session's origin at one moment, set once the models are
+      // loaded (set before, the first 0.3 s of a DREAM-scale session came at once and was dropped)
+      // and with room for the threads to open their sessions (0.07-0.13 s for 10 s at DREAM scale).
+      const double replay_start = monotonic_time_s() + 0.3;
+      for (SourceConfig& s : sources)
+        if (s.kind == "replay" && s.replay_start_monotonic_s == 0) s.replay_start_monotonic_s = replay_start;
       MatcherOptions matcher_options = config.matcher;
       // A source read flat out (realtime false: replay, synthetic, files) is paced by the CPU, not a
       // clock, so its frames can trail the lead by seconds on a loaded or sanitized build: the
