@@ -85,14 +85,15 @@ SourceConfig source_from(const json& j, const std::string& where, const std::str
   s.lost_after_s = object.number("lost_after_s", s.lost_after_s);
   s.clock_probe_every_s = object.number("clock_probe_every_s", s.clock_probe_every_s);
   // A tracker that comes back is taken back within a few seconds (the backoff's cap), not eight.
-  if (s.kind == "tracker") s.worker.reconnect_max_s = 2.0;
+  if (s.source_kind() == SourceKind::tracker) s.worker.reconnect_max_s = 2.0;
   const std::int64_t queue = object.integer("queue", std::int64_t(s.worker.queue_capacity));
   if (queue < 1)
     throw InvalidArgument(object.path("queue") + ": must be at least 1, got " + std::to_string(queue));
   s.worker.queue_capacity = std::size_t(queue);
   // A replay never drops a recorded frame (if the pipeline falls behind, the replay slows);
   // live sensors keep the freshest.
-  const std::string policy = object.text("drop_policy", s.kind == "replay" ? "block" : "drop_oldest");
+  const std::string policy =
+      object.text("drop_policy", s.source_kind() == SourceKind::replay ? "block" : "drop_oldest");
   s.worker.drop_policy = drop_policy_from(policy, where);
   s.worker.reconnect_initial_s = object.number("reconnect_initial_s", s.worker.reconnect_initial_s);
   s.worker.reconnect_max_s = object.number("reconnect_max_s", s.worker.reconnect_max_s);
@@ -104,11 +105,18 @@ SourceConfig source_from(const json& j, const std::string& where, const std::str
 
 }  // namespace
 
+RunnerMode RunnerConfig::run_mode() const {
+  if (mode == "node") return RunnerMode::node;
+  if (mode == "fuse") return RunnerMode::fuse;
+  require(mode == "run", "mode", "must be run, node or fuse, got '", mode, "'");
+  return RunnerMode::run;
+}
+
 void RunnerConfig::check() const {
-  require(mode == "run" || mode == "node" || mode == "fuse", "mode", "must be run, node or fuse, got '", mode,
-          "'");
-  if (mode != "fuse") require(!sources.empty(), "sources", "run and node modes need at least one source");
-  if (mode == "fuse") require(!nodes.empty(), "nodes", "fuse mode needs at least one node");
+  const RunnerMode m = run_mode();
+  if (m != RunnerMode::fuse)
+    require(!sources.empty(), "sources", "run and node modes need at least one source");
+  if (m == RunnerMode::fuse) require(!nodes.empty(), "nodes", "fuse mode needs at least one node");
   for (const auto& s : sources) {
     if (s.id != "*") s.check();
   }

@@ -4,19 +4,29 @@
 
 namespace rigsense::rig {
 
+SourceKind parse_source_kind(const std::string& name, const std::string& source_id) {
+  static const std::pair<const char*, SourceKind> kKinds[] = {
+      {"video", SourceKind::video},   {"freenect", SourceKind::freenect},   {"openni2", SourceKind::openni2},
+      {"replay", SourceKind::replay}, {"synthetic", SourceKind::synthetic}, {"tracker", SourceKind::tracker}};
+  for (const auto& [known, kind] : kKinds) {
+    if (name == known) return kind;
+  }
+  require(false, "sources[].kind",
+          "must be one of video, freenect, openni2, replay, synthetic, tracker; got '", name, "' for ",
+          source_id);
+  return SourceKind::synthetic;  // not reached
+}
+
 void SourceConfig::check() const {
   require(!id.empty(), "sources[].id", "must name a sensor of the rig file");
-  static const std::vector<std::string> kinds = {"video",  "freenect",  "openni2",
-                                                 "replay", "synthetic", "tracker"};
-  require(std::find(kinds.begin(), kinds.end(), kind) != kinds.end(), "sources[].kind",
-          "must be one of video, freenect, openni2, replay, synthetic, tracker; got '", kind, "' for ", id);
-  if (kind == "video") {
+  const SourceKind k = source_kind();
+  if (k == SourceKind::video) {
     require(device_index >= 0 || !uri.empty(), "sources[].uri",
             "a video source needs a device index or a uri (", id, ")");
   }
-  if (kind == "replay")
+  if (k == SourceKind::replay)
     require(!uri.empty(), "sources[].uri", "a replay source needs the session folder (", id, ")");
-  if (kind == "tracker") {
+  if (k == SourceKind::tracker) {
     require(!uri.empty(), "sources[].uri", "a tracker source needs the sender's endpoint (", id, ")");
     require(lost_after_s > 0, "sources[].lost_after_s", "must be positive, got ", lost_after_s);
     require(clock_probe_every_s > 0, "sources[].clock_probe_every_s", "must be positive, got ",
@@ -38,18 +48,27 @@ void SourceConfig::check() const {
 }
 
 bool has_stream(const SourceConfig& config, const std::string& stream) {
-  if (config.kind == "tracker") return stream == "skeleton";  // all a tracker can deliver
+  if (config.source_kind() == SourceKind::tracker) return stream == "skeleton";  // all a tracker can deliver
   return config.streams.empty() ||
          std::find(config.streams.begin(), config.streams.end(), stream) != config.streams.end();
 }
 
 std::unique_ptr<Source> make_source(const SourceConfig& config) {
   config.check();
-  if (config.kind == "video") return make_video_source(config);
-  if (config.kind == "freenect") return make_freenect_source(config);
-  if (config.kind == "openni2") return make_openni2_source(config);
-  if (config.kind == "replay") return make_replay_source(config);
-  if (config.kind == "tracker") return make_tracker_source(config);
+  switch (config.source_kind()) {
+    case SourceKind::video:
+      return make_video_source(config);
+    case SourceKind::freenect:
+      return make_freenect_source(config);
+    case SourceKind::openni2:
+      return make_openni2_source(config);
+    case SourceKind::replay:
+      return make_replay_source(config);
+    case SourceKind::tracker:
+      return make_tracker_source(config);
+    case SourceKind::synthetic:
+      break;
+  }
   return make_synthetic_source(config);
 }
 

@@ -25,8 +25,12 @@ struct NodeEndpoints {
   std::string control;  ///< its REP endpoint (clock offset probes)
 };
 
+/// run: sensors to primitives on one machine; node: one machine's sensors to a fuser; fuse: the
+/// nodes' results to primitives.
+enum class RunnerMode { run, node, fuse };
+
 struct RunnerConfig {
-  std::string mode = "run";  ///< run | node | fuse
+  std::string mode = "run";  ///< run | node | fuse (the config's name; the code compares run_mode())
   std::string rig_file;      ///< "" with a replay source: the session's rig
   std::vector<SourceConfig> sources;
   std::vector<std::string> modules = {"camera_selection", "gaze", "skeleton", "sound", "objects"};
@@ -113,6 +117,8 @@ struct RunnerConfig {
   double fuse_tolerance_s = 0.07;  ///< node results within this of each other are fused
   CurveKeys node_curve;            ///< keys to connect to CURVE-protected nodes
 
+  /// `mode` as a RunnerMode (InvalidArgument when it names none).
+  RunnerMode run_mode() const;
   void check() const;
 };
 

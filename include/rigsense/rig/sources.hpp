@@ -21,6 +21,12 @@
 
 namespace rigsense::rig {
 
+/// What drives a source; the config names it (SourceConfig::kind), the code compares this.
+enum class SourceKind { video, freenect, openni2, replay, synthetic, tracker };
+
+/// The kind a config's name stands for; InvalidArgument naming the kinds for any other name.
+SourceKind parse_source_kind(const std::string& name, const std::string& source_id = "");
+
 struct SourceConfig {
   std::string id;         ///< the sensor id in the rig file
   std::string kind;       ///< video | freenect | openni2 | replay | synthetic | tracker
@@ -55,6 +61,8 @@ struct SourceConfig {
   double lost_after_s = 1.0;   ///< no valid message for this long: the tracker is reported lost
   double clock_probe_every_s = 0.5;
 
+  /// `kind` as a SourceKind (InvalidArgument when it names none).
+  SourceKind source_kind() const { return parse_source_kind(kind, id); }
   void check() const;
 };
 
