@@ -14,6 +14,185 @@
 #include "rigsense/rig/module.hpp"
 
 namespace rigsense::rig {
+
+namespace {
+
+std::string number_text(double v) {
+  std::ostringstream out;
+  out << v;
+  return out.str();
+}
+std::string vector_text(const Eigen::Vector3d& v) {
+  return "[" + number_text(v.x()) + ", " + number_text(v.y()) + ", " + number_text(v.z()) + "]";
+}
+
+/// The config's top-level keys, each with its help, in one place: load_runner_config refuses any
+/// other key (and "comment" is free), runner_config_help prints these, and
+/// python/tests/test_runner_config_keys.py checks that docs/runner.md names each. "{default}" in a
+/// help is the default RunnerConfig's value, so the help cannot drift from the code.
+struct TopLevelKey {
+  const char* name;
+  const char* help;
+  std::string (*default_text)(const RunnerConfig&);
+};
+
+const std::vector<TopLevelKey>& top_level_keys() {
+  static const std::vector<TopLevelKey> keys = {
+      {"mode",
+       "\"run\" (sensors -> modules -> primitives), \"node\" (publish this machine's sensor\n"
+       "results for a fuser), \"fuse\" (subscribe to nodes, align clocks, fuse, publish)",
+       nullptr},
+      {"rig",
+       "rig file (sensors, intrinsics, world_from_sensor); with a replay source the\n"
+       "session's own rig is used when this is absent",
+       nullptr},
+      {"sources",
+       "[{id, kind, ...}] one thread each; kind:\n"
+       "  video     {device: 0} or {uri: \"file.avi\" | \"rtsp://...\"}\n"
+       "  freenect  Kinect v1 {device: 0, streams: [\"colour\",\"depth\",\"audio\"]}\n"
+       "  openni2   {uri: \"\"} first device, or {uri: \"rec.oni\"}\n"
+       "  replay    {id: \"*\" (every sensor) or a sensor id, uri: \"session/\", realtime: true|false, "
+       "speed}\n"
+       "  synthetic {fps, width, height, seed, streams, duration_s, fail_after_frames, corrupt_every, "
+       "people}\n"
+       "  tracker   bodies from an external tracker (docs/runner.md, \"External body trackers\"):\n"
+       "            {uri: \"tcp://host:5570\" (its PUB), clock_endpoint: \"tcp://host:5571\" (its\n"
+       "            REP for clock probes; absent: clock from the messages), lost_after_s: 1}\n"
+       "common: queue (capacity, default 4), drop_policy (drop_oldest | drop_newest | block;\n"
+       "default drop_oldest, block for replay), reconnect_initial_s,\n"
+       "reconnect_max_s, max_reconnects (-1 = forever)",
+       nullptr},
+      {"modules", "{default} (the default; see MODULES)",
+       [](const RunnerConfig& c) { return nlohmann::json(c.modules).dump(); }},
+      {"detection_every",
+       "detection stage every N frame sets (default {default}), and sooner when a module's\n"
+       "tracking confidence drops below tracking_confidence_min",
+       [](const RunnerConfig& c) { return std::to_string(c.detection_every); }},
+      {"tracking_confidence_min",
+       "see detection_every (default {default}); the tracking stage runs in between",
+       [](const RunnerConfig& c) { return number_text(c.tracking_confidence_min); }},
+      {"match_tolerance_s", "streams matched by capture time within this (default {default})",
+       [](const RunnerConfig& c) { return number_text(c.matcher.tolerance_s); }},
+      {"match_max_wait_s", "how long a lead frame waits for the other streams (default {default})",
+       [](const RunnerConfig& c) { return number_text(c.matcher.max_wait_s); }},
+      {"publish",
+       "\"tcp://127.0.0.1:5560\" or {bind, allow_remote, allow_plaintext, high_water_mark,\n"
+       "curve: {server_public, server_secret, allowed_clients: [client public keys]}}",
+       nullptr},
+      {"control",
+       "\"tcp://127.0.0.1:5561\" or {bind, allow_remote, allow_plaintext, curve}: REP socket, JSON requests\n"
+       "{\"cmd\": \"status\" | \"start\" | \"stop\" | \"set_threshold\" (name, value) | \"time\" | "
+       "\"shutdown\"}",
+       nullptr},
+      {"output",
+       "folder for primitives.jsonl (every message published), trajectory.csv, events.jsonl,\n"
+       "status.json",
+       nullptr},
+      {"overwrite_output",
+       "true: replace a previous run's outputs in the output folder (default: they move\n"
+       "to OUTPUT/previous/<UTC time>/)",
+       nullptr},
+      {"record",
+       "record the live sources to this session folder (docs/session-format.md); a new\n"
+       "or empty folder",
+       nullptr},
+      {"thresholds",
+       "{\"sound_level\": 0.01, ...} settable over the control socket: sound_level, speech_level,\n"
+       "face_id_min_probability, voice_min_probability, each in [0, 1]",
+       nullptr},
+      {"duration_s", "stop after this many seconds (0: when the sources end, or on SIGINT/SIGTERM)", nullptr},
+      {"stale_after_s", "results older than this are published with state 0 (default {default})",
+       [](const RunnerConfig& c) { return number_text(c.stale_after_s); }},
+      {"world_up", "the world's up axis for arm angles and waving (default {default})",
+       [](const RunnerConfig& c) { return vector_text(c.world_up); }},
+      {"people",
+       "the skeleton module's people (docs/runner.md, \"Several people\"): {seat: {min: [x,y,z],\n"
+       "max: [x,y,z]} the child's seat, world frame; table_centre: [x,y,z]; child_switch_after_s\n"
+       "(1); child_face_id (the child's label in identity_model); gate_m (0.5), max_gate_m (1.2), "
+       "max_speed_m_s (1.5), confirm_hits (1), forget_after_s (2)}",
+       nullptr},
+      {"body_pose",
+       "the body_pose module's pose network (docs/runner.md, \"Skeletons from colour + depth\"):\n"
+       "{variant: \"full\" | \"lite\" | \"heavy\", every: 1, redetect_interval: 15,\n"
+       "empty_redetect_interval: 5, max_people: 3, model_dir: \"\" (scripts/fetch-pose-model's)}",
+       nullptr},
+      {"preview",
+       "the live view's stream (docs/live-view.md; off without this object): {fps: 4,\n"
+       "max_width: 640, jpeg_quality: 75, enabled: true}: JPEG thumbnails of every colour\n"
+       "frame on /rigsense/preview/<sensor> and the 3-D scene on /rigsense/preview/scene",
+       nullptr},
+      {"primitive_layout",
+       "\"rigsense\" (default: report 001's ports, every result with its state) or \"dream\"\n"
+       "(the DREAM component's /sensoryAnalysis/<name>:o ports and layouts, valid results\n"
+       "only, millimetres; + dream_log.csv): docs/primitives.md",
+       nullptr},
+      {"dream",
+       "{frame: \"kinect0_camera\" | \"world\", child_voice_label, and ObjectFile.xml's\n"
+       "settings as rigsense-calibrate import-dream --settings writes them: table_roi_px,\n"
+       "object_threshold, desk_world_R, gaze_radius_m (sets F1's rule), face_size_mm,\n"
+       "use_camera_mutual_gaze, mutual_gaze_bounds_m, camera_ids}",
+       nullptr},
+      {"robot_head",
+       "[x, y, z]: the robot's head in the world frame, metres (F1 checkMutualGaze; unset: F1\n"
+       "is published with state 0 and says so)",
+       nullptr},
+      {"pupil_distance_m",
+       "the watched person's interpupillary distance (default {default}, an adult's; a child's\n"
+       "is 0.050-0.057): the face model is scaled to it, so head and eye positions are right",
+       [](const RunnerConfig& c) { return number_text(c.pupil_distance_m); }},
+      {"speech_dictionary",
+       "keyword dictionary for the \"speech\" module, one \"[ID:] phrase [/threshold/]\" per line\n"
+       "(docs/audio.md); thresholds.speech_level (linear RMS, default 0.01) starts an utterance",
+       nullptr},
+      {"identity_model",
+       "a saved LBP face recogniser (rigsense.face.FaceRecognizer.save) for the\n"
+       "\"face_recognition\" module: F17 identifyFace gives its label; below\n"
+       "thresholds.face_id_min_probability (default 0) the face is published as unknown",
+       nullptr},
+      {"expression_model",
+       "the same for F18 identifyFaceExpression; labels 0 neutral, 1 happy, 2 sad, 3 angry,\n"
+       "4 fearful (the seed's codes)",
+       nullptr},
+      {"voice_model",
+       "a saved speaker model (rigsense.audio.SpeakerRecognizer.save) for the \"voice\"\n"
+       "module: F21 identifyVoice gives the label of who spoke each utterance (cut as the\n"
+       "speech module cuts them); below thresholds.voice_min_probability it is unknown",
+       nullptr},
+      {"pupil_refiner_model",
+       "the gaze module's learned pupil refinement after the improved IDO\n"
+       "(rigsense.face.PupilRefiner.save, docs/eyes-and-gaze.md): \"default\" for the committed\n"
+       "model (trained on FG-NET, research use), a file, or unset for the IDO alone",
+       nullptr},
+      {"landmark_model",
+       "the camera_selection module's SDM landmarks (rigsense.face.LandmarkDetector files):\n"
+       "unset or \"default\" for the committed model, \"turned\" for the one also trained on\n"
+       "turned faces (a better head pose from side cameras; use it with gaze_calibration,\n"
+       "docs/runner.md), or a file",
+       nullptr},
+      {"gaze_calibration",
+       "the gaze module's eq 3-4 parameters for this child, {gamma, epsilon, theta_bias,\n"
+       "phi_bias} as rigsense.face.calibrate_gaze returns them (unset: gamma = epsilon = 2,\n"
+       "no biases, uncalibrated)",
+       nullptr},
+      {"multi_view_head_pose",
+       "true: the head rotation is fitted to every camera that sees the face\n"
+       "(rigsense.face.head_pose_multi_view), not the selected camera's alone (default false)",
+       nullptr},
+      {"parallel_modules",
+       "true: the face modules (camera_selection, gaze, face_recognition) run on a thread\n"
+       "of their own beside the others, the same primitives in less time per set (default false)",
+       nullptr},
+      {"node", "{id, simulated_clock_offset_s}                              (node mode)", nullptr},
+      {"nodes", "[{id, publish, control}]                                    (fuse mode)", nullptr},
+      {"fuse",
+       "{node_timeout_s, clock_probe_every_s, rate_hz, tolerance_s, curve: {server_public,\n"
+       "client_public, client_secret}}                              (fuse mode)",
+       nullptr},
+  };
+  return keys;
+}
+
+}  // namespace
 namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
@@ -358,45 +537,10 @@ RunnerConfig parse_runner_config(const std::string& json_text, const std::string
     throw FileError(origin + ": not valid JSON: " + e.what());
   }
   if (!root.is_object()) throw FileError(origin + ": must be a JSON object");
-  static const std::vector<std::string> known = {"mode",
-                                                 "rig",
-                                                 "sources",
-                                                 "modules",
-                                                 "detection_every",
-                                                 "tracking_confidence_min",
-                                                 "match_tolerance_s",
-                                                 "match_max_wait_s",
-                                                 "publish",
-                                                 "control",
-                                                 "output",
-                                                 "record",
-                                                 "thresholds",
-                                                 "duration_s",
-                                                 "stale_after_s",
-                                                 "world_up",
-                                                 "robot_head",
-                                                 "pupil_distance_m",
-                                                 "speech_dictionary",
-                                                 "identity_model",
-                                                 "expression_model",
-                                                 "voice_model",
-                                                 "pupil_refiner_model",
-                                                 "landmark_model",
-                                                 "gaze_calibration",
-                                                 "multi_view_head_pose",
-                                                 "parallel_modules",
-                                                 "people",
-                                                 "body_pose",
-                                                 "preview",
-                                                 "primitive_layout",
-                                                 "overwrite_output",
-                                                 "dream",
-                                                 "node",
-                                                 "nodes",
-                                                 "fuse",
-                                                 "comment"};
   for (const auto& [key, value] : root.items()) {
-    if (std::find(known.begin(), known.end(), key) == known.end()) {
+    const auto& keys = top_level_keys();
+    if (key != "comment" &&
+        std::none_of(keys.begin(), keys.end(), [&](const TopLevelKey& k) { return key == k.name; })) {
       throw FileError(origin + ": unknown field '" + key + "' (see rigsense-runner --help)");
     }
   }
@@ -529,94 +673,26 @@ std::string landmark_model_setting_path(const std::string& value, const std::str
 }
 
 std::string runner_config_help() {
-  return R"(CONFIG FILE (JSON; relative paths are relative to the file; docs/runner.md has the details)
-  mode            "run" (sensors -> modules -> primitives), "node" (publish this machine's sensor
-                  results for a fuser), "fuse" (subscribe to nodes, align clocks, fuse, publish)
-  rig             rig file (sensors, intrinsics, world_from_sensor); with a replay source the
-                  session's own rig is used when this is absent
-  sources         [{id, kind, ...}] one thread each; kind:
-                    video     {device: 0} or {uri: "file.avi" | "rtsp://..."}
-                    freenect  Kinect v1 {device: 0, streams: ["colour","depth","audio"]}
-                    openni2   {uri: ""} first device, or {uri: "rec.oni"}
-                    replay    {id: "*" (every sensor) or a sensor id, uri: "session/", realtime: true|false, speed}
-                    synthetic {fps, width, height, seed, streams, duration_s, fail_after_frames, corrupt_every, people}
-                    tracker   bodies from an external tracker (docs/runner.md, "External body trackers"):
-                              {uri: "tcp://host:5570" (its PUB), clock_endpoint: "tcp://host:5571" (its
-                              REP for clock probes; absent: clock from the messages), lost_after_s: 1}
-                  common: queue (capacity, default 4), drop_policy (drop_oldest | drop_newest | block;
-                  default drop_oldest, block for replay), reconnect_initial_s,
-                  reconnect_max_s, max_reconnects (-1 = forever)
-  modules         ["camera_selection", "gaze", "skeleton", "sound", "objects"] (the default; see MODULES)
-  detection_every detection stage every N frame sets (default 10) or when tracking confidence
-  tracking_confidence_min  drops below this (default 0.5); tracking stage in between
-  match_tolerance_s  streams matched by capture time within this (default 0.02)
-  match_max_wait_s   how long a lead frame waits for the other streams (default 0.1)
-  publish         "tcp://127.0.0.1:5560" or {bind, allow_remote, allow_plaintext, high_water_mark,
-                  curve: {server_public, server_secret, allowed_clients: [client public keys]}}
-  control         "tcp://127.0.0.1:5561" or {bind, allow_remote, allow_plaintext, curve}: REP socket, JSON requests
-                  {"cmd": "status" | "start" | "stop" | "set_threshold" (name, value) | "time" | "shutdown"}
-  output          folder for primitives.jsonl (every message published), trajectory.csv, events.jsonl,
-                  status.json
-  overwrite_output true: replace a previous run's outputs in the output folder (default: they move
-                  to OUTPUT/previous/<UTC time>/)
-  record          record the live sources to this session folder (docs/session-format.md); a new
-                  or empty folder
-  thresholds      {"sound_level": 0.01, ...} settable over the control socket: sound_level, speech_level,
-                  face_id_min_probability, voice_min_probability, each in [0, 1]
-  duration_s      stop after this many seconds (0: when the sources end, or on SIGINT/SIGTERM)
-  stale_after_s   results older than this are published with state 0 (default 0.5)
-  world_up        the world's up axis for arm angles and waving (default [0, 1, 0])
-  people          the skeleton module's people (docs/runner.md, "Several people"): {seat: {min: [x,y,z],
-                  max: [x,y,z]} the child's seat, world frame; table_centre: [x,y,z]; child_switch_after_s
-                  (1); child_face_id (the child's label in identity_model); gate_m (0.5), max_gate_m (1.2), max_speed_m_s (1.5), confirm_hits (1), forget_after_s (2)}
-  body_pose       the body_pose module's pose network (docs/runner.md, "Skeletons from colour + depth"):
-                  {variant: "full" | "lite" | "heavy", every: 1, redetect_interval: 15,
-                  empty_redetect_interval: 5, max_people: 3, model_dir: "" (scripts/fetch-pose-model's)}
-  preview         the live view's stream (docs/live-view.md; off without this object): {fps: 4,
-                  max_width: 640, jpeg_quality: 75, enabled: true}: JPEG thumbnails of every colour
-                  frame on /rigsense/preview/<sensor> and the 3-D scene on /rigsense/preview/scene
-  primitive_layout "rigsense" (default: report 001's ports, every result with its state) or "dream"
-                  (the DREAM component's /sensoryAnalysis/<name>:o ports and layouts, valid results
-                  only, millimetres; + dream_log.csv): docs/primitives.md
-  dream           {frame: "kinect0_camera" | "world", child_voice_label, and ObjectFile.xml's
-                  settings as rigsense-calibrate import-dream --settings writes them: table_roi_px,
-                  object_threshold, desk_world_R, gaze_radius_m (sets F1's rule), face_size_mm,
-                  use_camera_mutual_gaze, mutual_gaze_bounds_m, camera_ids}
-  robot_head      [x, y, z]: the robot's head in the world frame, metres (F1 checkMutualGaze; unset: F1
-                  is published with state 0 and says so)
-  pupil_distance_m the watched person's interpupillary distance (default 0.063, an adult's; a child's
-                  is 0.050-0.057): the face model is scaled to it, so head and eye positions are right
-  speech_dictionary keyword dictionary for the "speech" module, one "[ID:] phrase [/threshold/]" per line
-                  (docs/audio.md); thresholds.speech_level (linear RMS, default 0.01) starts an utterance
-  identity_model  a saved LBP face recogniser (rigsense.face.FaceRecognizer.save) for the
-                  "face_recognition" module: F17 identifyFace gives its label; below
-                  thresholds.face_id_min_probability (default 0) the face is published as unknown
-  expression_model the same for F18 identifyFaceExpression; labels 0 neutral, 1 happy, 2 sad, 3 angry,
-                  4 fearful (the seed's codes)
-  voice_model     a saved speaker model (rigsense.audio.SpeakerRecognizer.save) for the "voice"
-                  module: F21 identifyVoice gives the label of who spoke each utterance (cut as the
-                  speech module cuts them); below thresholds.voice_min_probability it is unknown
-  pupil_refiner_model the gaze module's learned pupil refinement after the improved IDO
-                  (rigsense.face.PupilRefiner.save, docs/eyes-and-gaze.md): "default" for the committed
-                  model (trained on FG-NET, research use), a file, or unset for the IDO alone
-  landmark_model  the camera_selection module's SDM landmarks (rigsense.face.LandmarkDetector files):
-                  unset or "default" for the committed model, "turned" for the one also trained on
-                  turned faces (a better head pose from side cameras; use it with gaze_calibration,
-                  docs/runner.md), or a file
-  gaze_calibration the gaze module's eq 3-4 parameters for this child, {gamma, epsilon, theta_bias,
-                  phi_bias} as rigsense.face.calibrate_gaze returns them (unset: gamma = epsilon = 2,
-                  no biases, uncalibrated)
-  multi_view_head_pose true: the head rotation is fitted to every camera that sees the face
-                  (rigsense.face.head_pose_multi_view), not the selected camera's alone (default false)
-  parallel_modules true: the face modules (camera_selection, gaze, face_recognition) run on a thread
-                  of their own beside the others, the same primitives in less time per set (default false)
-  node            {id, simulated_clock_offset_s}                              (node mode)
-  nodes           [{id, publish, control}]                                    (fuse mode)
-  fuse            {node_timeout_s, clock_probe_every_s, rate_hz, tolerance_s, curve: {server_public,
-                  client_public, client_secret}}                              (fuse mode)
-Binding a non-loopback address needs allow_remote: true and CURVE keys (rigsense-runner keygen prints
-{server_public, server_secret}) to encrypt and authenticate, or allow_plaintext: true to go without
-(warned of). Unknown keys are refused at every level, and a wrong type names its key.)";
+  std::string out =
+      "CONFIG FILE (JSON; relative paths are relative to the file; docs/runner.md has the details)\n";
+  const RunnerConfig defaults;
+  for (const TopLevelKey& key : top_level_keys()) {
+    std::string help = key.help;
+    if (key.default_text) help.replace(help.find("{default}"), 9, key.default_text(defaults));
+    std::string name = std::string("  ") + key.name;
+    name += std::string(name.size() < 18 ? 18 - name.size() : 1, ' ');
+    for (std::size_t at = 0; at != std::string::npos; name = std::string(18, ' ')) {
+      const std::size_t end = help.find('\n', at);
+      out += name + help.substr(at, end == std::string::npos ? end : end - at) + "\n";
+      at = end == std::string::npos ? end : end + 1;
+    }
+  }
+  return out +
+         "Binding a non-loopback address needs allow_remote: true and CURVE keys (rigsense-runner keygen "
+         "prints\n"
+         "{server_public, server_secret}) to encrypt and authenticate, or allow_plaintext: true to go "
+         "without\n"
+         "(warned of). Unknown keys are refused at every level, and a wrong type names its key.";
 }
 
 }  // namespace rigsense::rig
