@@ -13,6 +13,10 @@ foreach(bench_source IN LISTS RIGSENSE_BENCHES)
   target_compile_definitions(${name} PRIVATE RIGSENSE_DEFAULT_DATA_DIR="${RIGSENSE_DATA_DIR}"
                                              RIGSENSE_DEFAULT_REFERENCE_DIR="${RIGSENSE_REFERENCE_DIR}")
 endforeach()
+# rigsense-extract's --body rows (BM_ExtractVideoBody) run the body module's PoseEstimator too.
+if(TARGET bench_face_extract)
+  rigsense_link_module(bench_face_extract body)
+endif()
 # The face front end's dlib comparison, when Debian's libdlib-dev is there (optional: scripts/setup
 # does not install it).
 find_package(dlib QUIET)

@@ -27,6 +27,24 @@ double ms_since(Clock::time_point start) {
 // camera_selection module composes them.
 const Eigen::Matrix3d kModelFromGazeHead = Eigen::Vector3d(-1, 1, -1).asDiagonal();
 
+/// A FaceRecognizer model file; FileError "field: PATH: why" when it does not load.
+std::optional<FaceRecognizer> load_recognizer(const std::string& path, const char* field) {
+  if (path.empty()) return std::nullopt;
+  std::optional<FaceRecognizer> recognizer;
+  try {
+    recognizer.emplace(FaceRecognizer::load(path));
+  } catch (const std::exception& e) {
+    const std::string why = e.what();
+    // FaceRecognizer::load's messages start with the path already
+    throw FileError(std::string(field) + ": " + (why.rfind(path, 0) == 0 ? why : path + ": " + why));
+  }
+  require(recognizer->trained(), field, path, ": the model is not trained");
+  return recognizer;
+}
+
+// The smallest region the recognisers are given (the runner's face_recognition module's limit).
+constexpr int kMinRecognitionSidePx = 16;
+
 }  // namespace
 
 const char* to_string(ExtractionMode mode) { return mode == ExtractionMode::photos ? "photos" : "video"; }
@@ -69,6 +87,8 @@ FaceExtractor::FaceExtractor(const FaceExtractorOptions& options) : options_(opt
     refiner_.emplace(PupilRefiner::load(options_.pupil_refiner_model.empty() ? default_pupil_refiner_path()
                                                                              : options_.pupil_refiner_model));
   }
+  identity_ = load_recognizer(options_.identity_model, "identity_model");
+  expression_ = load_recognizer(options_.expression_model, "expression_model");
   if (options_.mode == ExtractionMode::video) {
     if (options_.max_faces == 1) {
       tracker_ = std::make_unique<FaceTracker>(options_.tracker, landmarks_);
@@ -246,6 +266,20 @@ std::vector<ExtractedFace> FaceExtractor::process_several(const cv::Mat& grey,
 
 void FaceExtractor::complete(const cv::Mat& grey, const geometry::Intrinsics<double>& intrinsics,
                              ExtractedFace& face) const {
+  if (identity_ || expression_) {
+    std::vector<Eigen::Vector2d> points;
+    for (int i = 0; i < face.landmarks.rows(); ++i)
+      points.emplace_back(face.landmarks(i, 0), face.landmarks(i, 1));
+    const cv::Rect region = recognition_region(points, grey.size());
+    const bool usable = region.width >= kMinRecognitionSidePx && region.height >= kMinRecognitionSidePx;
+    const auto recognise = [&](const std::optional<FaceRecognizer>& model,
+                               std::optional<FaceRecognition>& out) {
+      if (!model) return;
+      out = usable ? model->predict(grey(region)) : FaceRecognition{};
+    };
+    recognise(identity_, face.identity);
+    recognise(expression_, face.expression);
+  }
   try {
     face.head_pose = head_pose(face.landmarks, intrinsics);
   } catch (const InvalidArgument& e) {

@@ -32,6 +32,18 @@ FaceRecognizerOptions expression_recognizer_options() {
   return options;
 }
 
+cv::Rect recognition_region(const std::vector<Eigen::Vector2d>& points_px, const cv::Size& image_px,
+                            double side_per_extent) {
+  if (points_px.empty()) return {};
+  Eigen::Vector2d lo = points_px.front(), hi = points_px.front();
+  for (const auto& p : points_px) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  const Eigen::Vector2d centre = 0.5 * (lo + hi);
+  const double side = side_per_extent * (hi - lo).maxCoeff();
+  const cv::Rect region(int(std::floor(centre.x() - side / 2)), int(std::floor(centre.y() - side / 2)),
+                        int(std::ceil(side)), int(std::ceil(side)));
+  return region & cv::Rect(cv::Point(0, 0), image_px);
+}
+
 FaceRecognizer::FaceRecognizer(const FaceRecognizerOptions& options) : options_(options) {
   options_.check();
   if (options_.input == FaceInput::detect) aligner_ = std::make_unique<FaceAligner>(options_.alignment);

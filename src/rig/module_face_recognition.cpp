@@ -33,17 +33,6 @@ namespace {
 constexpr double kRecogniseEveryS = 0.2;
 constexpr double kRegionPerFaceSide = 2.0;  // the region's side over the landmarks' larger side
 
-/// The square region around the landmarks, kRegionPerFaceSide times their extent, inside the image.
-cv::Rect face_region(const std::vector<Eigen::Vector2d>& points_px, const cv::Size& image_px) {
-  Eigen::Vector2d lo = points_px.front(), hi = points_px.front();
-  for (const auto& p : points_px) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-  const Eigen::Vector2d centre = 0.5 * (lo + hi);
-  const double side = kRegionPerFaceSide * (hi - lo).maxCoeff();
-  const cv::Rect region(int(std::floor(centre.x() - side / 2)), int(std::floor(centre.y() - side / 2)),
-                        int(std::ceil(side)), int(std::ceil(side)));
-  return region & cv::Rect(cv::Point(0, 0), image_px);
-}
-
 /// One task (identity or expression): its world entry and its model.
 struct Recognition {
   const char* entry;  // "face_id" or "expression_id"
@@ -105,7 +94,8 @@ class FaceRecognitionModule final : public Module {
       return;
     }
     const Frame* frame = image->second;
-    const cv::Rect region = face_region(landmarks.value.points_px, frame->image.size());
+    const cv::Rect region =
+        face::recognition_region(landmarks.value.points_px, frame->image.size(), kRegionPerFaceSide);
     if (region.width < 16 || region.height < 16) {
       invalidate(set.timestamp_s, "the face on " + sensor.id + " is too small to recognise", context);
       return;

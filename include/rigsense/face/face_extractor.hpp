@@ -11,6 +11,8 @@
 // then, for every face, the head pose (face::head_pose on the 68 landmarks), each eye's centre by
 // the improved IDO in the region of the landmarks' eye corners refined by PupilRefiner (the runner's
 // gaze module), and the gaze angles of eq 3-4, composed with the head pose into the camera frame.
+// With identity_model / expression_model: the LBP recognisers (FaceRecognizer::load) on each face's
+// recognition_region of the landmarks, as the runner's face_recognition module gives them a face.
 //
 // Face ids: video mode with max_faces = 1 follows one face (FaceTracker's); its id is kept while
 // the tracker keeps the face and a detection's box overlaps the last box with IoU >=
@@ -33,6 +35,7 @@
 
 #include "rigsense/face/checked_face_detector.hpp"
 #include "rigsense/face/face_detector.hpp"
+#include "rigsense/face/face_recognizer.hpp"
 #include "rigsense/face/face_tracker.hpp"
 #include "rigsense/face/gaze_angles.hpp"
 #include "rigsense/face/head_pose.hpp"
@@ -71,6 +74,8 @@ struct FaceExtractorOptions {
   double same_face_min_iou = 0.3;   ///< video: a re-detected face keeps its id from this overlap
   PhotoFaceDetector photo_detector = PhotoFaceDetector::cascades;  ///< photos mode
   NeuralFaceDetectorOptions neural_detector;                       ///< photo_detector = neural
+  /// FaceRecognizer model files (FaceRecognizer::save); empty: no identity / expression.
+  std::string identity_model, expression_model;
 
   void check() const;  ///< InvalidArgument naming the field
 };
@@ -101,6 +106,10 @@ struct ExtractedFace {
   /// Of gaze_in_cam: yaw = atan2(-x, -z) (> 0 towards the image's left, 0 into the camera),
   /// pitch = asin(y) (> 0 down); the head pose's sign conventions.
   double gaze_yaw_rad = 0, gaze_pitch_rad = 0;
+  /// The identity and expression models' predictions (FaceRecognizer::predict) on the face's
+  /// recognition_region (the landmarks' square, twice their extent): nullopt without the model or a
+  /// face; success false when the recogniser's detector found no face there (or it is < 16 px).
+  std::optional<FaceRecognition> identity, expression;
   double time_ms = 0;  ///< steady_clock time of this face's chain (detection/tracking included)
 };
 
@@ -110,7 +119,8 @@ geometry::Intrinsics<double> intrinsics_for_image_size(const cv::Size& size);
 
 class FaceExtractor {
  public:
-  /// Loads the cascades and the models; FileError naming a file that does not load.
+  /// Loads the cascades and the models; FileError naming a file that does not load (the identity
+  /// and expression models: "identity_model: PATH: why"; InvalidArgument when one is not trained).
   explicit FaceExtractor(const FaceExtractorOptions& options = {});
 
   /// The faces of one frame (CV_8UC1 grey or CV_8UC3 BGR): one row per face (video: each followed
@@ -132,6 +142,7 @@ class FaceExtractor {
   FaceExtractorOptions options_;
   std::shared_ptr<const SdmLandmarkDetector> landmarks_;
   std::optional<PupilRefiner> refiner_;
+  std::optional<FaceRecognizer> identity_, expression_;
   std::vector<ExtractedFace> process_several(const cv::Mat& grey, const geometry::Intrinsics<double>& k);
 
   struct Track {

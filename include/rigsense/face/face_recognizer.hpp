@@ -4,6 +4,7 @@
 // differ (identity_recognizer_options(), expression_recognizer_options()).
 #include <opencv2/core.hpp>
 
+#include <Eigen/Core>
 #include <memory>
 #include <optional>
 #include <string>
@@ -46,6 +47,14 @@ struct FaceRecognizerOptions {
 FaceRecognizerOptions identity_recognizer_options();
 /// Expression: u2 (8, 2), 8x8 cells of the detector box, linear SVM, C = 10 (docs/lbp-recognition.md).
 FaceRecognizerOptions expression_recognizer_options();
+
+/// The region of an image a recogniser is given for a face found by landmarks (the runner's
+/// face_recognition module, rigsense-extract): the square centred on the points' bounds, of side
+/// `side_per_extent` times their larger side, clipped to the image. The recogniser's own detector
+/// runs again inside it, so the crop is made as in training (FaceRecognizer::train crops by that
+/// detector). Empty when `points_px` is.
+cv::Rect recognition_region(const std::vector<Eigen::Vector2d>& points_px, const cv::Size& image_px,
+                            double side_per_extent = 2.0);
 
 struct FaceRecognition {
   bool success = false;  ///< false: no face found in the image

@@ -19,10 +19,42 @@ std::optional<cv::Point> project(const geometry::Intrinsics<double>& k, const Ei
   return cv::Point(int(std::lround(u)), int(std::lround(v)));
 }
 
+// BlazePose's 33 keypoints (body::pose_keypoint_names()), MediaPipe's POSE_CONNECTIONS.
+constexpr int kBones[][2] = {{0, 1},   {1, 2},   {2, 3},   {3, 7},   {0, 4},   {4, 5},   {5, 6},
+                             {6, 8},   {9, 10},  {11, 12}, {11, 13}, {13, 15}, {15, 17}, {15, 19},
+                             {15, 21}, {17, 19}, {12, 14}, {14, 16}, {16, 18}, {16, 20}, {16, 22},
+                             {18, 20}, {11, 23}, {12, 24}, {23, 24}, {23, 25}, {24, 26}, {25, 27},
+                             {26, 28}, {27, 29}, {28, 30}, {29, 31}, {30, 32}, {27, 31}, {28, 32}};
+constexpr double kMinJointConfidence = 0.5;
+
+void draw_skeleton(cv::Mat& out, const BodyRow& row, int thickness) {
+  const body::Keypoints2d& k = row.person.keypoints;
+  const auto visible = [&](int j) {
+    return j < k.rows() && k(j, 2) >= kMinJointConfidence && std::isfinite(k(j, 0)) &&
+           std::isfinite(k(j, 1)) && std::abs(k(j, 0)) < 1e6 && std::abs(k(j, 1)) < 1e6;
+  };
+  const auto at = [&](int j) { return cv::Point(int(std::lround(k(j, 0))), int(std::lround(k(j, 1)))); };
+  const cv::Scalar bone(255, 128, 0), joint(0, 200, 255);  // rigsense.draw.draw_skeleton's (BGR)
+  for (const auto& b : kBones) {
+    if (visible(b[0]) && visible(b[1])) cv::line(out, at(b[0]), at(b[1]), bone, thickness + 1, cv::LINE_AA);
+  }
+  for (int j = 0; j < k.rows(); ++j) {
+    if (visible(j)) cv::circle(out, at(j), thickness + 2, joint, cv::FILLED, cv::LINE_AA);
+  }
+  const int anchor = visible(0) ? 0 : -1;
+  if (anchor >= 0 || row.person.box.area() > 0) {
+    const cv::Point p = anchor >= 0
+                            ? at(anchor) + cv::Point(6, -6)
+                            : cv::Point(int(row.person.box.x), int(std::max(12.0, row.person.box.y - 4)));
+    cv::putText(out, "person " + std::to_string(row.person_id), p, cv::FONT_HERSHEY_SIMPLEX, 0.4 * thickness,
+                bone, thickness);
+  }
+}
+
 }  // namespace
 
 cv::Mat annotate(const cv::Mat& image, const std::vector<face::ExtractedFace>& faces,
-                 const geometry::Intrinsics<double>& intrinsics) {
+                 const geometry::Intrinsics<double>& intrinsics, const std::vector<BodyRow>& bodies) {
   cv::Mat out;
   if (image.empty()) return out;
   if (image.channels() == 1) {
@@ -33,6 +65,9 @@ cv::Mat annotate(const cv::Mat& image, const std::vector<face::ExtractedFace>& f
     out = image.clone();
   }
   const int thickness = std::max(1, out.cols / 640);
+  for (const auto& b : bodies) {
+    if (b.person_id >= 0) draw_skeleton(out, b, thickness);
+  }
   for (const auto& f : faces) {
     if (f.face_id < 0) continue;
     const cv::Scalar box_colour = f.success ? cv::Scalar(255, 200, 0) : cv::Scalar(0, 0, 255);

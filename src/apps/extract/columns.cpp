@@ -1,4 +1,4 @@
-// rigsense-extract's columns (columns.hpp): the table of docs/extract.md and the two writers.
+// rigsense-extract's columns (columns.hpp): the tables of docs/extract.md and the two writers.
 #include "columns.hpp"
 
 #include <opencv2/calib3d.hpp>
@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
+#include <utility>
 
 #include "rigsense/core/errors.hpp"
 
@@ -32,14 +34,20 @@ cv::Vec3d rotation_vector(const Face& f) {
   return r;
 }
 
+/// The columns every table starts with: frame, timestamp_s, source.
+template <class Row>
+void add_frame_columns(std::vector<ColumnOf<Row>>& c) {
+  c.push_back({"frame", [](const FrameInfo& i, const Row&) { return integer(double(i.frame)); }});
+  c.push_back({"timestamp_s", [](const FrameInfo& i, const Row&) { return number(i.timestamp_s); }});
+  c.push_back({"source", [](const FrameInfo& i, const Row&) { return text(i.source); }});
+}
+
 std::vector<Column> make_columns() {
   std::vector<Column> c;
   const auto add = [&](std::string name, std::function<Cell(const FrameInfo&, const Face&)> value) {
     c.push_back({std::move(name), std::move(value)});
   };
-  add("frame", [](const FrameInfo& i, const Face&) { return integer(double(i.frame)); });
-  add("timestamp_s", [](const FrameInfo& i, const Face&) { return number(i.timestamp_s); });
-  add("source", [](const FrameInfo& i, const Face&) { return text(i.source); });
+  add_frame_columns(c);
   add("face_id", [](const FrameInfo&, const Face& f) { return integer(f.face_id); });
   add("success", [](const FrameInfo&, const Face& f) { return integer(f.success ? 1 : 0); });
   add("stage", [](const FrameInfo&, const Face& f) { return text(f.stage); });
@@ -127,7 +135,74 @@ std::vector<Column> make_columns() {
     return number(f.gaze_success ? f.gaze_pitch_rad * kDeg : kNaN);
   });
   add("time_ms", [](const FrameInfo&, const Face& f) { return number(f.time_ms); });
+  // The LBP recognisers (--identity-model, --expression-model): nan without the model, or when its
+  // detector found no face in the landmarks' region.
+  using Recognition = std::optional<face::FaceRecognition> face::ExtractedFace::*;
+  for (const auto& [task, member] : {std::pair<std::string, Recognition>{"identity", &Face::identity},
+                                     std::pair<std::string, Recognition>{"expression", &Face::expression}}) {
+    add(task + "_label", [member = member](const FrameInfo&, const Face& f) {
+      const auto& r = f.*member;
+      return integer(r && r->success ? double(r->label) : kNaN);
+    });
+    add(task + "_probability", [member = member](const FrameInfo&, const Face& f) {
+      const auto& r = f.*member;
+      return number(r && r->success ? r->probability : kNaN);
+    });
+  }
   return c;
+}
+
+std::vector<BodyColumn> make_body_columns() {
+  std::vector<BodyColumn> c;
+  const auto add = [&](std::string name, std::function<Cell(const FrameInfo&, const BodyRow&)> value) {
+    c.push_back({std::move(name), std::move(value)});
+  };
+  add_frame_columns(c);
+  add("person_id", [](const FrameInfo&, const BodyRow& r) { return integer(r.person_id); });
+  add("score",
+      [](const FrameInfo&, const BodyRow& r) { return number(r.person_id >= 0 ? r.person.score : kNaN); });
+  add("detection_score", [](const FrameInfo&, const BodyRow& r) {
+    return number(r.person_id >= 0 ? r.person.detection_score : kNaN);
+  });
+  const auto box = [](const BodyRow& r, int which) {
+    if (r.person_id < 0) return kNaN;
+    const cv::Rect2d& b = r.person.box;
+    return which == 0 ? b.x : which == 1 ? b.y : which == 2 ? b.width : b.height;
+  };
+  add("box_x", [box](const FrameInfo&, const BodyRow& r) { return number(box(r, 0)); });
+  add("box_y", [box](const FrameInfo&, const BodyRow& r) { return number(box(r, 1)); });
+  add("box_w", [box](const FrameInfo&, const BodyRow& r) { return number(box(r, 2)); });
+  add("box_h", [box](const FrameInfo&, const BodyRow& r) { return number(box(r, 3)); });
+  add("time_ms", [](const FrameInfo&, const BodyRow& r) { return number(r.time_ms); });
+  const auto& names = body::pose_keypoint_names();
+  for (int j = 0; j < int(names.size()); ++j) {
+    for (int k = 0; k < 3; ++k) {
+      add(names[std::size_t(j)] + (k == 0   ? "_x"
+                                   : k == 1 ? "_y"
+                                            : "_confidence"),
+          [j, k](const FrameInfo&, const BodyRow& r) {
+            const bool there = r.person_id >= 0 && j < r.person.keypoints.rows();
+            return number(there ? r.person.keypoints(j, k) : kNaN);
+          });
+    }
+  }
+  return c;
+}
+
+/// The columns of `table` that `name` (a trailing '*': a prefix) names, appended to `out`.
+template <class Row>
+bool select_into(const std::vector<ColumnOf<Row>>& table, const std::string& name,
+                 std::vector<const ColumnOf<Row>*>& out) {
+  const bool prefix = !name.empty() && name.back() == '*';
+  const std::string stem = prefix ? name.substr(0, name.size() - 1) : name;
+  bool any = false;
+  for (const auto& c : table) {
+    if (prefix ? c.name.compare(0, stem.size(), stem) == 0 : c.name == name) {
+      out.push_back(&c);
+      any = true;
+    }
+  }
+  return any;
 }
 
 std::string format_number(const Cell& cell, bool json) {
@@ -175,11 +250,16 @@ const std::vector<Column>& all_columns() {
   return columns;
 }
 
-std::vector<const Column*> select_columns(const std::string& list) {
-  std::vector<const Column*> out;
-  const auto& columns = all_columns();
+const std::vector<BodyColumn>& all_body_columns() {
+  static const std::vector<BodyColumn> columns = make_body_columns();
+  return columns;
+}
+
+ColumnSelection select_columns(const std::string& list) {
+  ColumnSelection out;
   if (list.empty()) {
-    for (const auto& c : columns) out.push_back(&c);
+    for (const auto& c : all_columns()) out.faces.push_back(&c);
+    for (const auto& c : all_body_columns()) out.bodies.push_back(&c);
     return out;
   }
   std::size_t start = 0;
@@ -188,42 +268,35 @@ std::vector<const Column*> select_columns(const std::string& list) {
     const std::string name = list.substr(start, end - start);
     start = end + 1;
     if (name.empty()) continue;
-    bool any = false;
-    const bool prefix = name.back() == '*';
-    const std::string stem = prefix ? name.substr(0, name.size() - 1) : name;
-    for (const auto& c : columns) {
-      if (prefix ? c.name.compare(0, stem.size(), stem) == 0 : c.name == name) {
-        out.push_back(&c);
-        any = true;
-      }
-    }
-    if (!any) throw InvalidArgument("--columns: no column '" + name + "' (docs/extract.md lists them)");
+    const bool face = select_into(all_columns(), name, out.faces);
+    const bool body = select_into(all_body_columns(), name, out.bodies);
+    if (!face && !body)
+      throw InvalidArgument("--columns: no column '" + name + "' (docs/extract.md lists them)");
   }
   return out;
 }
 
-RowWriter::RowWriter(const std::string& path, Format format, std::vector<const Column*> columns)
-    : path_(path), format_(format), columns_(std::move(columns)), out_(path) {
+RowWriter::RowWriter(const std::string& path, Format format, std::vector<std::string> names)
+    : path_(path), format_(format), names_(std::move(names)), out_(path) {
   if (!out_) throw FileError(path + ": cannot create the output file");
   if (format_ == Format::csv) {
-    for (std::size_t i = 0; i < columns_.size(); ++i) out_ << (i ? "," : "") << columns_[i]->name;
+    for (std::size_t i = 0; i < names_.size(); ++i) out_ << (i ? "," : "") << names_[i];
     out_ << '\n';
   }
 }
 
-void RowWriter::write(const FrameInfo& frame, const face::ExtractedFace& face) {
+void RowWriter::write(const std::vector<Cell>& cells) {
   std::string line;
   line.reserve(4096);
   if (format_ == Format::jsonl) line += '{';
-  for (std::size_t i = 0; i < columns_.size(); ++i) {
-    const Cell cell = columns_[i]->value(frame, face);
+  for (std::size_t i = 0; i < cells.size() && i < names_.size(); ++i) {
+    const Cell& cell = cells[i];
     if (format_ == Format::csv) {
       if (i) line += ',';
       line += cell.is_text ? csv_text(cell.text) : format_number(cell, false);
     } else {
       if (i) line += ", ";
-      line += json_text(columns_[i]->name) + ": " +
-              (cell.is_text ? json_text(cell.text) : format_number(cell, true));
+      line += json_text(names_[i]) + ": " + (cell.is_text ? json_text(cell.text) : format_number(cell, true));
     }
   }
   if (format_ == Format::jsonl) line += '}';

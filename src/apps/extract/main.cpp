@@ -27,9 +27,11 @@
 #include <vector>
 
 #include "annotate.hpp"
+#include "bodies.hpp"
 #include "columns.hpp"
 #include "rigsense/core/errors.hpp"
 #include "rigsense/face/face_extractor.hpp"
+#include "rigsense/face/face_recognizer.hpp"
 #include "rigsense/rig/session.hpp"
 
 namespace fs = std::filesystem;
@@ -59,6 +61,7 @@ void print_help() {
          "       [--mode auto|video|photos] [--max-frames N] [--max-faces N] [--detect-every N]\n"
          "       [--equalize] [--no-refiner] [--fx F --fy F --cx C --cy C] [--fps F]\n"
          "       [--landmark-model NAME|FILE] [--photo-detector cascades|neural]\n"
+         "       [--identity-model FILE] [--expression-model FILE] [--body]\n"
          "\n"
          "The rigsense face chain (face detection / FaceTracker, SDM landmarks, head pose, IDO +\n"
          "refiner eye centres, gaze angles) over INPUT, one row per frame and face (docs/extract.md).\n"
@@ -90,13 +93,21 @@ void print_help() {
          "  --landmark-model M default, turned, or an .rsm file\n"
          "  --photo-detector D photos: cascades (default: alt2 checked by LBP, then frontalface_default)\n"
          "                     or neural (BlazeFace, then the cascades where it finds no face)\n"
+         "  --identity-model F   a FaceRecognizer model (LBP + SVM): identity_label, identity_probability\n"
+         "                     of each face, recognised in the square of twice the landmarks' extent\n"
+         "  --expression-model F the same for expression_label, expression_probability\n"
+         "  --body             also body keypoints (BlazePose, PoseEstimator: track for videos, detect\n"
+         "                     for photos): DIR/<name>.bodies.csv (or .jsonl), one row per frame and\n"
+         "                     person; --annotate draws the skeletons. Needs scripts/fetch-pose-model;\n"
+         "                     about 20-30 ms a frame more on one core\n"
          "\n"
          "Exit status: 0 done, 2 unreadable input or bad argument, 1 other failure.\n";
 }
 
 struct Args {
   std::string input, out, format = "csv", columns, mode = "auto", landmark_model, photo_detector = "cascades";
-  bool annotate = false, quiet = false, equalize = false, no_refiner = false;
+  std::string identity_model, expression_model;
+  bool annotate = false, quiet = false, equalize = false, no_refiner = false, body = false;
   long long max_frames = 0;
   int max_faces = 1, detect_every = -1;
   double fx = 0, fy = 0, cx = kNaN, cy = kNaN, fps = 0;
@@ -158,6 +169,12 @@ Args parse(int argc, char** argv) {
       a.fps = parse_number(s, value());
     } else if (s == "--landmark-model") {
       a.landmark_model = value();
+    } else if (s == "--identity-model") {
+      a.identity_model = value();
+    } else if (s == "--expression-model") {
+      a.expression_model = value();
+    } else if (s == "--body") {
+      a.body = true;
     } else if (s == "--photo-detector") {
       a.photo_detector = value();
       face::photo_face_detector_from_name(a.photo_detector, "--photo-detector");
@@ -175,6 +192,24 @@ Args parse(int argc, char** argv) {
   if (a.max_faces < 1) throw InvalidArgument("--max-faces: must be at least 1");
   if (a.max_frames < 0) throw InvalidArgument("--max-frames: must not be negative");
   return a;
+}
+
+/// The recognisers' model files load and are trained; InvalidArgument naming the option and the
+/// file otherwise (exit 2: they are arguments).
+void check_models(const Args& a) {
+  for (const auto& [flag, path] :
+       {std::pair<std::string, std::string>{"--identity-model", a.identity_model},
+        std::pair<std::string, std::string>{"--expression-model", a.expression_model}}) {
+    if (path.empty()) continue;
+    std::string why;
+    try {
+      if (!face::FaceRecognizer::load(path).trained()) why = path + ": the model is not trained";
+    } catch (const std::exception& e) {
+      why = e.what();
+      if (why.rfind(path, 0) != 0) why = path + ": " + why;  // FaceRecognizer::load's start with it
+    }
+    if (!why.empty()) throw InvalidArgument(flag + ": " + why);
+  }
 }
 
 bool is_image_file(const fs::path& p) {
@@ -327,7 +362,7 @@ std::vector<std::unique_ptr<FrameSource>> open_input(const Args& args) {
     if (s->name.empty()) s->name = fs::absolute(input).lexically_normal().parent_path().filename().string();
     s->photos = true;
     s->decode_grey = true;
-    s->want_display = args.annotate;
+    s->want_display = args.annotate || args.body;
     sources.push_back(std::move(s));
     return sources;
   }
@@ -337,7 +372,7 @@ std::vector<std::unique_ptr<FrameSource>> open_input(const Args& args) {
     s->name = input.stem().string();
     s->photos = true;
     s->decode_grey = true;
-    s->want_display = args.annotate;
+    s->want_display = args.annotate || args.body;
     sources.push_back(std::move(s));
     return sources;
   }
@@ -411,6 +446,8 @@ face::FaceExtractorOptions extractor_options(const Args& args, bool photos) {
   o.photo_detector = face::photo_face_detector_from_name(args.photo_detector, "--photo-detector");
   o.tracker.landmark_model = args.landmark_model;
   o.refine_pupils = !args.no_refiner;
+  o.identity_model = args.identity_model;
+  o.expression_model = args.expression_model;
   if (args.detect_every > 0) o.tracker.detect_every = args.detect_every;
   // The runner's camera_selection module's choice (src/rig/module_camera_selection.cpp).
   o.tracker.detector.equalize_histogram = args.equalize;
@@ -437,8 +474,22 @@ long long run_source(const Args& args, FrameSource& source, const fs::path& out_
   const bool photos = args.mode == "photos" || (args.mode == "auto" && source.photos);
   face::FaceExtractor extractor(extractor_options(args, photos));
   const auto format = args.format == "jsonl" ? extract::Format::jsonl : extract::Format::csv;
-  const fs::path out_file = out_dir / (source.name + (format == extract::Format::csv ? ".csv" : ".jsonl"));
-  extract::RowWriter writer(out_file.string(), format, extract::select_columns(args.columns));
+  const std::string extension = format == extract::Format::csv ? ".csv" : ".jsonl";
+  const fs::path out_file = out_dir / (source.name + extension);
+  const extract::ColumnSelection columns = extract::select_columns(args.columns);
+  extract::TableWriter<face::ExtractedFace> writer(out_file.string(), format, columns.faces);
+  std::unique_ptr<extract::BodyExtractor> bodies;
+  std::unique_ptr<extract::TableWriter<extract::BodyRow>> body_writer;
+  const fs::path body_file = out_dir / (source.name + ".bodies" + extension);
+  if (args.body) {
+    try {
+      bodies = std::make_unique<extract::BodyExtractor>(photos);
+    } catch (const FileError& e) {  // the pose models are not fetched: an argument that cannot be met
+      throw InvalidArgument(std::string("--body: ") + e.what());
+    }
+    body_writer =
+        std::make_unique<extract::TableWriter<extract::BodyRow>>(body_file.string(), format, columns.bodies);
+  }
 
   const bool image_folder = source.photos;
   const fs::path annotated_dir = out_dir / (source.name + "_annotated");
@@ -451,7 +502,7 @@ long long run_source(const Args& args, FrameSource& source, const fs::path& out_
                         ? std::min<long long>(args.max_frames, source.total())
                     : args.max_frames > 0 ? args.max_frames
                                           : source.total());
-  long long done = 0, with_face = 0, broken = 0;
+  long long done = 0, with_face = 0, with_person = 0, broken = 0;
   cv::Mat image;
   extract::FrameInfo info;
   while (!g_stop && (args.max_frames == 0 || done < args.max_frames) && source.next(image, info)) {
@@ -465,9 +516,17 @@ long long run_source(const Args& args, FrameSource& source, const fs::path& out_
     }
     with_face += found;
     broken += image.empty();
+    // The body network sees colour: the decoded colour image of a photograph (the face chain's is grey).
+    const cv::Mat& colour = source.display.empty() ? image : source.display;
+    std::vector<extract::BodyRow> people;
+    if (bodies) {
+      people = bodies->process(image.empty() ? cv::Mat() : colour);
+      for (const auto& p : people) body_writer->write(info, p);
+      with_person += people.front().person_id >= 0;
+    }
     if (args.annotate && !image.empty()) {
-      const cv::Mat drawn = extract::annotate(source.display.empty() ? image : source.display, faces,
-                                              k ? *k : face::intrinsics_for_image_size(image.size()));
+      const cv::Mat drawn =
+          extract::annotate(colour, faces, k ? *k : face::intrinsics_for_image_size(image.size()), people);
       if (image_folder) {
         const fs::path target = annotated_dir / info.source;
         if (!cv::imwrite(target.string(), drawn))
@@ -491,12 +550,15 @@ long long run_source(const Args& args, FrameSource& source, const fs::path& out_
   }
   progress.finish(done);
   writer.flush();
+  if (body_writer) body_writer->flush();
   if (!source.warning.empty())
     std::cerr << program_name() << ": " << args.input << ": " << source.warning << '\n';
   if (!args.quiet) {
     std::cerr << source.name << ": " << done << " frames, " << with_face << " with a face"
+              << (bodies ? ", " + std::to_string(with_person) + " with a person" : std::string())
               << (broken ? ", " + std::to_string(broken) + " unreadable" : std::string()) << " -> "
               << out_file.string();
+    if (body_writer) std::cerr << ", " << body_file.string();
     if (video.isOpened()) std::cerr << ", " << video_path.string();
     if (args.annotate && image_folder) std::cerr << ", " << annotated_dir.string() << "/";
     std::cerr << '\n';
@@ -522,6 +584,12 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::vector<std::unique_ptr<FrameSource>> sources;
+  try {
+    check_models(args);
+  } catch (const InvalidArgument& e) {
+    std::cerr << program_name() << ": " << e.what() << '\n';
+    return 2;
+  }
   try {
     sources = open_input(args);
   } catch (const InputError& e) {

@@ -2,15 +2,20 @@
 // (a stable id while the face is tracked, a broken frame is a failed row and a new id after it;
 // two faces followed at once, each with its own id); photo mode against the chain it runs, called step by
 // step (CheckedFaceDetector's first face, SDM fit, IDO in the corners' region, the committed refiner, eq
-// 3-4); options and intrinsics.
+// 3-4); identity and expression models trained here on Yale photographs, the extractor's labels
+// against FaceRecognizer's own predictions on the same face; options and intrinsics.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <iostream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 #include <set>
 
 #include "../../support/data_path.hpp"
+#include "../../support/scratch_dir.hpp"
 #include "rigsense/face/eye_centre.hpp"
 #include "rigsense/face/eye_region.hpp"
 #include "rigsense/face/face_extractor.hpp"
@@ -131,6 +136,110 @@ TEST(FaceExtractor, PhotoModeIsTheChainStepByStep) {
     const HeadPoseResult pose = head_pose(points, intrinsics_for_image_size(grey.size()));
     ASSERT_EQ(faces[0].head_pose.success, pose.success);
     EXPECT_DOUBLE_EQ(faces[0].head_pose.yaw_rad, pose.yaw_rad);
+  }
+}
+
+/// A Yale A image (GIF, which OpenCV 4.6 reads through VideoCapture, not imread), grey; empty if absent.
+cv::Mat read_yale(const std::filesystem::path& root, int subject, const std::string& kind) {
+  char name[64];
+  std::snprintf(name, sizeof name, "subject%02d.%s", subject, kind.c_str());
+  cv::VideoCapture capture((root / name).string());
+  cv::Mat frame, grey;
+  if (capture.read(frame)) cv::cvtColor(frame, grey, cv::COLOR_BGR2GRAY);
+  return grey;
+}
+
+TEST(FaceExtractor, IdentityAndExpressionAreTheRecognisersOwnPredictions) {
+  RIGSENSE_REQUIRE_DATA(root, "expressions/yalefaces");
+  if (read_yale(root, 1, "normal").empty())
+    GTEST_SKIP() << "this OpenCV cannot decode GIF through VideoCapture";
+  // Identity: subjects 1-8, six photographs each; held out: their "noglasses" and "wink" ones.
+  // Expression: 0 normal, 1 happy, 2 sad (the seed's codes) of subjects 1-15 (subject04.sad is a
+  // copy of subject04.normal: left out).
+  std::vector<cv::Mat> id_images, expression_images;
+  std::vector<int> id_labels, expression_labels;
+  for (int s = 1; s <= 15; ++s) {
+    if (s <= 8) {
+      for (const char* kind : {"normal", "happy", "sad", "sleepy", "surprised", "glasses"}) {
+        id_images.push_back(read_yale(root, s, kind));
+        id_labels.push_back(s);
+      }
+    }
+    const char* expressions[] = {"normal", "happy", "sad"};
+    for (int e = 0; e < 3; ++e) {
+      if (s == 4 && e == 2) continue;
+      expression_images.push_back(read_yale(root, s, expressions[e]));
+      expression_labels.push_back(e);
+    }
+  }
+  FaceRecognizer identity(identity_recognizer_options()), expression(expression_recognizer_options());
+  identity.train(id_images, id_labels);
+  expression.train(expression_images, expression_labels);
+  const auto& scratch = testing::process_scratch_dir("rigsense_test_face_extractor");
+  FaceExtractorOptions options;
+  options.mode = ExtractionMode::photos;
+  options.identity_model = (scratch / "identity.model").string();
+  options.expression_model = (scratch / "expression.model").string();
+  identity.save(options.identity_model);
+  expression.save(options.expression_model);
+  FaceExtractor extractor(options);
+  FaceExtractorOptions plain_options;
+  plain_options.mode = ExtractionMode::photos;
+  FaceExtractor plain(plain_options);
+
+  int faces_found = 0, recognised = 0, correct = 0;
+  for (int s = 1; s <= 8; ++s) {
+    for (const char* kind : {"noglasses", "wink"}) {
+      const cv::Mat grey = read_yale(root, s, kind);
+      ASSERT_FALSE(grey.empty()) << s << " " << kind;
+      const auto faces = extractor.process(grey);
+      ASSERT_EQ(faces.size(), 1u);
+      const ExtractedFace& face = faces[0];
+      if (!face.success) {
+        EXPECT_FALSE(face.identity || face.expression);
+        continue;
+      }
+      ++faces_found;
+      EXPECT_FALSE(plain.process(grey)[0].identity);  // no model, no identity
+      // The oracle: the recognisers' own predictions on the region of the extractor's landmarks.
+      std::vector<Eigen::Vector2d> points;
+      for (int i = 0; i < face.landmarks.rows(); ++i)
+        points.emplace_back(face.landmarks(i, 0), face.landmarks(i, 1));
+      const cv::Mat region = grey(recognition_region(points, grey.size()));
+      const FaceRecognition want_id = identity.predict(region), want_expression = expression.predict(region);
+      ASSERT_TRUE(face.identity && face.expression) << s << " " << kind;
+      ASSERT_EQ(face.identity->success, want_id.success) << s << " " << kind;
+      ASSERT_EQ(face.expression->success, want_expression.success) << s << " " << kind;
+      if (!want_id.success) continue;
+      EXPECT_EQ(face.identity->label, want_id.label);
+      EXPECT_EQ(face.identity->probability, want_id.probability);
+      EXPECT_EQ(face.expression->label, want_expression.label);
+      EXPECT_EQ(face.expression->probability, want_expression.probability);
+      ++recognised;
+      correct += face.identity->label == s;
+    }
+  }
+  std::cout << "Yale held out: " << faces_found << " of 16 faces, " << recognised << " recognised, "
+            << correct << " identities right\n";
+  EXPECT_GE(faces_found, 14);
+  EXPECT_GE(recognised, 14);
+  EXPECT_GE(correct, 14);  // of 16 (16 on 2026-12-24)
+}
+
+TEST(FaceExtractor, AnUnreadableRecognitionModelNamesTheFile) {
+  const auto& scratch = testing::process_scratch_dir("rigsense_test_face_extractor");
+  const std::string garbage = (scratch / "garbage.model").string();
+  std::ofstream(garbage) << "not a model";
+  for (const std::string& path : {garbage, (scratch / "missing.model").string()}) {
+    FaceExtractorOptions options;
+    options.expression_model = path;
+    try {
+      FaceExtractor extractor(options);
+      FAIL() << path << " accepted";
+    } catch (const FileError& e) {
+      const std::string what = e.what();
+      EXPECT_EQ(what.rfind("expression_model: " + path, 0), 0u) << what;
+    }
   }
 }
 
