@@ -45,13 +45,9 @@ foreach(binding_source IN LISTS RIGSENSE_BINDING_SOURCES)
   get_filename_component(module "${binding_source}" NAME_WE)
   # NO_EXTRAS: no link-time optimisation (it serialises the link and costs minutes on 2 cores)
   pybind11_add_module(_${module} NO_EXTRAS "${binding_source}")
-  # Extensions of a kernel family link its module's library.
-  set(library_module ${module})
-  if(module STREQUAL "pose")
-    set(library_module geometry)
-  elseif(module MATCHES "^(face_frontend|eyes|lbp)$")
-    set(library_module face)
-  endif()
+  # An extension is named <module> or <module>_<part> (face_eyes, geometry_pose) and links that
+  # module's library.
+  string(REGEX MATCH "^[a-z]+" library_module "${module}")
   rigsense_link_module(_${module} ${library_module})
   target_include_directories(_${module} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")
   target_compile_options(_${module} PRIVATE -Wall -Wextra)

@@ -1,5 +1,5 @@
 """Evaluate the LBP recognisers on a labelled image folder: accuracy and confusion matrix under
-image-level stratified k-fold or leave-one-subject-out (issue 7; docs/lbp-recognition.md).
+image-level stratified k-fold or leave-one-subject-out (issue 7; docs/face-lbp.md).
 
 Layouts:
   class folders  DIR/<label>/<image>       (AT&T/ORL: DIR/s1/1.pgm; subject = label)
@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import _lbp
+from . import _face_lbp
 
 __all__ = [
     "confusion", "descriptor_matrix", "evaluate", "folds_for", "lbph_accuracy",
@@ -74,7 +74,7 @@ def load_yale(root, label_names=("normal", "happy", "sad"), drop=("subject04.sad
 
 def folds_for(protocol, labels, subjects, k, seed):
     if protocol == "kfold":
-        return np.asarray(_lbp.stratified_folds(labels, k, seed))
+        return np.asarray(_face_lbp.stratified_folds(labels, k, seed))
     if protocol == "loso":
         _, folds = np.unique(subjects, return_inverse=True)
         return folds
@@ -91,7 +91,7 @@ def confusion(truth, predicted, n_classes):
 def descriptor_matrix(images, **recognizer_options):
     """(X, has_face): one descriptor row per image of a FaceRecognizer built with
     `recognizer_options`, zeros where no face was found, and which rows hold a face."""
-    recognizer = _lbp.FaceRecognizer(**recognizer_options)
+    recognizer = _face_lbp.FaceRecognizer(**recognizer_options)
     descriptors = [recognizer.descriptor(image) for image in images]
     length = next(len(d) for d in descriptors if d is not None)
     X = np.stack([d if d is not None else np.zeros(length, np.float32) for d in descriptors])
@@ -112,13 +112,13 @@ def evaluate(images, labels, folds, **recognizer_options):
         test = (folds == fold) & has_face
         if not test.any():
             continue
-        model = _lbp.FaceRecognizer(**recognizer_options)
+        model = _face_lbp.FaceRecognizer(**recognizer_options)
         model.fit_descriptors(X[train], labels[train])
         predicted[test] = model.predict_descriptors(X[test])
     return {"accuracy": float(np.mean(predicted == labels)), "predicted": predicted, "no_face": no_face}
 
 
-# Protocol nested-loso: the settings the expression preset was chosen among (docs/lbp-recognition.md,
+# Protocol nested-loso: the settings the expression preset was chosen among (docs/face-lbp.md,
 # "Caveat"), searched again inside every outer fold. The first candidate is the report's R = 1.
 NESTED_SEARCH = {"radius": (1.0, 2.0), "C": (1.0, 10.0, 100.0), "grid": ((6, 6), (7, 7), (8, 8))}
 
@@ -152,7 +152,7 @@ def nested_loso(images, labels, subjects, search=None, **recognizer_options):
         X, has_face = descriptors_for(options)
         out = np.full(int(np.sum(test)), -1)
         train, usable = train & has_face, has_face[test]
-        model = _lbp.FaceRecognizer(**options)
+        model = _face_lbp.FaceRecognizer(**options)
         model.fit_descriptors(X[train], labels[train])
         if usable.any():
             out[usable] = model.predict_descriptors(X[test & has_face])

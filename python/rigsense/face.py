@@ -5,8 +5,8 @@ import numpy as _np
 
 from ._face_frontend import *  # noqa: F401,F403  (issue 4: detection, landmarks, head pose, cameras)
 from ._face_frontend import CameraSelector as _CameraSelectorOfLandmarks
-from ._eyes import *  # noqa: F401,F403  (issue 5: eye centres, gaze, mutual gaze)
-from ._lbp import *  # noqa: F401,F403  (issue 7: LBP, SVM, kNN, recognisers)
+from ._face_eyes import *  # noqa: F401,F403  (issue 5: eye centres, gaze, mutual gaze)
+from ._face_lbp import *  # noqa: F401,F403  (issue 7: LBP, SVM, kNN, recognisers)
 
 # Listed, not computed from the extensions, so help(rigsense.face) and `import *` show every class
 # and a new binding that is not added here fails python/tests/test_module_all.py.
@@ -19,13 +19,13 @@ __all__ = [
     "MultiViewHeadPoseResult", "NEURAL_FACE_KEYPOINTS", "NeuralFaceDetection", "NeuralFaceDetector",
     "NeuralFaceDetectorOptions", "default_face_detection_model_dir", "detect_faces", "euler_from_rotation", "face_model_points", "head_pose",
     "head_pose_multi_view", "rotation_from_euler",
-    # _eyes: eye centres, gaze, mutual gaze
+    # _face_eyes: eye centres, gaze, mutual gaze
     "ConvolutionMode", "DaugmanOptions", "EyeCentreResult", "ImprovedIdoOptions", "MutualGazeTracker", "PupilRefiner",
     "PupilRefinerGeometry", "PupilRefinerTrainingOptions", "TimmBarthOptions", "angle_to_target_deg",
     "calibrate_gaze", "eye_centre", "eye_centres_in_face", "eye_region_from_contour", "eye_region_from_corners",
     "eye_regions_from_face_box", "gaze_angles", "gaze_direction", "gaze_ray", "intersect_plane", "mutual_gaze",
     "pupil_displacement",
-    # _lbp: LBP, SVM, kNN, recognisers
+    # _face_lbp: LBP, SVM, kNN, recognisers
     "FaceAligner", "FaceRecognizer", "KnnClassifier", "SvmClassifier", "chi_square_distance",
     "histogram_intersection", "lbp", "lbp_histogram", "stratified_folds", "svm_cross_validation_accuracy",
     "svm_grid_search",

@@ -2,7 +2,7 @@
 (`true_eyes`, what scripts/eval-eyes scores against), and for training and cross-validating the
 pupil refiner (scripts/train-pupil-refiner, scripts/cv-pupil-refiner) both eyes with the improved
 IDO's centre in the region of the true corners as the start (protocol (a) of
-docs/eyes-and-gaze.md). The data is read through a path, never copied."""
+docs/face-eyes.md). The data is read through a path, never copied."""
 from __future__ import annotations
 
 import csv

@@ -20,7 +20,7 @@ from ._geometry import (  # noqa: F401
     rig_from_dream,
     save_rig,
 )
-from ._pose import *  # noqa: F401,F403  (issue 3: EPnP, robust PnP, POSIT, rig calibration)
+from ._geometry_pose import *  # noqa: F401,F403  (issue 3: EPnP, robust PnP, POSIT, rig calibration)
 
 # Listed, not computed from the extensions, so help(rigsense.geometry) and `import *` show every
 # class and a new binding that is not added here fails python/tests/test_module_all.py.
@@ -30,7 +30,7 @@ __all__ = [
     "point_at_reference_depth", "register_depth", "save_rig",
     # _geometry: DREAM's calibration folder imported (docs/geometry.md, "The DREAM rig")
     "DreamReading", "DreamRig", "DreamSettings", "cam_id_of", "dream_settings_json", "rig_from_dream",
-    # _pose: EPnP, robust PnP, POSIT, rig calibration
+    # _geometry_pose: EPnP, robust PnP, POSIT, rig calibration
     "Pose", "PoseResult", "RobustPnPOptions", "calibrate_rig", "epnp", "p3p", "posit", "refine_pose",
     "solve_pnp_resampled", "solve_pnp_robust", "synthetic_pnp",
 ]

@@ -1,5 +1,5 @@
 #pragma once
-// Part of rigsense._lbp (python/src/lbp.cpp): SvmClassifier and KnnClassifier, scikit-learn style.
+// Part of rigsense._face_lbp (python/src/face_lbp.cpp): SvmClassifier and KnnClassifier, scikit-learn style.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>

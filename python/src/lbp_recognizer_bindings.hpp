@@ -1,5 +1,5 @@
 #pragma once
-// Part of rigsense._lbp (python/src/lbp.cpp): FaceAligner and FaceRecognizer.
+// Part of rigsense._face_lbp (python/src/face_lbp.cpp): FaceAligner and FaceRecognizer.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>

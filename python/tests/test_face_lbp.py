@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 from skimage.feature import local_binary_pattern
 
-from rigsense import _lbp as lbp_module  # the extension itself: rigsense.face also needs the other face modules
+from rigsense import _face_lbp as lbp_module  # the extension itself: rigsense.face also needs the other face modules
 
 try:
     import rigsense.face as face

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 from sklearn.svm import SVC
 
-from rigsense import _lbp as lbp_module
+from rigsense import _face_lbp as lbp_module
 
 try:
     import rigsense.face as face

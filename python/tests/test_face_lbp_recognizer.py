@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from conftest import data_path
 
-from rigsense import _lbp as lbp_module
+from rigsense import _face_lbp as lbp_module
 
 try:
     import rigsense.face as face
@@ -73,7 +73,7 @@ def test_bad_arguments():
 
 
 def test_nested_loso_is_plain_loso_without_a_choice_and_never_sees_the_held_out_labels():
-    """rigsense.eval_faces.nested_loso (docs/lbp-recognition.md, the nested figure) on Yale
+    """rigsense.eval_faces.nested_loso (docs/face-lbp.md, the nested figure) on Yale
     subjects 01-06: with one candidate there is nothing to choose, so it predicts exactly what plain
     leave-one-subject-out of that setting predicts; with two, each fold's choice is one of them and
     does not change when the held-out subject's own labels are changed (the choice is made on the

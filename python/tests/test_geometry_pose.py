@@ -81,7 +81,7 @@ def test_epnp_matches_opencv_epnp_accuracy_under_noise():
 
 def test_epnp_with_opencvs_control_points_is_opencvs_epnp():
     """The control points' placement (each PCA axis's sign) is the only difference: one of the 8
-    sign choices gives OpenCV's pose (docs/pose.md)."""
+    sign choices gives OpenCV's pose (docs/geometry-pose.md)."""
     for seed in range(10):
         world, pixels, R, t, _ = problem(100, sigma=5.0, seed=700 + seed)
         R_cv, t_cv = opencv(world, pixels, cv2.SOLVEPNP_EPNP)

@@ -15,8 +15,8 @@ import rigsense
 
 # The Python module that presents each extension.
 EXTENSIONS = {
-    "rigsense._geometry": "rigsense.geometry", "rigsense._pose": "rigsense.geometry",
-    "rigsense._face_frontend": "rigsense.face", "rigsense._eyes": "rigsense.face", "rigsense._lbp": "rigsense.face",
+    "rigsense._geometry": "rigsense.geometry", "rigsense._geometry_pose": "rigsense.geometry",
+    "rigsense._face_frontend": "rigsense.face", "rigsense._face_eyes": "rigsense.face", "rigsense._face_lbp": "rigsense.face",
     "rigsense._tracking": "rigsense.tracking", "rigsense._audio": "rigsense.audio", "rigsense._body": "rigsense.body",
     "rigsense._world": "rigsense.world", "rigsense._rig": "rigsense.rig",
 }

@@ -264,7 +264,7 @@ def _replay_gaze(session_dir, out, config_dir, pupil_refiner, gaze_calibration=N
 def test_runner_gaze_with_the_committed_pupil_refiner(session_dir, tmp_path):
     """pupil_refiner_model "default": the gaze module refines each IDO centre; on the rendered eyes
     the eye gaze stays within this test's bound (measured: 96 valid sets, median 5.07 deg, against
-    5.86 deg with the IDO alone in the same replay; docs/eyes-and-gaze.md), and a model that does
+    5.86 deg with the IDO alone in the same replay; docs/face-eyes.md), and a model that does
     not load is reported on every gaze message."""
     from rigsense.score import _Truth
 

@@ -7,13 +7,13 @@
 // V7 (gaze). F1 checkMutualGaze compares V7 with V16, the robot head of the config.
 //
 // With the config's pupil_refiner_model, each IDO centre is refined by that face::PupilRefiner
-// (docs/eyes-and-gaze.md: on FG-NET's unseen subjects through this chain, 87.9 -> 90.2 % of
+// (docs/face-eyes.md: on FG-NET's unseen subjects through this chain, 87.9 -> 90.2 % of
 // photographs within 0.05 IOD); the model is loaded on the first frame set, and a model that does
 // not load invalidates gaze and eyes with the reason instead of running unrefined.
 //
 // Gaze angles use the config's gaze_calibration (a rigsense.face.calibrate_gaze fit for this child),
 // else GazeAngleParameters' defaults (gamma = epsilon = 2, no biases): uncalibrated, 5.4 deg median
-// error on the simulator (docs/eyes-and-gaze.md).
+// error on the simulator (docs/face-eyes.md).
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <optional>

@@ -160,7 +160,7 @@ const std::vector<TopLevelKey>& top_level_keys() {
        nullptr},
       {"pupil_refiner_model",
        "the gaze module's learned pupil refinement after the improved IDO\n"
-       "(rigsense.face.PupilRefiner.save, docs/eyes-and-gaze.md): \"default\" for the committed\n"
+       "(rigsense.face.PupilRefiner.save, docs/face-eyes.md): \"default\" for the committed\n"
        "model (trained on FG-NET, research use), a file, or unset for the IDO alone",
        nullptr},
       {"landmark_model",

@@ -4,7 +4,7 @@
 //  - from the two corners of one eye (ground truth, or a landmark detector's eye contour):
 //    centred on the corners' midpoint, sized by the corner distance L;
 //  - from a face box alone (no landmarks): fixed fractions of the face box, the ratios measured
-//    for OpenCV's frontal Haar cascade (docs/eyes-and-gaze.md). Landmarks replace them once the
+//    for OpenCV's frontal Haar cascade (docs/face-eyes.md). Landmarks replace them once the
 //    face front end (issue 4) provides eye contours.
 // Regions are pixel boxes (x, y, w, h), x right, y down; they may reach outside the image (the
 // eye-centre kernels pad by replication), which is why they are not clipped here.

@@ -32,7 +32,7 @@ enum class ConvolutionMode { automatic, direct, fft };
 
 /// Every weight and range of eq 3-3; defaults are the report's choices where it makes one
 /// (equal ring weights normalised to 1, a centre weight, upper and lower arcs left out, no
-/// smoothing over r) and measured on FG-NET where it does not (docs/eyes-and-gaze.md).
+/// smoothing over r) and measured on FG-NET where it does not (docs/face-eyes.md).
 struct ImprovedIdoOptions {
   /// Radius range in pixels; when r_max_px is 0 both come from the region width by the ratios
   /// below ("set according to the size of eye image").

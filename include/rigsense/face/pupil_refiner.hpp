@@ -14,7 +14,7 @@
 //   min_W sum_i || dx_i - W^T phi_i ||^2 + (ridge n / 100) ||W||_F^2.
 // Because the patch moves with the estimate, the model learns what a pupil looks like against
 // its neighbourhood, not where pupils sit between the corners: on FG-NET it raises the slope of
-// the estimated against the true pupil offset from the corners' midpoint (docs/eyes-and-gaze.md).
+// the estimated against the true pupil offset from the corners' midpoint (docs/face-eyes.md).
 #include <opencv2/core.hpp>
 
 #include <iosfwd>

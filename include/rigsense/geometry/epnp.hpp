@@ -14,7 +14,7 @@
 // exactly the least-squares fit over all points (sum_i alpha_ij alpha_ik = n delta_jk).
 // Under noise the answer depends on the control points' placement, i.e. on each PCA axis's
 // sign, which an eigen-solver returns arbitrarily: rigsense fixes it (EPnPOptions), and with
-// OpenCV's signs it reproduces OpenCV's EPNP (docs/pose.md, "Why ours and OpenCV's EPnP differ").
+// OpenCV's signs it reproduces OpenCV's EPNP (docs/geometry-pose.md, "Why ours and OpenCV's EPnP differ").
 #include <string>
 
 #include "rigsense/geometry/pose.hpp"
@@ -32,7 +32,7 @@ struct EPnPOptions {
   /// Bit j set: control point j+1 goes on the negative side of PCA axis j (largest spread first).
   /// Under noise EPnP's answer depends on this placement; the eigen-solver's sign is arbitrary
   /// (rigsense fixes it: each axis's largest component positive). With the right bits our EPnP
-  /// reproduces OpenCV's EPNP to 1e-6 deg (tests/cpp/geometry/test_epnp.cpp, docs/pose.md).
+  /// reproduces OpenCV's EPNP to 1e-6 deg (tests/cpp/geometry/test_epnp.cpp, docs/geometry-pose.md).
   int control_point_signs = 0;
 
   void check() const {

@@ -10,7 +10,7 @@
 // outlier rates it was meant for: a random 60 % subset of 20 pairs with 6 outliers is clean with
 // probability C(14,12)/C(20,12) < 0.1 %, and at 50 % outliers the stop test (<= 40 % outliers)
 // cannot be met by the true pose at all. Use solve_pnp_robust() (pnp_robust.hpp) instead;
-// docs/pose.md has the measured success rates of both.
+// docs/geometry-pose.md has the measured success rates of both.
 #include <algorithm>
 #include <cstdint>
 #include <numeric>

@@ -157,7 +157,7 @@ TEST(P3PLambdaTwist, NearDegenerateTriples) {
   };
   const std::vector<Case> cases = {
       // World points almost collinear: the triangle's height is 1/200 of its base (thinner ones,
-      // 1/2000, lose the truth here, as Grunert's solver does; docs/pose.md).
+      // 1/2000, lose the truth here, as Grunert's solver does; docs/geometry-pose.md).
       {"nearly collinear",
        {Eigen::Vector3d(-1, 0, 5), Eigen::Vector3d(1, 0, 5), Eigen::Vector3d(0.3, 1e-2, 5)},
        1e-3},

@@ -1,4 +1,4 @@
-// rigsense._pose: camera pose from 2D-3D pairs (include/rigsense/geometry/{epnp,pnp_refine,
+// rigsense._geometry_pose: camera pose from 2D-3D pairs (include/rigsense/geometry/{epnp,pnp_refine,
 // pnp_resampled,pnp_robust,posit,p3p}.hpp) and rig calibration (rig_calibration.hpp).
 // Arrays come in as numpy (N, 3) / (N, 2) or OpenCV's (N, 1, 3) / (N, 1, 2), K (3, 3) and
 // OpenCV's 4, 5 or 8 distortion coefficients (the pixels are undistorted before solving);
@@ -267,7 +267,7 @@ pixels : (N, 2) or (N, 1, 2), pixels (u, v)
 K : (3, 3) camera matrix
 gauss_newton : polish the betas (default True)
 control_point_signs : 3-bit mask; bit j puts control point j+1 on the negative side of PCA
-    axis j. Under noise the answer depends on it (docs/pose.md); 0 is rigsense's fixed choice.
+    axis j. Under noise the answer depends on it (docs/geometry-pose.md); 0 is rigsense's fixed choice.
 dist_coeffs : None, or OpenCV's 4, 5 or 8 coefficients (k1, k2, p1, p2[, k3[, k4, k5, k6]]);
     the pixels are undistorted first (PinholeCamera.undistort_pixel), so reprojection_errors_px
     are in the undistorted image. Every PnP function here takes it.
@@ -339,7 +339,7 @@ EPnP with resampling as reports 001 §5.2.1 / 000 §2.2.2 describe it: EPnP on a
 pairs reprojecting worse than threshold_px; while they exceed max_outlier_fraction (40 %) of
 all pairs, EPnP again on a random subset_fraction (60 %) of them, up to max_loops.
 
-It almost never finds a clean subset at 30-50 % outliers (docs/pose.md has the measured
+It almost never finds a clean subset at 30-50 % outliers (docs/geometry-pose.md has the measured
 rates); use solve_pnp_robust. success is False when the loop limit ended it.
 
 Returns
@@ -530,7 +530,7 @@ has_depth), and the per-pair CSV text.
 }  // namespace
 }  // namespace rigsense::python
 
-PYBIND11_MODULE(_pose, m) {
+PYBIND11_MODULE(_geometry_pose, m) {
   rigsense::python::register_common(m);
   m.doc() = "rigsense pose compiled kernels (use rigsense.geometry)";
   rigsense::python::register_pose(m);

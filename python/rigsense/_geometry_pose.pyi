@@ -1,4 +1,4 @@
-"""Type stubs of rigsense._pose (re-exported by rigsense.geometry). See docs/pose.md."""
+"""Type stubs of rigsense._geometry_pose (re-exported by rigsense.geometry). See docs/geometry-pose.md."""
 from typing import Any, Dict, List, Optional, Sequence, Tuple, Union, overload
 
 import numpy as np

@@ -1,4 +1,4 @@
-"""Type stub of rigsense._eyes (re-exported by rigsense.face): eye centres, gaze, mutual gaze."""
+"""Type stub of rigsense._face_eyes (re-exported by rigsense.face): eye centres, gaze, mutual gaze."""
 from typing import Any, Dict, Iterator, Optional, Sequence, Tuple, Union
 
 import numpy as np

@@ -1,4 +1,4 @@
-"""Stubs for rigsense._lbp (re-exported by rigsense.face): LBP, SVM / kNN, face recogniser."""
+"""Stubs for rigsense._face_lbp (re-exported by rigsense.face): LBP, SVM / kNN, face recogniser."""
 from typing import Optional, Sequence, Tuple
 
 import numpy as np

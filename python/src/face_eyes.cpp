@@ -1,5 +1,5 @@
 // Bindings of the eyes-and-gaze kernels (include/rigsense/face/{eye_region,ido,daugman,
-// timm_barth,eye_centre,gaze_*,mutual_gaze}.hpp), extension rigsense._eyes.
+// timm_barth,eye_centre,gaze_*,mutual_gaze}.hpp), extension rigsense._face_eyes.
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
@@ -594,7 +594,7 @@ void register_pupil_refiner(py::module_ m) {
   py::class_<PupilRefiner>(m, "PupilRefiner", R"doc(
 A learned refinement of an eye centre after the improved IDO: a two-stage cascade of ridge
 regressions on HOG and grey levels of a patch in the eye's corner-line frame (SDM for one point).
-See docs/eyes-and-gaze.md for the features, the training and the FG-NET figures.
+See docs/face-eyes.md for the features, the training and the FG-NET figures.
 )doc")
       .def(py::init<>())
       .def_static(
@@ -669,7 +669,7 @@ the eye's corners, where the locator put its centre, and the true pupil (image p
 }  // namespace
 }  // namespace rigsense::python
 
-PYBIND11_MODULE(_eyes, m) {
+PYBIND11_MODULE(_face_eyes, m) {
   rigsense::python::register_common(m);
   m.doc() =
       "rigsense eyes compiled kernels: eye centres (improved IDO, Daugman, Timm-Barth), gaze, mutual gaze";

@@ -1,4 +1,4 @@
-// rigsense._lbp: LBP codes and histograms, chi-square / intersection, SVM and kNN classifiers,
+// rigsense._face_lbp: LBP codes and histograms, chi-square / intersection, SVM and kNN classifiers,
 // the face recogniser (include/rigsense/face/{lbp,lbp_histogram,svm_classifier,knn_classifier,
 // face_recognizer}.hpp). Re-exported by rigsense.face.
 #include <pybind11/stl.h>
@@ -8,7 +8,7 @@
 #include "lbp_recognizer_bindings.hpp"
 #include "module_common.hpp"
 
-PYBIND11_MODULE(_lbp, m) {
+PYBIND11_MODULE(_face_lbp, m) {
   rigsense::python::register_common(m);
   m.doc() = "rigsense LBP recognition: LBP codes and histograms, SVM / kNN classifiers, face recogniser";
   rigsense::python::register_lbp_kernels(m);
