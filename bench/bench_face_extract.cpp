@@ -155,7 +155,8 @@ void run_people(benchmark::State& state, bool faces, bool bodies) {
   std::optional<rigsense::body::PoseEstimator> estimator;
   if (bodies) {
     rigsense::body::PoseEstimatorOptions options;
-    options.threads = 0;  // as rigsense-extract; main() set one thread
+    options.threads = 0;           // as rigsense-extract (src/apps/extract/bodies.cpp); main() set one thread
+    options.detection_passes = 2;  // as rigsense-extract
     try {
       estimator.emplace(options);
     } catch (const std::exception& e) {

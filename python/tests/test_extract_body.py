@@ -27,8 +27,11 @@ def extract(*args, timeout=180, env=None):
 
 
 def estimator():
+    """The command's estimator: the defaults, two detection passes (src/apps/extract/bodies.cpp)."""
+    options = body.PoseEstimatorOptions()
+    options.detection_passes = 2
     try:
-        return body.PoseEstimator.default()
+        return body.PoseEstimator(options)
     except OSError as e:  # rigsense.FileError
         pytest.skip(f"pose models not fetched (run scripts/fetch-pose-model): {e}")
 
@@ -130,6 +133,34 @@ def test_a_video_keeps_the_persons_id_and_annotate_draws_the_skeleton(tmp_path):
     x, y = np.round((a + b) / 2).astype(int)
     patch = drawn[y - 1:y + 2, x - 1:x + 2].reshape(-1, 3).astype(int)
     assert np.min(np.abs(patch - [255, 128, 0]).sum(axis=1)) < 60, patch
+
+
+def test_two_people_in_a_video_keep_their_own_ids(tmp_path):
+    import cv2
+
+    estimator()
+    photo = cv2.imread(str(data_path("people/mpii/052475643.jpg")))  # two seated men, 854x480
+    h, w = photo.shape[:2]
+    video = tmp_path / "two.avi"
+    writer = cv2.VideoWriter(str(video), cv2.VideoWriter_fourcc(*"MJPG"), 10, (w + 60, h))
+    for k in range(20):  # past a re-detection (PoseEstimator's every 15th frame)
+        frame = np.full((h, w + 60, 3), 110, np.uint8)
+        frame[:, 3 * k:3 * k + w] = photo
+        writer.write(frame)
+    writer.release()
+    done = extract(video, "--out", tmp_path, "--quiet", "--body", "--columns", "frame,person_id,box_x,box_w")
+    assert done.returncode == 0, done.stderr
+    rows = read_rows(tmp_path / "two.bodies.csv")
+    by_id = {}
+    for r in rows:
+        assert r["person_id"] != "-1", f"nobody in frame {r['frame']}"
+        by_id.setdefault(r["person_id"], []).append(float(r["box_x"]) + float(r["box_w"]) / 2)
+    frames_with_two = sum(1 for f in {r["frame"] for r in rows} if sum(r["frame"] == f for r in rows) == 2)
+    assert frames_with_two >= 18, (frames_with_two, sorted(by_id))
+    assert len(by_id) == 2, sorted(by_id)  # two ids over the 20 frames, none lost and renewed
+    centres = sorted(by_id.values(), key=np.median)
+    assert np.max(centres[0]) < np.min(centres[1])  # each id stays on its own man
+    assert np.max(np.abs(np.diff(centres[0]) - 3)) < 10 and np.max(np.abs(np.diff(centres[1]) - 3)) < 10
 
 
 def test_without_the_pose_models_it_says_to_fetch_them(photos, tmp_path):

@@ -17,6 +17,9 @@ double box_iou(const cv::Rect2d& a, const cv::Rect2d& b) {
 body::PoseEstimatorOptions body_estimator_options() {
   body::PoseEstimatorOptions options;
   options.threads = 0;  // the face chain keeps OpenCV's threads (the estimator's default sets 1)
+  // BlazePose's detector scores all but the main person low: look again, as the runner's body_pose
+  // module does. With one pass a video of two people lost the second at the first re-detection.
+  options.detection_passes = 2;
   return options;
 }
 

@@ -11,7 +11,8 @@
 
 namespace rigsense::extract {
 
-/// The estimator's options for the command: its defaults, OpenCV's thread count left as it is.
+/// The estimator's options for the command: its defaults but two detection passes (the runner's
+/// body_pose module's), OpenCV's thread count left as it is.
 body::PoseEstimatorOptions body_estimator_options();
 
 class BodyExtractor {
