@@ -43,9 +43,9 @@ struct FaceRecognizerOptions {
   }
 };
 
-/// Identity: u2 (8, 1), 8x8 cells, linear SVM, C = 1 (99 % on AT&T/ORL, docs/lbp-recognition.md).
+/// Identity: u2 (8, 1), 8x8 cells, linear SVM, C = 1 (99 % on AT&T/ORL, docs/face-lbp.md).
 FaceRecognizerOptions identity_recognizer_options();
-/// Expression: u2 (8, 2), 8x8 cells of the detector box, linear SVM, C = 10 (docs/lbp-recognition.md).
+/// Expression: u2 (8, 2), 8x8 cells of the detector box, linear SVM, C = 10 (docs/face-lbp.md).
 FaceRecognizerOptions expression_recognizer_options();
 
 /// The region of an image a recogniser is given for a face found by landmarks (the runner's
