@@ -1,6 +1,10 @@
-# cmake --install exports rigsense::rigsense (headers) and rigsense::core (compiled parts).
+# cmake --install exports rigsense::rigsense (headers) and rigsense::core (compiled parts), and
+# puts the models in <datadir>/rigsense/models.
 include(CMakePackageConfigHelpers)
 install(DIRECTORY include/rigsense DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# The models (committed, and those scripts/fetch-pose-model built when the install runs) where
+# rigsense::model_search_dirs() looks for them.
+install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/rigsense/models)
 install(TARGETS rigsense rigsense_core ${RIGSENSE_MODULE_LIBRARIES} EXPORT rigsenseTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -52,6 +52,12 @@ add_library(rigsense_base STATIC ${RIGSENSE_BASE_SOURCES})
 set_target_properties(rigsense_base PROPERTIES EXPORT_NAME base)
 target_link_libraries(rigsense_base PUBLIC rigsense Threads::Threads PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(rigsense_base PRIVATE RIGSENSE_VERSION_STRING="${PROJECT_VERSION}")
+# Where the models are looked for (src/core/model_files.cpp): the install tree's data folder, as
+# cmake/RigsenseInstall.cmake installs models/ there, and this source tree's models/.
+include(GNUInstallDirs)
+set_property(SOURCE "${PROJECT_SOURCE_DIR}/src/core/model_files.cpp" APPEND PROPERTY COMPILE_DEFINITIONS
+             RIGSENSE_INSTALLED_MODEL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/rigsense/models"
+             RIGSENSE_SOURCE_MODEL_DIR="${PROJECT_SOURCE_DIR}/models")
 # The PnP solvers' float and double instances are compiled once, in src/geometry/pose_solvers_*.cpp;
 # whatever links the base sees the headers' extern declarations instead of instantiating them.
 target_compile_definitions(rigsense_base PUBLIC RIGSENSE_PREBUILT_POSE_SOLVERS)

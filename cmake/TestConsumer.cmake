@@ -16,8 +16,17 @@ execute_process(COMMAND ${CMAKE_COMMAND} --build "${consumer_build}" -j2 RESULT_
 if(rc)
   message(FATAL_ERROR "building examples/consumer failed (${rc})")
 endif()
-execute_process(COMMAND "${consumer_build}/rigsense_consumer" RESULT_VARIABLE rc OUTPUT_VARIABLE out)
+# The installed models: the consumer finds them under the prefix's data folder. The library looks in
+# the data folder of the prefix it was configured with; installed elsewhere, RIGSENSE_MODEL_DIR
+# points at them (docs/DEVELOPING.md).
+include(GNUInstallDirs)
+set(models "${prefix}/${CMAKE_INSTALL_DATADIR}/rigsense/models")
+execute_process(COMMAND ${CMAKE_COMMAND} -E env RIGSENSE_MODEL_DIR=${models} "${consumer_build}/rigsense_consumer"
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out)
 message(STATUS "${out}")
 if(rc)
   message(FATAL_ERROR "rigsense_consumer exited with ${rc}")
+endif()
+if(NOT out MATCHES "landmark model: ${models}/landmarks/sdm_fgnet.rsm")
+  message(FATAL_ERROR "the installed landmark model was not found under ${models}")
 endif()

@@ -1,6 +1,7 @@
 // Back-projects one synthetic depth pixel and moves it to the world frame with the installed
-// rigsense headers and compiled core.
+// rigsense headers and compiled core, and says where the installed models are found.
 #include <iostream>
+#include <rigsense/core/model_files.hpp>
 #include <rigsense/core/version.hpp>
 #include <rigsense/geometry/backproject.hpp>
 #include <rigsense/geometry/rig.hpp>
@@ -18,5 +19,9 @@ int main() {
       rig.sensor("kinect0").world_from_sensor * Eigen::Vector3d(centre[0], centre[1], centre[2]);
   std::cout << "rigsense " << rigsense::version() << ": centre pixel at " << x_in_world.transpose()
             << " m in the world\n";
+  std::cout << "landmark model: "
+            << rigsense::find_model("RIGSENSE_LANDMARK_MODEL", "landmarks/sdm_fgnet.rsm", false,
+                                    "landmark model", "cmake --install puts it in <datadir>/rigsense/models")
+            << "\n";
   return (x_in_world.z() > 2.99 && x_in_world.z() < 3.01) ? 0 : 1;
 }

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "rigsense/core/errors.hpp"
+#include "rigsense/core/model_files.hpp"
 
 namespace rigsense {
 
@@ -22,15 +23,7 @@ cv::dnn::Net load_onnx_network(const std::string& path, const std::string& what,
 
 std::string fetched_model_dir(const char* env_variable, const std::string& folder, const std::string& what,
                               const std::string& hint) {
-  namespace fs = std::filesystem;
-  if (const char* env = std::getenv(env_variable); env && *env) {
-    if (!fs::is_directory(env)) throw FileError(std::string(env_variable) + "=" + env + ": not a folder");
-    return env;
-  }
-  // This file is src/core/onnx_network.cpp of the source tree.
-  const fs::path dir = fs::path(__FILE__).parent_path().parent_path().parent_path() / "models" / folder;
-  if (fs::is_directory(dir)) return dir.string();
-  throw FileError(what + " " + dir.string() + ": not found (" + hint + ")");
+  return find_model(env_variable, folder, true, what, hint);
 }
 
 }  // namespace rigsense
