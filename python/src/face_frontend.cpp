@@ -307,7 +307,8 @@ similarity-normalised frame. ``default()`` loads the committed model (FG-NET sub
 )doc")
       .def_static(
           "default", [] { return load_sdm(default_model_path()); },
-          "The committed model: $RIGSENSE_LANDMARK_MODEL, else models/landmarks/sdm_fgnet.rsm.")
+          "The committed model: $RIGSENSE_LANDMARK_MODEL, else the package's copy, else "
+          "landmarks/sdm_fgnet.rsm under $RIGSENSE_MODEL_DIR, the installed models or the source tree.")
       .def_static(
           "turned", [] { return load_sdm(turned_model_path()); },
           "The committed model also trained on turned faces (FG-NET 001-050 turned by +-15 and +-30 deg of\n"

@@ -1,7 +1,8 @@
 #pragma once
 // Where the bindings find a committed model: $`env_variable`, else the copy installed inside the
 // package (rigsense/models/<relative>, put there by python/CMakeLists.txt, so a pip-installed
-// rigsense has it), else the C++ default (the source tree's models/<relative>).
+// rigsense has it), else the C++ default (rigsense::find_model: $RIGSENSE_MODEL_DIR, the installed
+// models, the source tree's models/).
 #include <pybind11/pybind11.h>
 
 #include <cstdlib>

@@ -140,8 +140,9 @@ class PoseEstimator {
 PoseRoi roi_from_box(const cv::Rect2d& box, double scale = 1.25);
 
 /// The folder of the fetched models: $RIGSENSE_POSE_MODEL_DIR when set (it must be a folder),
-/// else models/pose of the source tree this library was built from (scripts/fetch-pose-model
-/// writes it). Throws FileError naming what was tried and how to fetch it.
+/// else pose/ in the first of rigsense::model_search_dirs() that has it (scripts/fetch-pose-model
+/// writes the source tree's; cmake --install copies it). Throws FileError naming what was tried
+/// and how to fetch it.
 std::string default_pose_model_dir();
 /// default_pose_model_dir()/pose_landmark_<variant>.onnx, checked to exist (FileError if not).
 std::string default_pose_model_path(PoseModelVariant variant = PoseModelVariant::full);

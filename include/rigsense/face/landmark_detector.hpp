@@ -93,8 +93,9 @@ class SdmLandmarkDetector final : public LandmarkDetector {
   SdmModel model_;
 };
 
-/// The committed model: $RIGSENSE_LANDMARK_MODEL when set, else models/landmarks/sdm_fgnet.rsm
-/// of the source tree this library was built from. Throws FileError naming what was tried.
+/// The committed model: $RIGSENSE_LANDMARK_MODEL when set, else landmarks/sdm_fgnet.rsm in the
+/// first of rigsense::model_search_dirs() that has it ($RIGSENSE_MODEL_DIR, the installed models,
+/// the source tree's models/). Throws FileError naming what was tried.
 std::string default_landmark_model_path();
 /// The committed model trained with synthetic turned faces added (FG-NET 001-050 as they are and
 /// turned by ±15 and ±30 deg of yaw; models/landmarks/README.md): $RIGSENSE_TURNED_LANDMARK_MODEL

@@ -69,9 +69,9 @@ inline constexpr double kCascadeCentreBelowEyes = 0.27;
 /// The square in alt2's frame of a face whose eye keypoints are `right_eye` and `left_eye`.
 cv::Rect cascade_box_from_eyes(const Eigen::Vector2d& right_eye, const Eigen::Vector2d& left_eye);
 
-/// $RIGSENSE_FACE_DETECTION_MODEL_DIR when set (it must be a folder), else models/face_detection
-/// of the source tree the library was built from; FileError naming scripts/fetch-pose-model when
-/// it is missing.
+/// $RIGSENSE_FACE_DETECTION_MODEL_DIR when set (it must be a folder), else face_detection/ in the
+/// first of rigsense::model_search_dirs() that has it; FileError naming scripts/fetch-pose-model
+/// when it is missing.
 std::string default_face_detection_model_dir();
 
 class NeuralFaceDetector {

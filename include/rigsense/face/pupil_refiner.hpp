@@ -83,8 +83,8 @@ class PupilRefiner {
   std::vector<cv::Mat> stages_;
 };
 
-/// The committed model: $RIGSENSE_PUPIL_MODEL when set, else models/pupil/pupil_refiner_fgnet.rsm
-/// of the source tree this library was built from (trained on FG-NET subjects 001-050; see
+/// The committed model: $RIGSENSE_PUPIL_MODEL when set, else pupil/pupil_refiner_fgnet.rsm in the
+/// first of rigsense::model_search_dirs() that has it (trained on FG-NET subjects 001-050; see
 /// models/pupil/README.md). Throws FileError naming what was tried.
 std::string default_pupil_refiner_path();
 
