@@ -1,4 +1,7 @@
 // Writing a session folder as it is recorded (docs/session-format.md).
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -27,12 +30,65 @@ void SessionWriterOptions::check() const {
   require(!name.empty(), "name", "must not be empty");
 }
 
+/// An index (or log) file that takes each line whole or not at all. Opened O_APPEND, so every write
+/// lands at the file's end: after a failed line is cut back (ftruncate to the size before it), the
+/// next one follows the last complete line. A std::ofstream did not: its position stayed past the
+/// cut (its seekp failed with the unwritten bytes still buffered), and the next line left a hole of
+/// NUL bytes that replay skipped as malformed lines.
+class IndexFile {
+ public:
+  IndexFile() = default;
+  IndexFile(const IndexFile&) = delete;
+  IndexFile& operator=(const IndexFile&) = delete;
+  ~IndexFile() { close(); }
+  /// Creates (or empties) `path`; false when it cannot be opened.
+  bool open(const fs::path& path) {
+    path_ = path;
+    fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_APPEND | O_CLOEXEC, 0644);
+    size_ = 0;
+    return fd_ >= 0;
+  }
+  bool is_open() const { return fd_ >= 0; }
+  void close() {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
+  }
+  /// Appends `text` whole, or throws FileError (naming the file and why) with the file cut back
+  /// to where it was, so the next line is not glued to half of this one.
+  void append(const std::string& text) {
+    int error = fd_ < 0 ? EBADF : 0;
+    std::size_t done = 0;
+    while (!error && done < text.size()) {
+      const ssize_t n = ::write(fd_, text.data() + done, text.size() - done);
+      if (n > 0) {
+        done += std::size_t(n);
+      } else if (n < 0 && errno != EINTR) {
+        error = errno;
+      } else if (n == 0) {
+        error = ENOSPC;
+      }
+    }
+    if (!error) {
+      size_ += done;
+      return;
+    }
+    // shrinking a file needs no space; were it to fail, a reader skips the half line and says so
+    if (done > 0) (void)::ftruncate(fd_, off_t(size_));
+    throw FileError(path_.string() + ": cannot write the index line (" + std::strerror(error) + ")");
+  }
+
+ private:
+  fs::path path_;
+  int fd_ = -1;
+  std::uintmax_t size_ = 0;  ///< bytes of complete lines in the file
+};
+
 struct SessionWriter::OpenStream {
   std::string sensor;
   StreamKind kind = StreamKind::colour;
   std::string name;
   std::string relative;  ///< index (or WAV) path relative to the session root
-  std::ofstream index;
+  IndexFile index;
   std::unique_ptr<WavWriter> wav;
   double audio_start_s = 0;
   std::int64_t count = 0;
@@ -52,15 +108,24 @@ std::string number_text(double value) {
   return out.str();
 }
 
+/// Replaces `path` by `text` through path.tmp and a rename: the file is the old text or the new,
+/// never half of one. When the temporary cannot be written (a full disk) it is removed, and the
+/// file keeps its previous text; FileError names it and why.
 void write_text_atomically(const fs::path& path, const std::string& text) {
   const fs::path temporary = path.string() + ".tmp";
+  std::error_code error;
+  bool written = false;
   {
     std::ofstream out(temporary);
-    if (!out || !(out << text) || !out.flush()) throw FileError(path.string() + ": cannot write");
+    written = out && (out << text) && out.flush();
   }
-  std::error_code error;
-  fs::rename(temporary, path, error);
-  if (error) throw FileError(path.string() + ": cannot replace (" + error.message() + ")");
+  const std::string reason = std::strerror(errno ? errno : EIO);
+  if (written) fs::rename(temporary, path, error);
+  if (written && !error) return;
+  std::error_code ignored;
+  fs::remove(temporary, ignored);
+  throw FileError(path.string() + (written ? ": cannot replace (" + error.message() + ")"
+                                           : ": cannot write (" + reason + "); it keeps its previous text"));
 }
 
 /// Writes `bytes` to `path` whole or not at all: a full disk once left 0-byte PNGs that the
@@ -74,22 +139,6 @@ void write_file_whole(const fs::path& path, const std::vector<uchar>& bytes) {
   std::error_code ignored;
   fs::remove(path, ignored);
   throw FileError(path.string() + ": cannot write (" + reason + ")");
-}
-
-/// Appends one index line whole or not at all: after a failed write the file is cut back to
-/// where it was, so the next line is not glued to half of this one.
-void append_line(std::ofstream& index, const fs::path& path, const std::string& line) {
-  const std::streampos before = index.tellp();
-  index << line;
-  index.flush();
-  if (index) return;
-  index.clear();
-  std::error_code ignored;
-  if (before >= 0) {
-    fs::resize_file(path, std::uintmax_t(before), ignored);
-    index.seekp(before);
-  }
-  throw FileError(path.string() + ": cannot write the index line (" + std::strerror(errno) + ")");
 }
 
 /// The stream's timestamps must not go backwards; records its first and last.
@@ -151,17 +200,18 @@ SessionWriter::OpenStream& SessionWriter::open_frame_stream(const std::string& s
   s->name = key;
   s->relative = key + ".csv";
   fs::create_directories(root_ / key);
-  s->index.open(root_ / s->relative);
-  if (!s->index) throw FileError((root_ / s->relative).string() + ": cannot create the stream index");
+  if (!s->index.open(root_ / s->relative))
+    throw FileError((root_ / s->relative).string() + ": cannot create the stream index");
+  std::string header = "frame,timestamp_s,file\n";
   if (kind == StreamKind::skeleton) {
-    s->index << "timestamp_s,tracked,body_id";
-    for (const auto& joint : world::kJointNames)
-      s->index << ',' << joint << "_x," << joint << "_y," << joint << "_z";
-    s->index << '\n';
-  } else {
-    s->index << "frame,timestamp_s,file\n";
+    header = "timestamp_s,tracked,body_id";
+    for (const auto& name : world::kJointNames) {
+      const std::string joint(name);
+      header += "," + joint + "_x," + joint + "_y," + joint + "_z";
+    }
+    header += '\n';
   }
-  s->index.flush();
+  s->index.append(header);
   order_.push_back(key);
   streams_[key] = std::move(s);
   write_manifest();
@@ -186,8 +236,7 @@ void SessionWriter::add_colour(const std::string& sensor, double timestamp_s, co
     throw FileError(path.string() + ": cannot encode the image");
   write_file_whole(path, bytes);
   // The index line goes last: a reader never sees a frame whose image is not complete.
-  append_line(s.index, root_ / s.relative,
-              std::to_string(s.count) + ',' + number_text(timestamp_s) + ",colour/" + file + '\n');
+  s.index.append(std::to_string(s.count) + ',' + number_text(timestamp_s) + ",colour/" + file + '\n');
   ++s.count;
 }
 
@@ -204,8 +253,7 @@ void SessionWriter::add_depth(const std::string& sensor, double timestamp_s, con
   std::vector<uchar> bytes;
   if (!cv::imencode(".png", depth, bytes)) throw FileError(path.string() + ": cannot encode the depth image");
   write_file_whole(path, bytes);
-  append_line(s.index, root_ / s.relative,
-              std::to_string(s.count) + ',' + number_text(timestamp_s) + ",depth/" + file + '\n');
+  s.index.append(std::to_string(s.count) + ',' + number_text(timestamp_s) + ",depth/" + file + '\n');
   ++s.count;
 }
 
@@ -266,7 +314,7 @@ void SessionWriter::add_skeleton(const std::string& sensor, double timestamp_s,
   for (const auto& body : bodies) {
     if (body.id != skeleton.id) row(body);
   }
-  append_line(s.index, root_ / s.relative, rows.str());
+  s.index.append(rows.str());
   ++s.count;
 }
 
@@ -289,11 +337,11 @@ void SessionWriter::add_log(const std::string& name, double timestamp_s, const s
     s->relative = name + ".csv";
     s->columns = columns.size();
     fs::create_directories((root_ / s->relative).parent_path());
-    s->index.open(root_ / s->relative);
-    if (!s->index) throw FileError((root_ / s->relative).string() + ": cannot create the log");
-    s->index << "timestamp_s";
-    for (const auto& c : columns) s->index << ',' << c;
-    s->index << '\n';
+    if (!s->index.open(root_ / s->relative))
+      throw FileError((root_ / s->relative).string() + ": cannot create the log");
+    std::string header = "timestamp_s";
+    for (const auto& c : columns) header += ',' + c;
+    s->index.append(header + '\n');
     order_.push_back("log:" + name);
     it = streams_.emplace("log:" + name, std::move(s)).first;
     write_manifest();
@@ -304,7 +352,7 @@ void SessionWriter::add_log(const std::string& name, double timestamp_s, const s
   require_increasing(s.first_timestamp_s, s.last_timestamp_s, timestamp_s, name);
   std::string line = number_text(timestamp_s);
   for (double v : values) line += ',' + number_text(v);
-  append_line(s.index, root_ / s.relative, line + '\n');
+  s.index.append(line + '\n');
   ++s.count;
 }
 

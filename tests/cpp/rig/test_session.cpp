@@ -2,7 +2,10 @@
 // reported (file and line) while what is valid still replays.
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
 #include <unistd.h>
+
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
@@ -205,6 +208,78 @@ TEST(Session, AFrameTheDiskCannotTakeIsLeftOutWholeAndTheNextIsWritten) {
   EXPECT_DOUBLE_EQ(stream->frames.back().timestamp_s, 0.4);
   for (const auto& frame : stream->frames) EXPECT_GT(fs::file_size(frame.file), 0u) << frame.file;
   EXPECT_TRUE(session.issues.empty());
+  fs::remove_all(dir);
+}
+
+TEST(Session, AnIndexLineTheDiskRefusesIsCutBackAndTheNextFollowsTheLastCompleteLine) {
+  // A real write that fails half way, without a mount: RLIMIT_FSIZE (the process's file size
+  // limit) set just past the index's end makes the kernel take the first bytes of the next line
+  // and refuse the rest (EFBIG; SIGXFSZ ignored), as a disk that fills mid-line does. /dev/full
+  // cannot stand in here: the index is a file the writer already holds open. A full disk once
+  // left NUL bytes in skeleton.csv: the file was cut back, but the next line was written at the
+  // old position, past the new end; replay skipped those lines.
+  const fs::path dir = fresh_dir("index_cut");
+  const fs::path index = dir / "kinect0" / "skeleton.csv";
+  {
+    SessionWriter writer(dir, small_rig());
+    writer.add_skeleton("kinect0", 0.0, skeleton_at(0.0));
+    writer.add_skeleton("kinect0", 0.1, skeleton_at(0.1));
+    const auto complete = fs::file_size(index);
+    rlimit before{};
+    ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &before), 0);
+    rlimit tight = before;
+    tight.rlim_cur = complete + 20;  // 20 bytes of the next line fit, the rest does not
+    const auto old_handler = std::signal(SIGXFSZ, SIG_IGN);
+    ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &tight), 0);
+    std::string error;
+    try {
+      writer.add_skeleton("kinect0", 0.2, skeleton_at(0.2));
+    } catch (const FileError& e) {
+      error = e.what();
+    }
+    ::setrlimit(RLIMIT_FSIZE, &before);  // the disk takes lines again
+    std::signal(SIGXFSZ, old_handler);
+    EXPECT_NE(error.find("skeleton.csv: cannot write the index line"), std::string::npos) << error;
+    EXPECT_EQ(fs::file_size(index), complete);  // cut back to the last complete line
+    writer.add_skeleton("kinect0", 0.3, skeleton_at(0.3));
+    writer.add_skeleton("kinect0", 0.4, skeleton_at(0.4));
+    writer.close();
+  }
+  std::ifstream in(index, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_EQ(bytes.find('\0'), std::string::npos) << "NUL bytes in the index at " << bytes.find('\0');
+  const Session session = open_session(dir);
+  EXPECT_TRUE(session.issues.empty()) << issues_text(session);
+  const Stream* stream = session.find("kinect0", StreamKind::skeleton);
+  ASSERT_NE(stream, nullptr);
+  std::vector<double> times;
+  for (const auto& s : stream->skeletons) times.push_back(s.timestamp_s);
+  EXPECT_EQ(times, (std::vector<double>{0.0, 0.1, 0.3, 0.4}));  // nothing for 0.2, nothing lost after
+  fs::remove_all(dir);
+}
+
+TEST(Session, AManifestTheDiskRefusesAtCloseLeavesThePreviousOneAndNoTemporary) {
+  // /dev/full as session.json.tmp: the manifest's rewrite at close fails with ENOSPC, as on a disk
+  // that is full when the recording ends. It once threw with a 0-byte session.json.tmp left behind.
+  const fs::path dir = fresh_dir("manifest_full");
+  const cv::Mat colour(10, 10, CV_8UC3, cv::Scalar(1, 2, 3));
+  {
+    SessionWriter writer(dir, small_rig());
+    for (int i = 0; i < 3; ++i) writer.add_colour("camera0", 0.1 * i, colour);
+    fs::create_symlink("/dev/full", dir / "session.json.tmp");
+    try {
+      writer.close();
+      FAIL() << "a manifest the disk refused went unnoticed";
+    } catch (const FileError& e) {
+      EXPECT_NE(std::string(e.what()).find("session.json: cannot write"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_FALSE(fs::exists(fs::symlink_status(dir / "session.json.tmp")));
+  const Session session = open_session(dir);  // the manifest written when the stream appeared
+  EXPECT_TRUE(session.issues.empty()) << issues_text(session);
+  const Stream* stream = session.find("camera0", StreamKind::colour);
+  ASSERT_NE(stream, nullptr);
+  EXPECT_EQ(stream->frames.size(), 3u);
   fs::remove_all(dir);
 }
 
