@@ -17,10 +17,14 @@ void Recorder::add(const Frame& frame) { queue_.push(frame); }
 void Recorder::close() {
   queue_.close();
   if (thread_.joinable()) thread_.join();
-  if (writer_) {
+  if (!writer_) return;
+  try {
     writer_->close();
-    writer_.reset();
+  } catch (const std::exception& e) {
+    std::lock_guard<std::mutex> lock(error_mutex_);
+    close_error_ = e.what();
   }
+  writer_.reset();
 }
 
 void Recorder::run() {

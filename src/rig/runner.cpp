@@ -234,9 +234,11 @@ void Runner::Impl::start() {
   for (const auto& [what, bind] :
        {std::pair<const char*, const EndpointOptions*>{"publish", &config.publish.bind},
         {"control", &config.control}}) {
-    if (bind->curve.enabled() && bind->curve.allowed_clients.empty() && !is_loopback_endpoint(bind->endpoint))
-      event(std::string("WARNING: ") + what + " uses CURVE without curve.allowed_clients: any client that " +
-            "knows the server's public key is served");
+    if (bind->curve.enabled() && bind->curve.allowed_clients.empty())  // allow_any_client (check_bind)
+      event(std::string("WARNING: ") + what +
+            " uses CURVE without curve.allowed_clients (allow_any_client): " +
+            "any client that knows the server's public key (" + bind->curve.server_public + ") is served" +
+            (std::string(what) == "control" ? " and can command the rig" : ""));
     if (bind->remote_plaintext())
       event(std::string("WARNING: ") + what + " binds " + bind->endpoint +
             " in plain text (allow_plaintext): anyone on that network can read" +
@@ -311,8 +313,11 @@ RunnerSummary Runner::finish() {
   d.stop_probes = true;
   if (d.probe_thread.joinable()) d.probe_thread.join();
   if (d.recorder) {
-    d.recorder->close();
+    d.recorder->close();  // does not throw: a manifest the disk refuses is in close_error()
     d.watch_recorder(true);
+    summary.recording_problem = d.recording_problem();
+    if (!summary.recording_problem.empty())
+      d.event("record: the recording is incomplete: " + summary.recording_problem);
   }
   const std::string status = d.status_json();
   if (d.control) d.control->stop();

@@ -155,6 +155,8 @@ struct Runner::Impl {
   // runner_pipeline.cpp: run and node modes: sources -> matcher -> modules, source health
   /// A recording that loses frames says so at once (at most once a second), not at exit.
   void watch_recorder(bool at_exit = false);
+  /// What the recording lost, in words ("" when it holds every frame and was finalised).
+  std::string recording_problem() const;
   void watch_sources();
   bool sensor_healthy(const std::string& id, std::string& why) const;
   /// What the modules see of the config and the world, with `thresholds` as they are now.

@@ -28,6 +28,18 @@ void Runner::Impl::watch_recorder(bool at_exit) {
         " dropped (the disk slower than the sensors); recording goes on with the next frame the disk takes");
 }
 
+std::string Runner::Impl::recording_problem() const {
+  if (!recorder || recorder->complete()) return "";
+  std::string text = config.record_dir + ": " + std::to_string(recorder->failed()) + " frames not written, " +
+                     std::to_string(recorder->dropped()) + " dropped";
+  if (!recorder->last_error().empty()) text += " (last: " + recorder->last_error() + ")";
+  if (!recorder->close_error().empty())
+    text += "; not finalised (" + recorder->close_error() +
+            "): the session replays up to its last complete frame, its manifest as written when its last "
+            "stream appeared";
+  return text;
+}
+
 void Runner::Impl::watch_sources() {
   watch_recorder();
   for (std::size_t i = 0; i < workers.size(); ++i) {

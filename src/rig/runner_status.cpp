@@ -152,11 +152,10 @@ std::string Runner::Impl::status_json() const {
   j["events"] = events.size() > 20 ? std::vector<std::string>(events.end() - 20, events.end()) : events;
   if (matcher) j["unmatched_frames"] = matcher->unmatched();
   if (recorder) {
-    j["recording"] = {{"folder", config.record_dir},
-                      {"written", recorder->written()},
-                      {"failed", recorder->failed()},
-                      {"dropped", recorder->dropped()},
-                      {"last_error", recorder->last_error()}};
+    j["recording"] = {{"folder", config.record_dir},          {"written", recorder->written()},
+                      {"failed", recorder->failed()},         {"dropped", recorder->dropped()},
+                      {"last_error", recorder->last_error()}, {"close_error", recorder->close_error()},
+                      {"complete", recorder->complete()}};
   }
   return j.dump(-1, ' ', false, json::error_handler_t::replace);  // an event may quote odd bytes
 }

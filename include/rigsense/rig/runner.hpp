@@ -34,6 +34,9 @@ struct RunnerSummary {
   /// out-of-order messages: SourceStats::faults).
   std::map<std::string, std::map<std::string, std::int64_t>> source_faults;
   std::vector<std::string> events;  ///< source state changes, node losses, ... in order
+  /// What the recording lost (frames not written or dropped, a manifest not finalised), in words;
+  /// "" when nothing was recorded or the session holds every frame. rigsense-runner exits 3 then.
+  std::string recording_problem;
 };
 
 class Runner {

@@ -33,6 +33,10 @@ void print_help() {
       "logs every message to OUTPUT/primitives.jsonl. A REP control socket answers status, start, stop,\n"
       "set_threshold, time and shutdown. SIGINT/SIGTERM stop it cleanly (logs flushed, recording closed).\n"
       "\n"
+      "exit status: 0 a clean run; 3 the run ended cleanly but its recording is incomplete (frames the\n"
+      "disk refused or dropped, or a manifest it could not finalise: status.json and events.jsonl say\n"
+      "what); 2 a config or file error before or during the run; 1 any other error.\n"
+      "\n"
       "options (override the config file):\n"
       "  --output DIR       where primitives.jsonl, trajectory.csv, events.jsonl, status.json go\n"
       "  --overwrite        replace a previous run's outputs in DIR (else they move to DIR/previous/)\n"
@@ -200,6 +204,11 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "  %-24s input it could not use:", source.c_str());
       for (const auto& [kind, n] : faults) std::fprintf(stderr, " %lld %s", (long long)n, kind.c_str());
       std::fprintf(stderr, "\n");
+    }
+    if (!summary.recording_problem.empty()) {
+      // the pipeline ran to its end, but the recording lost data: not a clean run (docs/runner.md)
+      std::fprintf(stderr, "rigsense-runner: recording incomplete: %s\n", summary.recording_problem.c_str());
+      return 3;
     }
     return 0;
   } catch (const rigsense::FileError& e) {
