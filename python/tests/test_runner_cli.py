@@ -1,5 +1,6 @@
 """rigsense-runner's command line (issue 31): numbers are checked and named, and keygen prints the
-key names the config reads, so a pasted pair turns CURVE on instead of being ignored."""
+key names the config reads, so a pasted pair turns CURVE on instead of being ignored; CURVE keys
+need the clients' keys (or allow_any_client, warned of), and a plain-text remote bind is warned of."""
 import json
 import subprocess
 
@@ -19,16 +20,71 @@ def test_a_bad_number_is_refused_naming_the_option(option, value, tmp_path):
     assert f"{option}: must be a positive number, got '{value}'" in run.stderr, run.stderr
 
 
+def _events(out):
+    return [json.loads(line)["event"] for line in (out / "events.jsonl").read_text().splitlines()]
+
+
 def test_keygen_prints_the_names_a_curve_bind_reads(tmp_path):
-    keys = json.loads(subprocess.run([str(runner_path()), "keygen"], capture_output=True, text=True, check=True).stdout)
+    def keygen():
+        return json.loads(subprocess.run([str(runner_path()), "keygen"], capture_output=True, text=True,
+                                         check=True).stdout)
+
+    keys, client = keygen(), keygen()  # a pair for the server, one for its client
     assert sorted(keys) == ["server_public", "server_secret"] and all(len(v) == 40 for v in keys.values())
     config = tmp_path / "curve.json"
+
+    def run(curve):
+        config.write_text(json.dumps({
+            "sources": [{"id": "kinect0", "kind": "synthetic", "streams": ["skeleton"], "duration_s": 0.5}],
+            "modules": ["skeleton"], "publish": {"bind": f"tcp://127.0.0.1:{free_port()}", "curve": curve},
+            "control": f"tcp://127.0.0.1:{free_port()}", "output": str(tmp_path / "out"), "overwrite_output": True}))
+        return subprocess.run([str(runner_path()), str(config), "--quiet"], capture_output=True, text=True,
+                              timeout=30)
+
+    run_ok = run({**keys, "allowed_clients": [client["server_public"]]})
+    assert run_ok.returncode == 0, run_ok.stderr
+    assert not any("WARNING" in e for e in _events(tmp_path / "out"))
+    # keys without allowed_clients: any client that knows the public key would be served; refused,
+    # naming the key, unless allow_any_client, which runs with a WARNING event
+    refused = run(keys)
+    assert refused.returncode == 2, refused.stderr
+    assert "no curve.allowed_clients" in refused.stderr and keys["server_public"] in refused.stderr, refused.stderr
+    anyone = run({**keys, "allow_any_client": True})
+    assert anyone.returncode == 0, anyone.stderr
+    warnings = [e for e in _events(tmp_path / "out") if e.startswith("WARNING: publish uses CURVE without")]
+    assert warnings and keys["server_public"] in warnings[0], _events(tmp_path / "out")
+
+
+def test_a_remote_bind_in_plain_text_is_warned_of_in_the_events_and_the_status(tmp_path):
+    """allow_plaintext on a bind beyond loopback (here every interface; the test talks over
+    loopback only) runs, with a WARNING event for each such socket in events.jsonl and status.json."""
+    publish, control = free_port(), free_port()
+    out = tmp_path / "out"
+    config = tmp_path / "plain.json"
     config.write_text(json.dumps({
         "sources": [{"id": "kinect0", "kind": "synthetic", "streams": ["skeleton"], "duration_s": 0.5}],
-        "modules": ["skeleton"], "publish": {"bind": f"tcp://127.0.0.1:{free_port()}", "curve": keys},
-        "control": f"tcp://127.0.0.1:{free_port()}", "output": str(tmp_path / "out")}))
+        "modules": ["skeleton"], "output": str(out),
+        "publish": {"bind": f"tcp://0.0.0.0:{publish}", "allow_remote": True, "allow_plaintext": True},
+        "control": {"bind": f"tcp://0.0.0.0:{control}", "allow_remote": True, "allow_plaintext": True}}))
     run = subprocess.run([str(runner_path()), str(config), "--quiet"], capture_output=True, text=True, timeout=30)
     assert run.returncode == 0, run.stderr
+    expected = [f"WARNING: publish binds tcp://0.0.0.0:{publish} in plain text (allow_plaintext): anyone on "
+                "that network can read every message",
+                f"WARNING: control binds tcp://0.0.0.0:{control} in plain text (allow_plaintext): anyone on "
+                "that network can read and command the rig"]
+    events = _events(out)
+    status_events = json.loads((out / "status.json").read_text())["events"]
+    for warning in expected:
+        assert warning in events, events
+        assert warning in status_events, status_events
+    # the same run on loopback warns of nothing
+    config.write_text(json.dumps({
+        "sources": [{"id": "kinect0", "kind": "synthetic", "streams": ["skeleton"], "duration_s": 0.5}],
+        "modules": ["skeleton"], "output": str(out), "overwrite_output": True,
+        "publish": f"tcp://127.0.0.1:{free_port()}", "control": f"tcp://127.0.0.1:{free_port()}"}))
+    run = subprocess.run([str(runner_path()), str(config), "--quiet"], capture_output=True, text=True, timeout=30)
+    assert run.returncode == 0, run.stderr
+    assert not any("WARNING" in e for e in _events(out)), _events(out)
 
 
 def test_a_second_run_into_one_folder_keeps_the_first_runs_outputs(tmp_path):

@@ -30,7 +30,7 @@ def test_state_of_a_curve_runner_and_the_files_served(tmp_path):
     keys.write_text(json.dumps({"server_public": server["server_public"], "client_public": client_public,
                                 "client_secret": client_secret}))
     config = {"sources": [{"id": "*", "kind": "replay", "uri": str(SESSION), "speed": 0.5}],
-              "publish": {"bind": publish, "curve": server}, "preview": {"fps": 4, "max_width": 200}}
+              "publish": {"bind": publish, "curve": {**server, "allowed_clients": [client_public]}}, "preview": {"fps": 4, "max_width": 200}}
     (tmp_path / "run.json").write_text(json.dumps(config))
     view = subprocess.Popen([sys.executable, "-m", "rigsense.view", "--connect", publish, "--port", str(port),
                              "--curve", str(keys)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)

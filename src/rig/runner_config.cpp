@@ -77,7 +77,8 @@ const std::vector<TopLevelKey>& top_level_keys() {
        [](const RunnerConfig& c) { return number_text(c.matcher.max_wait_s); }},
       {"publish",
        "\"tcp://127.0.0.1:5560\" or {bind, allow_remote, allow_plaintext, high_water_mark,\n"
-       "curve: {server_public, server_secret, allowed_clients: [client public keys]}}",
+       "curve: {server_public, server_secret, allowed_clients: [client public keys] (required with keys,\n"
+       "  unless allow_any_client: true)}}",
        nullptr},
       {"control",
        "\"tcp://127.0.0.1:5561\" or {bind, allow_remote, allow_plaintext, curve}: REP socket, JSON requests\n"
@@ -219,6 +220,7 @@ CurveKeys curve_from(const json& j, const std::string& where) {
   keys.client_public = object.text("client_public", "");
   keys.client_secret = object.text("client_secret", "");
   keys.allowed_clients = object.texts("allowed_clients");
+  keys.allow_any_client = object.boolean("allow_any_client", false);
   object.finish();  // "public" / "secret" (a key pair's own names) are refused, not ignored
   return keys;
 }

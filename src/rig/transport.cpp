@@ -1,8 +1,13 @@
 // Messages as JSON, topic names, endpoint policy.
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
 #include <zmq.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -37,6 +42,23 @@ Message message_fields(const json& j) {
   m.note = j.value("note", std::string());
   return m;
 }
+/// Why binding `path` (an ipc:// endpoint's) would take another program's socket: "" when it is
+/// stale (connect() refused: nobody listens), else the reason.
+std::string live_socket(const std::string& path) {
+  sockaddr_un address{};
+  address.sun_family = AF_UNIX;
+  if (path.size() >= sizeof address.sun_path) return "the path is too long for a socket";
+  std::memcpy(address.sun_path, path.c_str(), path.size() + 1);
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) return std::string("it cannot be probed (") + std::strerror(errno) + ")";
+  const int connected = ::connect(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address);
+  const int error = errno;
+  ::close(fd);
+  if (connected == 0) return "another program listens on it";
+  if (error == ECONNREFUSED) return "";
+  return std::string("it is a socket that cannot be probed (") + std::strerror(error) + ")";
+}
+
 }  // namespace
 
 std::string primitive_topic(int number) {
@@ -103,6 +125,13 @@ void check_bind(const EndpointOptions& options, const char* argument) {
           "in plain text anyway");
   require(options.curve.allowed_clients.empty() || options.curve.enabled(), argument,
           "curve.allowed_clients needs the server's keys (server_public, server_secret) as well");
+  require(
+      !options.curve.enabled() || !options.curve.allowed_clients.empty() || options.curve.allow_any_client,
+      argument, "'", options.endpoint, "' has CURVE keys (server_public ", options.curve.server_public,
+      ") but no curve.allowed_clients: any client that knows that public key would be served",
+      std::string(argument) == "control" ? " and could command the rig" : "",
+      ". List the clients' public keys (rigsense-runner keygen prints a pair for each), or give "
+      "\"allow_any_client\": true to serve any client (warned of in an event)");
   if (options.curve.enabled()) {
     require(options.curve.server_public.size() == 40 && options.curve.server_secret.size() == 40, argument,
             "CURVE keys are 40 Z85 characters (rigsense-runner keygen prints a pair)");
@@ -118,11 +147,17 @@ void check_bind(const EndpointOptions& options, const char* argument) {
             "': the port must be 1-65535 or * (any free one)");
   }
   if (e.rfind("ipc://", 0) == 0) {
-    // ZeroMQ unlinks whatever is at the path before it binds: a file there would be lost.
+    // ZeroMQ unlinks whatever is at the path before it binds: a file there would be lost, and a
+    // live socket's program would get "Connection refused" from then on.
     std::error_code error;
-    const auto status = std::filesystem::symlink_status(e.substr(6), error);
+    const std::string path = e.substr(6);
+    const auto status = std::filesystem::symlink_status(path, error);
     require(!std::filesystem::exists(status) || std::filesystem::is_socket(status), argument, "'", e,
             "': the path exists and is not a socket; binding would replace it");
+    const std::string live = std::filesystem::exists(status) ? live_socket(path) : "";
+    require(live.empty(), argument, "'", e, "': ", live,
+            "; binding would replace it. Choose another path (a stale socket, one nobody listens on, is "
+            "replaced)");
   }
 }
 

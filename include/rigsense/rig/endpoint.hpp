@@ -13,9 +13,13 @@ struct CurveKeys {
   std::string server_secret;  ///< the binding side only
   std::string client_public;  ///< the connecting side only
   std::string client_secret;
-  /// The binding side: the public keys of the clients it serves (ZAP). Empty: any client that
-  /// knows the server's public key is served (CURVE alone authenticates only the server).
+  /// The binding side: the public keys of the clients it serves (ZAP). A bind with keys and no
+  /// list is refused (check_bind) unless allow_any_client: CURVE alone authenticates only the
+  /// server, and its public key is no secret.
   std::vector<std::string> allowed_clients;
+  /// The binding side: serve any client that knows the server's public key (encryption without
+  /// client authentication); the runner warns of it in an event.
+  bool allow_any_client = false;
   bool enabled() const { return !server_public.empty(); }
 };
 
@@ -38,8 +42,11 @@ struct EndpointOptions {
 /// True for tcp://127.x.x.x, tcp://localhost, tcp://[::1], ipc:// and inproc://.
 bool is_loopback_endpoint(const std::string& endpoint);
 /// Throws InvalidArgument(`argument`) for a non-loopback bind without allow_remote, one without
-/// CURVE keys unless allow_plaintext, keys of the wrong length, a tcp port outside 1-65535 (or
-/// "*"), or an ipc:// path that exists and is not a socket (binding would replace the file).
+/// CURVE keys unless allow_plaintext, keys of the wrong length, CURVE keys without
+/// curve.allowed_clients unless curve.allow_any_client, a tcp port outside 1-65535 (or "*"), or an
+/// ipc:// path that exists and is not a stale socket: a file, or a socket another program listens
+/// on (ZeroMQ would unlink either and bind in its place). A socket nobody listens on (connect()
+/// is refused: its program ended without removing it) is replaced.
 void check_bind(const EndpointOptions& options, const char* argument);
 
 /// CURVE clients refused so far in this process: a key not in a socket's allowed_clients.

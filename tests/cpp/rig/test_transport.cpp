@@ -2,7 +2,11 @@
 // REP control socket, NTP-style clock offsets against a node with a skewed clock, loopback-only
 // binds, CURVE.
 #include <gtest/gtest.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -145,7 +149,8 @@ TEST(Endpoint, NonLoopbackBindMustBeExplicit) {
   EXPECT_NO_THROW(check_bind(plaintext, "publish"));
   EXPECT_TRUE(plaintext.remote_plaintext());
   const auto [public_key, secret_key] = curve_keypair();
-  EXPECT_NO_THROW(check_bind({"tcp://*:5560", true, {public_key, secret_key, "", ""}}, "publish"));
+  EXPECT_NO_THROW(
+      check_bind({"tcp://*:5560", true, {public_key, secret_key, "", "", {public_key}}}, "publish"));
   // ports that do not exist (99999 once bound 34463), and * for any free one
   EXPECT_THROW(check_bind({"tcp://127.0.0.1:99999"}, "publish"), rigsense::InvalidArgument);
   EXPECT_THROW(check_bind({"tcp://127.0.0.1:0"}, "publish"), rigsense::InvalidArgument);
@@ -157,6 +162,101 @@ TEST(Endpoint, NonLoopbackBindMustBeExplicit) {
   std::ofstream(file) << "keep me";
   EXPECT_THROW(check_bind({"ipc://" + file.string()}, "publish"), rigsense::InvalidArgument);
   EXPECT_NO_THROW(check_bind({"ipc://" + scratch("fresh.sock").string()}, "publish"));
+}
+
+namespace {
+/// A listening Unix stream socket at `path`: another program's socket, as ZeroMQ's ipc and most
+/// daemons make them. Closing it leaves the file behind (a stale socket).
+int listen_at(const fs::path& path) {
+  sockaddr_un address{};
+  address.sun_family = AF_UNIX;
+  std::strncpy(address.sun_path, path.c_str(), sizeof address.sun_path - 1);
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
+  if (fd < 0 || ::bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0 ||
+      ::listen(fd, 4) != 0)
+    return -1;
+  return fd;
+}
+
+bool accepts_connections(const fs::path& path) {
+  sockaddr_un address{};
+  address.sun_family = AF_UNIX;
+  std::strncpy(address.sun_path, path.c_str(), sizeof address.sun_path - 1);
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
+  const bool ok = ::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) == 0;
+  ::close(fd);
+  return ok;
+}
+}  // namespace
+
+TEST(Endpoint, AnIpcSocketAnotherProgramListensOnIsNeverReplaced) {
+  // Binding ipc://PATH on a live socket unlinked it and bound in its place: the other program's
+  // clients got "Connection refused" from then on (issue 31).
+  const fs::path path = scratch("other-program.sock");
+  fs::create_directories(path.parent_path());
+  fs::remove(path);
+  const int other = listen_at(path);
+  ASSERT_GE(other, 0) << std::strerror(errno);
+  PublisherOptions options;
+  options.bind.endpoint = "ipc://" + path.string();
+  try {
+    Publisher publisher(options);
+    FAIL() << "a publisher bound over another program's live socket";
+  } catch (const rigsense::InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("another program listens on it"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(ControlServer(
+                   options.bind, [](const std::string&) { return std::string("{}"); }, wall_time_s),
+               rigsense::InvalidArgument);
+  EXPECT_TRUE(accepts_connections(path));  // the other program's socket still works
+  {
+    // a ZeroMQ socket of this process is just as live
+    PublisherOptions first_options;
+    first_options.bind.endpoint = "ipc://" + scratch("first.sock").string();
+    Publisher first(first_options);
+    EXPECT_THROW(check_bind({"ipc://" + scratch("first.sock").string()}, "publish"),
+                 rigsense::InvalidArgument);
+  }
+  // the program ends without removing its socket: nobody listens, the stale file is replaced
+  ::close(other);
+  ASSERT_TRUE(fs::is_socket(path));
+  EXPECT_FALSE(accepts_connections(path));
+  Publisher publisher(options);
+  Subscriber subscriber({publisher.endpoint()}, {"/sensoryInterpretation/"});
+  bool heard = false;
+  for (int i = 0; i < 200 && !heard; ++i) {
+    publisher.publish(sample(1, i));
+    heard = subscriber.receive(0.01).has_value();
+  }
+  EXPECT_TRUE(heard);
+}
+
+TEST(Curve, KeysWithoutAllowedClientsAreRefusedNamingTheKeyUnlessAnyClientIsAskedFor) {
+  // CURVE alone authenticates the server only, and its public key is no secret: with keys and no
+  // curve.allowed_clients, any client that knew it got every message and its commands worked.
+  const auto [server_public, server_secret] = curve_keypair();
+  for (const char* what : {"control", "publish"}) {
+    EndpointOptions bind("tcp://127.0.0.1:*");
+    bind.curve.server_public = server_public;
+    bind.curve.server_secret = server_secret;
+    try {
+      check_bind(bind, what);
+      FAIL() << what << ": CURVE keys without allowed_clients were accepted";
+    } catch (const rigsense::InvalidArgument& e) {
+      const std::string text = e.what();
+      EXPECT_NE(text.find("no curve.allowed_clients"), std::string::npos) << text;
+      EXPECT_NE(text.find(server_public), std::string::npos) << text;  // names the key
+      EXPECT_NE(text.find("allow_any_client"), std::string::npos) << text;
+    }
+    bind.curve.allow_any_client = true;
+    EXPECT_NO_THROW(check_bind(bind, what));
+  }
+  EndpointOptions control("tcp://127.0.0.1:*");
+  control.curve.server_public = server_public;
+  control.curve.server_secret = server_secret;
+  EXPECT_THROW(ControlServer(
+                   control, [](const std::string&) { return std::string("{}"); }, wall_time_s),
+               rigsense::InvalidArgument);
 }
 
 TEST(Publisher, EveryMessageReachesTheSubscriberAndTheLog) {
@@ -267,7 +367,8 @@ TEST(Curve, EncryptedPubSubWorksAndAPlainSubscriberHearsNothing) {
   const auto [client_public, client_secret] = curve_keypair();
   PublisherOptions options;
   options.bind.endpoint = "tcp://127.0.0.1:*";
-  options.bind.curve = {server_public, server_secret, "", ""};
+  options.bind.curve = {server_public, server_secret, "", "", {},
+                        true};  // allow_any_client: encryption alone
   Publisher publisher(options);
   Subscriber good({publisher.endpoint()}, {}, CurveKeys{server_public, "", client_public, client_secret});
   Subscriber plain({publisher.endpoint()}, {});
