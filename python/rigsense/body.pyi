@@ -155,8 +155,8 @@ class PoseEstimatorOptions:
     redetect_interval: int
     empty_redetect_interval: int
     threads: int
-    def __init__(self) -> None: ...
     def check(self) -> None: ...
+    def __init__(self, **kwargs: Any) -> None: ...
 
 class DetectedPerson:
     @property

@@ -10,6 +10,7 @@
 #include "module_common.hpp"
 #include "named_result.hpp"
 #include "numpy_views.hpp"
+#include "options_arguments.hpp"
 #include "rigsense/audio/audio_clip.hpp"
 #include "rigsense/audio/doa.hpp"
 #include "rigsense/audio/gcc_phat.hpp"
@@ -146,7 +147,8 @@ std::vector<float> mono_from(const py::object& object, const char* argument) {
 
 void register_speaker(py::module_& m) {
   py::class_<MfccOptions>(m, "MfccOptions", "MFCC settings (docs/audio.md): HTK mel scale, Hamming, DCT-II.")
-      .def(py::init<>())
+      .def(py::init(&options_from_kwargs<MfccOptions>),
+           "Keyword arguments set the fields by name (ValueError for any other).")
       .def_readwrite("sample_rate_hz", &MfccOptions::sample_rate_hz)
       .def_readwrite("frame_s", &MfccOptions::frame_s)
       .def_readwrite("hop_s", &MfccOptions::hop_s)

@@ -11,6 +11,7 @@
 #include "body_pose_bindings.hpp"
 #include "module_common.hpp"
 #include "numpy_views.hpp"
+#include "options_arguments.hpp"
 #include "rigsense/body/body.hpp"
 
 namespace rigsense::python {
@@ -134,25 +135,14 @@ RigidTransformd transform_of(const py::handle& object, const char* argument) {
   }
 }
 
-/// Options classes take keyword arguments; an unknown key raises ValueError naming it.
-template <typename Options>
-void apply_kwargs(py::object& self, const py::kwargs& kwargs) {
-  for (const auto& item : kwargs) {
-    const std::string key = item.first.cast<std::string>();
-    require(py::hasattr(self, key.c_str()) && key.rfind("_", 0) != 0 && key != "check", key.c_str(),
-            "unknown option for ", std::string(py::str(self.get_type().attr("__name__"))));
-    self.attr(key.c_str()) = item.second;
-  }
-  self.cast<Options&>().check();
-}
-
 template <typename Options>
 py::class_<Options> options_class(py::module_& m, const char* name, const char* doc) {
   py::class_<Options> cls(m, name, doc);
   cls.def(py::init([](const py::kwargs& kwargs) {
        auto options = std::make_unique<Options>();
        py::object self = py::cast(options.get(), py::return_value_policy::reference);
-       apply_kwargs<Options>(self, kwargs);
+       set_options(self, kwargs);
+       options->check();
        return options;
      }))
       .def("check", &Options::check, "Raises ValueError naming the first bad field.");

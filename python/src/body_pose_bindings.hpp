@@ -13,6 +13,7 @@
 
 #include "module_common.hpp"
 #include "numpy_views.hpp"
+#include "options_arguments.hpp"
 #include "packaged_model.hpp"
 #include "rigsense/body/lift_keypoints.hpp"
 #include "rigsense/body/pose_estimator.hpp"
@@ -53,7 +54,8 @@ inline PoseRoi roi_of(const py::sequence& s) {
 inline void register_pose(py::module_& m) {
   py::class_<PoseEstimatorOptions>(m, "PoseEstimatorOptions",
                                    "Options of PoseEstimator (pose_estimator.hpp).")
-      .def(py::init<>())
+      .def(py::init(&options_from_kwargs<PoseEstimatorOptions>),
+           "Keyword arguments set the fields by name (ValueError for any other).")
       .def_readwrite("model_dir", &PoseEstimatorOptions::model_dir)
       .def_property(
           "variant",

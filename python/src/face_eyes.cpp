@@ -10,6 +10,7 @@
 #include "module_common.hpp"
 #include "named_result.hpp"
 #include "numpy_views.hpp"
+#include "options_arguments.hpp"
 #include "packaged_model.hpp"
 #include "rigsense/face/eye_centre.hpp"
 #include "rigsense/face/eye_region.hpp"
@@ -51,23 +52,6 @@ cv::Rect region_from(const py::sequence& region) {
 cv::Point2d point_from(const py::sequence& xy, const char* argument) {
   require(py::len(xy) == 2, argument, "must be (x, y), got ", py::len(xy), " values");
   return {xy[0].cast<double>(), xy[1].cast<double>()};
-}
-
-/// An options object of type T from None, a T, or a dict of its fields (unknown keys rejected).
-template <typename T>
-T options_from(const py::object& object, const char* argument) {
-  if (object.is_none()) return T{};
-  if (py::isinstance<T>(object)) return object.cast<T>();
-  require(py::isinstance<py::dict>(object), argument, "must be None, a dict or ",
-          std::string(py::str(py::type::of<T>().attr("__name__"))));
-  py::object options = py::type::of<T>()();
-  for (auto item : object.cast<py::dict>()) {
-    const std::string key = py::str(item.first);
-    require(py::hasattr(options, key.c_str()) && key.rfind("_", 0) != 0, argument, "unknown option '", key,
-            "'");
-    options.attr(key.c_str()) = item.second;
-  }
-  return options.cast<T>();
 }
 
 /// The tuple eye_centre returned before issue 29, in its order: what EyeCentreResult unpacks as.
@@ -136,7 +120,8 @@ void register_eye_centres(py::module_ m) {
       .value("fft", ConvolutionMode::fft);
 
   py::class_<ImprovedIdoOptions>(m, "ImprovedIdoOptions", "Weights and ranges of the improved IDO (eq 3-3).")
-      .def(py::init<>())
+      .def(py::init(&options_from_kwargs<ImprovedIdoOptions>),
+           "Keyword arguments set the fields by name (ValueError for any other).")
       .def_readwrite("r_min_px", &ImprovedIdoOptions::r_min_px)
       .def_readwrite("r_max_px", &ImprovedIdoOptions::r_max_px, "0: both radii from the region width")
       .def_readwrite("r_min_per_region_width", &ImprovedIdoOptions::r_min_per_region_width)
@@ -161,7 +146,8 @@ void register_eye_centres(py::module_ m) {
       .def("check", &ImprovedIdoOptions::check, "Raises ValueError naming a bad field.");
 
   py::class_<DaugmanOptions>(m, "DaugmanOptions", "The classic Daugman IDO (eq 3-1/3-2).")
-      .def(py::init<>())
+      .def(py::init(&options_from_kwargs<DaugmanOptions>),
+           "Keyword arguments set the fields by name (ValueError for any other).")
       .def_readwrite("r_min_px", &DaugmanOptions::r_min_px)
       .def_readwrite("r_max_px", &DaugmanOptions::r_max_px)
       .def_readwrite("r_min_per_region_width", &DaugmanOptions::r_min_per_region_width)
@@ -177,7 +163,8 @@ void register_eye_centres(py::module_ m) {
       .def("check", &DaugmanOptions::check);
 
   py::class_<TimmBarthOptions>(m, "TimmBarthOptions", "Gradient means of Timm and Barth 2011.")
-      .def(py::init<>())
+      .def(py::init(&options_from_kwargs<TimmBarthOptions>),
+           "Keyword arguments set the fields by name (ValueError for any other).")
       .def_readwrite("scaled_width_px", &TimmBarthOptions::scaled_width_px)
       .def_readwrite("gradient_margin_per_region_width", &TimmBarthOptions::gradient_margin_per_region_width)
       .def_readwrite("gradient_threshold_std", &TimmBarthOptions::gradient_threshold_std)
@@ -582,7 +569,8 @@ void register_pupil_refiner(py::module_ m) {
 
   py::class_<PupilRefinerTrainingOptions>(m, "PupilRefinerTrainingOptions",
                                           "How the pupil refiner is learned.")
-      .def(py::init<>())
+      .def(py::init(&options_from_kwargs<PupilRefinerTrainingOptions>),
+           "Keyword arguments set the fields by name (ValueError for any other).")
       .def_readwrite("geometry", &PupilRefinerTrainingOptions::geometry)
       .def_readwrite("stages", &PupilRefinerTrainingOptions::stages)
       .def_readwrite("starts_per_eye", &PupilRefinerTrainingOptions::starts_per_eye)

@@ -12,6 +12,7 @@
 #include "module_common.hpp"
 #include "named_result.hpp"
 #include "numpy_views.hpp"
+#include "options_arguments.hpp"
 #include "packaged_model.hpp"
 #include "rigsense/face/camera_selector.hpp"
 #include "rigsense/face/checked_face_detector.hpp"
@@ -140,7 +141,8 @@ the tuple it replaced, ``x, y, w, h, score, evidence = face``.
 void register_detection(py::module_ m) {
   register_detection_results(m);
   py::class_<FaceDetectorOptions>(m, "FaceDetectorOptions", "Options of detect_faces / FaceDetector.")
-      .def(py::init<>())
+      .def(py::init(&options_from_kwargs<FaceDetectorOptions>),
+           "Keyword arguments set the fields by name (ValueError for any other).")
       .def_readwrite("cascade", &FaceDetectorOptions::cascade,
                      "file name in the opencv-data folders, or a path")
       .def_readwrite("scale_factor", &FaceDetectorOptions::scale_factor)
@@ -222,7 +224,8 @@ rigsense.FileError
 
 void register_checked_detection(py::module_ m) {
   py::class_<CheckedFaceDetectorOptions>(m, "CheckedFaceDetectorOptions", "Options of CheckedFaceDetector.")
-      .def(py::init<>())
+      .def(py::init(&options_from_kwargs<CheckedFaceDetectorOptions>),
+           "Keyword arguments set the fields by name (ValueError for any other).")
       .def_readwrite("primary", &CheckedFaceDetectorOptions::primary,
                      "FaceDetectorOptions (frontalface_alt2)")
       .def_readwrite("checker", &CheckedFaceDetectorOptions::checker,
@@ -550,7 +553,8 @@ void register_selection(py::module_ m) {
       .value("line_of_sight", FrontalMeasure::line_of_sight)
       .value("yaw", FrontalMeasure::yaw);
   py::class_<CameraSelectorOptions>(m, "CameraSelectorOptions")
-      .def(py::init<>())
+      .def(py::init(&options_from_kwargs<CameraSelectorOptions>),
+           "Keyword arguments set the fields by name (ValueError for any other).")
       .def_property(
           "frontal_measure", [](const CameraSelectorOptions& o) { return o.score.frontal_measure; },
           [](CameraSelectorOptions& o, FrontalMeasure v) { o.score.frontal_measure = v; })
@@ -662,7 +666,8 @@ CameraSelection with id, state ([id, state] via as_list(); state 0 when no camer
 
 void register_tracker(py::module_ m) {
   py::class_<FaceTrackerOptions>(m, "FaceTrackerOptions", "Options of FaceTracker (face_tracker.hpp).")
-      .def(py::init<>())
+      .def(py::init(&options_from_kwargs<FaceTrackerOptions>),
+           "Keyword arguments set the fields by name (ValueError for any other).")
       .def_readwrite("detect_every", &FaceTrackerOptions::detect_every, "frames between full detections")
       .def_readwrite("min_confidence", &FaceTrackerOptions::min_confidence,
                      "tracking confidence below which the frame re-detects")

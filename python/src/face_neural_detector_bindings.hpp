@@ -9,6 +9,7 @@
 
 #include "module_common.hpp"
 #include "numpy_views.hpp"
+#include "options_arguments.hpp"
 #include "packaged_model.hpp"
 #include "rigsense/face/neural_face_detector.hpp"
 
@@ -29,7 +30,8 @@ inline py::tuple rect_tuple(const cv::Rect2d& r) { return py::make_tuple(r.x, r.
 inline void register_neural_face_detector(py::module_& m) {
   py::class_<NeuralFaceDetectorOptions>(m, "NeuralFaceDetectorOptions",
                                         "Options of NeuralFaceDetector (neural_face_detector.hpp).")
-      .def(py::init<>())
+      .def(py::init(&options_from_kwargs<NeuralFaceDetectorOptions>),
+           "Keyword arguments set the fields by name (ValueError for any other).")
       .def_readwrite("model_dir", &NeuralFaceDetectorOptions::model_dir)
       .def_property(
           "model",

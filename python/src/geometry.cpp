@@ -321,9 +321,10 @@ Returns
   m.def("load_rig", &load_rig, py::arg("path"), "Reads a rig file (docs/rig-file.md).");
   m.def("parse_rig", &parse_rig, py::arg("json_text"), py::arg("origin") = "<string>");
   m.def("save_rig", &save_rig, py::arg("rig"), py::arg("path"));
-  m.def("cam_id_of", &cam_id_of, py::arg("rig"), py::arg("index"),
-        "The camID of sensor `index` of the rig: its cam_id, else its place among the rig's cameras; -1 for a "
-        "sensor that is neither.");
+  m.def(
+      "cam_id_of", &cam_id_of, py::arg("rig"), py::arg("index"),
+      "The camID of sensor `index` of the rig: its cam_id, else its place among the rig's cameras; -1 for a "
+      "sensor that is neither.");
   register_dream(m);
 }
 

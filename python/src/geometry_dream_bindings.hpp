@@ -33,8 +33,9 @@ inline void register_dream(pybind11::module_ m) {
                              })
       .def_readonly("object_file_camera_ids", &DreamSettings::object_file_camera_ids);
   py::class_<DreamReading>(m, "DreamReading", "What one reading of the files' R, t makes of the rig.")
-      .def_property_readonly("convention",
-                             [](const DreamReading& r) { return std::string(dream_convention_name(r.convention)); })
+      .def_property_readonly(
+          "convention",
+          [](const DreamReading& r) { return std::string(dream_convention_name(r.convention)); })
       .def_readonly("axes_gap_m", &DreamReading::axes_gap_m)
       .def_readonly("axes_meet_in_kinect0", &DreamReading::axes_meet_in_kinect0)
       .def_readonly("axes_meet_in_front", &DreamReading::axes_meet_in_front)
@@ -45,23 +46,25 @@ it) and what the import decided: ``convention`` ("pnp" or "kinect0_from_camera")
 ``convention_reason``, ``readings`` (both readings' geometry), ``camera_ids``, ``world_from_dream``,
 ``warnings`` and ``settings`` (ObjectFile.xml, or None).
 )doc")
-      .def_property_readonly("convention",
-                             [](const DreamRig& r) { return std::string(dream_convention_name(r.convention)); })
+      .def_property_readonly(
+          "convention", [](const DreamRig& r) { return std::string(dream_convention_name(r.convention)); })
       .def_readonly("convention_reason", &DreamRig::convention_reason)
-      .def_property_readonly("readings",
-                             [](const DreamRig& r) { return std::vector<DreamReading>(r.readings.begin(), r.readings.end()); })
-      .def_property_readonly("camera_ids",
-                             [](const DreamRig& r) { return std::string(dream_camera_ids_name(r.camera_ids)); })
+      .def_property_readonly(
+          "readings",
+          [](const DreamRig& r) { return std::vector<DreamReading>(r.readings.begin(), r.readings.end()); })
+      .def_property_readonly(
+          "camera_ids", [](const DreamRig& r) { return std::string(dream_camera_ids_name(r.camera_ids)); })
       .def_readonly("world_from_dream", &DreamRig::world_from_dream)
       .def_readonly("warnings", &DreamRig::warnings)
       .def_readonly("settings", &DreamRig::settings)
-      .def("settings_json", [](const DreamRig& r) { return dream_settings_json(r); },
-           "The runner settings (robot_head, dream {...}) as JSON text; ValueError without ObjectFile.xml.");
+      .def(
+          "settings_json", [](const DreamRig& r) { return dream_settings_json(r); },
+          "The runner settings (robot_head, dream {...}) as JSON text; ValueError without ObjectFile.xml.");
   m.def(
       "rig_from_dream",
       [](const std::string& folder, const std::string& convention,
-         const std::optional<std::map<std::string, std::pair<int, int>>>& image_sizes, const std::string& camera_ids,
-         const std::string& world) {
+         const std::optional<std::map<std::string, std::pair<int, int>>>& image_sizes,
+         const std::string& camera_ids, const std::string& world) {
         DreamRigOptions options;
         options.convention = dream_convention_from_name(convention);
         options.camera_ids = dream_camera_ids_from_name(camera_ids);

@@ -13,6 +13,7 @@
 #include "array_arguments.hpp"
 #include "module_common.hpp"
 #include "numpy_views.hpp"
+#include "options_arguments.hpp"
 #include "rigsense/geometry/epnp.hpp"
 #include "rigsense/geometry/p3p.hpp"
 #include "rigsense/geometry/pnp_refine.hpp"
@@ -216,7 +217,8 @@ min_inliers (6), seed (0), sprt (True: SPRT hypothesis verification for n >= 50)
 local_optimisation (True), local_refinement_iterations (2), refinement_max_iterations (50).
 inlier_threshold() is the threshold in use.
 )doc")
-      .def(py::init<>())
+      .def(py::init(&options_from_kwargs<RobustPnPOptions>),
+           "Keyword arguments set the fields by name (ValueError for any other).")
       .def_readwrite("threshold_px", &RobustPnPOptions::threshold_px)
       .def_readwrite("noise_sigma_px", &RobustPnPOptions::noise_sigma_px)
       .def_readwrite("inlier_probability", &RobustPnPOptions::inlier_probability)

@@ -5,6 +5,7 @@
 
 #include "module_common.hpp"
 #include "numpy_views.hpp"
+#include "options_arguments.hpp"
 #include "rigsense/tracking/clear_mot.hpp"
 #include "rigsense/tracking/cv_gm_phd.hpp"
 #include "rigsense/tracking/ospa.hpp"
@@ -50,14 +51,7 @@ birth_sigma_position, birth_sigma_velocity). merge_style: 'toolbox' (gaus_merge.
 )doc")
       .def(py::init([](py::kwargs kwargs) {
         GmPhdOptions options;
-        py::object self = py::cast(&options, py::return_value_policy::reference);
-        for (const auto& item : kwargs) {
-          const std::string key = py::str(item.first);
-          require(py::hasattr(self, key.c_str()) && key.rfind("_", 0) != 0 && key != "add_birth" &&
-                      key != "check",
-                  "GmPhdOptions", "unknown option '", key, "'");
-          self.attr(key.c_str()) = item.second;
-        }
+        set_options(py::cast(&options, py::return_value_policy::reference), kwargs, {"add_birth", "check"});
         options.check();
         return options;
       }))
@@ -226,16 +220,6 @@ d = ((min_pi sum_i min(c, |x_i - y_pi(i)|)^p + c^p |m - n|) / max(m, n))^(1/p); 
       "GOSPA, alpha = 2 (Rahmathullah et al. 2017): dict with distance and its parts.");
 }
 
-/// Sets the attributes named in `kwargs` on the bound `self`, rejecting names it lacks.
-void set_from_kwargs(py::object self, const py::kwargs& kwargs, const char* type_name) {
-  for (const auto& item : kwargs) {
-    const std::string key = py::str(item.first);
-    require(py::hasattr(self, key.c_str()) && key.rfind("_", 0) != 0 && key != "check", type_name,
-            "unknown option '", key, "'");
-    self.attr(key.c_str()) = item.second;
-  }
-}
-
 py::array_t<double> blob_centres(const std::vector<Blob>& blobs) {
   py::array_t<double> out({py::ssize_t(blobs.size()), py::ssize_t(2)});
   auto o = out.mutable_unchecked<2>();
@@ -286,8 +270,7 @@ max_object_fraction: blob size limits; min_contrast: grey levels the Otsu classe
 )doc")
       .def(py::init([](py::kwargs kwargs) {
         TableDetectionOptions options;
-        set_from_kwargs(py::cast(&options, py::return_value_policy::reference), kwargs,
-                        "TableDetectionOptions");
+        set_options(py::cast(&options, py::return_value_policy::reference), kwargs);
         options.check();
         return options;
       }))
@@ -371,8 +354,7 @@ options : TableDetectionOptions
       "the pick-up thresholds lift_threshold_m, rest_frames.")
       .def(py::init([](py::kwargs kwargs) {
         TableTrackerOptions options;
-        set_from_kwargs(py::cast(&options, py::return_value_policy::reference), kwargs,
-                        "TableTrackerOptions");
+        set_options(py::cast(&options, py::return_value_policy::reference), kwargs);
         options.check();
         return options;
       }))

@@ -7,6 +7,7 @@
 
 #include "module_common.hpp"
 #include "numpy_views.hpp"
+#include "options_arguments.hpp"
 #include "rigsense/core/printable_text.hpp"
 #include "rigsense/rig/session.hpp"
 #include "rigsense/rig/session_writer.hpp"
@@ -163,13 +164,7 @@ void register_entries(py::module_& m) {
   py::class_<PrimitiveOptions>(m, "PrimitiveOptions", "Thresholds of the primitives (radians, metres, dB).")
       .def(py::init([](py::kwargs kwargs) {
         PrimitiveOptions o;
-        py::object self = py::cast(o);
-        for (auto item : kwargs) {
-          const std::string key = py::str(item.first);
-          require(py::hasattr(self, key.c_str()), "PrimitiveOptions", "unknown option '", key, "'");
-          self.attr(key.c_str()) = item.second;
-        }
-        o = self.cast<PrimitiveOptions>();
+        set_options(py::cast(&o, py::return_value_policy::reference), kwargs);
         o.check();
         return o;
       }))
