@@ -187,19 +187,24 @@ TEST(Runner, ASensorThatDropsOutIsReportedAndItsPrimitivesGoInvalidWhileTheRestG
   c.duration_s = 2.0;
   c.stale_after_s = 0.2;
   const RunnerSummary summary = run_to_end(c);
-  EXPECT_GT(summary.stream_frames.at("camera0/colour"), 45);  // the camera went on at ~30 fps
+  // Bounds from the run itself, not from a frame rate a loaded machine may not reach: the camera
+  // went on through the Kinect's outage, so it delivered more frames than the Kinect did.
+  EXPECT_GT(summary.stream_frames.at("camera0/colour"), summary.stream_frames.at("kinect0/skeleton"));
   bool reported = false;
   for (const auto& e : summary.events)
     reported |= e.find("kinect0") != std::string::npos && e.find("reconnecting") != std::string::npos;
   EXPECT_TRUE(reported);
-  int valid = 0, invalid_naming_kinect = 0;
+  // getBodyPose in publishing order: valid while the Kinect ran, invalid naming it while it was
+  // away (the camera's sets went on being published), and valid again once it was back.
+  std::string states;  // one letter per change: v valid, i invalid naming kinect0
   for (const auto& m : read_jsonl(out / "primitives.jsonl")) {
     if (m["function"] != "getBodyPose") continue;
-    if (m["state"] == 1) ++valid;
-    if (m["state"] == 0 && m.value("note", "").find("kinect0") != std::string::npos) ++invalid_naming_kinect;
+    const char now = m["state"] == 1                                            ? 'v'
+                     : m.value("note", "").find("kinect0") != std::string::npos ? 'i'
+                                                                                : 0;
+    if (now && (states.empty() || states.back() != now)) states += now;
   }
-  EXPECT_GT(valid, 10);
-  EXPECT_GT(invalid_naming_kinect, 3);
+  EXPECT_NE(states.find("viv"), std::string::npos) << states;
   const auto events = read_jsonl(out / "events.jsonl");
   EXPECT_GE(events.size(), 4u);
 }
