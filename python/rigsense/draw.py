@@ -562,9 +562,11 @@ def draw_extracted(image, rows, K=None, thickness=None):
 
     Parameters
     ----------
-    rows : one row or a sequence of rows (the frame's faces): mappings from column name to value,
-        as ``csv.DictReader`` or ``json.loads`` of a JSON lines row give them (strings are converted;
-        absent columns, e.g. left out by ``--columns``, are not drawn)
+    rows : one row or a sequence of rows (the frame's faces, and with ``--body`` its people from
+        ``<name>.bodies.csv``: a row with ``person_id`` is drawn as a skeleton labelled "person N"):
+        mappings from column name to value, as ``csv.DictReader`` or ``json.loads`` of a JSON lines
+        row give them (strings are converted; absent columns, e.g. left out by ``--columns``, are
+        not drawn)
     K : (3, 3) the camera matrix the extractor used; None: its guess, fx = fy = 500 · width / 640,
         the centre at the image's centre
     """
@@ -581,6 +583,17 @@ def draw_extracted(image, rows, K=None, thickness=None):
         if not hasattr(row, "keys"):
             raise ValueError(f"rows: must be a mapping of column names (or a sequence of them), got "
                              f"{type(row).__name__}")
+    # The bodies first, under the faces, as --annotate draws them.
+    for row in rows:
+        if "person_id" in row and _value(row, "person_id") >= 0:
+            from .body import pose_keypoint_names
+            keypoints = np.array([[_value(row, f"{n}_{c}") for c in ("x", "y", "confidence")]
+                                  for n in pose_keypoint_names()])
+            draw_skeleton(image, keypoints, joint_set="blazepose", label=f"person {int(_value(row, 'person_id'))}",
+                          thickness=th)
+    for row in rows:
+        if "person_id" in row:
+            continue
         face_id = _value(row, "face_id")
         if not face_id >= 0:
             continue

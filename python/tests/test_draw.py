@@ -354,3 +354,32 @@ def test_blazepose_people_of_the_pose_estimator(tmp_path):
               if np.all(np.isfinite(keypoints[k, :2])) and 0 <= keypoints[k, 0] < 512 and 0 <= keypoints[k, 1] < 512
               and np.min(np.linalg.norm(keypoints[confident, :2] - keypoints[k, :2], axis=1)) > 6]
     assert all(pixel(drawn, keypoints[k]) != (255, 0, 255) for k in unsure)
+
+
+def test_draw_extracted_draws_the_body_rows_as_the_commands_annotate(tmp_path):
+    """With --body, draw_extracted on a photograph's face and body rows draws what --annotate drew."""
+    import csv
+    import subprocess
+
+    from conftest import app_path, data_path
+
+    if not (ROOT / "models" / "pose" / "pose_landmark_full.onnx").exists():
+        pytest.skip("models/pose/pose_landmark_full.onnx absent (scripts/fetch-pose-model)")
+    photo = data_path("people/mpii") / "052475643.jpg"
+    if not photo.exists():
+        pytest.skip(f"{photo} absent")
+    frames = tmp_path / "frames"
+    frames.mkdir()
+    cv2.imwrite(str(frames / "people.png"), cv2.imread(str(photo)))  # PNG: lossless annotated frames
+    subprocess.run([str(app_path("rigsense-extract")), str(frames), "--out", str(tmp_path / "out"), "--annotate",
+                    "--body", "--quiet"], check=True, timeout=180)
+    faces = list(csv.DictReader(open(tmp_path / "out" / "frames.csv")))
+    bodies = list(csv.DictReader(open(tmp_path / "out" / "frames.bodies.csv")))
+    assert sum(int(r["person_id"]) >= 0 for r in bodies) >= 1
+    raw = cv2.imread(str(frames / "people.png"))
+    ours = draw.draw_extracted(raw.copy(), faces + bodies)
+    theirs = cv2.imread(str(tmp_path / "out" / "frames_annotated" / "people.png"))
+    without_bodies = draw.draw_extracted(raw.copy(), faces)
+    assert np.any(ours != without_bodies)  # the skeletons were drawn
+    differ = np.any(ours != theirs, axis=2)
+    assert differ.sum() <= 20, f"{differ.sum()} pixels differ from --annotate's"

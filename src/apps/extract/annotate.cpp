@@ -41,14 +41,14 @@ void draw_skeleton(cv::Mat& out, const BodyRow& row, int thickness) {
   for (int j = 0; j < k.rows(); ++j) {
     if (visible(j)) cv::circle(out, at(j), thickness + 2, joint, cv::FILLED, cv::LINE_AA);
   }
-  const int anchor = visible(0) ? 0 : -1;
-  if (anchor >= 0 || row.person.box.area() > 0) {
-    const cv::Point p = anchor >= 0
-                            ? at(anchor) + cv::Point(6, -6)
-                            : cv::Point(int(row.person.box.x), int(std::max(12.0, row.person.box.y - 4)));
-    cv::putText(out, "person " + std::to_string(row.person_id), p, cv::FONT_HERSHEY_SIMPLEX, 0.4 * thickness,
-                bone, thickness);
+  // The label at the topmost joint drawn, as rigsense.draw.draw_skeleton writes it.
+  int top = -1;
+  for (int j = 0; j < k.rows(); ++j) {
+    if (visible(j) && (top < 0 || k(j, 1) < k(top, 1))) top = j;
   }
+  if (top >= 0)
+    cv::putText(out, "person " + std::to_string(row.person_id), at(top) + cv::Point(6, -6),
+                cv::FONT_HERSHEY_SIMPLEX, 0.5 * thickness, bone, thickness, cv::LINE_AA);
 }
 
 }  // namespace
