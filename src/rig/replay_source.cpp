@@ -68,8 +68,7 @@ class ReplaySource final : public Source {
       return a.timestamp_s < b.timestamp_s;
     });
     origin_s_ = std::isnan(config_.replay_origin_s) ? events_.front().timestamp_s : config_.replay_origin_s;
-    start_monotonic_s_ =
-        config_.replay_start_monotonic_s > 0 ? config_.replay_start_monotonic_s : monotonic_time_s();
+    start_monotonic_s_ = config_.start_monotonic_s > 0 ? config_.start_monotonic_s : monotonic_time_s();
     opened_ = true;
   }
 

@@ -196,13 +196,20 @@ void Runner::Impl::start() {
     }
     ModuleContext context = module_context(thresholds_at_start);
     for (auto& m : modules) m->prepare(context);
-    // Every replay thread plays the session's origin at one moment, set once the models are
-    // loaded (set before, the first 0.3 s of a DREAM-scale session came at once and was dropped)
-    // and with room for the threads to open their sessions (0.07-0.13 s for 10 s at DREAM scale).
-    const double replay_start = monotonic_time_s() + 0.3;
-    for (SourceConfig& s : sources)
-      if (s.source_kind() == SourceKind::replay && s.replay_start_monotonic_s == 0)
-        s.replay_start_monotonic_s = replay_start;
+    // Every replay and synthetic thread plays stream time 0 at one moment, set once the models
+    // are loaded (set before, the first 0.3 s of a DREAM-scale session came at once and was
+    // dropped) and with room for the threads to open: a replay its session (0.07-0.13 s for 10 s
+    // at DREAM scale), a synthetic source at once. Synthetic sources started on their own once
+    // stamped their flat-out frames from thread start-up, so a loaded run matched other frames.
+    const bool any_replay = std::any_of(sources.begin(), sources.end(), [](const SourceConfig& s) {
+      return s.source_kind() == SourceKind::replay;
+    });
+    const double shared_start_s = monotonic_time_s() + (any_replay ? 0.3 : 0.05);
+    for (SourceConfig& s : sources) {
+      const SourceKind kind = s.source_kind();
+      if ((kind == SourceKind::replay || kind == SourceKind::synthetic) && s.start_monotonic_s == 0)
+        s.start_monotonic_s = shared_start_s;
+    }
     MatcherOptions matcher_options = config.matcher;
     // A source read flat out (realtime false: replay, synthetic, files) is paced by the CPU, not a
     // clock, so its frames can trail the lead by seconds on a loaded or sanitized build: the

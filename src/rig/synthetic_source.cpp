@@ -29,8 +29,9 @@ class SyntheticSource final : public Source {
     if (opened_once_ && config_.fail_after_frames > 0) frames_since_open_ = 0;
     opened_once_ = true;
     if (!started_) {
-      start_monotonic_s_ = monotonic_time_s();
-      start_wall_s_ = wall_time_s();
+      const double now_s = monotonic_time_s();
+      start_monotonic_s_ = config_.start_monotonic_s > 0 ? config_.start_monotonic_s : now_s;
+      start_wall_s_ = wall_time_s() + (start_monotonic_s_ - now_s);
       started_ = true;
     }
     frames_since_open_ = 0;

@@ -42,8 +42,12 @@ struct SourceConfig {
   // replay only: every sensor of one session shares one time origin, so the threads stay in step
   double replay_origin_s =
       std::numeric_limits<double>::quiet_NaN();  ///< session time replayed first (NaN: own first)
-  double replay_start_monotonic_s = 0;  ///< monotonic time at which replay_origin_s plays (0: at open)
-  double audio_block_s = 1.0 / 30;      ///< audio is delivered in blocks of this length
+  /// replay and synthetic: the monotonic time at which stream time 0 (a replay's replay_origin_s)
+  /// plays; 0: when the source opens. The runner gives its replay and synthetic sources one, so
+  /// their streams start in step: a flat-out synthetic stamps its frames from it, so two runs
+  /// match the same frames into the same sets however the threads start.
+  double start_monotonic_s = 0;
+  double audio_block_s = 1.0 / 30;  ///< audio is delivered in blocks of this length
 
   // synthetic only
   double fps = 30;
