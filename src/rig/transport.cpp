@@ -1,5 +1,6 @@
 // Messages as JSON, topic names, endpoint policy.
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/un.h>
 #include <unistd.h>
 #include <zmq.h>
@@ -147,10 +148,21 @@ void check_bind(const EndpointOptions& options, const char* argument) {
             "': the port must be 1-65535 or * (any free one)");
   }
   if (e.rfind("ipc://", 0) == 0) {
-    // ZeroMQ unlinks whatever is at the path before it binds: a file there would be lost, and a
-    // live socket's program would get "Connection refused" from then on.
     std::error_code error;
     const std::string path = e.substr(6);
+    // The socket's folder is the runner's own: owned by this user and writable by it alone (a
+    // runtime folder such as $XDG_RUNTIME_DIR, or one made with mode 0700). In a folder others can
+    // write to (/tmp), another user could put a socket or a link there first, or replace ours.
+    const std::filesystem::path folder = std::filesystem::absolute(path, error).parent_path();
+    struct stat folder_status {};
+    require(::stat(folder.c_str(), &folder_status) == 0 && S_ISDIR(folder_status.st_mode), argument, "'", e,
+            "': the folder ", folder.string(), " does not exist");
+    require(folder_status.st_uid == ::geteuid() && (folder_status.st_mode & (S_IWGRP | S_IWOTH)) == 0,
+            argument, "'", e, "': the folder ", folder.string(),
+            " must be this user's and writable by it alone (a runtime folder such as $XDG_RUNTIME_DIR, or "
+            "one made with mode 0700); others can write to this one");
+    // ZeroMQ unlinks whatever is at the path before it binds: a file there would be lost, and a
+    // live socket's program would get "Connection refused" from then on.
     const auto status = std::filesystem::symlink_status(path, error);
     require(!std::filesystem::exists(status) || std::filesystem::is_socket(status), argument, "'", e,
             "': the path exists and is not a socket; binding would replace it");

@@ -162,6 +162,22 @@ TEST(Endpoint, NonLoopbackBindMustBeExplicit) {
   std::ofstream(file) << "keep me";
   EXPECT_THROW(check_bind({"ipc://" + file.string()}, "publish"), rigsense::InvalidArgument);
   EXPECT_NO_THROW(check_bind({"ipc://" + scratch("fresh.sock").string()}, "publish"));
+  // ... and only in a folder of this user's that others cannot write to: not /tmp, not a folder
+  // its group may write, not one that does not exist
+  const auto refusal = [](const std::string& endpoint) {
+    try {
+      check_bind({endpoint}, "publish");
+    } catch (const rigsense::InvalidArgument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(refusal("ipc:///tmp/rigsense-test.sock").find("writable by it alone"), std::string::npos);
+  const auto shared = scratch("group-writable");
+  fs::create_directories(shared);
+  fs::permissions(shared, fs::perms::owner_all | fs::perms::group_all);
+  EXPECT_NE(refusal("ipc://" + (shared / "x.sock").string()).find("writable by it alone"), std::string::npos);
+  EXPECT_NE(refusal("ipc://" + scratch("missing/x.sock").string()).find("does not exist"), std::string::npos);
 }
 
 namespace {
