@@ -68,19 +68,25 @@ class ReplaySource final : public Source {
       return a.timestamp_s < b.timestamp_s;
     });
     origin_s_ = std::isnan(config_.replay_origin_s) ? events_.front().timestamp_s : config_.replay_origin_s;
+    if (config_.loop) lap_s_ = session_length_s();
     start_monotonic_s_ = config_.start_monotonic_s > 0 ? config_.start_monotonic_s : monotonic_time_s();
     opened_ = true;
   }
 
   ReadResult read() override {
     ReadResult result;
+    if (next_ >= events_.size() && config_.loop) {
+      next_ = 0;
+      ++laps_;
+    }
     if (next_ >= events_.size()) {
       result.status = ReadStatus::ended;
       return result;
     }
     const ReplayEvent& event = events_[next_];
+    const double timestamp_s = event.timestamp_s + double(laps_) * lap_s_;
     if (config_.realtime) {
-      const double due = start_monotonic_s_ + (event.timestamp_s - origin_s_) / config_.speed;
+      const double due = start_monotonic_s_ + (timestamp_s - origin_s_) / config_.speed;
       const double wait = due - monotonic_time_s();
       if (wait > 0.1) {
         std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -92,9 +98,9 @@ class ReplaySource final : public Source {
     Frame frame;
     frame.sensor_id = config_.id;
     frame.stream = event.stream;
-    frame.sequence = std::int64_t(event.index);
-    frame.capture_time_s = event.timestamp_s;
-    frame.device_time_s = event.timestamp_s;
+    frame.sequence = std::int64_t(event.index) + laps_ * stream_length_[int(event.stream)];
+    frame.capture_time_s = timestamp_s;
+    frame.device_time_s = timestamp_s;
     frame.host_time_s = wall_time_s();
     const Stream& stream = *streams_[int(event.stream)];
     try {
@@ -131,6 +137,26 @@ class ReplaySource final : public Source {
   void close() override {}
 
  private:
+  /// One lap of a looped replay: from the origin to the session's last sample (every sensor's,
+  /// so the sensors of one session stay in step), plus one frame period.
+  double session_length_s() {
+    double last_s = origin_s_, period_s = 1.0 / 30;
+    for (const auto& stream : session_.streams) {
+      if (stream.frames.size() > 1)
+        period_s = (stream.frames.back().timestamp_s - stream.frames.front().timestamp_s) /
+                   double(stream.frames.size() - 1);
+    }
+    for (const auto& stream : session_.streams) {
+      if (!stream.frames.empty()) last_s = std::max(last_s, stream.frames.back().timestamp_s);
+      if (!stream.skeletons.empty()) last_s = std::max(last_s, stream.skeletons.back().timestamp_s);
+      if (stream.audio && stream.audio->sample_rate_hz > 0)
+        last_s = std::max(last_s, stream.audio->start_timestamp_s +
+                                      double(stream.audio->frames) / stream.audio->sample_rate_hz - period_s);
+    }
+    for (const auto& e : events_) ++stream_length_[int(e.stream)];
+    return last_s - origin_s_ + period_s;
+  }
+
   SourceConfig config_;
   Session session_;
   const Stream* streams_[5] = {nullptr, nullptr, nullptr, nullptr, nullptr};
@@ -140,6 +166,9 @@ class ReplaySource final : public Source {
   int block_samples_ = 1;
   std::size_t next_ = 0;
   double origin_s_ = 0, start_monotonic_s_ = 0;
+  double lap_s_ = 0;                    ///< loop: how far each lap moves the session's times on
+  std::int64_t laps_ = 0;               ///< loop: laps played before this one
+  std::int64_t stream_length_[5] = {};  ///< loop: events per stream kind in one lap
   bool opened_ = false;
 };
 

@@ -52,7 +52,9 @@ const std::vector<TopLevelKey>& top_level_keys() {
        "  freenect  Kinect v1 {device: 0, streams: [\"colour\",\"depth\",\"audio\"]}\n"
        "  openni2   {uri: \"\"} first device, or {uri: \"rec.oni\"}\n"
        "  replay    {id: \"*\" (every sensor) or a sensor id, uri: \"session/\", realtime: true|false, "
-       "speed}\n"
+       "speed,\n"
+       "            loop: true (from the start again at the end, time going on; until duration_s or a "
+       "stop)}\n"
        "  synthetic {fps, width, height, seed, streams, duration_s, fail_after_frames, corrupt_every, "
        "people}\n"
        "  tracker   bodies from an external tracker (docs/runner.md, \"External body trackers\"):\n"
@@ -250,6 +252,7 @@ SourceConfig source_from(const json& j, const std::string& where, const std::str
   s.device_index = int(object.integer("device", -1));
   s.realtime = object.boolean("realtime", true);
   s.speed = object.number("speed", 1.0);
+  s.loop = object.boolean("loop", false);
   if (object.has("streams")) s.streams = object.texts("streams");
   s.fps = object.number("fps", s.fps);
   s.width = int(object.integer("width", s.width));

@@ -48,6 +48,9 @@ struct SourceConfig {
   /// match the same frames into the same sets however the threads start.
   double start_monotonic_s = 0;
   double audio_block_s = 1.0 / 30;  ///< audio is delivered in blocks of this length
+  /// replay: at the session's end, play it again from the start, its times moved on by the
+  /// session's length (a sensor that stops recording early waits for the others), for ever.
+  bool loop = false;
 
   // synthetic only
   double fps = 30;
