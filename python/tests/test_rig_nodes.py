@@ -236,6 +236,11 @@ def test_a_node_result_stamped_an_hour_ahead_is_refused_and_the_fuser_goes_on(tm
         assert status, f"the fuser did not refuse the forged stamps and fuse node1: {status_of(fuser_control)}"
         assert any("forger: people stamped" in e and "ahead of this clock, refused" in e for e in status["events"]), \
             status["events"]
+        # live by what it has taken: the forger's messages are refused from the first clock probe on,
+        # so it goes lost once its last message before that is older than node_timeout_s
+        forger_lost = wait_for(lambda: (lambda s: s if s and s["nodes"]["forger"]["live"] is False
+                                        and s["nodes"]["node1"]["live"] is True else None)(status_of(fuser_control)), 10)
+        assert forger_lost, status_of(fuser_control)["nodes"]
         listener = rig.subscribe(fuser_publish, "/sensoryInterpretation/getBodyPose:o", timeout_s=3.0)
         fused = next((m for m in listener if m["state"] == 1), None)
         listener.close()

@@ -120,6 +120,7 @@ def test_recording_a_replay_says_there_is_nothing_to_record_and_a_session_takes_
     subprocess.run(command, check=True, capture_output=True, timeout=60)
     events = [json.loads(line)["event"] for line in (tmp_path / "out" / "events.jsonl").read_text().splitlines()]
     assert any("not recorded (a replay's session is on disk already); nothing to record" in e for e in events), events
+    assert not (tmp_path / "rec").exists()  # no empty session left there to refuse the next recording
     # a folder that holds someone's files is not recorded into (its index files would be replaced)
     (tmp_path / "busy" / "camera0").mkdir(parents=True)
     (tmp_path / "busy" / "camera0" / "colour.csv").write_text("keep me\n")

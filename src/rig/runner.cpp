@@ -221,7 +221,14 @@ void Runner::Impl::start() {
       matcher_options.wait_while_streaming = true;
     }
     matcher = std::make_unique<StreamMatcher>(matcher_options);
-    if (!config.record_dir.empty()) recorder = std::make_unique<Recorder>(config.record_dir, rig);
+    // Replays are not recorded again (their session is on disk): with nothing else, no recorder,
+    // so the record folder is left as it was (it once got an empty session that refused the next
+    // recording into it). The event below says so.
+    const bool anything_to_record = std::any_of(sources.begin(), sources.end(), [](const SourceConfig& s) {
+      return s.source_kind() != SourceKind::replay;
+    });
+    if (!config.record_dir.empty() && anything_to_record)
+      recorder = std::make_unique<Recorder>(config.record_dir, rig);
     for (const auto& s : sources) {
       workers.push_back(std::make_unique<SourceWorker>(make_source(s), s.worker, [this] {
         wake_count.fetch_add(1);
@@ -253,9 +260,8 @@ void Runner::Impl::start() {
   }
   if (!kept_previous_run.empty())
     event("the previous run's outputs in this folder moved to " + kept_previous_run);
-  if (recorder) {
-    // replays are not recorded again (their session is on disk): say so rather than leave a
-    // session folder with a manifest and nothing in it
+  if (!config.record_dir.empty()) {
+    // replays are not recorded again (their session is on disk): say so
     std::string replayed;
     for (const auto& s : sources)
       if (s.source_kind() == SourceKind::replay) replayed += (replayed.empty() ? "" : ", ") + s.id;

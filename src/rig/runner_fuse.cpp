@@ -51,9 +51,11 @@ void Runner::Impl::run_fuser(const std::atomic<bool>& stop,
       std::unique_lock<std::mutex> lock(status_mutex);
       for (auto& n : nodes) {
         if (n.endpoints.id != m->source) continue;
+        // A node is live by the results it has had taken: one whose every message is refused
+        // (its clock far off, a forger under its name) goes lost rather than looking live.
+        if (stamp_refused(n, *m)) continue;
         n.last_arrival_wall_s = wall_time_s();
         ++n.messages;
-        if (stamp_refused(n, *m)) continue;
         if (m->function == "skeleton") n.skeleton = *m;
         if (m->function == "faces") n.faces = *m;
         if (m->function == "people") n.people = *m;
