@@ -302,7 +302,7 @@ def test_runner_multi_view_head_pose_fits_every_camera(session_dir, tmp_path):
     """multi_view_head_pose: the head rotation is fitted to every camera that sees the face. On this
     session, with the committed pupil refiner, the eye gaze was measured at a median of 4.35 deg,
     against 5.07 deg with the selected camera's pose; with the IDO alone, 5.50 against 5.86 (96 sets
-    each). F11's head gaze gets worse, 6.96 -> 11.61 deg, which is why it is off by default
+    each). F12's head gaze gets worse, 6.96 -> 11.61 deg, which is why it is off by default
     (docs/runner.md, docs/face-frontend.md). The test checks that the option takes effect as
     measured: an eye-gaze gain of at least 0.3 deg with the refiner."""
     single = _gaze_errors_deg(session_dir, _replay_gaze(session_dir, tmp_path / "single", tmp_path, "default"))
@@ -314,7 +314,7 @@ def test_runner_multi_view_head_pose_fits_every_camera(session_dir, tmp_path):
 
 def test_runner_turned_landmark_model_gives_a_better_head_gaze(session_dir, tmp_path):
     """landmark_model "turned": camera_selection's landmarks come from the model also trained on
-    turned faces. It follows a turned head further (docs/face-frontend.md), so F11's head gaze gets
+    turned faces. It follows a turned head further (docs/face-frontend.md), so F12's head gaze gets
     better: measured on this session 6.96 -> 5.78 deg (101 sets each; 6.79 -> 5.66 and 7.12 ->
     5.58 on seeds 7 and 8). The test asks for at least 0.5 deg. (Its uncalibrated eye gaze is worse,
     5.86 -> 8.73 deg: with it the gaze module wants a gaze_calibration, docs/runner.md.)"""
