@@ -68,7 +68,10 @@ class ReplaySource final : public Source {
       return a.timestamp_s < b.timestamp_s;
     });
     origin_s_ = std::isnan(config_.replay_origin_s) ? events_.front().timestamp_s : config_.replay_origin_s;
-    if (config_.loop) lap_s_ = session_length_s();
+    if (config_.loop) {
+      lap_s_ = session_length_s();
+      for (const auto& e : events_) ++stream_length_[int(e.stream)];
+    }
     start_monotonic_s_ = config_.start_monotonic_s > 0 ? config_.start_monotonic_s : monotonic_time_s();
     opened_ = true;
   }
@@ -139,7 +142,7 @@ class ReplaySource final : public Source {
  private:
   /// One lap of a looped replay: from the origin to the session's last sample (every sensor's,
   /// so the sensors of one session stay in step), plus one frame period.
-  double session_length_s() {
+  double session_length_s() const {
     double last_s = origin_s_, period_s = 1.0 / 30;
     for (const auto& stream : session_.streams) {
       if (stream.frames.size() > 1)
@@ -153,7 +156,6 @@ class ReplaySource final : public Source {
         last_s = std::max(last_s, stream.audio->start_timestamp_s +
                                       double(stream.audio->frames) / stream.audio->sample_rate_hz - period_s);
     }
-    for (const auto& e : events_) ++stream_length_[int(e.stream)];
     return last_s - origin_s_ + period_s;
   }
 

@@ -265,12 +265,9 @@ void Runner::Impl::start() {
     std::string replayed;
     for (const auto& s : sources)
       if (s.source_kind() == SourceKind::replay) replayed += (replayed.empty() ? "" : ", ") + s.id;
-    const bool only_replays = std::all_of(sources.begin(), sources.end(), [](const SourceConfig& s) {
-      return s.source_kind() == SourceKind::replay;
-    });
-    if (!replayed.empty())
+    if (!replayed.empty())  // no recorder: every source is a replay (above)
       event("record: " + replayed + " not recorded (a replay's session is on disk already)" +
-            (only_replays ? "; nothing to record" : ""));
+            (recorder ? "" : "; nothing to record"));
   }
   event("started in " + config.mode + " mode; publishing on " + publish_endpoint + ", control on " +
         control_endpoint);
