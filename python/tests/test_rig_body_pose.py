@@ -59,6 +59,64 @@ def test_body_pose_module_gives_f4_arm_joints_of_real_photographs(tmp_path):
     assert np.mean(np.where(found, errors, np.inf) < 0.10) >= 0.65, np.round(errors, 3)
 
 
+def test_on_a_live_rig_the_network_runs_beside_the_sets(tmp_path):
+    """A session replayed at recorded speed (25 Hz, as a live Kinect delivers) runs the network
+    on a thread of its own (body_pose.background unset: every source at sensor speed): no set waits
+    for it, so the first set has no body yet (its frame's bodies come with a later set), and the
+    bodies that come are the network's on the same photograph, as in the set (background false)."""
+    try:
+        body.PoseEstimator.default()
+    except OSError as e:
+        pytest.skip(f"pose models not fetched (run scripts/fetch-pose-model): {e}")
+    image, K, S, bgr = next(iter(human36m_samples()))
+    h, w = bgr.shape[:2]
+    depth_mm = np.clip(np.round(render(S, K, h, w).astype(np.float64) * 1000), 0, 65535).astype(np.uint16)
+    rig_path = tmp_path / "rig.json"
+    rig_path.write_text(json.dumps(kinect_rig(K, w, h)))
+    session = tmp_path / "session"
+    frames = 25
+    with world.SessionWriter(str(session), geometry.load_rig(str(rig_path)), colour_format="png") as writer:
+        for k in range(frames):
+            writer.add_colour("kinect0", k / 25, bgr)
+            writer.add_depth("kinect0", k / 25, depth_mm)
+    source = {"id": "*", "kind": "replay", "uri": str(session), "realtime": True}
+
+    def poses(background):
+        config = {"modules": ["body_pose", "skeleton"], "sources": [source]}
+        if background is not None:
+            config["body_pose"] = {"background": background}
+        name = f"background-{background}"
+        log = run_runner(config, tmp_path, name)
+        status = json.loads((tmp_path / name / "status.json").read_text())
+        return [m for m in log if m["function"] == "getBodyPose"], status["modules"]["body_pose.kinect0"]
+
+    beside, said = poses(None)
+    inline, _ = poses(False)
+    assert len(beside) == len(inline) == frames  # every set published, none waited for or dropped
+    assert inline[0]["state"] == 1 and all(m["state"] == 1 for m in inline)
+    assert beside[0]["state"] == 0, beside[0]  # its frame's bodies were not ready when it went out
+    valid = [m for m in beside if m["state"] == 1]
+    estimated = int(said.split("the network on ")[1].split(" frames")[0])
+    assert estimated >= 1 and len(valid) >= 1, said
+    joints = np.array(valid[-1]["vector"], dtype=float).reshape(10, 3)
+    same = np.array(inline[-1]["vector"], dtype=float).reshape(10, 3)
+    arms = list(F4_INDEX.values())
+    both = np.isfinite(joints[arms]).all(axis=1) & np.isfinite(same[arms]).all(axis=1)
+    assert both.sum() >= 4, (joints, same)
+    assert np.abs(joints[arms][both] - same[arms][both]).max() < 0.02, (joints, same)
+
+
+def test_body_pose_background_must_be_a_boolean(tmp_path):
+    from conftest import runner_path
+    import subprocess
+
+    config = tmp_path / "bad.json"
+    config.write_text(json.dumps({"modules": ["body_pose"], "body_pose": {"background": "yes"},
+                                  "sources": [{"id": "kinect0", "kind": "synthetic"}]}))
+    done = subprocess.run([str(runner_path()), str(config)], capture_output=True, text=True, timeout=30)
+    assert done.returncode == 2 and "body_pose.background" in done.stderr, done.stderr
+
+
 def test_body_pose_must_come_before_skeleton(tmp_path):
     from conftest import runner_path
     import subprocess

@@ -25,7 +25,10 @@ def test_two_lanes_publish_what_one_lane_publishes(tmp_path):
     from rigsense.sim.scenario import ROBOT_HEAD, pupil_distance_m
     base = {"sources": [{"id": "*", "kind": "replay", "uri": str(session)}], "modules": MODULES,
             "robot_head": [float(v) for v in ROBOT_HEAD], "pupil_distance_m": pupil_distance_m(),
-            "people": {"seat": SEAT}, "body_pose": {"every": 2}}
+            "people": {"seat": SEAT},
+            # the network in the set: beside it (a live rig's default) its bodies join whichever
+            # set comes after they are done, which is the machine's timing, not the lanes'
+            "body_pose": {"every": 2, "background": False}}
     one = run_runner(dict(base, parallel_modules=False), tmp_path, "one")
     two = run_runner(dict(base, parallel_modules=True), tmp_path, "two")
     assert len(one) > 20 * 25 * 0.9

@@ -2,6 +2,12 @@
 // One piece of a module's work at a time off the frame thread (the recognisers take far longer
 // than a frame period, and a set must never wait for them). The destructor waits for the work in
 // flight, because it uses its module's recogniser: declare the task after what its work uses.
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <exception>
 #include <future>
@@ -26,10 +32,15 @@ class BackgroundTask {
     if (in_flight_.valid()) in_flight_.wait();
   }
 
-  /// Runs `work()` on a thread of its own; call only when not busy().
+  /// Runs `work()` on a thread of its own, at a lower scheduling priority (nice + kNiceIncrement)
+  /// than the frame thread's: on a loaded rig the sets keep their CPU and the background work
+  /// takes what is left. Call only when not busy().
   template <typename Work>
   void start(Work work) {
-    in_flight_ = std::async(std::launch::async, std::move(work));
+    in_flight_ = std::async(std::launch::async, [work = std::move(work)]() mutable {
+      lower_this_threads_priority();
+      return work();
+    });
   }
 
   /// The finished result, if one is ready. When the work threw: none, and each of `entries`
@@ -48,6 +59,15 @@ class BackgroundTask {
   }
 
  private:
+  static constexpr int kNiceIncrement = 10;
+  /// Linux schedules threads one by one: the calling thread (a new one per start()) alone.
+  static void lower_this_threads_priority() {
+    const auto tid = id_t(::syscall(SYS_gettid));
+    errno = 0;
+    const int nice = ::getpriority(PRIO_PROCESS, tid);
+    if (errno == 0) ::setpriority(PRIO_PROCESS, tid, std::min(19, nice + kNiceIncrement));  // best effort
+  }
+
   std::future<Result> in_flight_;
 };
 

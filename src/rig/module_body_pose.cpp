@@ -9,8 +9,13 @@
 // which is the sensor's frame of the rig file, and become upper-body skeletons
 // (body::skeleton_from_pose). They go to the skeleton module as skeleton frames of that sensor
 // (ModuleContext::skeletons_from_images), which tracks the people and tells the child apart.
+// On a live rig (BodyPoseOptions::background) the network runs on a thread of its own per Kinect,
+// on the latest frame when it is free: a set never waits for it, and its bodies join the first set
+// after they are done, stamped with their own frame's time.
+#include <optional>
 #include <sstream>
 
+#include "background_task.hpp"
 #include "depth_on_colour.hpp"
 #include "rigsense/body/lift_keypoints.hpp"
 #include "rigsense/body/pose_estimator.hpp"
@@ -45,44 +50,28 @@ class BodyPoseModule final : public Module {
   }
 
   void process(const FrameSet& set, bool, ModuleContext& context) override {
+    const bool background = context.body_pose.background.value_or(false);
     for (const auto& sensor : context.rig.sensors) {
       if (sensor.kind.rfind("kinect", 0) != 0 && sensor.kind != "openni") continue;
+      Camera& camera = cameras_[sensor.id];
+      if (auto done = camera.task.take_finished(context.sources, {}, {}))
+        deliver(camera, std::move(*done), context);
       const Frame* colour = set.find(sensor.id, StreamKind::colour);
       const Frame* depth = set.find(sensor.id, StreamKind::depth);
       if (!colour || !depth || set.find(sensor.id, StreamKind::skeleton)) continue;  // a tracker's is better
-      Camera& camera = cameras_[sensor.id];
       if (camera.sets++ % std::uint64_t(context.body_pose.every) != 0) continue;
       if (!camera.estimator && !load(camera, context)) continue;
-      Frame out;
-      out.sensor_id = sensor.id;
-      out.stream = StreamKind::skeleton;
-      out.sequence = colour->sequence;
-      out.capture_time_s = colour->capture_time_s;
-      out.device_time_s = colour->device_time_s;
-      out.host_time_s = colour->host_time_s;
-      if (colour->corrupt || depth->corrupt || colour->image.empty() || depth->image.empty()) {
-        out.corrupt = true;
-        context.skeletons_from_images.push_back(std::move(out));
-        continue;
+      if (!background) {
+        deliver(camera, estimate(camera, sensor, *colour, *depth), context);
+      } else if (camera.task.busy()) {
+        ++camera.skipped_busy;  // the network is still on an earlier frame: this one is left out
+      } else {
+        // The frames' images are the sources' own (a new buffer each frame): copies of the
+        // headers keep them alive for the task.
+        camera.task.start([&camera, &sensor, colour = *colour, depth = *depth] {
+          return estimate(camera, sensor, colour, depth);
+        });
       }
-      const cv::Mat depth_m = camera.depth.metres(sensor, depth->image, colour->image.size());
-      if (depth_m.empty()) {
-        camera.status = "depth is not on the colour grid and the rig file cannot register it";
-        continue;
-      }
-      const auto people = camera.estimator->track(colour->image);
-      const Eigen::Matrix3d K = sensor.colour.intrinsics().matrix();
-      for (std::size_t i = 0; i < people.size(); ++i) {
-        const body::Joints3dc lifted = body::lift_keypoints(people[i].keypoints, depth_m, K);
-        world::Skeleton upper = to_world_skeleton(
-            body::skeleton_from_pose(lifted, body::JointSet::upper_body, colour->capture_time_s, int(i)));
-        upper.id = int(i);
-        if (upper.tracked) out.bodies_in_sensor.push_back(upper);
-      }
-      if (!out.bodies_in_sensor.empty()) out.skeleton_in_sensor = out.bodies_in_sensor.front();
-      camera.people = int(out.bodies_in_sensor.size());
-      camera.status = "running";
-      context.skeletons_from_images.push_back(std::move(out));
     }
   }
 
@@ -90,21 +79,77 @@ class BodyPoseModule final : public Module {
     std::map<std::string, std::string> out;
     for (const auto& [id, camera] : cameras_) {
       std::ostringstream text;
-      text << camera.status << ", " << camera.people << " people";
+      text << camera.status << ", " << camera.people << " people, the network on " << camera.estimates
+           << " frames";
+      if (camera.skipped_busy > 0) text << " (" << camera.skipped_busy << " left out while it was busy)";
       out["body_pose." + id] = text.str();
     }
     return out;
   }
 
  private:
+  /// One frame's bodies: a skeleton frame of the sensor (corrupt when its images were), or none
+  /// with why.
+  struct Estimate {
+    std::optional<Frame> skeletons;
+    std::string status;
+  };
+
   struct Camera {
     std::unique_ptr<body::PoseEstimator> estimator;
     DepthOnColour depth;
     std::uint64_t sets = 0;
+    std::uint64_t estimates = 0;     ///< frames the network ran on
+    std::uint64_t skipped_busy = 0;  ///< frames left out while it was on an earlier one (background)
     int people = 0;
     bool failed = false;
     std::string status = "starting";
+    BackgroundTask<Estimate> task;  ///< last: its destructor waits for the work that uses the above
   };
+
+  /// The network and the lifting on one frame of `sensor` (on the set's thread or the camera's
+  /// task; only one at a time per camera uses its estimator and depth registration).
+  static Estimate estimate(Camera& camera, const geometry::SensorCalibration& sensor, const Frame& colour,
+                           const Frame& depth) {
+    Frame out;
+    out.sensor_id = sensor.id;
+    out.stream = StreamKind::skeleton;
+    out.sequence = colour.sequence;
+    out.capture_time_s = colour.capture_time_s;
+    out.device_time_s = colour.device_time_s;
+    out.host_time_s = colour.host_time_s;
+    if (colour.corrupt || depth.corrupt || colour.image.empty() || depth.image.empty()) {
+      out.corrupt = true;
+      return {std::move(out), ""};  // the status stays what it was
+    }
+    try {
+      const cv::Mat depth_m = camera.depth.metres(sensor, depth.image, colour.image.size());
+      if (depth_m.empty())
+        return {std::nullopt, "depth is not on the colour grid and the rig file cannot register it"};
+      const auto people = camera.estimator->track(colour.image);
+      const Eigen::Matrix3d K = sensor.colour.intrinsics().matrix();
+      for (std::size_t i = 0; i < people.size(); ++i) {
+        const body::Joints3dc lifted = body::lift_keypoints(people[i].keypoints, depth_m, K);
+        world::Skeleton upper = to_world_skeleton(
+            body::skeleton_from_pose(lifted, body::JointSet::upper_body, colour.capture_time_s, int(i)));
+        upper.id = int(i);
+        if (upper.tracked) out.bodies_in_sensor.push_back(upper);
+      }
+    } catch (const std::exception& e) {
+      return {std::nullopt, std::string("the pose network failed: ") + e.what()};
+    }
+    if (!out.bodies_in_sensor.empty()) out.skeleton_in_sensor = out.bodies_in_sensor.front();
+    return {std::move(out), "running"};
+  }
+
+  /// An estimate to the skeleton module (this set's skeletons from images) and the status.
+  static void deliver(Camera& camera, Estimate done, ModuleContext& context) {
+    if (!done.status.empty()) camera.status = std::move(done.status);
+    if (!done.skeletons) return;
+    ++camera.estimates;
+    if (!done.skeletons->corrupt) camera.people = int(done.skeletons->bodies_in_sensor.size());
+    context.skeletons_from_images.push_back(std::move(*done.skeletons));
+  }
 
   /// The estimator of one Kinect, made at its first frame; a missing model is said once in the
   /// module's status and the Kinect gives no bodies (the rest of the rig goes on).

@@ -186,6 +186,12 @@ void Runner::Impl::start() {
   control_endpoint = control->endpoint();
   if (mode != RunnerMode::fuse) {
     prepare_sources();
+    // A source read flat out (realtime false: replay, synthetic, files) is paced by the CPU, not a
+    // clock: the run is offline processing, where the pose network runs in the set (the same
+    // bodies on every run); at sensor speed it runs beside the sets (module_body_pose.cpp).
+    const bool flat_out =
+        std::any_of(sources.begin(), sources.end(), [](const SourceConfig& s) { return !s.realtime; });
+    if (!config.body_pose.background) config.body_pose.background = !flat_out;
     for (const auto& name : config.modules) modules.push_back(make_module(name));
     // The models load now, before the sensors start: a live sensor's frames would be dropped
     // while the first set waited for them (DREAM scale: the first 0.24 s of sets).
@@ -211,11 +217,8 @@ void Runner::Impl::start() {
         s.start_monotonic_s = shared_start_s;
     }
     MatcherOptions matcher_options = config.matcher;
-    // A source read flat out (realtime false: replay, synthetic, files) is paced by the CPU, not a
-    // clock, so its frames can trail the lead by seconds on a loaded or sanitized build: the
+    // A flat-out source's frames can trail the lead by seconds on a loaded or sanitized build: the
     // matcher waits for such a stream as long as it keeps delivering (wait_while_streaming).
-    bool flat_out = false;
-    for (const auto& s : sources) flat_out |= !s.realtime;
     if (flat_out) {
       matcher_options.max_wait_s = std::max(matcher_options.max_wait_s, 2.0);
       matcher_options.wait_while_streaming = true;

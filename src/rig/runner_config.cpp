@@ -116,7 +116,8 @@ const std::vector<TopLevelKey>& top_level_keys() {
        nullptr},
       {"body_pose",
        "the body_pose module's pose network (docs/runner.md, \"Skeletons from colour + depth\"):\n"
-       "{variant: \"full\" | \"lite\" | \"heavy\", every: 1, redetect_interval: 15,\n"
+       "{variant: \"full\" | \"lite\" | \"heavy\", every: 1, background: true | false (unset: true\n"
+       "when every source runs at sensor speed), redetect_interval: 15,\n"
        "empty_redetect_interval: 5, max_people: 3, model_dir: \"\" (scripts/fetch-pose-model's)}",
        nullptr},
       {"preview",
@@ -445,6 +446,7 @@ BodyPoseOptions body_pose_from(const json& object, const std::string& base_dir) 
   if (o.has("variant"))
     p.estimator.variant = body::pose_model_variant_from_name(o.text("variant", ""), "body_pose.variant");
   p.every = int(o.integer("every", p.every));
+  if (o.has("background")) p.background = o.boolean("background", false);
   p.estimator.redetect_interval = int(o.integer("redetect_interval", p.estimator.redetect_interval));
   p.estimator.empty_redetect_interval =
       int(o.integer("empty_redetect_interval", p.estimator.empty_redetect_interval));
