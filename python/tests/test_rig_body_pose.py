@@ -63,7 +63,10 @@ def test_on_a_live_rig_the_network_runs_beside_the_sets(tmp_path):
     """A session replayed at recorded speed (25 Hz, as a live Kinect delivers) runs the network
     on a thread of its own (body_pose.background unset: every source at sensor speed): no set waits
     for it, so the first set has no body yet (its frame's bodies come with a later set), and the
-    bodies that come are the network's on the same photograph, as in the set (background false)."""
+    bodies that come are the network's: its n-th run on the photograph gives what the n-th set
+    gives with the network in the set (background false; the estimator tracks from run to run,
+    whichever frames it was given). 4 s of frames: the lane runs at nice +10, so on a machine busy
+    with other work it may get its first frame only after a second or more."""
     try:
         body.PoseEstimator.default()
     except OSError as e:
@@ -74,7 +77,7 @@ def test_on_a_live_rig_the_network_runs_beside_the_sets(tmp_path):
     rig_path = tmp_path / "rig.json"
     rig_path.write_text(json.dumps(kinect_rig(K, w, h)))
     session = tmp_path / "session"
-    frames = 25
+    frames = 100
     with world.SessionWriter(str(session), geometry.load_rig(str(rig_path)), colour_format="png") as writer:
         for k in range(frames):
             writer.add_colour("kinect0", k / 25, bgr)
@@ -96,14 +99,14 @@ def test_on_a_live_rig_the_network_runs_beside_the_sets(tmp_path):
     assert inline[0]["state"] == 1 and all(m["state"] == 1 for m in inline)
     assert beside[0]["state"] == 0, beside[0]  # its frame's bodies were not ready when it went out
     valid = [m for m in beside if m["state"] == 1]
-    estimated = int(said.split("the network on ")[1].split(" frames")[0])
-    assert estimated >= 1 and len(valid) >= 1, said
-    joints = np.array(valid[-1]["vector"], dtype=float).reshape(10, 3)
-    same = np.array(inline[-1]["vector"], dtype=float).reshape(10, 3)
+    estimated = int(said.split("the network on ")[1].split(" frames")[0])  # runs delivered to a set
+    assert 1 <= estimated < frames and len(valid) >= 1, said
+    joints = np.array(valid[-1]["vector"], dtype=float).reshape(10, 3)  # the last run's
+    same = np.array(inline[estimated - 1]["vector"], dtype=float).reshape(10, 3)
     arms = list(F4_INDEX.values())
     both = np.isfinite(joints[arms]).all(axis=1) & np.isfinite(same[arms]).all(axis=1)
     assert both.sum() >= 4, (joints, same)
-    assert np.abs(joints[arms][both] - same[arms][both]).max() < 0.02, (joints, same)
+    assert np.abs(joints[arms][both] - same[arms][both]).max() < 1e-3, (said, joints, same)
 
 
 def test_body_pose_background_must_be_a_boolean(tmp_path):

@@ -9,11 +9,13 @@
 // which is the sensor's frame of the rig file, and become upper-body skeletons
 // (body::skeleton_from_pose). They go to the skeleton module as skeleton frames of that sensor
 // (ModuleContext::skeletons_from_images), which tracks the people and tells the child apart.
-// On a live rig (BodyPoseOptions::background) the network runs on a thread of its own per Kinect,
-// on the latest frame when it is free: a set never waits for it, and its bodies join the first set
-// after they are done, stamped with their own frame's time.
+// On a live rig (BodyPoseOptions::background) the network runs on a thread of its own, on every
+// Kinect's latest frame in turn when it is free: a set never waits for it, and its bodies join the
+// first set after they are done, stamped with their own frame's time.
 #include <optional>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "background_task.hpp"
 #include "depth_on_colour.hpp"
@@ -51,11 +53,13 @@ class BodyPoseModule final : public Module {
 
   void process(const FrameSet& set, bool, ModuleContext& context) override {
     const bool background = context.body_pose.background.value_or(false);
+    if (auto done = lane_.take_finished(context.sources, {}, {})) {
+      for (auto& [camera, estimate] : *done) deliver(*camera, std::move(estimate), context);
+    }
+    std::vector<Job> jobs;
     for (const auto& sensor : context.rig.sensors) {
       if (sensor.kind.rfind("kinect", 0) != 0 && sensor.kind != "openni") continue;
       Camera& camera = cameras_[sensor.id];
-      if (auto done = camera.task.take_finished(context.sources, {}, {}))
-        deliver(camera, std::move(*done), context);
       const Frame* colour = set.find(sensor.id, StreamKind::colour);
       const Frame* depth = set.find(sensor.id, StreamKind::depth);
       if (!colour || !depth || set.find(sensor.id, StreamKind::skeleton)) continue;  // a tracker's is better
@@ -63,15 +67,24 @@ class BodyPoseModule final : public Module {
       if (!camera.estimator && !load(camera, context)) continue;
       if (!background) {
         deliver(camera, estimate(camera, sensor, *colour, *depth), context);
-      } else if (camera.task.busy()) {
-        ++camera.skipped_busy;  // the network is still on an earlier frame: this one is left out
+      } else if (lane_.busy()) {
+        ++camera.skipped_busy;  // the network is still on earlier frames: this one is left out
       } else {
         // The frames' images are the sources' own (a new buffer each frame): copies of the
-        // headers keep them alive for the task.
-        camera.task.start([&camera, &sensor, colour = *colour, depth = *depth] {
-          return estimate(camera, sensor, colour, depth);
-        });
+        // headers keep them alive for the lane.
+        jobs.push_back({&camera, &sensor, *colour, *depth});
       }
+    }
+    // One lane for every Kinect, each in turn: at most one network beside the sets, so the
+    // background takes at most one core of two, and one OpenCV parallel region (OpenCV runs a
+    // parallel_for_ that starts while another runs on one thread, the sets' cascade included).
+    if (!jobs.empty()) {
+      lane_.start([jobs = std::move(jobs)] {
+        std::vector<std::pair<Camera*, Estimate>> done;
+        for (const Job& job : jobs)
+          done.emplace_back(job.camera, estimate(*job.camera, *job.sensor, job.colour, job.depth));
+        return done;
+      });
     }
   }
 
@@ -104,11 +117,17 @@ class BodyPoseModule final : public Module {
     int people = 0;
     bool failed = false;
     std::string status = "starting";
-    BackgroundTask<Estimate> task;  ///< last: its destructor waits for the work that uses the above
+  };
+
+  /// One Kinect's frames for the background lane.
+  struct Job {
+    Camera* camera;
+    const geometry::SensorCalibration* sensor;
+    Frame colour, depth;
   };
 
   /// The network and the lifting on one frame of `sensor` (on the set's thread or the camera's
-  /// task; only one at a time per camera uses its estimator and depth registration).
+  /// background lane; only one at a time per camera uses its estimator and depth registration).
   static Estimate estimate(Camera& camera, const geometry::SensorCalibration& sensor, const Frame& colour,
                            const Frame& depth) {
     Frame out;
@@ -165,7 +184,10 @@ class BodyPoseModule final : public Module {
     }
   }
 
-  std::map<std::string, Camera> cameras_;
+  std::map<std::string, Camera> cameras_;  // a map: a new camera leaves the lane's pointers valid
+  /// The network beside the sets (background); last: its destructor waits for the work, which
+  /// uses the cameras.
+  BackgroundTask<std::vector<std::pair<Camera*, Estimate>>> lane_;
 };
 
 }  // namespace
