@@ -268,6 +268,16 @@ void register_state(py::module_& m) {
             return py::make_tuple(t, p);
           },
           py::arg("object_id"), "V26: (timestamps (N,), positions (N, 3)) of one object id, or None.")
+      .def(
+          "child_head_in_world",
+          [](const WorldSnapshot& s, double now_s, double fresh_s) -> py::object {
+            const auto head = s.child_head_in_world(now_s, fresh_s);
+            if (!head) return py::none();
+            return py::cast(Eigen::Vector3d(*head));
+          },
+          py::arg("now_s"), py::arg("fresh_s") = 0.5,
+          "Where the child's head is (3,) by the skeletons as of now_s: V20 while a sensor sees the "
+          "child, else where V30 last saw it; None when neither is within fresh_s of now_s.")
       .def_property_readonly("skeleton_history_length",
                              [](const WorldSnapshot& s) { return s.skeleton_history.size(); })
       .def_property_readonly(

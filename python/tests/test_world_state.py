@@ -86,3 +86,14 @@ def test_bad_input_raises_value_error_naming_the_argument():
         primitives.trackHand(world, "middle")
     with pytest.raises(ValueError, match="entry"):
         world.invalidate("nothing", 0.0)
+
+
+def test_the_childs_head_is_where_people_last_saw_it_while_no_sensor_sees_it():
+    world = WorldState()
+    assert world.snapshot().child_head_in_world(0.0) is None
+    child, adult = np.full((10, 3), [0.1, 0.2, 0.9]), np.full((10, 3), [-0.6, 0.3, 1.0])
+    world.set_people(10.0, [2, 1], [adult, child], child_id=1)
+    np.testing.assert_allclose(world.snapshot().child_head_in_world(10.2), [0.1, 0.2, 0.9])
+    assert world.snapshot().child_head_in_world(10.6) is None  # older than fresh_s
+    world.set_skeleton(10.1, np.full((10, 3), [0.12, 0.25, 0.95]))  # seen: its skeleton comes first
+    np.testing.assert_allclose(world.snapshot().child_head_in_world(10.2), [0.12, 0.25, 0.95])

@@ -120,20 +120,19 @@ class CameraSelectionModule final : public Module {
       camera.last_update_s = set.timestamp_s;
       updates.emplace_back(&camera, &image->second->image);
     }
-    // The child's face, where the tracked skeletons put the child's head (V20, the skeleton module's
+    // The child's face, where the tracked skeletons put the child's head (the skeleton module's
     // last set: the world before this set, the other lane's entry): a detection takes the face
-    // there, not a therapist's beside it.
-    const auto snapshot = context.world_before_set();
-    const auto& child = snapshot->skeleton;
-    const bool child_known = child.valid && child.value.tracked &&
-                             child.value[world::Joint::head].allFinite() &&
-                             std::abs(child.timestamp_s - set.timestamp_s) <= 0.5;
+    // there, not a therapist's beside it. While the child is hidden from the Kinects, where it was
+    // last seen: without that, a hidden child left the cameras free to take the first face they
+    // detected, the therapist's, whose head pose then stood for the child's (on the simulator's
+    // two-person sessions: F10 0.45 m off for a second at a time).
+    const std::optional<Eigen::Vector3d> child_head =
+        context.world_before_set()->child_head_in_world(set.timestamp_s);
     for (auto& [camera, image] : updates) {
       std::optional<Eigen::Vector2d> expected;
-      if (child_known) {
+      if (child_head) {
         const auto& sensor = context.rig.sensors[std::size_t(camera->rig_index)];
-        const Eigen::Vector3d head_in_camera =
-            sensor.world_from_sensor.inverse() * child.value[world::Joint::head];
+        const Eigen::Vector3d head_in_camera = sensor.world_from_sensor.inverse() * *child_head;
         if (head_in_camera.z() > 0.1) expected = sensor.colour.project(head_in_camera);
       }
       camera->tracker->set_expected_face_px(expected);

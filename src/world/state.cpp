@@ -11,6 +11,19 @@ const ObjectHistory* WorldSnapshot::history_of(int object_id) const {
   return nullptr;
 }
 
+std::optional<Eigen::Vector3d> WorldSnapshot::child_head_in_world(double now_s, double fresh_s) const {
+  const auto fresh = [&](double t) { return std::abs(t - now_s) <= fresh_s; };
+  if (skeleton.valid && skeleton.value.tracked && skeleton.value[Joint::head].allFinite() &&
+      fresh(skeleton.timestamp_s))
+    return skeleton.value[Joint::head];
+  if (!people.valid || !fresh(people.timestamp_s)) return std::nullopt;
+  for (const auto& person : people.value) {
+    const Eigen::Vector3d& head = person.skeleton_in_world[Joint::head];
+    if (person.is_child && head.allFinite()) return head;
+  }
+  return std::nullopt;
+}
+
 void WorldStateOptions::check() const {
   require(object_history_length >= 1, "object_history_length", "must be at least 1, got ",
           object_history_length);

@@ -13,6 +13,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,11 @@ struct WorldSnapshot {
 
   /// The history of an object id (nullptr when never seen).
   const ObjectHistory* history_of(int object_id) const;
+  /// Where the child's head is (world frame) by the skeletons, as of `now_s`: the child's skeleton
+  /// (V20) while a sensor sees it; while none does (the therapist leaning in front of the Kinect),
+  /// where the people tracker last saw it (V30 keeps a hidden child's track where it was last seen,
+  /// unseen_s counting); none when neither entry is within `fresh_s` of now_s or has a head.
+  std::optional<Eigen::Vector3d> child_head_in_world(double now_s, double fresh_s = 0.5) const;
 };
 
 struct WorldStateOptions {

@@ -51,6 +51,29 @@ TEST(WorldState, HistoriesAreBoundedAndPerObjectId) {
   EXPECT_TRUE(s->hands.valid);  // the skeleton's hand joints also set V12
 }
 
+TEST(WorldState, TheChildsHeadIsItsSkeletonsWhileSeenElseWherePeopleLastSawIt) {
+  WorldState world;
+  EXPECT_FALSE(world.snapshot()->child_head_in_world(0.0));  // nothing known
+  Person child, adult;
+  child.id = 1, child.is_child = true, child.unseen_s = 0.4;
+  adult.id = 2;
+  for (auto& joint : child.skeleton_in_world.joints) joint = Eigen::Vector3d(0.1, 0.2, 0.9);
+  for (auto& joint : adult.skeleton_in_world.joints) joint = Eigen::Vector3d(-0.6, 0.3, 1.0);
+  world.set_people(10.0, {adult, child});
+  // V20 absent (no sensor sees the child): where the tracker last saw it, the child not the adult
+  ASSERT_TRUE(world.snapshot()->child_head_in_world(10.2));
+  EXPECT_EQ(*world.snapshot()->child_head_in_world(10.2), Eigen::Vector3d(0.1, 0.2, 0.9));
+  EXPECT_FALSE(world.snapshot()->child_head_in_world(10.6));  // people older than 0.5 s
+  EXPECT_TRUE(world.snapshot()->child_head_in_world(10.6, 1.0));
+  Skeleton seen;
+  seen.tracked = true;
+  for (auto& joint : seen.joints) joint = Eigen::Vector3d(0.12, 0.25, 0.95);
+  world.set_skeleton(10.1, seen);  // a sensor sees the child: its skeleton comes first
+  EXPECT_EQ(*world.snapshot()->child_head_in_world(10.2), Eigen::Vector3d(0.12, 0.25, 0.95));
+  world.set_people(10.3, {adult});  // nobody is the child, and V20 is stale at 10.7
+  EXPECT_FALSE(world.snapshot()->child_head_in_world(10.7));
+}
+
 TEST(WorldState, RejectsBadInput) {
   WorldState world;
   EXPECT_THROW(world.set_head(std::nan(""), Eigen::Vector3d::Zero()), InvalidArgument);
