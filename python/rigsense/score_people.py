@@ -230,8 +230,11 @@ def _score_child_primitives(session, truth, by_function) -> Dict[str, Dict[str, 
             valid += 1
             errors.append(_angle_deg(m["vector"][:3], row(truth_name, m)[:3]))
         n = len(messages(function))
+        # The mean too: an error whose frames fall in two groups (F12: ~6 deg from the front cameras,
+        # ~14 from the right one) has its median in the gap, where a small change in the mix moves it
+        # by degrees; the mean moves with the errors.
         out[function] = {"metric": "error_deg_median", "value": _median(errors), "valid_fraction": valid / n if n else None,
-                         "frame_sets": n}
+                         "frame_sets": n, "mean": float(np.mean(errors)) if errors else None}
 
     def accuracy(function, truth_name, decide):
         if truth_name not in truth:
