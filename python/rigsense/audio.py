@@ -15,6 +15,7 @@ import numpy as np
 
 from ._audio import (  # noqa: F401
     DoaEstimate,
+    DoaOptions,
     DoaSmoother,
     DoaStatus,
     KeywordHit,
@@ -38,7 +39,7 @@ from ._audio import write_wav as _write_wav
 from ._audio import KeywordRecognizerCore as _KeywordRecognizerCore
 
 __all__ = [
-    "DoaEstimate", "DoaSmoother", "DoaStatus", "KeywordHit", "KeywordRecognizer", "MfccOptions", "MicArray",
+    "DoaEstimate", "DoaOptions", "DoaSmoother", "DoaStatus", "KeywordHit", "KeywordRecognizer", "MfccOptions", "MicArray",
     "SoundSide", "SoundSideTracker", "SpeakerRecognition", "SpeakerRecognizer", "StreamingDoa", "estimate_doa",
     "estimate_doa_full", "gcc_phat", "keyword_recognition_available", "mel_filter_bank", "mfcc", "read_wav",
     "simulate_room", "sound_side", "write_wav",
@@ -93,8 +94,9 @@ def estimate_doa(samples, fs: float, mic_positions, **options) -> DoaEstimate:
     mic_positions : (C, 3) array or MicArray
         Microphone positions in metres, array frame (see the module docstring).
     **options
-        Passed to :func:`estimate_doa_full` (axis, frame_length, hop_length, onset_ratio, min_rms_dbfs,
-        noise_floor_percentile, noisy_onset_ratio, noise_limited_snr_db, coherence_memory, ...).
+        Passed to :func:`estimate_doa_full`: ``options=`` (a :class:`DoaOptions` or a dict of its
+        fields), ``axis``, and any DoaOptions field by name on top (frame_length, hop_length,
+        onset_ratio, min_rms_dbfs, noise_floor_percentile, coherence_memory, ...).
 
     Returns
     -------

@@ -1,7 +1,7 @@
 """Type stubs of rigsense.audio (hand-written; see audio.py and docs/audio.md)."""
 import enum
 import os
-from typing import Any, Iterable, Iterator, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, Iterable, Iterator, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -60,26 +60,38 @@ class KeywordHit:
 
 def read_wav(path: Union[str, os.PathLike], allow_truncated: bool = ...) -> Tuple[npt.NDArray[np.float32], float]: ...
 def write_wav(path: Union[str, os.PathLike], samples: ArrayLike, sample_rate_hz: float, format: str = "int16") -> None: ...
+class DoaOptions:
+    frame_length: int
+    hop_length: int
+    min_frequency_hz: float
+    max_frequency_hz: float
+    speed_of_sound_m_per_s: float
+    azimuth_min_deg: float
+    azimuth_max_deg: float
+    coarse_step_deg: float
+    refined_peaks: int
+    onset_ratio: float
+    onset_memory: float
+    min_onset_bins: int
+    noise_floor_percentile: float
+    noisy_onset_ratio: float
+    noise_limited_snr_db: float
+    coherence_memory: float
+    source_distance_m: float
+    min_rms_dbfs: float
+    clip_level: float
+    max_clipped_fraction: float
+    def __init__(self, **kwargs: Any) -> None: ...
+    def check(self) -> None: ...
+
 def estimate_doa(samples: ArrayLike, fs: float, mic_positions: Union[ArrayLike, MicArray], **options: Any) -> DoaEstimate: ...
 def estimate_doa_full(
     samples: ArrayLike,
     fs: float,
     mic_positions: Union[ArrayLike, MicArray],
-    frame_length: int = 512,
-    hop_length: int = 128,
-    min_frequency_hz: float = 200.0,
-    max_frequency_hz: float = 7000.0,
-    onset_ratio: float = 6.0,
-    min_rms_dbfs: float = -60.0,
-    azimuth_min_deg: float = -90.0,
-    azimuth_max_deg: float = 90.0,
-    speed_of_sound_m_per_s: float = 343.0,
-    source_distance_m: float = 0.0,
-    noise_floor_percentile: float = 20.0,
-    noisy_onset_ratio: float = 4.0,
-    noise_limited_snr_db: float = 4.0,
-    coherence_memory: float = 0.68,
+    options: Optional[Union[DoaOptions, Dict[str, Any]]] = None,
     axis: Optional[int] = None,
+    **fields: Any,
 ) -> DoaEstimate: ...
 def gcc_phat(
     x_i: ArrayLike,

@@ -372,7 +372,7 @@ estimate_doa returned before issue 29, ``azimuth_deg, confidence = estimate_doa(
                      : py::make_tuple(std::numeric_limits<double>::quiet_NaN(), 0.0);
   });
 
-  const auto options_from =
+  const auto doa_options_of =
       [](int frame_length, int hop_length, double min_frequency_hz, double max_frequency_hz,
          double onset_ratio, double min_rms_dbfs, double azimuth_min_deg, double azimuth_max_deg,
          double speed_of_sound_m_per_s, double source_distance_m, double noise_floor_percentile,
@@ -396,33 +396,61 @@ estimate_doa returned before issue 29, ``azimuth_deg, confidence = estimate_doa(
         return o;
       };
 
+  // estimate_doa's settings, flat: the C++ DoaOptions nests the SRP-PHAT ones in .srp.
+  py::class_<DoaOptions> doa_options(m, "DoaOptions", R"doc(
+estimate_doa / estimate_doa_full settings (docs/audio.md), every field by name:
+DoaOptions(frame_length=512, onset_ratio=6.0, ...); ValueError for any other name.)doc");
+  doa_options
+      .def(py::init(&options_from_kwargs<DoaOptions>),
+           "Keyword arguments set the fields by name (ValueError for any other).")
+      .def_readwrite("min_rms_dbfs", &DoaOptions::min_rms_dbfs, "energy gate per frame, dBFS")
+      .def_readwrite("clip_level", &DoaOptions::clip_level, "|sample| at or above this counts as clipped")
+      .def_readwrite("max_clipped_fraction", &DoaOptions::max_clipped_fraction,
+                     "more clipped samples than this: success False")
+      .def("check", [](const DoaOptions& o) { o.check("options"); });
+  const auto srp_field = [&doa_options](const char* name, auto SrpPhatOptions::*field, const char* doc) {
+    doa_options.def_property(
+        name, [field](const DoaOptions& o) { return o.srp.*field; },
+        [field](DoaOptions& o, decltype(SrpPhatOptions{}.*field) v) { o.srp.*field = v; }, doc);
+  };
+  srp_field("frame_length", &SrpPhatOptions::frame_length, "samples per FFT frame");
+  srp_field("hop_length", &SrpPhatOptions::hop_length, "samples between frames of a block");
+  srp_field("min_frequency_hz", &SrpPhatOptions::min_frequency_hz, "lowest frequency used");
+  srp_field("max_frequency_hz", &SrpPhatOptions::max_frequency_hz, "highest frequency used");
+  srp_field("speed_of_sound_m_per_s", &SrpPhatOptions::speed_of_sound_m_per_s, "c");
+  srp_field("azimuth_min_deg", &SrpPhatOptions::azimuth_min_deg, "search range, degrees");
+  srp_field("azimuth_max_deg", &SrpPhatOptions::azimuth_max_deg, "search range, degrees");
+  srp_field("coarse_step_deg", &SrpPhatOptions::coarse_step_deg, "the coarse grid's step");
+  srp_field("refined_peaks", &SrpPhatOptions::refined_peaks, "local maxima refined by Newton");
+  srp_field("onset_ratio", &SrpPhatOptions::onset_ratio, "direct-path weighting threshold; 0: off");
+  srp_field("onset_memory", &SrpPhatOptions::onset_memory, "weight of the past in the power average");
+  srp_field("min_onset_bins", &SrpPhatOptions::min_onset_bins, "fewer onset bins: all bins");
+  srp_field("noise_floor_percentile", &SrpPhatOptions::noise_floor_percentile,
+            "noise-aware weighting's floor percentile; 0: off");
+  srp_field("noisy_onset_ratio", &SrpPhatOptions::noisy_onset_ratio, "onset threshold over the noise floor");
+  srp_field("noise_limited_snr_db", &SrpPhatOptions::noise_limited_snr_db,
+            "a block under this is noise-limited");
+  srp_field("coherence_memory", &SrpPhatOptions::coherence_memory, "coherence weighting's memory; 0: off");
+  srp_field("source_distance_m", &SrpPhatOptions::source_distance_m, "0: far field, else spherical waves");
+
   m.def(
       "estimate_doa_full",
-      [options_from](const py::object& samples, double fs, const py::object& mic_positions, int frame_length,
-                     int hop_length, double min_frequency_hz, double max_frequency_hz, double onset_ratio,
-                     double min_rms_dbfs, double azimuth_min_deg, double azimuth_max_deg,
-                     double speed_of_sound_m_per_s, double source_distance_m, double noise_floor_percentile,
-                     double noisy_onset_ratio, double noise_limited_snr_db, double coherence_memory,
-                     const std::optional<int>& axis) {
+      [](const py::object& samples, double fs, const py::object& mic_positions, const py::object& options,
+         const std::optional<int>& axis, const py::kwargs& fields) {
         require(std::isfinite(fs) && fs > 0, "fs", "must be a positive sample rate, got ", fs);
+        DoaOptions o = options_from<DoaOptions>(options, "options");
+        set_options(py::cast(&o, py::return_value_policy::reference), fields);
+        o.check("options");
         MicArray array = array_from_positions(mic_positions, fs, "mic_positions");
         const Samples s = multichannel_from(samples, axis, array.channels(), "samples");
-        const DoaOptions o = options_from(frame_length, hop_length, min_frequency_hz, max_frequency_hz,
-                                          onset_ratio, min_rms_dbfs, azimuth_min_deg, azimuth_max_deg,
-                                          speed_of_sound_m_per_s, source_distance_m, noise_floor_percentile,
-                                          noisy_onset_ratio, noise_limited_snr_db, coherence_memory);
         py::gil_scoped_release release;
         return estimate_doa(cached_srp(array, o.srp), s.data(), size_t(s.shape(0)), int(s.shape(1)), fs, o);
       },
-      py::arg("samples"), py::arg("fs"), py::arg("mic_positions"), py::arg("frame_length") = 512,
-      py::arg("hop_length") = 128, py::arg("min_frequency_hz") = 200.0, py::arg("max_frequency_hz") = 7000.0,
-      py::arg("onset_ratio") = 6.0, py::arg("min_rms_dbfs") = -60.0, py::arg("azimuth_min_deg") = -90.0,
-      py::arg("azimuth_max_deg") = 90.0, py::arg("speed_of_sound_m_per_s") = 343.0,
-      py::arg("source_distance_m") = 0.0, py::arg("noise_floor_percentile") = 20.0,
-      py::arg("noisy_onset_ratio") = 4.0, py::arg("noise_limited_snr_db") = 4.0,
-      py::arg("coherence_memory") = 0.68, py::arg("axis") = py::none(),
+      py::arg("samples"), py::arg("fs"), py::arg("mic_positions"), py::arg("options") = py::none(),
+      py::arg("axis") = py::none(),
       "SRP-PHAT with direct-path and noise-aware weighting on one block; returns a DoaEstimate "
-      "(see rigsense.audio.estimate_doa; noise_floor_percentile=0 turns the noise-aware "
+      "(see rigsense.audio.estimate_doa). options: None, a DoaOptions or a dict of its fields; "
+      "keyword arguments set fields on top (noise_floor_percentile=0 turns the noise-aware "
       "weighting off, coherence_memory=0 its coherent-to-diffuse ratio weighting). axis: the time "
       "axis of samples, None or 0 for (N, C) samples x channels, 1 or -1 for (C, N) channels x "
       "samples (pyroomacoustics' room.mic_array.signals).");
@@ -431,11 +459,11 @@ estimate_doa returned before issue 29, ``azimuth_deg, confidence = estimate_doa(
 Live direction of arrival: push (N, C) buffers of any length, get a list of DoaEstimate, one per
 ``frames_per_estimate`` frames of ``hop_length`` samples (1: per frame). The cross-spectra fade
 with time constant ``history_s`` (0: each estimate stands alone).)doc")
-      .def(py::init([options_from](const MicArray& array, int frames_per_estimate, int frame_length,
-                                   int hop_length, double onset_ratio, double min_rms_dbfs, double history_s,
-                                   double noise_floor_percentile) {
+      .def(py::init([doa_options_of](const MicArray& array, int frames_per_estimate, int frame_length,
+                                     int hop_length, double onset_ratio, double min_rms_dbfs,
+                                     double history_s, double noise_floor_percentile) {
              const SrpPhatOptions d;  // what StreamingDoa does not expose keeps the library's default
-             const DoaOptions o = options_from(
+             const DoaOptions o = doa_options_of(
                  frame_length, hop_length, d.min_frequency_hz, d.max_frequency_hz, onset_ratio, min_rms_dbfs,
                  d.azimuth_min_deg, d.azimuth_max_deg, d.speed_of_sound_m_per_s, d.source_distance_m,
                  noise_floor_percentile, d.noisy_onset_ratio, d.noise_limited_snr_db, d.coherence_memory);

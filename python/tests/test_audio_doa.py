@@ -202,3 +202,32 @@ def test_estimate_doa_returns_the_estimate_which_unpacks_as_the_old_tuple():
         assert not miss.success and not miss and miss.status == status and words in miss.message
         az, confidence = miss
         assert math.isnan(az) and confidence == 0.0
+
+
+def test_doa_options_as_an_object_a_dict_or_keywords_are_one_and_the_same():
+    """One options convention (issue 29): estimate_doa(_full) takes options= (a DoaOptions or a
+    dict of its fields) and any field by keyword on top; a name it lacks is refused with the
+    field list."""
+    rng = np.random.default_rng(3)
+    fs = 16000
+    dry = rng.standard_normal(fs // 2 + 600)
+    spectrum, f = np.fft.rfft(dry), np.fft.rfftfreq(len(dry), 1 / fs)
+    delays = -KINECT_X * math.sin(math.radians(-35.0)) / 343.0
+    x = np.stack([np.fft.irfft(spectrum * np.exp(-2j * np.pi * f * d), len(dry)) for d in delays], 1)
+    x = (0.3 * x / np.abs(x).max()).astype(np.float32)[300:-300]
+    by_keyword = audio.estimate_doa_full(x, fs, KINECT, frame_length=1024, onset_ratio=3.0)
+    assert by_keyword.success and abs(by_keyword.azimuth_deg + 35.0) < 1.0, by_keyword
+    as_object = audio.DoaOptions(frame_length=1024, onset_ratio=3.0)
+    for got in (audio.estimate_doa_full(x, fs, KINECT, options=as_object),
+                audio.estimate_doa_full(x, fs, KINECT, options={"frame_length": 1024, "onset_ratio": 3.0}),
+                audio.estimate_doa_full(x, fs, KINECT, options={"frame_length": 1024}, onset_ratio=3.0),
+                audio.estimate_doa(x, fs, KINECT, options=as_object)):
+        assert got.azimuth_deg == by_keyword.azimuth_deg and got.confidence == by_keyword.confidence
+    default = audio.estimate_doa_full(x, fs, KINECT)
+    assert audio.estimate_doa_full(x, fs, KINECT, options=audio.DoaOptions()).azimuth_deg == default.azimuth_deg
+    assert as_object.frame_length == 1024 and audio.DoaOptions().frame_length == 512  # the object is not changed
+    for bad in ({"options": {"frame_lenght": 1024}}, {"frame_lenght": 1024}):
+        with pytest.raises(ValueError, match=r"^DoaOptions: unknown option 'frame_lenght' \(.*frame_length"):
+            audio.estimate_doa_full(x, fs, KINECT, **bad)
+    with pytest.raises(ValueError, match="^options: hop_length must be in"):
+        audio.estimate_doa(x, fs, KINECT, options={"hop_length": 0})
