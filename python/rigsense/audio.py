@@ -189,3 +189,8 @@ class KeywordRecognizer:
         if samples.shape[1] != 1:
             raise ValueError(f"path: {path} has {samples.shape[1]} channels, the recogniser needs mono")
         return self.recognize(samples[:, 0], fs)
+
+
+from . import _pickling  # noqa: E402  (results and models pickle)
+_pickling.register_options(*_pickling.options_classes(globals()))
+_pickling.register_saved_models({SpeakerRecognizer: ".yml"})

@@ -220,3 +220,7 @@ def hand_trajectories(joints, joint_set: str = "kinect_v1") -> dict:
     array = _joints_array(joints, joint_set)
     names = joint_names(joint_set)
     return {"left": array[:, names.index("HandLeft")].copy(), "right": array[:, names.index("HandRight")].copy()}
+
+
+from . import _pickling  # noqa: E402  (results and models pickle)
+_pickling.register_options(*_pickling.options_classes(globals()))

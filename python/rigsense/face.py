@@ -80,3 +80,9 @@ class CameraSelector(_CameraSelectorOfLandmarks):
     def update(self, views):
         return super().update({camera: (self._observe(view) if _is_image(view) else view)
                                for camera, view in views.items()})
+
+
+from . import _pickling  # noqa: E402  (results and models pickle)
+_pickling.register_options(*_pickling.options_classes(globals()), PupilRefinerGeometry)
+_pickling.register_saved_models({SvmClassifier: ".yml", KnnClassifier: ".yml", FaceRecognizer: ".yml",
+                                 PupilRefiner: ".rsm"})

@@ -34,3 +34,7 @@ __all__ = [
     "Pose", "PoseResult", "RobustPnPOptions", "calibrate_rig", "epnp", "p3p", "posit", "refine_pose",
     "solve_pnp_resampled", "solve_pnp_robust", "synthetic_pnp",
 ]
+
+
+from . import _pickling  # noqa: E402  (results and models pickle)
+_pickling.register_options(*_pickling.options_classes(globals()))

@@ -32,3 +32,7 @@ __all__ = [
     "TableFrame", "TableObjectTracker", "TableTrackerOptions", "detect_table_objects", "fit_table_plane",
     "gospa", "ospa", "ospa_components",
 ]
+
+
+from . import _pickling  # noqa: E402  (results and models pickle)
+_pickling.register_options(*_pickling.options_classes(globals()))

@@ -43,3 +43,7 @@ __all__ = [
     "SessionWriter", "SoundDirection", "Stream", "TrackedObject", "WorldSnapshot", "WorldState",
     "open_session", "primitives", "read_audio", "read_colour", "read_depth",
 ]
+
+
+from . import _pickling  # noqa: E402  (results and models pickle)
+_pickling.register_options(*_pickling.options_classes(globals()))

@@ -36,8 +36,12 @@ def public(module):
 
 
 def test_every_extension_is_presented_by_a_module():
+    import importlib.machinery
+    import importlib.util
+    compiled = tuple(importlib.machinery.EXTENSION_SUFFIXES)  # not the private Python helpers (_pickling)
     extensions = {f"rigsense.{info.name}" for info in pkgutil.iter_modules(rigsense.__path__)
-                  if info.name.startswith("_") and not info.ispkg}
+                  if info.name.startswith("_") and not info.ispkg
+                  and importlib.util.find_spec(f"rigsense.{info.name}").origin.endswith(compiled)}
     assert extensions == set(EXTENSIONS)
 
 
