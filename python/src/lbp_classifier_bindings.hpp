@@ -19,7 +19,9 @@ inline cv::Mat feature_view(const py::array& X, const char* argument) {
   return mat_view(X, argument, {CV_32F, CV_64F}, {1});
 }
 
-inline std::vector<int> labels_from(const py::array& y, const char* argument) {
+/// Integer labels from any 1-D sequence (a list, a numpy array).
+inline std::vector<int> labels_from(const py::object& sequence, const char* argument) {
+  const py::array y = py::module_::import("numpy").attr("asarray")(sequence);
   const char kind = y.dtype().kind();
   require(kind == 'i' || kind == 'u' || kind == 'b', argument, "must hold integer labels, got dtype ",
           std::string(py::str(y.dtype())));
@@ -87,7 +89,7 @@ seed : int
            py::arg("seed") = 0)
       .def(
           "fit",
-          [](SvmClassifier& self, const py::array& X, const py::array& y) -> SvmClassifier& {
+          [](SvmClassifier& self, const py::array& X, const py::object& y) -> SvmClassifier& {
             const cv::Mat features = feature_view(X, "X");
             const std::vector<int> labels = labels_from(y, "y");
             py::gil_scoped_release release;
@@ -132,8 +134,8 @@ seed : int
 
   m.def(
       "svm_cross_validation_accuracy",
-      [](const py::array& X, const py::array& y, const py::array& folds, const std::string& kernel, double C,
-         double gamma) {
+      [](const py::array& X, const py::object& y, const py::object& folds, const std::string& kernel,
+         double C, double gamma) {
         SvmOptions options;
         options.kernel = face::svm_kernel_from_name(kernel, "kernel");
         options.C = C;
@@ -150,7 +152,7 @@ seed : int
 
   m.def(
       "svm_grid_search",
-      [](const py::array& X, const py::array& y, const py::array& folds, const std::vector<double>& Cs,
+      [](const py::array& X, const py::object& y, const py::object& folds, const std::vector<double>& Cs,
          const std::vector<double>& gammas, const std::string& kernel) {
         SvmOptions options;
         options.kernel = face::svm_kernel_from_name(kernel, "kernel");
@@ -176,7 +178,7 @@ seed : int
 
   m.def(
       "stratified_folds",
-      [](const py::array& y, int k, uint32_t seed) {
+      [](const py::object& y, int k, uint32_t seed) {
         return labels_to_numpy(face::stratified_folds(labels_from(y, "y"), k, seed));
       },
       py::arg("y"), py::arg("k") = 10, py::arg("seed") = 0,
@@ -209,7 +211,7 @@ seed : int
            py::arg("seed") = 0)
       .def(
           "fit",
-          [](KnnClassifier& self, const py::array& X, const py::array& y) -> KnnClassifier& {
+          [](KnnClassifier& self, const py::array& X, const py::object& y) -> KnnClassifier& {
             const cv::Mat features = feature_view(X, "X");
             const std::vector<int> labels = labels_from(y, "y");
             py::gil_scoped_release release;

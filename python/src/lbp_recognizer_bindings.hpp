@@ -151,7 +151,7 @@ k, distance :
            py::arg("seed") = 0)
       .def(
           "fit",
-          [](FaceRecognizer& self, const std::vector<py::array>& images, const py::array& labels) {
+          [](FaceRecognizer& self, const std::vector<py::array>& images, const py::object& labels) {
             std::vector<cv::Mat> mats;
             for (const auto& image : images) mats.push_back(face_image_from(image, "images"));
             const std::vector<int> y = labels_from(labels, "labels");
@@ -169,7 +169,7 @@ k, distance :
           "Train on a list of images; returns dict(used=int, skipped=[indices without a face]).")
       .def(
           "fit_descriptors",
-          [](FaceRecognizer& self, const py::array& X, const py::array& y) {
+          [](FaceRecognizer& self, const py::array& X, const py::object& y) {
             const cv::Mat features = feature_view(X, "X");
             const std::vector<int> labels = labels_from(y, "y");
             py::gil_scoped_release release;

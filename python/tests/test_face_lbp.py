@@ -85,3 +85,13 @@ def test_grid_larger_than_image_and_bad_method():
         face.lbp_histogram(np.zeros((10, 10), np.uint8), grid=(11, 2))
     with pytest.raises(ValueError, match="method"):
         face.lbp(np.zeros((10, 10), np.uint8), method="fancy")
+
+
+def test_labels_may_be_a_list_and_bad_labels_are_named():
+    rng = np.random.default_rng(2)
+    X = np.abs(rng.standard_normal((12, 8)))
+    labels = [0, 1] * 6
+    assert np.array_equal(face.SvmClassifier().fit(X, labels).predict(X),
+                          face.SvmClassifier().fit(X, np.array(labels)).predict(X))
+    with pytest.raises(ValueError, match="^y: must hold integer labels"):
+        face.KnnClassifier().fit(X, [0.5] * 12)

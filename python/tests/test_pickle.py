@@ -90,3 +90,4 @@ def test_the_pupil_refiner_and_a_speaker_model_pickle():
     for x in (voice(112), voice(225)):
         a, b = speakers.recognize(x, fs), back.recognize(x, fs)
         assert a.label == b.label and a.probability == pytest.approx(b.probability, abs=1e-12)
+
