@@ -225,7 +225,10 @@ def test_doa_options_as_an_object_a_dict_or_keywords_are_one_and_the_same():
         assert got.azimuth_deg == by_keyword.azimuth_deg and got.confidence == by_keyword.confidence
     default = audio.estimate_doa_full(x, fs, KINECT)
     assert audio.estimate_doa_full(x, fs, KINECT, options=audio.DoaOptions()).azimuth_deg == default.azimuth_deg
-    assert as_object.frame_length == 1024 and audio.DoaOptions().frame_length == 512  # the object is not changed
+    on_top = audio.estimate_doa_full(x, fs, KINECT, options=as_object, onset_ratio=2.0, frame_length=512)
+    assert on_top.success and (on_top.azimuth_deg, on_top.confidence) != (by_keyword.azimuth_deg, by_keyword.confidence)
+    assert (as_object.frame_length, as_object.onset_ratio) == (1024, 3.0)  # the fields went on a copy
+    assert audio.DoaOptions().frame_length == 512
     for bad in ({"options": {"frame_lenght": 1024}}, {"frame_lenght": 1024}):
         with pytest.raises(ValueError, match=r"^DoaOptions: unknown option 'frame_lenght' \(.*frame_length"):
             audio.estimate_doa_full(x, fs, KINECT, **bad)

@@ -22,7 +22,10 @@ namespace rigsense::rig {
 template <typename Result>
 class BackgroundTask {
  public:
-  BackgroundTask() = default;
+  /// nice_increment > 0: the work runs that much nicer than the frame thread (Linux schedules
+  /// threads one by one), so on a loaded rig the sets keep their CPU and the work takes what is
+  /// left. 0 (the recognisers, whose results tests and users wait for): the same priority.
+  explicit BackgroundTask(int nice_increment = 0) : nice_increment_(nice_increment) {}
   BackgroundTask(const BackgroundTask&) = delete;
   BackgroundTask& operator=(const BackgroundTask&) = delete;
   ~BackgroundTask() { wait(); }
@@ -32,13 +35,11 @@ class BackgroundTask {
     if (in_flight_.valid()) in_flight_.wait();
   }
 
-  /// Runs `work()` on a thread of its own, at a lower scheduling priority (nice + kNiceIncrement)
-  /// than the frame thread's: on a loaded rig the sets keep their CPU and the background work
-  /// takes what is left. Call only when not busy().
+  /// Runs `work()` on a thread of its own (nice_increment nicer). Call only when not busy().
   template <typename Work>
   void start(Work work) {
-    in_flight_ = std::async(std::launch::async, [work = std::move(work)]() mutable {
-      lower_this_threads_priority();
+    in_flight_ = std::async(std::launch::async, [work = std::move(work), nice = nice_increment_]() mutable {
+      if (nice > 0) lower_this_threads_priority(nice);
       return work();
     });
   }
@@ -59,15 +60,16 @@ class BackgroundTask {
   }
 
  private:
-  static constexpr int kNiceIncrement = 10;
-  /// Linux schedules threads one by one: the calling thread (a new one per start()) alone.
-  static void lower_this_threads_priority() {
+  /// The calling thread (a new one per start()) alone. Best effort: a process already at nice 19
+  /// stays there, and OpenCV's own worker threads (its parallel_for_ pool) keep their priority.
+  static void lower_this_threads_priority(int increment) {
     const auto tid = id_t(::syscall(SYS_gettid));
     errno = 0;
     const int nice = ::getpriority(PRIO_PROCESS, tid);
-    if (errno == 0) ::setpriority(PRIO_PROCESS, tid, std::min(19, nice + kNiceIncrement));  // best effort
+    if (errno == 0) ::setpriority(PRIO_PROCESS, tid, std::min(19, nice + increment));
   }
 
+  int nice_increment_ = 0;
   std::future<Result> in_flight_;
 };
 

@@ -11,7 +11,9 @@
 // (ModuleContext::skeletons_from_images), which tracks the people and tells the child apart.
 // On a live rig (BodyPoseOptions::background) the network runs on a thread of its own, on every
 // Kinect's latest frame in turn when it is free: a set never waits for it, and its bodies join the
-// first set after they are done, stamped with their own frame's time.
+// first set after they are done (their skeleton frame keeps its colour frame's capture time; the
+// people tracker takes them at that set's time).
+#include <limits>
 #include <optional>
 #include <sstream>
 #include <utility>
@@ -63,13 +65,17 @@ class BodyPoseModule final : public Module {
       const Frame* colour = set.find(sensor.id, StreamKind::colour);
       const Frame* depth = set.find(sensor.id, StreamKind::depth);
       if (!colour || !depth || set.find(sensor.id, StreamKind::skeleton)) continue;  // a tracker's is better
-      if (camera.sets++ % std::uint64_t(context.body_pose.every) != 0) continue;
+      // Every `every`-th set; beside the sets, a due frame that finds the lane busy leaves the
+      // turn to the next set's frame (not the next `every`-th).
+      if (++camera.sets_since_run < std::uint64_t(context.body_pose.every)) continue;
       if (!camera.estimator && !load(camera, context)) continue;
       if (!background) {
+        camera.sets_since_run = 0;
         deliver(camera, estimate(camera, sensor, *colour, *depth), context);
       } else if (lane_.busy()) {
         ++camera.skipped_busy;  // the network is still on earlier frames: this one is left out
       } else {
+        camera.sets_since_run = 0;
         // The frames' images are the sources' own (a new buffer each frame): copies of the
         // headers keep them alive for the lane.
         jobs.push_back({&camera, &sensor, *colour, *depth});
@@ -111,8 +117,8 @@ class BodyPoseModule final : public Module {
   struct Camera {
     std::unique_ptr<body::PoseEstimator> estimator;
     DepthOnColour depth;
-    std::uint64_t sets = 0;
-    std::uint64_t estimates = 0;     ///< frames the network ran on
+    std::uint64_t sets_since_run = std::numeric_limits<std::uint32_t>::max();  ///< the first frame runs
+    std::uint64_t estimates = 0;     ///< frames the network ran on (not corrupt ones)
     std::uint64_t skipped_busy = 0;  ///< frames left out while it was on an earlier one (background)
     int people = 0;
     bool failed = false;
@@ -165,8 +171,10 @@ class BodyPoseModule final : public Module {
   static void deliver(Camera& camera, Estimate done, ModuleContext& context) {
     if (!done.status.empty()) camera.status = std::move(done.status);
     if (!done.skeletons) return;
-    ++camera.estimates;
-    if (!done.skeletons->corrupt) camera.people = int(done.skeletons->bodies_in_sensor.size());
+    if (!done.skeletons->corrupt) {
+      ++camera.estimates;
+      camera.people = int(done.skeletons->bodies_in_sensor.size());
+    }
     context.skeletons_from_images.push_back(std::move(*done.skeletons));
   }
 
@@ -184,10 +192,12 @@ class BodyPoseModule final : public Module {
     }
   }
 
+  /// The lane yields to the frame thread: the sets keep their CPU, the network takes what is left.
+  static constexpr int kLaneNiceIncrement = 10;
   std::map<std::string, Camera> cameras_;  // a map: a new camera leaves the lane's pointers valid
   /// The network beside the sets (background); last: its destructor waits for the work, which
   /// uses the cameras.
-  BackgroundTask<std::vector<std::pair<Camera*, Estimate>>> lane_;
+  BackgroundTask<std::vector<std::pair<Camera*, Estimate>>> lane_{kLaneNiceIncrement};
 };
 
 }  // namespace
