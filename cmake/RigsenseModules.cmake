@@ -55,8 +55,13 @@ target_compile_definitions(rigsense_base PRIVATE RIGSENSE_VERSION_STRING="${PROJ
 # Where the models are looked for (src/core/model_files.cpp): the install tree's data folder, as
 # cmake/RigsenseInstall.cmake installs models/ there, and this source tree's models/.
 include(GNUInstallDirs)
+# From an installed program's folder to the models (../share/rigsense/models): an install tree
+# moved elsewhere (a copied prefix, a DESTDIR staging) still finds its own models.
+file(RELATIVE_PATH rigsense_models_from_bindir "${CMAKE_INSTALL_FULL_BINDIR}"
+     "${CMAKE_INSTALL_FULL_DATADIR}/rigsense/models")
 set_property(SOURCE "${PROJECT_SOURCE_DIR}/src/core/model_files.cpp" APPEND PROPERTY COMPILE_DEFINITIONS
              RIGSENSE_INSTALLED_MODEL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/rigsense/models"
+             RIGSENSE_MODEL_DIR_FROM_EXECUTABLE="${rigsense_models_from_bindir}"
              RIGSENSE_SOURCE_MODEL_DIR="${PROJECT_SOURCE_DIR}/models")
 # The PnP solvers' float and double instances are compiled once, in src/geometry/pose_solvers_*.cpp;
 # whatever links the base sees the headers' extern declarations instead of instantiating them.

@@ -30,3 +30,21 @@ endif()
 if(NOT out MATCHES "landmark model: ${models}/landmarks/sdm_fgnet.rsm")
   message(FATAL_ERROR "the installed landmark model was not found under ${models}")
 endif()
+# A program installed in a prefix finds that prefix's models without RIGSENSE_MODEL_DIR, wherever
+# the prefix was moved: the consumer placed in <moved prefix>/bin looks in ../share/rigsense/models
+# (the configured prefix has no models here, and the source tree comes after).
+set(moved "${BUILD_DIR}/consumer-test/moved-prefix")
+file(COPY "${prefix}/" DESTINATION "${moved}")
+file(COPY "${consumer_build}/rigsense_consumer" DESTINATION "${moved}/${CMAKE_INSTALL_BINDIR}")
+set(moved_models "${moved}/${CMAKE_INSTALL_DATADIR}/rigsense/models")
+if(EXISTS "${CONFIGURED_MODEL_DIR}")
+  message(STATUS "skipping the moved-prefix check: ${CONFIGURED_MODEL_DIR} (the configured prefix's) exists")
+else()
+  execute_process(COMMAND ${CMAKE_COMMAND} -E env --unset=RIGSENSE_MODEL_DIR --unset=RIGSENSE_LANDMARK_MODEL
+                          "${moved}/${CMAKE_INSTALL_BINDIR}/rigsense_consumer"
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE out)
+  message(STATUS "${out}")
+  if(rc OR NOT out MATCHES "landmark model: ${moved_models}/landmarks/sdm_fgnet.rsm")
+    message(FATAL_ERROR "a program in the moved prefix did not find the prefix's own models (${rc})")
+  endif()
+endif()

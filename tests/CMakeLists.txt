@@ -55,6 +55,7 @@ endif()
 if(RIGSENSE_BUILD_APPS AND NOT RIGSENSE_SANITIZE)
   add_test(NAME packaging.consumer_builds_against_install
            COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   -DCONFIGURED_MODEL_DIR=${CMAKE_INSTALL_FULL_DATADIR}/rigsense/models
                    -P "${PROJECT_SOURCE_DIR}/cmake/TestConsumer.cmake")
   set_tests_properties(packaging.consumer_builds_against_install PROPERTIES TIMEOUT 600)
 endif()

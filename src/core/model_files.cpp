@@ -11,6 +11,9 @@
 #ifndef RIGSENSE_SOURCE_MODEL_DIR
 #error "RIGSENSE_SOURCE_MODEL_DIR: set by cmake/RigsenseModules.cmake"
 #endif
+#ifndef RIGSENSE_MODEL_DIR_FROM_EXECUTABLE
+#error "RIGSENSE_MODEL_DIR_FROM_EXECUTABLE: set by cmake/RigsenseModules.cmake"
+#endif
 
 namespace rigsense {
 
@@ -18,6 +21,14 @@ std::vector<std::string> model_search_dirs() {
   std::vector<std::string> dirs;
   if (const char* env = std::getenv("RIGSENSE_MODEL_DIR"); env && *env) dirs.push_back(env);
   dirs.push_back(RIGSENSE_INSTALLED_MODEL_DIR);
+  // The running program's own prefix: <prefix>/bin/../share/rigsense/models, wherever the prefix is.
+  std::error_code error;
+  const std::filesystem::path program = std::filesystem::read_symlink("/proc/self/exe", error);
+  if (!error) {
+    const std::string beside =
+        (program.parent_path() / RIGSENSE_MODEL_DIR_FROM_EXECUTABLE).lexically_normal().string();
+    if (beside != dirs.back()) dirs.push_back(beside);
+  }
   dirs.push_back(RIGSENSE_SOURCE_MODEL_DIR);
   return dirs;
 }

@@ -43,13 +43,19 @@ const std::string kLandmarks = "landmarks/sdm_fgnet.rsm";
 
 }  // namespace
 
-TEST(ModelFiles, SearchTheInstallTreeThenTheSourceTree) {
+TEST(ModelFiles, SearchTheInstallTreeThenTheProgramsOwnPrefixThenTheSourceTree) {
   ScopedEnv no_dir("RIGSENSE_MODEL_DIR", std::nullopt);
   const auto dirs = model_search_dirs();
-  ASSERT_EQ(dirs.size(), 2u);
+  ASSERT_EQ(dirs.size(), 3u);
   EXPECT_EQ(fs::path(dirs[0]).filename(), "models");
   EXPECT_EQ(fs::path(dirs[0]).parent_path().filename(), "rigsense");  // <datadir>/rigsense/models
-  EXPECT_EQ(fs::path(dirs[1]), fs::path(RIGSENSE_SOURCE_DIR) / "models");
+  // beside this test program as if it were installed: <its folder>/../share/rigsense/models
+  const fs::path program = fs::read_symlink("/proc/self/exe");
+  EXPECT_EQ(fs::path(dirs[1]),
+            (program.parent_path() / ".." / fs::path(dirs[0]).parent_path().parent_path().filename() /
+             "rigsense" / "models")
+                .lexically_normal());
+  EXPECT_EQ(fs::path(dirs[2]), fs::path(RIGSENSE_SOURCE_DIR) / "models");
 }
 
 TEST(ModelFiles, TheModelDirVariableComesFirstAndAModelsOwnVariableOverridesEverything) {
