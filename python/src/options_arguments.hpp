@@ -38,7 +38,16 @@ inline void set_options(pybind11::object self, const pybind11::dict& values,
     bool known = pybind11::hasattr(self, key.c_str()) && key.rfind("_", 0) != 0;
     for (const char* m : methods) known &= key != m;
     require(known, type_name.c_str(), "unknown option '", key, "' (", option_names(self, methods), ")");
-    self.attr(key.c_str()) = item.second;
+    try {
+      self.attr(key.c_str()) = item.second;
+    } catch (const pybind11::error_already_set& e) {
+      // pybind11's setter says "incompatible function arguments" without naming the field
+      if (!e.matches(PyExc_TypeError)) throw;
+      const std::string given = pybind11::str(pybind11::type::of(item.second).attr("__name__"));
+      const std::string expected = pybind11::str(pybind11::type::of(self.attr(key.c_str())).attr("__name__"));
+      require(false, (type_name + "." + key).c_str(), "must be ", expected, ", got ", given, " ",
+              std::string(pybind11::repr(item.second)));
+    }
   }
 }
 

@@ -43,3 +43,14 @@ def test_a_dict_of_options_is_refused_the_same_way():
     eye = np.full((40, 60), 200, np.uint8)
     with pytest.raises(ValueError, match=r"^ImprovedIdoOptions: unknown option 'r_mni_px' \("):
         face.eye_centre(eye, (0, 0, 60, 40), options={"r_mni_px": 3})
+
+
+def test_a_value_of_the_wrong_type_is_named_with_its_field():
+    from rigsense import audio, tracking
+    with pytest.raises(ValueError, match=r"^DoaOptions\.frame_length: must be int, got float 1024\.0"):
+        audio.DoaOptions(frame_length=1024.0)
+    with pytest.raises(ValueError, match=r"^GmPhdOptions\.p_detection: must be float, got str 'high'"):
+        tracking.GmPhdOptions(p_detection="high")
+    with pytest.raises(ValueError, match=r"^DoaOptions\.hop_length: must be int"):
+        audio.estimate_doa_full(np.zeros((800, 4), np.float32), 16000, audio.MicArray.kinect_v1(),
+                                options={"hop_length": "128"})
