@@ -11,8 +11,8 @@
 // (ModuleContext::skeletons_from_images), which tracks the people and tells the child apart.
 // On a live rig (BodyPoseOptions::background) the network runs on a thread of its own, on every
 // Kinect's latest frame in turn when it is free: a set never waits for it, and its bodies join the
-// first set after they are done (their skeleton frame keeps its colour frame's capture time; the
-// people tracker takes them at that set's time).
+// first set after they are done, with their colour frame's capture time (module_skeleton.cpp takes
+// them at that time when they are the set's only bodies).
 #include <limits>
 #include <optional>
 #include <sstream>

@@ -5,6 +5,10 @@
 // from it), so every child-centred primitive refers to the child. Skeletons come from the
 // sensors' skeleton streams (a tracker, a replay) and from the body_pose module (the pose network
 // on a Kinect's colour + depth).
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
 #include "people_stage.hpp"
 #include "rigsense/rig/module.hpp"
 #include "rigsense/rig/skeleton_conversion.hpp"
@@ -23,6 +27,15 @@ class SkeletonModule final : public Module {
     std::vector<const Frame*> frames;  // the sensors' own skeletons, then those body_pose made from images
     for (const auto& [key, frame] : set.frames) {
       if (frame.stream == StreamKind::skeleton) frames.push_back(&frame);
+    }
+    // Bodies from images alone (body_pose beside the sets: from a frame or more before this set)
+    // are taken at their newest frame's time, so V20 and V30 say how old they are.
+    double update_time_s = set.timestamp_s;
+    if (frames.empty()) {
+      double newest_s = -std::numeric_limits<double>::infinity();
+      for (const Frame& frame : context.skeletons_from_images)
+        newest_s = std::max(newest_s, frame.capture_time_s);
+      if (std::isfinite(newest_s)) update_time_s = std::min(newest_s, set.timestamp_s);
     }
     for (const Frame& frame : context.skeletons_from_images) frames.push_back(&frame);
     for (const Frame* frame_pointer : frames) {
@@ -45,7 +58,7 @@ class SkeletonModule final : public Module {
     }
     if (sensors.empty()) return;  // no skeleton stream in this set: keep the last state
     stage_->update(
-        set.timestamp_s, views, sensors, table_centre(context),
+        update_time_s, views, sensors, table_centre(context),
         [&](const std::vector<body::TrackedPerson>& people) {
           return face_identified_child(set, people, context);
         },

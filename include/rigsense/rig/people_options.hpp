@@ -53,8 +53,8 @@ struct BodyPoseOptions {
   /// Where the network runs. false: in the frame set, which waits for it (every set gets the
   /// bodies of its own frame, the same on every run: offline processing). true: on a thread of
   /// its own on the latest frame, so a set never waits for it; its bodies reach the skeleton
-  /// module at the first set after they are done (their skeleton frame keeps the colour frame's
-  /// capture time; the people tracker takes them at that set's time). A live rig: the network
+  /// module at the first set after they are done (at their colour frame's capture time when they
+  /// are the set's only bodies, else at the set's). A live rig: the network
   /// takes 20-60 ms a frame with two people, longer than a 25 Hz set may.
   /// Unset: the runner chooses true when every source runs at sensor speed (live sensors,
   /// replays with realtime), false when one is read flat out.
