@@ -21,6 +21,7 @@ set(RIGSENSE_REFERENCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/reference" CAC
 set(RIGSENSE_PYTHON "/usr/bin/python3" CACHE FILEPATH "The Python that sees Debian's python3-* packages")
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(RigsenseCompilerCache)
 include(RigsenseSanitizers)
 include(RigsenseDependencies)
 

@@ -1,0 +1,19 @@
+# ccache, when it is installed (scripts/packages.txt lists it), launches every compile: a second
+# build of the same tree (another fresh build directory, a second scripts/test) takes its objects
+# from the cache (~/.cache/ccache, or $CCACHE_DIR). Each build type and sanitizer hashes apart
+# (other flags). RIGSENSE_CCACHE=OFF, or a CMAKE_CXX_COMPILER_LAUNCHER of one's own, turns it off.
+#   pch_defines,time_macros: what ccache needs to cache the tests' precompiled header and the
+#     compiles that use it (tests/CMakeLists.txt); without it every test compile is a miss.
+#   CCACHE_BASEDIR: paths inside the source tree hash relative to it, so another clone's build
+#     (at another path) can hit too where no absolute path is compiled in.
+option(RIGSENSE_CCACHE "Compile through ccache when it is installed" ON)
+if(RIGSENSE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  find_program(RIGSENSE_CCACHE_PROGRAM ccache)
+  if(RIGSENSE_CCACHE_PROGRAM)
+    set(_rigsense_launcher env CCACHE_SLOPPINESS=pch_defines,time_macros
+                               "CCACHE_BASEDIR=${PROJECT_SOURCE_DIR}" "${RIGSENSE_CCACHE_PROGRAM}")
+    set(CMAKE_CXX_COMPILER_LAUNCHER ${_rigsense_launcher})
+    set(CMAKE_C_COMPILER_LAUNCHER ${_rigsense_launcher})
+    message(STATUS "rigsense: compiling through ${RIGSENSE_CCACHE_PROGRAM}")
+  endif()
+endif()
