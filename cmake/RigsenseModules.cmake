@@ -8,6 +8,16 @@
 # uses them (cmake/RigsenseDependencies.cmake); the definitions RIGSENSE_HAVE_<NAME> are visible
 # to every module's sources.
 
+# RIGSENSE_UNITY_BUILD=ON compiles each module library's sources in unity batches of
+# RIGSENSE_UNITY_BATCH_SIZE files.
+option(RIGSENSE_UNITY_BUILD "Compile the module libraries in unity batches" OFF)
+set(RIGSENSE_UNITY_BATCH_SIZE 8 CACHE STRING "Sources per unity batch (RIGSENSE_UNITY_BUILD)")
+function(rigsense_unity target)
+  if(RIGSENSE_UNITY_BUILD)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${RIGSENSE_UNITY_BATCH_SIZE})
+  endif()
+endfunction()
+
 # Modules whose compiled code uses another module's compiled code say so here.
 set(RIGSENSE_MODULE_DEPENDS_world "")
 set(RIGSENSE_MODULE_DEPENDS_rig "world;face;audio;body")
@@ -34,6 +44,7 @@ function(rigsense_add_module_library module)
   target_include_directories(${target} PRIVATE ${RIGSENSE_MODULE_INCLUDES_${module}})
   target_compile_definitions(${target} PRIVATE ${RIGSENSE_CORE_DEFINITIONS})
   target_compile_options(${target} PRIVATE -Wall -Wextra)
+  rigsense_unity(${target})
   set_property(GLOBAL APPEND PROPERTY RIGSENSE_MODULE_LIBRARIES ${target})
 endfunction()
 
@@ -67,6 +78,12 @@ set_property(SOURCE "${PROJECT_SOURCE_DIR}/src/core/model_files.cpp" APPEND PROP
 # whatever links the base sees the headers' extern declarations instead of instantiating them.
 target_compile_definitions(rigsense_base PUBLIC RIGSENSE_PREBUILT_POSE_SOLVERS)
 target_compile_options(rigsense_base PRIVATE -Wall -Wextra)
+rigsense_unity(rigsense_base)
+# Compiled alone in a unity build: the solver instances (the two slowest files of the tree, a
+# batch of their own each) and the pocketsphinx wrapper (sphinxbase's int64 is not OpenCV's).
+set_source_files_properties("${PROJECT_SOURCE_DIR}/src/geometry/pose_solvers_double.cpp"
+  "${PROJECT_SOURCE_DIR}/src/geometry/pose_solvers_float.cpp"
+  "${PROJECT_SOURCE_DIR}/src/audio/keyword_recognizer.cpp" PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 set_property(GLOBAL APPEND PROPERTY RIGSENSE_MODULE_LIBRARIES rigsense_base)
 
 # The other modules, dependencies first.

@@ -19,12 +19,15 @@ target_precompile_headers(rigsense_test_pch PRIVATE
   <algorithm> <cmath> <filesystem> <fstream> <random> <string> <vector>)
 
 file(GLOB_RECURSE RIGSENSE_CPP_TESTS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cpp/*/test_*.cpp")
-foreach(test_source IN LISTS RIGSENSE_CPP_TESTS)
-  get_filename_component(test_module "${test_source}" DIRECTORY)
-  get_filename_component(test_module "${test_module}" NAME)
-  get_filename_component(test_name "${test_source}" NAME_WE)
-  set(target "${test_module}_${test_name}")
-  add_executable(${target} "${test_source}")
+# RIGSENSE_CPP_TESTS_PER_MODULE=ON (scripts/test's sanitizer build) makes one executable per module,
+# <module>_tests, its test files compiled as unity batches of RIGSENSE_TEST_UNITY_BATCH_SIZE: the
+# headers and inline code the files share are compiled once a batch and there are 9 links, not 70.
+# The ctest names are the same (<module>.<Suite>.<Test>, each test case its own process). The
+# concurrency tests keep their own executables (the ThreadSanitizer stage builds them by name).
+option(RIGSENSE_CPP_TESTS_PER_MODULE "One GoogleTest executable per module, compiled in unity batches" OFF)
+set(RIGSENSE_TEST_UNITY_BATCH_SIZE 8 CACHE STRING "Test files per unity batch (RIGSENSE_CPP_TESTS_PER_MODULE)")
+function(rigsense_add_cpp_test target test_module)
+  add_executable(${target} ${ARGN})
   rigsense_link_module(${target} ${test_module})
   target_link_libraries(${target} PRIVATE GTest::gtest GTest::gmock GTest::gtest_main)
   target_include_directories(${target} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/support")
@@ -35,6 +38,24 @@ foreach(test_source IN LISTS RIGSENSE_CPP_TESTS)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Winvalid-pch)
   target_precompile_headers(${target} REUSE_FROM rigsense_test_pch)
   gtest_discover_tests(${target} DISCOVERY_MODE PRE_TEST TEST_PREFIX "${test_module}." DISCOVERY_TIMEOUT 60)
+endfunction()
+set(RIGSENSE_TEST_MODULES "")
+foreach(test_source IN LISTS RIGSENSE_CPP_TESTS)
+  get_filename_component(test_module "${test_source}" DIRECTORY)
+  get_filename_component(test_module "${test_module}" NAME)
+  get_filename_component(test_name "${test_source}" NAME_WE)
+  if(RIGSENSE_CPP_TESTS_PER_MODULE AND NOT test_name MATCHES "concurrency")
+    list(APPEND RIGSENSE_TEST_MODULES ${test_module})
+    list(APPEND RIGSENSE_TEST_SOURCES_${test_module} "${test_source}")
+  else()
+    rigsense_add_cpp_test(${test_module}_${test_name} ${test_module} "${test_source}")
+  endif()
+endforeach()
+list(REMOVE_DUPLICATES RIGSENSE_TEST_MODULES)
+foreach(test_module IN LISTS RIGSENSE_TEST_MODULES)
+  rigsense_add_cpp_test(${test_module}_tests ${test_module} ${RIGSENSE_TEST_SOURCES_${test_module}})
+  set_target_properties(${test_module}_tests PROPERTIES UNITY_BUILD ON
+                        UNITY_BUILD_BATCH_SIZE ${RIGSENSE_TEST_UNITY_BATCH_SIZE})
 endforeach()
 endif()
 

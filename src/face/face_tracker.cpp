@@ -13,7 +13,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double ms_since(Clock::time_point start) {
+double ms_elapsed_since(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
@@ -189,7 +189,7 @@ FaceTrackerResult FaceTracker::detect(const cv::Mat& grey) {
     result.landmarks = landmarks_->fit(grey, result.box);
     grey.copyTo(previous_grey_);  // the next frame tracks from this one
   }
-  result.time_ms = ms_since(start);
+  result.time_ms = ms_elapsed_since(start);
   return result;
 }
 
@@ -230,7 +230,7 @@ FaceTrackerResult FaceTracker::track(const cv::Mat& grey) {
   result.tracking_confidence = result.confidence = double(passing) / n;
   // Too few points to place a shape (a similarity needs 2; 3 for some redundancy): lost.
   if (passing < 3) {
-    result.time_ms = ms_since(start);
+    result.time_ms = ms_elapsed_since(start);
     return result;
   }
   const Similarity2d motion = fit_similarity(before, after, passed);
@@ -251,7 +251,7 @@ FaceTrackerResult FaceTracker::track(const cv::Mat& grey) {
   result.landmarks = landmarks_->refine(grey, tracked);
   if (!result.landmarks.allFinite()) {
     result.landmarks.resize(0, 2);
-    result.time_ms = ms_since(start);
+    result.time_ms = ms_elapsed_since(start);
     return result;
   }
   result.stage = FaceTrackerStage::tracking;
@@ -261,7 +261,7 @@ FaceTrackerResult FaceTracker::track(const cv::Mat& grey) {
   const double w = previous_box_.width * motion.scale(), h = previous_box_.height * motion.scale();
   result.box = cv::Rect(int(std::lround(centre.x - w / 2)), int(std::lround(centre.y - h / 2)),
                         int(std::lround(w)), int(std::lround(h)));
-  result.time_ms = ms_since(start);
+  result.time_ms = ms_elapsed_since(start);
   return result;
 }
 

@@ -7,15 +7,16 @@
 #include "rigsense/face/landmarks.hpp"
 #include "rigsense/geometry/camera.hpp"
 
-namespace rigsense::face::testing {
+namespace rigsense::testing {
 
 /// Pixels of every model point under x_cam = R_cam_from_head * x_head + t_cam_from_head_m.
-inline Landmarks project_face_model(const FaceModel3D& model, const Eigen::Matrix3d& R_cam_from_head,
-                                    const Eigen::Vector3d& t_cam_from_head_m,
-                                    const geometry::Intrinsics<double>& K, double noise_px,
-                                    std::mt19937& rng) {
+inline face::Landmarks project_face_model(const face::FaceModel3D& model,
+                                          const Eigen::Matrix3d& R_cam_from_head,
+                                          const Eigen::Vector3d& t_cam_from_head_m,
+                                          const geometry::Intrinsics<double>& K, double noise_px,
+                                          std::mt19937& rng) {
   std::normal_distribution<double> noise(0.0, noise_px);
-  Landmarks pixels(model.size(), 2);
+  face::Landmarks pixels(model.size(), 2);
   for (int i = 0; i < model.size(); ++i) {
     const Eigen::Vector3d x = R_cam_from_head * model.points_in_head_m.row(i).transpose() + t_cam_from_head_m;
     pixels(i, 0) = K.fx * x.x() / x.z() + K.cx + noise(rng);
@@ -24,4 +25,4 @@ inline Landmarks project_face_model(const FaceModel3D& model, const Eigen::Matri
   return pixels;
 }
 
-}  // namespace rigsense::face::testing
+}  // namespace rigsense::testing

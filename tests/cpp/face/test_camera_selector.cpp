@@ -9,10 +9,12 @@
 #include "../../support/face_projection.hpp"
 #include "rigsense/face/camera_selector.hpp"
 
+#include "angles.hpp"
+
 namespace rigsense::face {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
+using rigsense::testing::kDeg;  // tests/support/angles.hpp
 
 struct RigCamera {
   Eigen::Matrix3d R_world_from_cam;  // Table 5.1: P = R P' + t is world_from_cam (docs/DESIGN.md)

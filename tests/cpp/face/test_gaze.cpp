@@ -14,10 +14,12 @@
 #include "rigsense/face/ido.hpp"
 #include "rigsense/face/mutual_gaze.hpp"
 
+#include "angles.hpp"
+
 namespace rigsense::face {
 namespace {
 
-constexpr double kDeg = M_PI / 180;
+using rigsense::testing::kDeg;  // tests/support/angles.hpp
 
 TEST(GazeAngles, Eq34ClosedForm) {
   // Level corners 40 px apart; pupil 6 px right and 2 px down of their midpoint.

@@ -10,10 +10,12 @@
 #include "rigsense/face/head_pose.hpp"
 #include "statistics.hpp"
 
+#include "angles.hpp"
+
 namespace rigsense::face {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
+using rigsense::testing::kDeg;  // tests/support/angles.hpp
 
 geometry::Intrinsics<double> camera_640x480() {
   geometry::Intrinsics<double> K;

@@ -8,9 +8,11 @@
 
 #include "rigsense/face/head_pose_multi_view.hpp"
 
+#include "angles.hpp"
+
 namespace rigsense::face {
 namespace {
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+using rigsense::testing::kDeg;  // tests/support/angles.hpp
 
 geometry::Intrinsics<double> camera_intrinsics() {
   geometry::Intrinsics<double> K;

@@ -6,10 +6,12 @@
 
 #include "rigsense/face/mutual_gaze.hpp"
 
+#include "angles.hpp"
+
 namespace rigsense::face {
 namespace {
 
-constexpr double kDeg = M_PI / 180;
+using rigsense::testing::kDeg;  // tests/support/angles.hpp
 
 // A ray from `origin` whose direction makes exactly `angle_deg` with the line to `target`.
 Ray ray_at_angle(const Eigen::Vector3d& origin, const Eigen::Vector3d& target, double angle_deg,

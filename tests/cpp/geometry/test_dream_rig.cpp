@@ -19,16 +19,16 @@ namespace {
 
 // Synthetic truth, eq 5-3 (kinect0_from_cam, millimetres in kinect0's colour frame): the real
 // rig's layout rounded (side cameras below kinect0 looking up at a seat ~1 m in front).
-struct Pose {
+struct CameraPose {
   Eigen::Matrix3d R;
   Eigen::Vector3d t_mm;
 };
 
-Pose look_at(const Eigen::Vector3d& centre_mm, const Eigen::Vector3d& target_mm) {
+CameraPose look_at(const Eigen::Vector3d& centre_mm, const Eigen::Vector3d& target_mm) {
   const Eigen::Vector3d z = (target_mm - centre_mm).normalized();
   const Eigen::Vector3d x = Eigen::Vector3d(0, 1, 0).cross(z).normalized();  // y roughly down
   const Eigen::Vector3d y = z.cross(x);
-  Pose p;
+  CameraPose p;
   p.R.col(0) = x;
   p.R.col(1) = y;
   p.R.col(2) = z;
@@ -37,10 +37,10 @@ Pose look_at(const Eigen::Vector3d& centre_mm, const Eigen::Vector3d& target_mm)
 }
 
 const Eigen::Vector3d kSeat(80, 90, 970);
-const Pose kMiddle = look_at({62, 40, 40}, {0, -200, 1000});
-const Pose kLeft = look_at({522, 658, 338}, kSeat);
-const Pose kRight = look_at({-570, 664, 365}, kSeat + Eigen::Vector3d(0, 5, 0));
-const Pose kKinect1 = look_at({-3, 608, 272}, {0, -400, 500});
+const CameraPose kMiddle = look_at({62, 40, 40}, {0, -200, 1000});
+const CameraPose kLeft = look_at({522, 658, 338}, kSeat);
+const CameraPose kRight = look_at({-570, 664, 365}, kSeat + Eigen::Vector3d(0, 5, 0));
+const CameraPose kKinect1 = look_at({-3, 608, 272}, {0, -400, 500});
 
 cv::Mat mat(const Eigen::MatrixXd& m) {
   cv::Mat out(int(m.rows()), int(m.cols()), CV_64F);
@@ -67,7 +67,7 @@ void write_rt(const fs::path& path, const Eigen::Matrix3d& R, const Eigen::Vecto
   fs << "RMat" << mat(R) << "tMat" << mat(t);
 }
 
-void write_rt(const fs::path& path, const Pose& p, bool pnp, bool yaml) {
+void write_rt(const fs::path& path, const CameraPose& p, bool pnp, bool yaml) {
   if (pnp) {
     write_rt(path, p.R.transpose(), -p.R.transpose() * p.t_mm, yaml);
   } else {
@@ -111,7 +111,7 @@ fs::path synthetic_folder(const std::string& name, bool pnp = false) {
 
 Eigen::Matrix3d flip() { return Eigen::Vector3d(-1, -1, 1).asDiagonal(); }
 
-void expect_pose(const SensorCalibration& s, const Pose& truth) {
+void expect_pose(const SensorCalibration& s, const CameraPose& truth) {
   EXPECT_LT((s.world_from_sensor.rotation() - flip() * truth.R).cwiseAbs().maxCoeff(), 1e-9) << s.id;
   EXPECT_LT((s.world_from_sensor.translation() - flip() * truth.t_mm / 1000).cwiseAbs().maxCoeff(), 1e-12) << s.id;
 }
@@ -322,7 +322,7 @@ TEST(DreamRig, BadInputNamesTheFileAndTheField) {
 TEST(DreamRig, AutoRefusesAFolderItCannotDecide) {
   // Both side cameras at the middle camera's place: neither reading is near report 001's layout.
   const fs::path dir = synthetic_folder("undecided");
-  const Pose near_left = look_at({100, 40, 40}, kSeat), near_right = look_at({-100, 40, 40}, kSeat);
+  const CameraPose near_left = look_at({100, 40, 40}, kSeat), near_right = look_at({-100, 40, 40}, kSeat);
   write_rt(dir / "CameraLRMatTMat.xml", near_left, false, true);
   write_rt(dir / "CameraRRMatTMat.xml", near_right, false, true);
   expect_file_error([&] { rig_from_dream(dir.string()); }, {"does not decide", "explicitly"});

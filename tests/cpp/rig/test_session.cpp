@@ -37,7 +37,7 @@ geometry::Rig small_rig() {
   return rig;
 }
 
-fs::path fresh_dir(const std::string& name) {
+fs::path session_test_dir(const std::string& name) {
   const fs::path dir =
       fs::temp_directory_path() / ("rigsense_test_session_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
@@ -53,7 +53,7 @@ world::Skeleton skeleton_at(double t) {
 
 /// Writes a small session: 5 colour + 5 depth frames, 0.5 s of 4-channel audio, skeletons, a log.
 fs::path write_small_session(const std::string& name) {
-  const fs::path dir = fresh_dir(name);
+  const fs::path dir = session_test_dir(name);
   SessionWriterOptions options;
   options.name = name;
   options.colour_format = "png";
@@ -139,7 +139,7 @@ TEST(Session, RoundTripsEveryStream) {
 }
 
 TEST(Session, WriterRejectsBadInput) {
-  const fs::path dir = fresh_dir("writer_bad");
+  const fs::path dir = session_test_dir("writer_bad");
   SessionWriter writer(dir, small_rig());
   cv::Mat colour(10, 10, CV_8UC3, cv::Scalar(1, 2, 3));
   writer.add_colour("camera0", 1.0, colour);
@@ -168,7 +168,7 @@ TEST(Session, WriterRejectsBadInput) {
 }
 
 TEST(Session, AnUndeclaredDurationIsWhatWasWrittenFirstSampleToLast) {
-  const fs::path dir = fresh_dir("undeclared_duration");
+  const fs::path dir = session_test_dir("undeclared_duration");
   {
     SessionWriter writer(dir, small_rig());  // as the runner's recorder: no duration declared
     const cv::Mat colour(10, 10, CV_8UC3, cv::Scalar(1, 2, 3));
@@ -183,7 +183,7 @@ TEST(Session, AnUndeclaredDurationIsWhatWasWrittenFirstSampleToLast) {
 TEST(Session, AFrameTheDiskCannotTakeIsLeftOutWholeAndTheNextIsWritten) {
   // /dev/full in place of the next image: every write to it fails with ENOSPC, as on a full disk.
   // A full disk once left index rows pointing at 0-byte images.
-  const fs::path dir = fresh_dir("disk_full");
+  const fs::path dir = session_test_dir("disk_full");
   {
     SessionWriterOptions options;
     options.colour_format = "png";
@@ -218,7 +218,7 @@ TEST(Session, AnIndexLineTheDiskRefusesIsCutBackAndTheNextFollowsTheLastComplete
   // cannot stand in here: the index is a file the writer already holds open. A full disk once
   // left NUL bytes in skeleton.csv: the file was cut back, but the next line was written at the
   // old position, past the new end; replay skipped those lines.
-  const fs::path dir = fresh_dir("index_cut");
+  const fs::path dir = session_test_dir("index_cut");
   const fs::path index = dir / "kinect0" / "skeleton.csv";
   {
     SessionWriter writer(dir, small_rig());
@@ -261,7 +261,7 @@ TEST(Session, AnIndexLineTheDiskRefusesIsCutBackAndTheNextFollowsTheLastComplete
 TEST(Session, AManifestTheDiskRefusesAtCloseLeavesThePreviousOneAndNoTemporary) {
   // /dev/full as session.json.tmp: the manifest's rewrite at close fails with ENOSPC, as on a disk
   // that is full when the recording ends. It once threw with a 0-byte session.json.tmp left behind.
-  const fs::path dir = fresh_dir("manifest_full");
+  const fs::path dir = session_test_dir("manifest_full");
   const cv::Mat colour(10, 10, CV_8UC3, cv::Scalar(1, 2, 3));
   {
     SessionWriter writer(dir, small_rig());
@@ -350,7 +350,7 @@ TEST(Session, CutOffWavReadsTheCompleteFrames) {
 // int24 samples, an odd-sized chunk (padded) before the data, and a data size of 0 as a streaming
 // writer leaves it. Both readers, the session's and the audio module's, read the same samples.
 TEST(SessionWav, BlocksReadOnDemandAreTheWholeFileInPiecesAndCutAtItsEnd) {
-  const fs::path dir = fresh_dir("wav_blocks");
+  const fs::path dir = session_test_dir("wav_blocks");
   fs::create_directories(dir);
   const fs::path path = dir / "four.wav";
   cv::Mat samples(1000, 4, CV_32F);
