@@ -9,8 +9,8 @@
 // which is the sensor's frame of the rig file, and become upper-body skeletons
 // (body::skeleton_from_pose). They go to the skeleton module as skeleton frames of that sensor
 // (ModuleContext::skeletons_from_images), which tracks the people and tells the child apart.
-// On a live rig (BodyPoseOptions::background) the network runs on a thread of its own, on every
-// Kinect's latest frame in turn when it is free: a set never waits for it, and its bodies join the
+// On a live rig (BodyPoseOptions::background) the network runs on a thread of its own per Kinect,
+// on that Kinect's latest frame when it is free: a set never waits for it, and its bodies join the
 // first set after they are done, with their colour frame's capture time (module_skeleton.cpp takes
 // them at that time when they are the set's only bodies).
 #include <limits>
@@ -55,13 +55,11 @@ class BodyPoseModule final : public Module {
 
   void process(const FrameSet& set, bool, ModuleContext& context) override {
     const bool background = context.body_pose.background.value_or(false);
-    if (auto done = lane_.take_finished(context.sources, {}, {})) {
-      for (auto& [camera, estimate] : *done) deliver(*camera, std::move(estimate), context);
-    }
-    std::vector<Job> jobs;
     for (const auto& sensor : context.rig.sensors) {
       if (sensor.kind.rfind("kinect", 0) != 0 && sensor.kind != "openni") continue;
       Camera& camera = cameras_[sensor.id];
+      if (auto done = camera.lane.take_finished(context.sources, {}, {}))
+        deliver(camera, std::move(*done), context);
       const Frame* colour = set.find(sensor.id, StreamKind::colour);
       const Frame* depth = set.find(sensor.id, StreamKind::depth);
       if (!colour || !depth || set.find(sensor.id, StreamKind::skeleton)) continue;  // a tracker's is better
@@ -72,25 +70,16 @@ class BodyPoseModule final : public Module {
       if (!background) {
         camera.sets_since_run = 0;
         deliver(camera, estimate(camera, sensor, *colour, *depth), context);
-      } else if (lane_.busy()) {
-        ++camera.skipped_busy;  // the network is still on earlier frames: this one is left out
+      } else if (camera.lane.busy()) {
+        ++camera.skipped_busy;  // the network is still on an earlier frame: this one is left out
       } else {
         camera.sets_since_run = 0;
         // The frames' images are the sources' own (a new buffer each frame): copies of the
         // headers keep them alive for the lane.
-        jobs.push_back({&camera, &sensor, *colour, *depth});
+        camera.lane.start([&camera, &sensor, colour = *colour, depth = *depth] {
+          return estimate(camera, sensor, colour, depth);
+        });
       }
-    }
-    // One lane for every Kinect, each in turn: at most one network beside the sets, so the
-    // background takes at most one core of two, and one OpenCV parallel region (OpenCV runs a
-    // parallel_for_ that starts while another runs on one thread, the sets' cascade included).
-    if (!jobs.empty()) {
-      lane_.start([jobs = std::move(jobs)] {
-        std::vector<std::pair<Camera*, Estimate>> done;
-        for (const Job& job : jobs)
-          done.emplace_back(job.camera, estimate(*job.camera, *job.sensor, job.colour, job.depth));
-        return done;
-      });
     }
   }
 
@@ -107,6 +96,9 @@ class BodyPoseModule final : public Module {
   }
 
  private:
+  /// The lanes yield to the frame thread: the sets keep their CPU, the network takes what is left.
+  static constexpr int kLaneNiceIncrement = 10;
+
   /// One frame's bodies: a skeleton frame of the sensor (corrupt when its images were), or none
   /// with why.
   struct Estimate {
@@ -123,17 +115,15 @@ class BodyPoseModule final : public Module {
     int people = 0;
     bool failed = false;
     std::string status = "starting";
-  };
-
-  /// One Kinect's frames for the background lane.
-  struct Job {
-    Camera* camera;
-    const geometry::SensorCalibration* sensor;
-    Frame colour, depth;
+    /// The network beside the sets (background), one lane per Kinect: with two Kinects in view of
+    /// two people it ran on 108 frames in 10 s against 84 for one lane taking the Kinects in turn,
+    /// at no worse latency (scripts/bench-dream-rig --configs network --people-photo, two runs
+    /// each). Last: its destructor waits for the work, which uses the members above.
+    BackgroundTask<Estimate> lane{kLaneNiceIncrement};
   };
 
   /// The network and the lifting on one frame of `sensor` (on the set's thread or the camera's
-  /// background lane; only one at a time per camera uses its estimator and depth registration).
+  /// lane; only one at a time per camera uses its estimator and depth registration).
   static Estimate estimate(Camera& camera, const geometry::SensorCalibration& sensor, const Frame& colour,
                            const Frame& depth) {
     Frame out;
@@ -192,12 +182,7 @@ class BodyPoseModule final : public Module {
     }
   }
 
-  /// The lane yields to the frame thread: the sets keep their CPU, the network takes what is left.
-  static constexpr int kLaneNiceIncrement = 10;
-  std::map<std::string, Camera> cameras_;  // a map: a new camera leaves the lane's pointers valid
-  /// The network beside the sets (background); last: its destructor waits for the work, which
-  /// uses the cameras.
-  BackgroundTask<std::vector<std::pair<Camera*, Estimate>>> lane_{kLaneNiceIncrement};
+  std::map<std::string, Camera> cameras_;  // a map: a new camera leaves the lanes' references valid
 };
 
 }  // namespace
