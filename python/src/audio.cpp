@@ -372,30 +372,6 @@ estimate_doa returned before issue 29, ``azimuth_deg, confidence = estimate_doa(
                      : py::make_tuple(std::numeric_limits<double>::quiet_NaN(), 0.0);
   });
 
-  const auto doa_options_of =
-      [](int frame_length, int hop_length, double min_frequency_hz, double max_frequency_hz,
-         double onset_ratio, double min_rms_dbfs, double azimuth_min_deg, double azimuth_max_deg,
-         double speed_of_sound_m_per_s, double source_distance_m, double noise_floor_percentile,
-         double noisy_onset_ratio, double noise_limited_snr_db, double coherence_memory) {
-        DoaOptions o;
-        o.srp.coherence_memory = coherence_memory;
-        o.srp.noise_floor_percentile = noise_floor_percentile;
-        o.srp.noisy_onset_ratio = noisy_onset_ratio;
-        o.srp.noise_limited_snr_db = noise_limited_snr_db;
-        o.srp.source_distance_m = source_distance_m;
-        o.srp.frame_length = frame_length;
-        o.srp.hop_length = hop_length;
-        o.srp.min_frequency_hz = min_frequency_hz;
-        o.srp.max_frequency_hz = max_frequency_hz;
-        o.srp.onset_ratio = onset_ratio;
-        o.srp.azimuth_min_deg = azimuth_min_deg;
-        o.srp.azimuth_max_deg = azimuth_max_deg;
-        o.srp.speed_of_sound_m_per_s = speed_of_sound_m_per_s;
-        o.min_rms_dbfs = min_rms_dbfs;
-        o.check("options");
-        return o;
-      };
-
   // estimate_doa's settings, flat: the C++ DoaOptions nests the SRP-PHAT ones in .srp.
   py::class_<DoaOptions> doa_options(m, "DoaOptions", R"doc(
 estimate_doa / estimate_doa_full settings (docs/audio.md), every field by name:
@@ -459,14 +435,16 @@ DoaOptions(frame_length=512, onset_ratio=6.0, ...); ValueError for any other nam
 Live direction of arrival: push (N, C) buffers of any length, get a list of DoaEstimate, one per
 ``frames_per_estimate`` frames of ``hop_length`` samples (1: per frame). The cross-spectra fade
 with time constant ``history_s`` (0: each estimate stands alone).)doc")
-      .def(py::init([doa_options_of](const MicArray& array, int frames_per_estimate, int frame_length,
-                                     int hop_length, double onset_ratio, double min_rms_dbfs,
-                                     double history_s, double noise_floor_percentile) {
-             const SrpPhatOptions d;  // what StreamingDoa does not expose keeps the library's default
-             const DoaOptions o = doa_options_of(
-                 frame_length, hop_length, d.min_frequency_hz, d.max_frequency_hz, onset_ratio, min_rms_dbfs,
-                 d.azimuth_min_deg, d.azimuth_max_deg, d.speed_of_sound_m_per_s, d.source_distance_m,
-                 noise_floor_percentile, d.noisy_onset_ratio, d.noise_limited_snr_db, d.coherence_memory);
+      .def(py::init([](const MicArray& array, int frames_per_estimate, int frame_length, int hop_length,
+                       double onset_ratio, double min_rms_dbfs, double history_s,
+                       double noise_floor_percentile) {
+             DoaOptions o;  // what StreamingDoa does not expose keeps the library's default
+             o.srp.frame_length = frame_length;
+             o.srp.hop_length = hop_length;
+             o.srp.onset_ratio = onset_ratio;
+             o.srp.noise_floor_percentile = noise_floor_percentile;
+             o.min_rms_dbfs = min_rms_dbfs;
+             o.check("options");
              return StreamingDoa(array, o, frames_per_estimate, history_s);
            }),
            py::arg("array"), py::arg("frames_per_estimate") = 1, py::arg("frame_length") = 512,
