@@ -114,16 +114,21 @@ struct PnPData {
   }
 
   /// The pairs whose squared error under (R, t) is at most tau2 (in front of the camera), by the
-  /// same folded projection as the scoring, without branches in the arithmetic.
+  /// same folded projection as the scoring, without branches (an index is written at the end
+  /// and kept by advancing the end: inliers and outliers interleave at random, and a branch on
+  /// each would be mispredicted about half the time).
   void inliers_of(const Eigen::Matrix<Scalar, 3, 3>& R, const Vector3& t, Scalar tau2,
                   std::vector<int>& out) const {
     const FoldedProjection P(K, R, t);
-    out.clear();
+    out.resize(n);
+    int kept = 0;
     for (int i = 0; i < n; ++i) {
       Scalar w;
       const Scalar e2 = P.squared_error(xs[i], ys[i], zs[i], us[i], vs[i], w);
-      if (w > 0 && e2 <= tau2) out.push_back(i);
+      out[kept] = i;
+      kept += w > 0 && e2 <= tau2;
     }
+    out.resize(kept);
   }
 
   /// Every pair's squared error under (R, t), +inf behind the camera: one pass for the LO
@@ -141,12 +146,14 @@ struct PnPData {
 
   /// The pairs `indices` as refine_gathered wants them (n x 3 and n x 2, row-major).
   void gather(const std::vector<int>& indices, std::vector<Scalar>& pts, std::vector<Scalar>& px) const {
-    pts.clear();
-    px.clear();
-    for (int i : indices) {
-      for (int c = 0; c < 3; ++c) pts.push_back(points[3 * i + c]);
-      px.push_back(pixels[2 * i]);
-      px.push_back(pixels[2 * i + 1]);
+    const size_t m = indices.size();
+    pts.resize(3 * m);
+    px.resize(2 * m);
+    for (size_t k = 0; k < m; ++k) {
+      const int i = indices[k];
+      for (int c = 0; c < 3; ++c) pts[3 * k + c] = points[3 * i + c];
+      px[2 * k] = pixels[2 * i];
+      px[2 * k + 1] = pixels[2 * i + 1];
     }
   }
 };

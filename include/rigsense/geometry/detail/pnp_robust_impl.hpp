@@ -91,9 +91,11 @@ class RobustPnPEstimator {
   /// true inlier outside the fit is within it about as often as one inside the fit within tau.
   /// A step whose pairs are the previous step's is skipped.
   bool locally_optimise(Model& model, ModelScore<Scalar>& score) const {
+    errors_of_last_optimised_ = false;
     if (!shrinking_refit(model)) return false;
-    score = data_.msac(model.R, model.t, tau2_);
+    score = msac_of_errors();  // the schedule left the fit's errors in errors_
     last_optimised_ = model;
+    errors_of_last_optimised_ = true;
     return true;
   }
 
@@ -101,15 +103,21 @@ class RobustPnPEstimator {
   /// P3P pose the LO step did not improve on, say), then LM on the inliers at tau until the set
   /// settles (at most three rounds).
   void refine(Model& model) const {
-    if (!last_optimised_ || model.R != last_optimised_->R || model.t != last_optimised_->t)
-      shrinking_refit(model);
     std::vector<int>& before = inliers_;
-    std::vector<int> after;
-    for (int round = 0; round < 3; ++round) {
+    std::vector<int>& after = fitted_on_;
+    if (!last_optimised_ || model.R != last_optimised_->R || model.t != last_optimised_->t) {
+      shrinking_refit(model);  // leaves the errors of its result in errors_
+      select(tau2_, before);
+    } else if (errors_of_last_optimised_) {
+      select(tau2_, before);
+    } else {
       data_.inliers_of(model.R, model.t, tau2_, before);
+    }
+    for (int round = 0; round < 3; ++round) {
       if (!refit(before, model, final_lm_)) return;
       data_.inliers_of(model.R, model.t, tau2_, after);
       if (after == before) return;
+      before.swap(after);
     }
   }
 
@@ -121,15 +129,12 @@ class RobustPnPEstimator {
   /// a later step with too few pairs ends the schedule with the previous fit. The errors are
   /// computed once per pose, each threshold only selects from them.
   bool shrinking_refit(Model& model) const {
+    data_.squared_errors(model.R, model.t, errors_);
     if (local_lm_.max_iterations == 0) return false;
     bool fitted = false;
     std::vector<int>& fitted_on = fitted_on_;
-    data_.squared_errors(model.R, model.t, errors_);
     for (const double factor2 : kShrinkingFactors2) {
-      const Scalar bound = Scalar(factor2) * tau2_;
-      inliers_.clear();
-      for (int i = 0; i < data_.n; ++i)
-        if (errors_[i] <= bound) inliers_.push_back(i);
+      select(Scalar(factor2) * tau2_, inliers_);
       if (int(inliers_.size()) < kLocalSampleSize) break;
       if (fitted && inliers_ == fitted_on) continue;  // the pairs of the fit just made
       if (!refit(inliers_, model, local_lm_)) break;
@@ -138,6 +143,30 @@ class RobustPnPEstimator {
       data_.squared_errors(model.R, model.t, errors_);
     }
     return fitted;
+  }
+  /// The pairs whose error in errors_ is at most `bound` (squared), without branches: inliers
+  /// and outliers interleave at random, and a branch on each would often be mispredicted.
+  void select(Scalar bound, std::vector<int>& out) const {
+    out.resize(data_.n);
+    int kept = 0;
+    for (int i = 0; i < data_.n; ++i) {
+      out[kept] = i;
+      kept += errors_[i] <= bound;
+    }
+    out.resize(kept);
+  }
+  /// The MSAC score of the pose whose errors are in errors_: PnPData::msac's terms.
+  ModelScore<Scalar> msac_of_errors() const {
+    ModelScore<Scalar> out;
+    Scalar cost = 0;
+    int consistent = 0;
+    for (int i = 0; i < data_.n; ++i) {
+      const Scalar term = errors_[i] <= tau2_ ? errors_[i] : tau2_;
+      cost += term;
+      consistent += term < tau2_;
+    }
+    out.cost = cost, out.inliers = consistent, out.checked = data_.n;
+    return out;
   }
   bool refit(const std::vector<int>& indices, Model& model, const PoseRefinementOptions& lm) const {
     data_.gather(indices, points_, pixels_);
@@ -156,6 +185,7 @@ class RobustPnPEstimator {
   // shared between threads): allocating them each time cost about 3 % of a call.
   mutable std::vector<int> inliers_, fitted_on_;
   mutable std::optional<Model> last_optimised_;
+  mutable bool errors_of_last_optimised_ = false;  // errors_ are last_optimised_'s
   mutable std::vector<Scalar> points_, pixels_, errors_;
 };
 
