@@ -21,7 +21,7 @@ endfunction()
 
 # Modules whose compiled code uses another module's compiled code say so here.
 set(RIGSENSE_MODULE_DEPENDS_world "")
-set(RIGSENSE_MODULE_DEPENDS_rig "world;face;audio;body")
+set(RIGSENSE_MODULE_DEPENDS_rig "world;face;audio;body;tracking")
 
 function(rigsense_add_module_library module)
   file(GLOB sources CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/src/${module}/*.cpp")
