@@ -7,6 +7,8 @@
 #include <optional>
 #include <string>
 
+#include "tree_paths.hpp"
+
 namespace rigsense::testing {
 
 inline std::filesystem::path env_or(const char* variable, const char* fallback) {
@@ -16,13 +18,13 @@ inline std::filesystem::path env_or(const char* variable, const char* fallback) 
 
 /// `relative` under the data folder, or nullopt when it is not there.
 inline std::optional<std::filesystem::path> data_path(const std::string& relative) {
-  const auto path = env_or("RIGSENSE_DATA", RIGSENSE_DEFAULT_DATA_DIR) / relative;
+  const auto path = env_or("RIGSENSE_DATA", default_data_dir()) / relative;
   if (!std::filesystem::exists(path)) return std::nullopt;
   return path;
 }
 
 inline std::optional<std::filesystem::path> reference_path(const std::string& relative) {
-  const auto path = env_or("RIGSENSE_REFERENCE", RIGSENSE_DEFAULT_REFERENCE_DIR) / relative;
+  const auto path = env_or("RIGSENSE_REFERENCE", default_reference_dir()) / relative;
   if (!std::filesystem::exists(path)) return std::nullopt;
   return path;
 }
@@ -34,6 +36,6 @@ inline std::optional<std::filesystem::path> reference_path(const std::string& re
   const auto variable##_optional = ::rigsense::testing::data_path(relative);                       \
   if (!variable##_optional) {                                                                      \
     GTEST_SKIP() << "real data absent: " << relative << " not found under RIGSENSE_DATA (default " \
-                 << RIGSENSE_DEFAULT_DATA_DIR << ")";                                              \
+                 << ::rigsense::testing::default_data_dir() << ")";                                \
   }                                                                                                \
   const std::filesystem::path variable = *variable##_optional

@@ -10,6 +10,7 @@
 #include "rigsense/core/errors.hpp"
 #include "rigsense/core/model_files.hpp"
 #include "scratch_dir.hpp"
+#include "tree_paths.hpp"
 
 namespace fs = std::filesystem;
 using rigsense::find_model;
@@ -55,13 +56,13 @@ TEST(ModelFiles, SearchTheInstallTreeThenTheProgramsOwnPrefixThenTheSourceTree) 
             (program.parent_path() / ".." / fs::path(dirs[0]).parent_path().parent_path().filename() /
              "rigsense" / "models")
                 .lexically_normal());
-  EXPECT_EQ(fs::path(dirs[2]), fs::path(RIGSENSE_SOURCE_DIR) / "models");
+  EXPECT_EQ(fs::path(dirs[2]), fs::path(rigsense::testing::source_dir()) / "models");
 }
 
 TEST(ModelFiles, TheModelDirVariableComesFirstAndAModelsOwnVariableOverridesEverything) {
   const fs::path dir = rigsense::testing::process_scratch_dir("model_files") / "models";
   fs::create_directories(dir / "landmarks");
-  fs::copy_file(fs::path(RIGSENSE_SOURCE_DIR) / "models" / kLandmarks, dir / kLandmarks,
+  fs::copy_file(fs::path(rigsense::testing::source_dir()) / "models" / kLandmarks, dir / kLandmarks,
                 fs::copy_options::overwrite_existing);
   ScopedEnv model_dir("RIGSENSE_MODEL_DIR", dir.string());
   ScopedEnv own("RIGSENSE_TEST_OWN_MODEL", std::nullopt);
@@ -73,7 +74,7 @@ TEST(ModelFiles, TheModelDirVariableComesFirstAndAModelsOwnVariableOverridesEver
             dir / "landmarks");
   EXPECT_THROW(find_model("RIGSENSE_TEST_OWN_MODEL", kLandmarks, true, "landmarks", "hint"),
                rigsense::FileError);
-  const fs::path own_file = fs::path(RIGSENSE_SOURCE_DIR) / "models" / kLandmarks;
+  const fs::path own_file = fs::path(rigsense::testing::source_dir()) / "models" / kLandmarks;
   ScopedEnv set_own("RIGSENSE_TEST_OWN_MODEL", own_file.string());
   EXPECT_EQ(find_model("RIGSENSE_TEST_OWN_MODEL", kLandmarks, false, "landmark model", "hint"),
             own_file.string());

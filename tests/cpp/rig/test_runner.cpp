@@ -30,6 +30,7 @@
 #include "rigsense/rig/synthetic_person.hpp"
 #include "rigsense/world/primitives.hpp"
 #include "scratch_dir.hpp"
+#include "tree_paths.hpp"
 
 using namespace rigsense::rig;
 namespace fs = std::filesystem;
@@ -306,7 +307,7 @@ TEST(Runner, AReplayFolderThatIsMissingIsReportedAndTheOtherSourcesGoOn) {
   SourceConfig camera;
   camera.id = "camera0";
   camera.kind = "replay";
-  camera.uri = (fs::path(RIGSENSE_SOURCE_DIR) / "examples" / "sessions" / "sim-2s-seed1").string();
+  camera.uri = (fs::path(rigsense::testing::source_dir()) / "examples/sessions/sim-2s-seed1").string();
   camera.realtime = false;
   camera.worker.drop_policy = DropPolicy::block;
   c.sources.push_back(camera);
