@@ -83,7 +83,7 @@ void BM_FrameSet_ours(benchmark::State& state) {
     for (const char* id : {"kinect0", "kinect1"}) {
       Frame f;
       f.sensor_id = id;
-      f.stream = rigsense::rig::StreamKind::skeleton;
+      f.stream = rigsense::world::StreamKind::skeleton;
       f.capture_time_s = t;
       f.skeleton_in_sensor = synthetic_person_in_world(t);
       matcher.push(std::move(f), 0);

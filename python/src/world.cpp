@@ -1,5 +1,5 @@
 // rigsense._world: bindings of include/rigsense/world/ (world state, primitives F1-F25) and of the
-// session format (include/rigsense/rig/session*.hpp).
+// session format (include/rigsense/world/session*.hpp).
 #include <pybind11/eigen.h>
 #include <pybind11/functional.h>
 #include <pybind11/stl.h>
@@ -9,9 +9,9 @@
 #include "numpy_views.hpp"
 #include "options_arguments.hpp"
 #include "rigsense/core/printable_text.hpp"
-#include "rigsense/rig/session.hpp"
-#include "rigsense/rig/session_writer.hpp"
 #include "rigsense/world/primitives.hpp"
+#include "rigsense/world/session.hpp"
+#include "rigsense/world/session_writer.hpp"
 #include "rigsense/world/state.hpp"
 
 namespace rigsense::python {
@@ -601,7 +601,6 @@ vector layout, metres and degrees). See docs/primitives.md.
 }
 
 void register_session(py::module_& m) {
-  using namespace rigsense::rig;
   py::class_<SessionIssue>(m, "SessionIssue")
       .def_property_readonly("file", [](const SessionIssue& i) { return filesystem_text(i.file); })
       .def_readonly("line", &SessionIssue::line)

@@ -98,7 +98,7 @@ class FreenectSource final : public Source {
  private:
   static constexpr double kTimestampHz = 60e6;  // the Kinect's frame timestamp counter
 
-  Frame make(StreamKind stream, std::int64_t& sequence, std::uint32_t device_ticks) {
+  Frame make(world::StreamKind stream, std::int64_t& sequence, std::uint32_t device_ticks) {
     Frame frame;
     frame.sensor_id = config_.id;
     frame.stream = stream;
@@ -110,20 +110,20 @@ class FreenectSource final : public Source {
   }
   static void on_video(freenect_device* device, void* rgb, std::uint32_t timestamp) {
     auto* self = static_cast<FreenectSource*>(freenect_get_user(device));
-    Frame frame = self->make(StreamKind::colour, self->colour_sequence_, timestamp);
+    Frame frame = self->make(world::StreamKind::colour, self->colour_sequence_, timestamp);
     cv::cvtColor(cv::Mat(480, 640, CV_8UC3, rgb), frame.image, cv::COLOR_RGB2BGR);
     self->pending_.push_back(std::move(frame));
   }
   static void on_depth(freenect_device* device, void* depth_mm, std::uint32_t timestamp) {
     auto* self = static_cast<FreenectSource*>(freenect_get_user(device));
-    Frame frame = self->make(StreamKind::depth, self->depth_sequence_, timestamp);
+    Frame frame = self->make(world::StreamKind::depth, self->depth_sequence_, timestamp);
     frame.image = cv::Mat(480, 640, CV_16UC1, depth_mm).clone();
     self->pending_.push_back(std::move(frame));
   }
   static void on_audio(freenect_device* device, int samples, std::int32_t* mic1, std::int32_t* mic2,
                        std::int32_t* mic3, std::int32_t* mic4, std::int16_t*, void*) {
     auto* self = static_cast<FreenectSource*>(freenect_get_user(device));
-    Frame frame = self->make(StreamKind::audio, self->audio_sequence_, 0);
+    Frame frame = self->make(world::StreamKind::audio, self->audio_sequence_, 0);
     frame.device_time_s = std::numeric_limits<double>::quiet_NaN();
     frame.audio_rate_hz = 16000;
     frame.audio = cv::Mat(samples, 4, CV_32FC1);

@@ -63,9 +63,10 @@ class BodyPoseModule final : public Module {
       Camera& camera = cameras_[sensor.id];
       if (auto done = camera.lane.take_finished(context.sources, {}, {}))
         deliver(camera, std::move(*done), context);
-      const Frame* colour = set.find(sensor.id, StreamKind::colour);
-      const Frame* depth = set.find(sensor.id, StreamKind::depth);
-      if (!colour || !depth || set.find(sensor.id, StreamKind::skeleton)) continue;  // a tracker's is better
+      const Frame* colour = set.find(sensor.id, world::StreamKind::colour);
+      const Frame* depth = set.find(sensor.id, world::StreamKind::depth);
+      if (!colour || !depth || set.find(sensor.id, world::StreamKind::skeleton))
+        continue;  // a tracker's is better
       // Every `every`-th set; beside the sets, a due frame that finds the lane busy leaves the
       // turn to the next set's frame (not the next `every`-th).
       if (++camera.sets_since_run < std::uint64_t(options_.every)) continue;
@@ -131,7 +132,7 @@ class BodyPoseModule final : public Module {
                            const Frame& depth) {
     Frame out;
     out.sensor_id = sensor.id;
-    out.stream = StreamKind::skeleton;
+    out.stream = world::StreamKind::skeleton;
     out.sequence = colour.sequence;
     out.capture_time_s = colour.capture_time_s;
     out.device_time_s = colour.device_time_s;

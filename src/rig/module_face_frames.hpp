@@ -13,7 +13,7 @@ namespace rigsense::rig {
 inline std::map<std::string, const Frame*> camera_images(const FrameSet& set, const geometry::Rig& rig) {
   std::map<std::string, const Frame*> out;
   for (const auto& [key, frame] : set.frames) {
-    if (frame.stream != StreamKind::colour || frame.corrupt || frame.image.empty()) continue;
+    if (frame.stream != world::StreamKind::colour || frame.corrupt || frame.image.empty()) continue;
     if (rig.sensor(frame.sensor_id).kind == "camera") out[frame.sensor_id] = &frame;
   }
   return out;

@@ -26,8 +26,8 @@ class ObjectsModule final : public Module {
     const Frame *colour = nullptr, *depth = nullptr;
     for (const auto& sensor : context.rig.sensors) {
       if (sensor.kind.rfind("kinect", 0) != 0 && sensor.kind != "openni") continue;
-      const Frame* c = find(set, sensor.id, StreamKind::colour);
-      const Frame* d = find(set, sensor.id, StreamKind::depth);
+      const Frame* c = find(set, sensor.id, world::StreamKind::colour);
+      const Frame* d = find(set, sensor.id, world::StreamKind::depth);
       if (c && d) colour = c, depth = d;
     }
     if (!colour) return;  // no table Kinect in this set: keep the last state
@@ -66,7 +66,7 @@ class ObjectsModule final : public Module {
   double tracking_confidence() const override { return confidence_; }
 
  private:
-  static const Frame* find(const FrameSet& set, const std::string& sensor, StreamKind kind) {
+  static const Frame* find(const FrameSet& set, const std::string& sensor, world::StreamKind kind) {
     for (const auto& [key, frame] : set.frames) {
       if (frame.sensor_id == sensor && frame.stream == kind) return &frame;
     }

@@ -28,7 +28,7 @@ class SkeletonModule final : public Module {
     std::vector<std::string> sensors;
     std::vector<const Frame*> frames;  // the sensors' own skeletons, then those body_pose made from images
     for (const auto& [key, frame] : set.frames) {
-      if (frame.stream == StreamKind::skeleton) frames.push_back(&frame);
+      if (frame.stream == world::StreamKind::skeleton) frames.push_back(&frame);
     }
     // Bodies from images alone (body_pose beside the sets: from a frame or more before this set)
     // are taken at their newest frame's time, so V20 and V30 say how old they are.

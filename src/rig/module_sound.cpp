@@ -21,7 +21,7 @@ class SoundModule final : public Module {
 
   void process(const FrameSet& set, bool, ModuleContext& context) override {
     for (const auto& [key, frame] : set.frames) {
-      if (frame.stream != StreamKind::audio || frame.corrupt || frame.audio.empty()) continue;
+      if (frame.stream != world::StreamKind::audio || frame.corrupt || frame.audio.empty()) continue;
       if (frame.audio.cols != 4 || frame.audio_rate_hz != 16000) continue;  // the Kinect v1 array only
       if (sensor_.empty()) sensor_ = frame.sensor_id;  // the first Kinect with audio: the front one
       if (frame.sensor_id != sensor_) continue;

@@ -95,10 +95,10 @@ class OpenNI2Source final : public Source {
                        ref.getSensorType() == openni::SENSOR_COLOR ? CV_8UC3 : CV_16UC1,
                        const_cast<void*>(ref.getData()), std::size_t(ref.getStrideInBytes()));
     if (ref.getSensorType() == openni::SENSOR_COLOR) {
-      frame.stream = StreamKind::colour;
+      frame.stream = world::StreamKind::colour;
       cv::cvtColor(view, frame.image, cv::COLOR_RGB2BGR);
     } else {
-      frame.stream = StreamKind::depth;
+      frame.stream = world::StreamKind::depth;
       frame.image = view.clone();
     }
     result.frames.push_back(std::move(frame));

@@ -1,11 +1,11 @@
 #include "rigsense/rig/recorder.hpp"
 
-#include "rigsense/rig/session_writer.hpp"
+#include "rigsense/world/session_writer.hpp"
 
 namespace rigsense::rig {
 
 Recorder::Recorder(const std::string& directory, const geometry::Rig& rig, std::size_t queue_capacity)
-    : writer_(std::make_unique<SessionWriter>(directory, rig)),
+    : writer_(std::make_unique<world::SessionWriter>(directory, rig)),
       queue_(queue_capacity, DropPolicy::drop_newest) {
   thread_ = std::thread([this] { run(); });
 }
@@ -39,19 +39,19 @@ void Recorder::run() {
     const double t = frame->capture_time_s - first_time_s_;
     try {
       switch (frame->stream) {
-        case StreamKind::colour:
+        case world::StreamKind::colour:
           writer_->add_colour(frame->sensor_id, t, frame->image);
           break;
-        case StreamKind::depth:
+        case world::StreamKind::depth:
           writer_->add_depth(frame->sensor_id, t, frame->image);
           break;
-        case StreamKind::audio:
+        case world::StreamKind::audio:
           writer_->add_audio(frame->sensor_id, t, frame->audio, frame->audio_rate_hz);
           break;
-        case StreamKind::skeleton:
+        case world::StreamKind::skeleton:
           writer_->add_skeleton(frame->sensor_id, t, frame->skeleton_in_sensor, frame->bodies_in_sensor);
           break;
-        case StreamKind::log:
+        case world::StreamKind::log:
           break;
       }
       ++written_;

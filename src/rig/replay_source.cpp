@@ -1,4 +1,4 @@
-// Replays one sensor of a recorded session (docs/session-format.md, read by rigsense::rig::
+// Replays one sensor of a recorded session (docs/session-format.md, read by rigsense::world::
 // open_session): its colour and depth images, its audio in blocks and its skeletons, merged in
 // time order. At recorded speed it paces against a time origin shared by every sensor of the
 // session (the runner sets it), so separate threads stay in step; flat out it reads as fast as
@@ -9,12 +9,22 @@
 #include <thread>
 
 #include "rigsense/rig/clock.hpp"
-#include "rigsense/rig/session.hpp"
-#include "rigsense/rig/session_wav.hpp"
 #include "rigsense/rig/sources.hpp"
+#include "rigsense/world/session.hpp"
+#include "rigsense/world/session_wav.hpp"
 
 namespace rigsense::rig {
 namespace {
+
+using world::open_session;
+using world::read_colour;
+using world::read_depth;
+using world::Session;
+using world::SessionReadOptions;
+using world::Stream;
+using world::stream_name;
+using world::StreamKind;
+using world::WavBlockReader;
 
 struct ReplayEvent {
   double timestamp_s;

@@ -9,7 +9,7 @@
 
 #include "rigsense/rig/clock.hpp"
 #include "rigsense/rig/recorder.hpp"
-#include "rigsense/rig/session.hpp"
+#include "rigsense/world/session.hpp"
 #include "runner_impl.hpp"
 
 namespace rigsense::rig {
@@ -76,11 +76,12 @@ std::string Runner::Impl::keep_a_previous_run() const {
 /// The streams a session holds for one sensor. A replay source declares exactly these to the
 /// matcher: a declared stream that never delivers would hold every frame set for max_wait_s
 /// (it did: 100 ms of latency per set at recorded speed, 2 s flat out).
-std::vector<std::string> Runner::Impl::recorded_streams(const Session& session,
+std::vector<std::string> Runner::Impl::recorded_streams(const world::Session& session,
                                                         const std::string& sensor_id) {
   std::vector<std::string> out;
   for (const auto& stream : session.streams) {
-    if (stream.sensor == sensor_id && stream.kind != StreamKind::log) out.push_back(to_string(stream.kind));
+    if (stream.sensor == sensor_id && stream.kind != world::StreamKind::log)
+      out.push_back(world::to_string(stream.kind));
   }
   return out;
 }
@@ -90,12 +91,12 @@ void Runner::Impl::prepare_sources() {
   // the rig, the "*" expansion and the recorded streams. What its reader skipped (a cut-off last
   // line, a missing frame file) is said then, once per folder, in the events and the summary:
   // the replay itself goes on up to the cut.
-  std::map<std::string, Session> sessions;
-  const auto session_at = [&](const std::string& uri) -> const Session& {
+  std::map<std::string, world::Session> sessions;
+  const auto session_at = [&](const std::string& uri) -> const world::Session& {
     auto it = sessions.find(uri);
     if (it == sessions.end()) {
-      it = sessions.emplace(uri, open_session(uri)).first;
-      for (const SessionIssue& issue : it->second.issues) {
+      it = sessions.emplace(uri, world::open_session(uri)).first;
+      for (const world::SessionIssue& issue : it->second.issues) {
         session_issues.push_back(issue.to_string());
         event("replay session issue: " + issue.to_string());
       }
@@ -117,7 +118,7 @@ void Runner::Impl::prepare_sources() {
   if (!config.rig_file.empty()) rig = geometry::load_rig(config.rig_file);
   for (const SourceConfig& s : config.sources) {
     if (s.source_kind() == SourceKind::replay && s.id == "*") {
-      const Session& session = session_at(s.uri);
+      const world::Session& session = session_at(s.uri);
       double origin = std::numeric_limits<double>::infinity();
       for (const auto& stream : session.streams) {
         if (!stream.frames.empty()) origin = std::min(origin, stream.frames.front().timestamp_s);

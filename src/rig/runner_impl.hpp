@@ -24,8 +24,8 @@
 #include "rigsense/rig/primitive_evaluation.hpp"
 #include "rigsense/rig/recorder.hpp"
 #include "rigsense/rig/runner.hpp"
-#include "rigsense/rig/session.hpp"
 #include "rigsense/rig/subscriber.hpp"
+#include "rigsense/world/session.hpp"
 
 namespace rigsense::rig {
 
@@ -146,7 +146,8 @@ struct Runner::Impl {
   /// The streams a session holds for one sensor. A replay source declares exactly these to the
   /// matcher: a declared stream that never delivers would hold every frame set for max_wait_s
   /// (it did: 100 ms of latency per set at recorded speed, 2 s flat out).
-  static std::vector<std::string> recorded_streams(const Session& session, const std::string& sensor_id);
+  static std::vector<std::string> recorded_streams(const world::Session& session,
+                                                   const std::string& sensor_id);
   void prepare_sources();
   void start();
   bool duration_reached();

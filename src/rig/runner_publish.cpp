@@ -149,7 +149,7 @@ void Runner::Impl::publish_preview_if_due(const FrameSet& set) {
   std::int64_t images = 0, bytes = 0;
   double encode_ms = 0;
   for (const auto& [key, frame] : set.frames) {
-    if (frame.stream != StreamKind::colour || frame.image.empty()) continue;
+    if (frame.stream != world::StreamKind::colour || frame.image.empty()) continue;
     if (!due(preview_due_s[frame.sensor_id])) continue;
     const double started_s = monotonic_time_s();
     PreviewImage image;

@@ -8,8 +8,8 @@
 
 namespace rigsense::rig {
 
-const Frame* FrameSet::find(const std::string& sensor, StreamKind stream) const {
-  const auto it = frames.find(sensor + "/" + stream_name(stream));
+const Frame* FrameSet::find(const std::string& sensor, world::StreamKind stream) const {
+  const auto it = frames.find(sensor + "/" + world::stream_name(stream));
   return it == frames.end() ? nullptr : &it->second;
 }
 
@@ -45,10 +45,10 @@ void StreamMatcher::push(Frame frame, double arrival_monotonic_s) {
   const std::string key = frame.stream_key();
   StreamState* s = find(key);
   if (!s) {
-    add_stream(key, frame.stream == StreamKind::colour);
+    add_stream(key, frame.stream == world::StreamKind::colour);
     s = find(key);
   }
-  s->continuous = frame.stream == StreamKind::audio;
+  s->continuous = frame.stream == world::StreamKind::audio;
   s->last_arrival_s = std::max(s->last_arrival_s, arrival_monotonic_s);
   s->frames.push_back({std::move(frame), arrival_monotonic_s});
   while (s->frames.size() > options_.max_buffered) {

@@ -68,7 +68,7 @@ class SyntheticSource final : public Source {
         (config_.realtime ? start_wall_s_ + stream_time_s / config_.speed : start_wall_s_ + stream_time_s) +
         config_.clock_offset_s;
     const double host_time_s = wall_time_s();
-    auto make = [&](StreamKind stream) {
+    auto make = [&](world::StreamKind stream) {
       Frame frame;
       frame.sensor_id = config_.id;
       frame.stream = stream;
@@ -80,7 +80,7 @@ class SyntheticSource final : public Source {
       return frame;
     };
     if (has_stream(config_, "colour")) {
-      Frame frame = make(StreamKind::colour);
+      Frame frame = make(world::StreamKind::colour);
       if (!corrupt) {
         frame.image = base_.clone();
         const double phase = 2 * M_PI * stream_time_s / 4.0;
@@ -91,7 +91,7 @@ class SyntheticSource final : public Source {
       result.frames.push_back(std::move(frame));
     }
     if (has_stream(config_, "depth")) {
-      Frame frame = make(StreamKind::depth);
+      Frame frame = make(world::StreamKind::depth);
       if (!corrupt) {
         frame.image = cv::Mat(config_.height, config_.width, CV_16UC1);
         for (int v = 0; v < config_.height; ++v) frame.image.row(v).setTo(1000 + 4 * v);
@@ -99,7 +99,7 @@ class SyntheticSource final : public Source {
       result.frames.push_back(std::move(frame));
     }
     if (has_stream(config_, "audio")) {
-      Frame frame = make(StreamKind::audio);
+      Frame frame = make(world::StreamKind::audio);
       frame.audio_rate_hz = 16000;
       const int samples = int(std::round(16000 * period));
       frame.audio = cv::Mat(samples, 4, CV_32FC1);
@@ -110,7 +110,7 @@ class SyntheticSource final : public Source {
       result.frames.push_back(std::move(frame));
     }
     if (has_stream(config_, "skeleton")) {
-      Frame frame = make(StreamKind::skeleton);
+      Frame frame = make(world::StreamKind::skeleton);
       if (!corrupt) {
         const auto sensor_from_world = config_.world_from_sensor.inverse();
         std::normal_distribution<double> noise(0.0, 0.005);

@@ -161,7 +161,7 @@ class TrackerSource final : public Source {
 
     Frame frame;
     frame.sensor_id = config_.id;
-    frame.stream = StreamKind::skeleton;
+    frame.stream = world::StreamKind::skeleton;
     frame.sequence = sequence_++;
     // On our clock; never before the previous frame's, though the offset estimate moves (the first
     // probe replaces the one-way estimate, a lower-latency message refines it).

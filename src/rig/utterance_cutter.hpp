@@ -30,7 +30,7 @@ class UtteranceCutter {
   std::vector<const Frame*> front_audio(const FrameSet& set) {
     std::vector<const Frame*> out;
     for (const auto& [key, frame] : set.frames) {
-      if (frame.stream != StreamKind::audio || frame.corrupt || frame.audio.empty()) continue;
+      if (frame.stream != world::StreamKind::audio || frame.corrupt || frame.audio.empty()) continue;
       if (frame.audio.type() != CV_32FC1) continue;
       if (sensor_.empty()) {
         sensor_ = frame.sensor_id;  // the first Kinect with audio: the front one

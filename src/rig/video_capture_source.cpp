@@ -57,7 +57,7 @@ class VideoCaptureSource final : public Source {
     const bool ok = capture_.read(image);
     Frame frame;
     frame.sensor_id = config_.id;
-    frame.stream = StreamKind::colour;
+    frame.stream = world::StreamKind::colour;
     frame.sequence = sequence_++;
     frame.host_time_s = wall_time_s();
     if (!ok || image.empty()) {

@@ -9,10 +9,10 @@
 
 #include "rigsense/core/errors.hpp"
 #include "rigsense/core/printable_text.hpp"
-#include "rigsense/rig/session.hpp"
-#include "rigsense/rig/session_wav.hpp"
+#include "rigsense/world/session.hpp"
+#include "rigsense/world/session_wav.hpp"
 
-namespace rigsense::rig {
+namespace rigsense::world {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
@@ -212,7 +212,7 @@ void read_skeletons(Stream& stream, std::vector<SessionIssue>& issues) {
   // one instant share its timestamp, the primary body first).
   const bool with_ids = table->header.size() > 2 && table->header[2] == "body_id";
   const std::size_t first_joint = with_ids ? 3 : 2;
-  const std::size_t expected = first_joint + 3 * world::kJointCount;
+  const std::size_t expected = first_joint + 3 * kJointCount;
   if (table->header.size() != expected || table->header[0] != "timestamp_s" ||
       table->header[1] != "tracked") {
     issues.push_back({stream.index_file.string(), 1,
@@ -225,10 +225,10 @@ void read_skeletons(Stream& stream, std::vector<SessionIssue>& issues) {
   for (const auto& [line, cells] : table->rows) {
     if (!numbers_of(stream.index_file, line, cells, expected, values, issues)) continue;
     if (!time_moves_forward(stream.index_file, line, values[0], last, issues)) continue;
-    world::Skeleton body;
+    Skeleton body;
     body.tracked = values[1] != 0;
     if (with_ids) body.id = int(values[2]);
-    for (int j = 0; j < world::kJointCount; ++j) {
+    for (int j = 0; j < kJointCount; ++j) {
       const std::size_t c = first_joint + 3 * std::size_t(j);
       body.joints[std::size_t(j)] = Eigen::Vector3d(values[c], values[c + 1], values[c + 2]);
     }
@@ -236,7 +236,7 @@ void read_skeletons(Stream& stream, std::vector<SessionIssue>& issues) {
       stream.skeletons.back().bodies_in_sensor.push_back(body);  // another body of the same instant
       continue;
     }
-    SkeletonSample sample;
+    SessionSkeletonSample sample;
     sample.timestamp_s = values[0];
     sample.skeleton_in_sensor = body;
     if (with_ids) sample.bodies_in_sensor.push_back(body);
@@ -402,4 +402,4 @@ AudioClip read_audio(const AudioInfo& audio) {
   return clip;
 }
 
-}  // namespace rigsense::rig
+}  // namespace rigsense::world

@@ -8,9 +8,9 @@
 
 #include "rigsense/core/errors.hpp"
 #include "rigsense/core/wav_format.hpp"
-#include "rigsense/rig/session_wav.hpp"
+#include "rigsense/world/session_wav.hpp"
 
-namespace rigsense::rig {
+namespace rigsense::world {
 namespace {
 
 [[noreturn]] void fail(const std::filesystem::path& path, const std::string& what) {
@@ -137,4 +137,4 @@ std::int64_t WavWriter::wav_header_bytes() const {
   return std::int64_t(h.size());
 }
 
-}  // namespace rigsense::rig
+}  // namespace rigsense::world

@@ -14,10 +14,10 @@
 #include <sstream>
 
 #include "rigsense/core/errors.hpp"
-#include "rigsense/rig/session_wav.hpp"
-#include "rigsense/rig/session_writer.hpp"
+#include "rigsense/world/session_wav.hpp"
+#include "rigsense/world/session_writer.hpp"
 
-namespace rigsense::rig {
+namespace rigsense::world {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
@@ -205,7 +205,7 @@ SessionWriter::OpenStream& SessionWriter::open_frame_stream(const std::string& s
   std::string header = "frame,timestamp_s,file\n";
   if (kind == StreamKind::skeleton) {
     header = "timestamp_s,tracked,body_id";
-    for (const auto& name : world::kJointNames) {
+    for (const auto& name : kJointNames) {
       const std::string joint(name);
       header += "," + joint + "_x," + joint + "_y," + joint + "_z";
     }
@@ -295,15 +295,14 @@ void SessionWriter::add_audio(const std::string& sensor, double start_timestamp_
   s.audio_rate_hz = sample_rate_hz;
 }
 
-void SessionWriter::add_skeleton(const std::string& sensor, double timestamp_s,
-                                 const world::Skeleton& skeleton,
-                                 const std::vector<world::Skeleton>& bodies) {
+void SessionWriter::add_skeleton(const std::string& sensor, double timestamp_s, const Skeleton& skeleton,
+                                 const std::vector<Skeleton>& bodies) {
   std::lock_guard<std::mutex> lock(mutex_);
   require(!closed_, "writer", "is closed");
   OpenStream& s = open_frame_stream(sensor, StreamKind::skeleton);
   require_increasing(s.first_timestamp_s, s.last_timestamp_s, timestamp_s, s.name);
   std::ostringstream rows;  // one instant's bodies go in one write: all of them or none
-  const auto row = [&](const world::Skeleton& body) {
+  const auto row = [&](const Skeleton& body) {
     rows << number_text(timestamp_s) << ',' << (body.tracked ? 1 : 0) << ',' << body.id;
     for (const auto& joint : body.joints) {
       rows << ',' << number_text(joint.x()) << ',' << number_text(joint.y()) << ',' << number_text(joint.z());
@@ -415,4 +414,4 @@ void SessionWriter::close() {
   write_manifest();
 }
 
-}  // namespace rigsense::rig
+}  // namespace rigsense::world

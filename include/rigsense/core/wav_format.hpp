@@ -1,6 +1,6 @@
 #pragma once
 // The RIFF/WAVE container, shared by the two WAV readers and writers: audio::read_wav / write_wav
-// (whole clips) and the session's rig::read_wav / WavWriter (streamed recordings). What is
+// (whole clips) and the session's world::read_wav / WavWriter (streamed recordings). What is
 // common: the chunk walk up to the data chunk (fmt, WAVE_FORMAT_EXTENSIBLE, odd-size padding),
 // the canonical 44-byte header, and the sample codes (PCM int16 / int24 / int32, IEEE float32).
 // What a reader does with a data chunk that the file does not hold in full is its own policy.

@@ -12,14 +12,14 @@
 #include <string>
 #include <vector>
 
-#include "rigsense/rig/session.hpp"  // StreamKind and stream_name, shared with the session format
+#include "rigsense/world/session.hpp"  // StreamKind and stream_name, shared with the session format
 #include "rigsense/world/skeleton.hpp"
 
 namespace rigsense::rig {
 
 struct Frame {
   std::string sensor_id;  ///< the rig file's sensor id ("camera0", "kinect0", ...)
-  StreamKind stream = StreamKind::colour;
+  world::StreamKind stream = world::StreamKind::colour;
   std::int64_t sequence = 0;  ///< per-stream counter from the source, gaps mean lost frames
   double capture_time_s = 0;
   double device_time_s = std::numeric_limits<double>::quiet_NaN();
@@ -36,7 +36,7 @@ struct Frame {
   bool corrupt = false;  ///< the source could not decode it; kept so the drop is counted, not hidden
 
   /// "kinect0/depth": the key streams are matched and reported by.
-  std::string stream_key() const { return sensor_id + "/" + stream_name(stream); }
+  std::string stream_key() const { return sensor_id + "/" + world::stream_name(stream); }
 };
 
 }  // namespace rigsense::rig

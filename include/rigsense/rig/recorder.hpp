@@ -1,7 +1,7 @@
 #pragma once
 // Recording of live sensors to the session format, on its own thread so a slow disk never stalls
 // the pipeline: frames queue (bounded, drop_newest: a frame the disk cannot take is counted, and
-// the recording stays in order) and the session writer (rig/session_writer.hpp, flushed per
+// the recording stays in order) and the session writer (world/session_writer.hpp, flushed per
 // frame) writes them. close() drains the queue and finalises the manifest; a manifest the disk
 // refuses then (a full disk) is not thrown: the session keeps the manifest written when its last
 // stream appeared, every frame up to the last complete one replays, and close_error() says why.
@@ -15,9 +15,11 @@
 #include "rigsense/rig/bounded_queue.hpp"
 #include "rigsense/rig/frame.hpp"
 
-namespace rigsense::rig {
-
+namespace rigsense::world {
 class SessionWriter;
+}  // namespace rigsense::world
+
+namespace rigsense::rig {
 
 class Recorder {
  public:
@@ -48,7 +50,7 @@ class Recorder {
 
  private:
   void run();
-  std::unique_ptr<SessionWriter> writer_;
+  std::unique_ptr<world::SessionWriter> writer_;
   BoundedQueue<Frame> queue_;
   std::thread thread_;
   std::atomic<std::int64_t> written_{0}, failed_{0};

@@ -88,7 +88,7 @@ class SourceWorker {
   std::function<void()> on_frame_;
   const std::string id_;
   BoundedQueue<Frame> queue_;
-  std::set<StreamKind> streams_seen_;  // the worker thread's: the queue's capacity counts them
+  std::set<world::StreamKind> streams_seen_;  // the worker thread's: the queue's capacity counts them
   std::thread thread_;
   std::atomic<bool> stop_requested_{false};
   std::mutex wait_mutex_;

@@ -23,7 +23,7 @@ struct FrameSet {
   std::string lead;                     ///< the lead stream's key
   std::map<std::string, Frame> frames;  ///< by stream key
   /// The frame of this sensor and stream in the set, or nullptr.
-  const Frame* find(const std::string& sensor, StreamKind stream) const;
+  const Frame* find(const std::string& sensor, world::StreamKind stream) const;
 };
 
 struct MatcherOptions {

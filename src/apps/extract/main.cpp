@@ -32,7 +32,7 @@
 #include "rigsense/core/errors.hpp"
 #include "rigsense/face/face_extractor.hpp"
 #include "rigsense/face/face_recognizer.hpp"
-#include "rigsense/rig/session.hpp"
+#include "rigsense/world/session.hpp"
 
 namespace fs = std::filesystem;
 using namespace rigsense;
@@ -328,14 +328,14 @@ std::vector<std::unique_ptr<FrameSource>> open_input(const Args& args) {
   if (!fs::exists(input, error)) throw InputError(args.input + ": no such file or folder");
   if (fs::is_directory(input, error)) {
     if (fs::exists(input / "session.json", error)) {
-      rig::Session session;
+      world::Session session;
       try {
-        session = rig::open_session(input);
+        session = world::open_session(input);
       } catch (const std::exception& e) {
         throw InputError(args.input + ": not a readable session: " + e.what());
       }
       for (const auto& stream : session.streams) {
-        if (stream.kind != rig::StreamKind::colour || stream.frames.empty()) continue;
+        if (stream.kind != world::StreamKind::colour || stream.frames.empty()) continue;
         std::vector<fs::path> files;
         std::vector<double> stamps;
         for (const auto& f : stream.frames) files.push_back(f.file), stamps.push_back(f.timestamp_s);

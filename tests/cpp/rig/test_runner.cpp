@@ -24,11 +24,11 @@
 #include "rigsense/rig/module.hpp"
 #include "rigsense/rig/primitive_topics.hpp"
 #include "rigsense/rig/runner.hpp"
-#include "rigsense/rig/session_writer.hpp"
 #include "rigsense/rig/skeleton_conversion.hpp"
 #include "rigsense/rig/subscriber.hpp"
 #include "rigsense/rig/synthetic_person.hpp"
 #include "rigsense/world/primitives.hpp"
+#include "rigsense/world/session_writer.hpp"
 #include "scratch_dir.hpp"
 #include "tree_paths.hpp"
 
@@ -244,7 +244,7 @@ TEST(Runner, ReplaysASessionFlatOutWithoutLosingAFrameAndSurvivesACorruptImage) 
     rig.sensors.push_back(kinect);
   }
   {
-    SessionWriter writer(session_dir, rig);
+    rigsense::world::SessionWriter writer(session_dir, rig);
     for (int i = 0; i < 45; ++i) {
       const double t = i / 30.0;
       cv::Mat image(120, 160, CV_8UC3, cv::Scalar(40, 80, 120));

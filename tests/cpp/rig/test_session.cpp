@@ -12,13 +12,13 @@
 #include <random>
 
 #include "rigsense/audio/audio_clip.hpp"
-#include "rigsense/rig/session.hpp"
-#include "rigsense/rig/session_wav.hpp"
-#include "rigsense/rig/session_writer.hpp"
+#include "rigsense/world/session.hpp"
+#include "rigsense/world/session_wav.hpp"
+#include "rigsense/world/session_writer.hpp"
 
 namespace fs = std::filesystem;
 using namespace rigsense;
-using namespace rigsense::rig;
+using namespace rigsense::world;
 
 namespace {
 
@@ -397,7 +397,7 @@ TEST(SessionWav, BothReadersReadAnExtensibleInt24FileWithAnOpenEndedDataChunk) {
   const fs::path path = fs::temp_directory_path() / ("rigsense_wav24_" + std::to_string(::getpid()) + ".wav");
   std::ofstream(path, std::ios::binary) << b;
 
-  const rigsense::rig::WavInfo info = read_wav_info(path);
+  const rigsense::world::WavInfo info = read_wav_info(path);
   EXPECT_EQ(info.channels, 2);
   EXPECT_EQ(info.sample_rate_hz, 16000);
   EXPECT_EQ(info.bits_per_sample, 24);

@@ -8,6 +8,8 @@
 namespace rigsense::rig {
 namespace {
 
+using world::StreamKind;
+
 Frame frame(const std::string& sensor, StreamKind stream, double capture_time_s) {
   Frame f;
   f.sensor_id = sensor;

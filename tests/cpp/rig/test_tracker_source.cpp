@@ -147,7 +147,7 @@ TEST(TrackerSource, EveryJointSetMapsOntoTheUpperBodyInTheSensorFrame) {
     ASSERT_GE(frames.size(), 3u);
     const Frame& f = frames.back();
     EXPECT_EQ(f.sensor_id, "kinect0");
-    EXPECT_EQ(f.stream, StreamKind::skeleton);
+    EXPECT_EQ(f.stream, world::StreamKind::skeleton);
     ASSERT_TRUE(f.skeleton_in_sensor.tracked);
     // device_time_s carries the sender's stamp when no device time is given; t = 0.1 k
     for (int j = 0; j < world::kJointCount; ++j) {

@@ -13,7 +13,7 @@
 
 #include <opencv2/core.hpp>
 
-namespace rigsense::rig {
+namespace rigsense::world {
 
 struct WavInfo {
   int sample_rate_hz = 0;
@@ -72,4 +72,4 @@ class WavWriter {
   std::int64_t frames_ = 0;
 };
 
-}  // namespace rigsense::rig
+}  // namespace rigsense::world

@@ -14,7 +14,7 @@
 #include "rigsense/geometry/rig.hpp"
 #include "rigsense/world/skeleton.hpp"
 
-namespace rigsense::rig {
+namespace rigsense::world {
 
 inline constexpr int kSessionFormatVersion = 1;
 inline constexpr const char* kSessionManifest = "session.json";
@@ -71,11 +71,12 @@ struct AudioInfo {
 
 /// One instant of a skeleton stream: joints in the sensor's frame, metres. A stream with a
 /// body_id column holds one row per body seen at that instant; the first row is the primary body.
-struct SkeletonSample {
+/// (Not SkeletonSample: that name is the world state's V29 history entry, world frame, entries.hpp.)
+struct SessionSkeletonSample {
   double timestamp_s = 0;
-  world::Skeleton skeleton_in_sensor;  ///< the primary body (the only one in a file without body ids)
-  std::vector<world::Skeleton> bodies_in_sensor;  ///< every body of the instant (ids from the file); empty
-                                                  ///< in a file without body ids
+  Skeleton skeleton_in_sensor;             ///< the primary body (the only one in a file without body ids)
+  std::vector<Skeleton> bodies_in_sensor;  ///< every body of the instant (ids from the file); empty
+                                           ///< in a file without body ids
 };
 
 /// One row of a results log (or ground truth): values in the columns of the log.
@@ -88,12 +89,12 @@ struct Stream {
   std::string sensor;  ///< sensor id in the rig; empty for session-level logs
   StreamKind kind = StreamKind::colour;
   std::string name;  ///< logs: their name ("ground_truth/getArmAngle"); others: "<sensor>/<kind>"
-  std::filesystem::path index_file;       ///< the CSV (or, for audio, the WAV) this stream was read from
-  std::vector<FrameEntry> frames;         ///< colour, depth
-  std::optional<AudioInfo> audio;         ///< audio
-  std::vector<SkeletonSample> skeletons;  ///< skeleton
-  std::vector<std::string> columns;       ///< log: value column names (after timestamp_s)
-  std::vector<LogRow> rows;               ///< log
+  std::filesystem::path index_file;  ///< the CSV (or, for audio, the WAV) this stream was read from
+  std::vector<FrameEntry> frames;    ///< colour, depth
+  std::optional<AudioInfo> audio;    ///< audio
+  std::vector<SessionSkeletonSample> skeletons;  ///< skeleton
+  std::vector<std::string> columns;              ///< log: value column names (after timestamp_s)
+  std::vector<LogRow> rows;                      ///< log
 
   /// Number of timestamped items (frames, skeletons, rows; audio: sample frames).
   std::size_t size() const;
@@ -142,4 +143,4 @@ struct AudioClip {
 };
 AudioClip read_audio(const AudioInfo& audio);
 
-}  // namespace rigsense::rig
+}  // namespace rigsense::world

@@ -13,10 +13,10 @@
 #include <opencv2/core.hpp>
 
 #include "rigsense/geometry/rig.hpp"
-#include "rigsense/rig/session.hpp"
+#include "rigsense/world/session.hpp"
 #include "rigsense/world/skeleton.hpp"
 
-namespace rigsense::rig {
+namespace rigsense::world {
 
 struct SessionWriterOptions {
   std::string name = "session";
@@ -48,8 +48,8 @@ class SessionWriter {
   /// A skeleton in the sensor's frame.
   /// One instant of a skeleton stream: the primary body, then every other body of `bodies_in_sensor`
   /// (one row each, with its id; a body with the primary's id is the primary and not repeated).
-  void add_skeleton(const std::string& sensor, double timestamp_s, const world::Skeleton& skeleton_in_sensor,
-                    const std::vector<world::Skeleton>& bodies_in_sensor = {});
+  void add_skeleton(const std::string& sensor, double timestamp_s, const Skeleton& skeleton_in_sensor,
+                    const std::vector<Skeleton>& bodies_in_sensor = {});
   /// A row of a results log (or ground truth) named e.g. "results/getArmAngle"; the first row fixes
   /// the columns, later rows must have as many values.
   void add_log(const std::string& name, double timestamp_s, const std::vector<double>& values,
@@ -77,4 +77,4 @@ class SessionWriter {
   bool closed_ = false;
 };
 
-}  // namespace rigsense::rig
+}  // namespace rigsense::world
