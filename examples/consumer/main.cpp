@@ -5,6 +5,7 @@
 #include <rigsense/core/version.hpp>
 #include <rigsense/geometry/backproject.hpp>
 #include <rigsense/geometry/rig.hpp>
+#include <rigsense/rig/session.hpp>  // the session API's old path and names (rigsense::world's now) still build
 
 int main() {
   using namespace rigsense::geometry;
@@ -23,5 +24,9 @@ int main() {
             << rigsense::find_model("RIGSENSE_LANDMARK_MODEL", "landmarks/sdm_fgnet.rsm", false,
                                     "landmark model", "cmake --install puts it in <datadir>/rigsense/models")
             << "\n";
+  rigsense::rig::Session session;
+  if (session.version != rigsense::rig::kSessionFormatVersion ||
+      session.find("kinect0", rigsense::rig::StreamKind::depth))
+    return 1;
   return (x_in_world.z() > 2.99 && x_in_world.z() < 3.01) ? 0 : 1;
 }
