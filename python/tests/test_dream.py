@@ -280,7 +280,7 @@ def simulated(tmp_path_factory):
     from rigsense.sim import simulate
 
     out = tmp_path_factory.mktemp("dream_sim") / "session"
-    simulate(out, seconds=4, seed=1, fps=25)
+    simulate(out, seconds=1, seed=1, fps=25)  # DREAM's 25 Hz; the round trip needs no more than a second
     return out
 
 
@@ -307,7 +307,7 @@ def test_round_trip_skeleton_1mm_gaze_0_1deg(tmp_path, request, which):
     imported = dream.to_rigsense_session(dream.read(exported), tmp_path / "imported")
     times_a, joints_a = world_skeleton(source)
     times_b, joints_b = world_skeleton(imported)
-    assert joints_a.shape == joints_b.shape and joints_a.shape[0] == (100 if which == "simulated" else 10)
+    assert joints_a.shape == joints_b.shape and joints_a.shape[0] == (25 if which == "simulated" else 10)
     np.testing.assert_allclose(times_b, times_a, atol=1e-6)
     assert np.nanmax(np.linalg.norm(joints_a - joints_b, axis=2)) < 1e-3
     for truth, log in (("ground_truth/getHeadGaze", "results/getHeadGaze"), ("ground_truth/getEyeGaze", "results/getEyeGaze")):

@@ -207,10 +207,15 @@ def _refiner_eyes(count, seed, bias_px=3.0):
 
 
 def test_pupil_refiner_learns_a_known_displacement_and_round_trips(tmp_path):
+    # 8 px HOG cells (421 features, not 2365: a fifth of the training time): the binding's training
+    # and round trip are what this checks; the C++ test checks the default geometry's accuracy.
     options = face.PupilRefinerTrainingOptions()
     options.starts_per_eye = 3
+    geometry = options.geometry
+    geometry.hog_cell_px = 8
+    options.geometry = geometry
     refiner = face.PupilRefiner.train(_refiner_eyes(160, 1), options)
-    assert refiner.trained and refiner.stages == 2
+    assert refiner.trained and refiner.stages == 2 and refiner.geometry.hog_cell_px == 8
     test = _refiner_eyes(30, 2)
     before = np.mean([math.dist(start, truth) for _, _, _, start, truth in test])
     after = np.mean([math.dist(refiner.refine(g, o, i, s), t) for g, o, i, s, t in test])
