@@ -1,6 +1,7 @@
 # One Google Benchmark program per bench/bench_<kernel>.cpp, with the peer in the same binary;
 # bench/support/ratios.hpp prints the ours/peer ratios after the run.
 find_package(benchmark REQUIRED)
+include(RigsenseTreePaths)  # the data folders, as the tests read them (tests/support/data_path.hpp)
 file(GLOB RIGSENSE_BENCHES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp")
 foreach(bench_source IN LISTS RIGSENSE_BENCHES)
   get_filename_component(name "${bench_source}" NAME_WE)
@@ -10,8 +11,7 @@ foreach(bench_source IN LISTS RIGSENSE_BENCHES)
   rigsense_link_module(${name} ${module})
   target_link_libraries(${name} PRIVATE benchmark::benchmark)
   target_include_directories(${name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/support" "${PROJECT_SOURCE_DIR}/tests/support")
-  target_compile_definitions(${name} PRIVATE RIGSENSE_DEFAULT_DATA_DIR="${RIGSENSE_DATA_DIR}"
-                                             RIGSENSE_DEFAULT_REFERENCE_DIR="${RIGSENSE_REFERENCE_DIR}")
+  target_link_libraries(${name} PRIVATE rigsense_test_tree_paths)
 endforeach()
 # rigsense-extract's --body rows (BM_ExtractVideoBody) run the body module's PoseEstimator too.
 if(TARGET bench_face_extract)

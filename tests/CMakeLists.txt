@@ -18,14 +18,7 @@ target_precompile_headers(rigsense_test_pch PRIVATE
   <gtest/gtest.h> <Eigen/Dense> <opencv2/core.hpp> <opencv2/imgproc.hpp>
   <algorithm> <cmath> <filesystem> <fstream> <random> <string> <vector>)
 
-# The configured folders (data, reference oracles, the source tree) are compiled into this one
-# file (support/tree_paths.hpp): a -D with an absolute path on every test compile made each clone
-# at another path miss ccache for all of them.
-add_library(rigsense_test_tree_paths STATIC "${CMAKE_CURRENT_SOURCE_DIR}/support/tree_paths.cpp")
-target_compile_definitions(rigsense_test_tree_paths PRIVATE
-  RIGSENSE_DEFAULT_DATA_DIR="${RIGSENSE_DATA_DIR}"
-  RIGSENSE_DEFAULT_REFERENCE_DIR="${RIGSENSE_REFERENCE_DIR}"
-  RIGSENSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+include(RigsenseTreePaths)
 
 file(GLOB_RECURSE RIGSENSE_CPP_TESTS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cpp/*/test_*.cpp")
 # RIGSENSE_CPP_TESTS_PER_MODULE=ON (scripts/test's sanitizer build) makes one executable per module,
