@@ -85,7 +85,11 @@ def test_on_a_live_rig_the_network_runs_beside_the_sets(tmp_path):
     source = {"id": "*", "kind": "replay", "uri": str(session), "realtime": True}
 
     def poses(background):
-        config = {"modules": ["body_pose", "skeleton"], "sources": [source]}
+        # stale_after_s longer than the session: on a loaded machine one run of the lane can take
+        # longer than the default 0.5 s, and every body it gives would go out stale (state 0; a
+        # fresh clone's scripts/test saw 3 runs and no valid body). What comes, not its age, is
+        # what this test checks.
+        config = {"modules": ["body_pose", "skeleton"], "sources": [source], "stale_after_s": 10.0}
         if background is not None:
             config["body_pose"] = {"background": background}
         name = f"background-{background}"
@@ -103,8 +107,7 @@ def test_on_a_live_rig_the_network_runs_beside_the_sets(tmp_path):
     assert 1 <= estimated < frames and len(valid) >= 1, said
     # The runs' results, in order, are the inline sets' results with the same run numbers: each
     # distinct body the sets published beside is the network's n-th result for an n after the
-    # previous one's (a result can go stale, after stale_after_s, before the next comes, so which
-    # run a late set shows is not known from its position).
+    # previous one's (which run a late set shows is not known from its position).
     arms = list(F4_INDEX.values())
 
     def arm_joints(message):
