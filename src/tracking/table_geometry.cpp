@@ -2,7 +2,7 @@
 // (include/rigsense/tracking/table_geometry.hpp has the method and its source, report 001 §3.3.1).
 #include "rigsense/tracking/table_geometry.hpp"
 
-#include <Eigen/SVD>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -49,7 +49,11 @@ TablePlane fit_table_plane(const Eigen::Ref<const Points3>& points, const PlaneF
     }
   }
   if (best_count < 3) return plane;
-  // least-squares refinement on the inliers: the normal is the smallest singular vector
+  // least-squares refinement on the inliers: the normal is the smallest singular vector of the
+  // centred points, the eigenvector of their 3 x 3 scatter matrix with the smallest eigenvalue
+  // (the same vector; the eigen-solve of a fixed 3 x 3 compiles in a fraction of a JacobiSVD of
+  // an N x 3 matrix, and squaring the condition costs nothing at these scales: table points
+  // spread over decimetres, residuals of millimetres)
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector3d> inliers;
   for (const auto& x : p) {
@@ -57,10 +61,10 @@ TablePlane fit_table_plane(const Eigen::Ref<const Points3>& points, const PlaneF
   }
   for (const auto& x : inliers) centroid += x;
   centroid /= double(inliers.size());
-  Eigen::Matrix<double, Eigen::Dynamic, 3> centred(inliers.size(), 3);
-  for (size_t i = 0; i < inliers.size(); ++i) centred.row(i) = (inliers[i] - centroid).transpose();
-  const Eigen::JacobiSVD<Eigen::Matrix<double, Eigen::Dynamic, 3>> svd(centred, Eigen::ComputeThinV);
-  plane.normal = svd.matrixV().col(2);
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const auto& x : inliers) scatter.noalias() += (x - centroid) * (x - centroid).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter);  // eigenvalues ascending
+  plane.normal = eigen.eigenvectors().col(0).normalized();
   plane.offset = -plane.normal.dot(centroid);
   if (plane.offset < 0) {  // towards the camera (the origin of the camera frame)
     plane.normal = -plane.normal;
