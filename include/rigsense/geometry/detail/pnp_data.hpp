@@ -144,6 +144,33 @@ struct PnPData {
     }
   }
 
+  /// The pairs whose squared error in `errors` (squared_errors' output) is at most `bound`, without
+  /// branches as inliers_of: the LO schedule's thresholds select from one pose's errors.
+  void within(const std::vector<Scalar>& errors, Scalar bound, std::vector<int>& out) const {
+    out.resize(n);
+    int kept = 0;
+    for (int i = 0; i < n; ++i) {
+      out[kept] = i;
+      kept += errors[i] <= bound;
+    }
+    out.resize(kept);
+  }
+
+  /// The MSAC score of the pose whose squared errors are `errors` (squared_errors' output, +inf
+  /// behind the camera): msac's terms, min(e^2, tau^2), summed in pair order.
+  ModelScore<Scalar> msac_of_errors(const std::vector<Scalar>& errors, Scalar tau2) const {
+    ModelScore<Scalar> out;
+    Scalar cost = 0;
+    int consistent = 0;
+    for (int i = 0; i < n; ++i) {
+      const Scalar term = errors[i] <= tau2 ? errors[i] : tau2;
+      cost += term;
+      consistent += term < tau2;
+    }
+    out.cost = cost, out.inliers = consistent, out.checked = n;
+    return out;
+  }
+
   /// The pairs `indices` as refine_gathered wants them (n x 3 and n x 2, row-major).
   void gather(const std::vector<int>& indices, std::vector<Scalar>& pts, std::vector<Scalar>& px) const {
     const size_t m = indices.size();

@@ -93,7 +93,7 @@ class RobustPnPEstimator {
   bool locally_optimise(Model& model, ModelScore<Scalar>& score) const {
     errors_of_last_optimised_ = false;
     if (!shrinking_refit(model)) return false;
-    score = msac_of_errors();  // the schedule left the fit's errors in errors_
+    score = data_.msac_of_errors(errors_, tau2_);  // the schedule left the fit's errors in errors_
     last_optimised_ = model;
     errors_of_last_optimised_ = true;
     return true;
@@ -107,9 +107,9 @@ class RobustPnPEstimator {
     std::vector<int>& after = fitted_on_;
     if (!last_optimised_ || model.R != last_optimised_->R || model.t != last_optimised_->t) {
       shrinking_refit(model);  // leaves the errors of its result in errors_
-      select(tau2_, before);
+      data_.within(errors_, tau2_, before);
     } else if (errors_of_last_optimised_) {
-      select(tau2_, before);
+      data_.within(errors_, tau2_, before);
     } else {
       data_.inliers_of(model.R, model.t, tau2_, before);
     }
@@ -134,7 +134,7 @@ class RobustPnPEstimator {
     bool fitted = false;
     std::vector<int>& fitted_on = fitted_on_;
     for (const double factor2 : kShrinkingFactors2) {
-      select(Scalar(factor2) * tau2_, inliers_);
+      data_.within(errors_, Scalar(factor2) * tau2_, inliers_);
       if (int(inliers_.size()) < kLocalSampleSize) break;
       if (fitted && inliers_ == fitted_on) continue;  // the pairs of the fit just made
       if (!refit(inliers_, model, local_lm_)) break;
@@ -143,30 +143,6 @@ class RobustPnPEstimator {
       data_.squared_errors(model.R, model.t, errors_);
     }
     return fitted;
-  }
-  /// The pairs whose error in errors_ is at most `bound` (squared), without branches: inliers
-  /// and outliers interleave at random, and a branch on each would often be mispredicted.
-  void select(Scalar bound, std::vector<int>& out) const {
-    out.resize(data_.n);
-    int kept = 0;
-    for (int i = 0; i < data_.n; ++i) {
-      out[kept] = i;
-      kept += errors_[i] <= bound;
-    }
-    out.resize(kept);
-  }
-  /// The MSAC score of the pose whose errors are in errors_: PnPData::msac's terms.
-  ModelScore<Scalar> msac_of_errors() const {
-    ModelScore<Scalar> out;
-    Scalar cost = 0;
-    int consistent = 0;
-    for (int i = 0; i < data_.n; ++i) {
-      const Scalar term = errors_[i] <= tau2_ ? errors_[i] : tau2_;
-      cost += term;
-      consistent += term < tau2_;
-    }
-    out.cost = cost, out.inliers = consistent, out.checked = data_.n;
-    return out;
   }
   bool refit(const std::vector<int>& indices, Model& model, const PoseRefinementOptions& lm) const {
     data_.gather(indices, points_, pixels_);
