@@ -15,15 +15,19 @@ def synthetic_eye(centre=(81.3, 58.6), iris_radius=12.0, size=(120, 160), seed=3
     """A bright elliptic eye opening on skin with a dark iris and pupil (4x supersampled), noise."""
     h, w = size
     s = 4
-    ys, xs = np.mgrid[0:h * s, 0:w * s]
+    # Only the pixels that reach the opening (x 50-110, y 48-72) differ from the skin: those are
+    # supersampled (a 28 x 64 box, not the whole 120 x 160 image: the eyes were most of this file's time).
+    x0, x1, y0, y1 = max(49, 0), min(113, w), max(46, 0), min(74, h)
+    ys, xs = np.mgrid[y0 * s:y1 * s, x0 * s:x1 * s]
     u, v = (xs + 0.5) / s - 0.5, (ys + 0.5) / s - 0.5
-    image = np.full((h * s, w * s), 160.0)
+    box = np.full(u.shape, 160.0)
     opening = ((u - 80) / 30) ** 2 + ((v - 60) / 12) ** 2 <= 1
     d = np.hypot(u - centre[0], v - centre[1])
-    image[opening] = 215
-    image[opening & (d <= iris_radius)] = 75
-    image[opening & (d <= 0.4 * iris_radius)] = 35
-    small = image.reshape(h, s, w, s).mean(axis=(1, 3))
+    box[opening] = 215
+    box[opening & (d <= iris_radius)] = 75
+    box[opening & (d <= 0.4 * iris_radius)] = 35
+    small = np.full((h, w), 160.0)
+    small[y0:y1, x0:x1] = box.reshape(y1 - y0, s, x1 - x0, s).mean(axis=(1, 3))
     rng = np.random.default_rng(seed)
     return np.clip(small + rng.normal(0, 3, small.shape), 0, 255).astype(np.uint8)
 
