@@ -71,10 +71,7 @@ geometry::Intrinsics<double> camera_1280x960() {
   return K;
 }
 
-Landmarks project(const FaceModel3D& model, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
-                  const geometry::Intrinsics<double>& K, double noise_px, std::mt19937& rng) {
-  return testing::project_face_model(model, R, t, K, noise_px, rng);
-}
+using testing::project_face_model;
 
 TEST(CameraScore, MoreFrontalViewsScoreHigher) {
   const FaceModel3D model = FaceModel3D::fgnet_generic();
@@ -82,15 +79,15 @@ TEST(CameraScore, MoreFrontalViewsScoreHigher) {
   std::mt19937 rng(5);
   double previous = 2.0;
   for (double yaw : {0.0, 15.0, 30.0, 45.0, 60.0}) {
-    const auto s =
-        score_camera(project(model, rotation_from_euler(yaw * kDeg, 0, 0), {0, 0, 1.0}, K, 0, rng), K);
+    const auto s = score_camera(
+        project_face_model(model, rotation_from_euler(yaw * kDeg, 0, 0), {0, 0, 1.0}, K, 0, rng), K);
     ASSERT_TRUE(s.face);
     EXPECT_LT(s.score, previous) << yaw;
     EXPECT_NEAR(s.head_pose.yaw_rad / kDeg, yaw, 1e-3);
     previous = s.score;
   }
   // The similarity fit is blind to scale, rotation in the image and translation.
-  const auto frontal = project(model, Eigen::Matrix3d::Identity(), {0, 0, 1.0}, K, 0, rng);
+  const auto frontal = project_face_model(model, Eigen::Matrix3d::Identity(), {0, 0, 1.0}, K, 0, rng);
   Eigen::MatrixX2d f = model.points_in_head_m.leftCols<2>();
   Eigen::Matrix2d Q;
   Q << std::cos(0.3), -std::sin(0.3), std::sin(0.3), std::cos(0.3);
@@ -140,7 +137,7 @@ TurningHeadRun select_while_the_head_turns(FrontalMeasure measure) {
       const double angle = measure == FrontalMeasure::yaw ? std::abs(euler_from_rotation(R).yaw_rad)
                                                           : line_of_sight_angle_rad(R, t);
       if (angle < smallest) smallest = angle, truth = id;
-      views[id].landmarks = project(model, R, t, K, 1.0, rng);
+      views[id].landmarks = project_face_model(model, R, t, K, 1.0, rng);
     }
     const CameraSelection s = selector.update(views);
     EXPECT_EQ(s.state, 1);
@@ -189,8 +186,8 @@ TEST(CameraSelector, StateZeroWithoutFacesAndImmediateSwitchWhenTheFaceIsLost) {
   auto s = selector.update({{0, {}}, {1, {}}, {2, {}}});
   EXPECT_EQ(s.id, -1);
   EXPECT_EQ(s.state, 0);
-  const auto frontal = project(model, rotation_from_euler(0, 0, 0), {0, 0, 1.0}, K, 0, rng);
-  const auto turned = project(model, rotation_from_euler(35 * kDeg, 0, 0), {0, 0, 1.0}, K, 0, rng);
+  const auto frontal = project_face_model(model, rotation_from_euler(0, 0, 0), {0, 0, 1.0}, K, 0, rng);
+  const auto turned = project_face_model(model, rotation_from_euler(35 * kDeg, 0, 0), {0, 0, 1.0}, K, 0, rng);
   s = selector.update({{0, {turned, 1.0}}, {1, {frontal, 1.0}}});
   EXPECT_EQ(s.id, 1);
   EXPECT_EQ(s.state, 1);

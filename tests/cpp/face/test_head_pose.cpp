@@ -27,10 +27,7 @@ geometry::Intrinsics<double> camera_640x480() {
   return K;
 }
 
-Landmarks project(const FaceModel3D& model, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
-                  const geometry::Intrinsics<double>& K, double noise_px, std::mt19937& rng) {
-  return testing::project_face_model(model, R, t, K, noise_px, rng);
-}
+using testing::project_face_model;
 
 using rigsense::testing::median;
 
@@ -49,8 +46,10 @@ TEST(HeadPose, EulerRoundTripAndSigns) {
   const FaceModel3D model = FaceModel3D::fgnet_generic();
   std::mt19937 rng(1);
   const Eigen::Vector3d t(0, 0, 0.8);
-  const Landmarks frontal = project(model, Eigen::Matrix3d::Identity(), t, camera_640x480(), 0, rng);
-  const Landmarks turned = project(model, rotation_from_euler(20 * kDeg, 0, 0), t, camera_640x480(), 0, rng);
+  const Landmarks frontal =
+      project_face_model(model, Eigen::Matrix3d::Identity(), t, camera_640x480(), 0, rng);
+  const Landmarks turned =
+      project_face_model(model, rotation_from_euler(20 * kDeg, 0, 0), t, camera_640x480(), 0, rng);
   EXPECT_LT(turned(6, 0), frontal(6, 0));  // row 6 of the model is the nose tip
 }
 
@@ -72,7 +71,7 @@ Errors run_synthetic(HeadPoseMethod method, double noise_px, int trials, unsigne
     const double y = yaw(rng), p = pitch(rng), r = roll(rng);
     const Eigen::Matrix3d R = rotation_from_euler(y * kDeg, p * kDeg, r * kDeg);
     const Eigen::Vector3d t(lateral(rng), lateral(rng), depth(rng));
-    const Landmarks pixels = project(model, R, t, K, noise_px, rng);
+    const Landmarks pixels = project_face_model(model, R, t, K, noise_px, rng);
     const HeadPoseResult result = head_pose(pixels, K, model, options);
     EXPECT_TRUE(result.success) << result.message;
     if (!result.success) continue;
@@ -130,8 +129,8 @@ TEST(HeadPose, ResidualGrowsWithNoise) {
   std::mt19937 rng(3);
   const Eigen::Matrix3d R = rotation_from_euler(10 * kDeg, 5 * kDeg, 0);
   const Eigen::Vector3d t(0, 0, 0.7);
-  const auto clean = head_pose(project(model, R, t, K, 0.0, rng), K);
-  const auto noisy = head_pose(project(model, R, t, K, 3.0, rng), K);
+  const auto clean = head_pose(project_face_model(model, R, t, K, 0.0, rng), K);
+  const auto noisy = head_pose(project_face_model(model, R, t, K, 3.0, rng), K);
   ASSERT_TRUE(clean.success && noisy.success);
   EXPECT_LT(clean.rms_residual_px, 1e-6);
   EXPECT_GT(noisy.rms_residual_px, 0.5);
@@ -142,7 +141,8 @@ TEST(HeadPose, Accepts68PointShapes) {
   const FaceModel3D model = FaceModel3D::fgnet_generic();
   const auto K = camera_640x480();
   std::mt19937 rng(4);
-  const Landmarks sparse = project(model, rotation_from_euler(-15 * kDeg, 0, 0), {0, 0, 0.8}, K, 0.0, rng);
+  const Landmarks sparse =
+      project_face_model(model, rotation_from_euler(-15 * kDeg, 0, 0), {0, 0, 0.8}, K, 0.0, rng);
   Landmarks full = Landmarks::Constant(68, 2, 100.0);
   for (int i = 0; i < model.size(); ++i) full.row(model.landmark_indices[size_t(i)]) = sparse.row(i);
   const auto result = head_pose(full, K);
