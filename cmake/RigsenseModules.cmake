@@ -10,9 +10,12 @@
 # to every module's sources.
 
 # RIGSENSE_UNITY_BUILD=ON compiles each module library's sources in unity batches of
-# RIGSENSE_UNITY_BATCH_SIZE files.
+# RIGSENSE_UNITY_BATCH_SIZE files. 16, not 8: the headers, Eigen's instances and the inline code a
+# batch's files share are compiled once for twice the files (scripts/test's Release build, whose
+# face and rig libraries went from 7 batches to 4: 105 CPU-s against 137; the whole build 496
+# CPU-s and 253 s against 554 and 268-293, both cores still busy to its end).
 option(RIGSENSE_UNITY_BUILD "Compile the module libraries in unity batches" OFF)
-set(RIGSENSE_UNITY_BATCH_SIZE 8 CACHE STRING "Sources per unity batch (RIGSENSE_UNITY_BUILD)")
+set(RIGSENSE_UNITY_BATCH_SIZE 16 CACHE STRING "Sources per unity batch (RIGSENSE_UNITY_BUILD)")
 function(rigsense_unity target)
   if(RIGSENSE_UNITY_BUILD)
     set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${RIGSENSE_UNITY_BATCH_SIZE})
