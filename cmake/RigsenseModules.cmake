@@ -10,12 +10,13 @@
 # to every module's sources.
 
 # RIGSENSE_UNITY_BUILD=ON compiles each module library's sources in unity batches of
-# RIGSENSE_UNITY_BATCH_SIZE files. 16, not 8: the headers, Eigen's instances and the inline code a
-# batch's files share are compiled once for twice the files (scripts/test's Release build, whose
-# face and rig libraries went from 7 batches to 4: 105 CPU-s against 137; the whole build 496
-# CPU-s and 253 s against 554 and 268-293, both cores still busy to its end).
+# RIGSENSE_UNITY_BATCH_SIZE files (0: one batch, the whole module). The default is one batch: the
+# headers, Eigen's instances and the inline code a module's files share are then compiled once.
+# scripts/test's Release build took 487 CPU-s and 248 s, against 496 and 253 with batches of 16
+# and 554 and 268-293 with batches of 8 (its face and rig libraries: 7 batches, 137 CPU-s; 4
+# batches, 105); both cores stay busy to its end.
 option(RIGSENSE_UNITY_BUILD "Compile the module libraries in unity batches" OFF)
-set(RIGSENSE_UNITY_BATCH_SIZE 16 CACHE STRING "Sources per unity batch (RIGSENSE_UNITY_BUILD)")
+set(RIGSENSE_UNITY_BATCH_SIZE 0 CACHE STRING "Sources per unity batch, 0 for one batch a module (RIGSENSE_UNITY_BUILD)")
 function(rigsense_unity target)
   if(RIGSENSE_UNITY_BUILD)
     set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${RIGSENSE_UNITY_BATCH_SIZE})

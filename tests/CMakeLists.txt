@@ -29,7 +29,7 @@ file(GLOB_RECURSE RIGSENSE_CPP_TESTS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_D
 # a case); the per-file executables keep one entry a case (<module>.<Suite>.<Test>). The
 # concurrency tests keep their own executables (the ThreadSanitizer stage builds them by name).
 option(RIGSENSE_CPP_TESTS_PER_MODULE "One GoogleTest executable per module, compiled in unity batches" OFF)
-set(RIGSENSE_TEST_UNITY_BATCH_SIZE 16 CACHE STRING "Test files per unity batch (RIGSENSE_CPP_TESTS_PER_MODULE)")
+set(RIGSENSE_TEST_UNITY_BATCH_SIZE 0 CACHE STRING "Test files per unity batch, 0 for one batch a module (RIGSENSE_CPP_TESTS_PER_MODULE)")
 # One ctest entry per GoogleTest suite of `target` (tests/cmake/GTestSuites.cmake), listed when
 # ctest starts, as gtest_discover_tests' PRE_TEST mode lists the cases.
 function(rigsense_discover_gtest_suites target test_module)
