@@ -3,8 +3,11 @@
 The examples folder (configs and the bundled session) is copied to a temporary "clone", so the
 configs' relative paths (rig, replay session, record folder) resolve exactly as they would for a
 user, and nothing is written into the source tree. Only what a user passes on the command line
-anyway is overridden: --output, free loopback ports (the shipped ones may be taken) and, for the
-live configs that run until stopped, --duration. A replay must publish primitives; a live config
+anyway is overridden, and ports: --output, free loopback ports for publish and control and for
+the sources' loopback endpoints, and, for the live configs that run until stopped, --duration.
+The shipped ports may be taken: docs/runner.md's BodySender example, which test_docs_code_blocks
+runs beside this test, binds the live rig's tracker port 5570 and sends a body; the live rig's
+kinect0 tracker went "running" and made a frame set of it (two runs of the suite in one day). A replay must publish primitives; a live config
 without its devices must start, say why it has no data, and stop cleanly.
 """
 import json
@@ -78,11 +81,24 @@ def test_every_example_is_covered():
     assert {c.stem for c in CONFIGS} == set(EXPECTED)
 
 
+def with_free_source_ports(config_path: Path) -> Path:
+    """The config at `config_path` with each source's loopback endpoint (a tracker's uri and
+    clock_endpoint) moved to a free port; the rest as shipped."""
+    config = json.loads(config_path.read_text())
+    for source in config.get("sources", []):
+        for key in ("uri", "clock_endpoint"):
+            if str(source.get(key, "")).startswith("tcp://127.0.0.1:"):
+                source[key] = f"tcp://127.0.0.1:{free_port()}"
+    config_path.write_text(json.dumps(config, indent=2))
+    return config_path
+
+
 @pytest.mark.parametrize("config", CONFIGS, ids=lambda c: c.stem)
 def test_example_runs_as_shipped(config, clone, tmp_path):
     live, check = EXPECTED[config.stem]
     out = tmp_path / "out"
-    command = [str(runner_path()), str(clone / "examples" / "runner" / config.name), "--quiet",
+    config_in_clone = with_free_source_ports(clone / "examples" / "runner" / config.name)
+    command = [str(runner_path()), str(config_in_clone), "--quiet",
                "--output", str(out), "--publish", f"tcp://127.0.0.1:{free_port()}",
                "--control", f"tcp://127.0.0.1:{free_port()}"]
     if live:
