@@ -41,11 +41,37 @@ def runner_path() -> Path:
     return app_path("rigsense-runner")
 
 
+def _ephemeral_ports_start() -> int:
+    try:
+        return int(Path("/proc/sys/net/ipv4/ip_local_port_range").read_text().split()[0])
+    except (OSError, ValueError, IndexError):
+        return 32768  # Linux's default
+
+
+_handed_out = set()
+
+
 def free_port() -> int:
-    """A loopback TCP port free right now."""
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+    """A loopback TCP port free right now, below the kernel's ephemeral range, and not one this
+    process handed out before. Below that range, no process's outgoing connection takes it as its
+    own source port, and a ZeroMQ socket that connects to it before anyone binds it cannot connect
+    to itself. Bound to 0, the kernel gave ports from that range: a runner then failed to bind
+    its publish port ("Address already in use") while the view connecting to it retried (the
+    browser test, once under load)."""
+    import random
+    upper = _ephemeral_ports_start()
+    for _ in range(1000):
+        port = random.randrange(20000, upper)
+        if port in _handed_out:
+            continue
+        with socket.socket() as s:
+            try:
+                s.bind(("127.0.0.1", port))
+            except OSError:
+                continue
+        _handed_out.add(port)
+        return port
+    raise RuntimeError(f"no free loopback port in 20000-{upper - 1}")
 
 
 def stop_processes(processes, timeout_s: float = 10):

@@ -5,23 +5,17 @@ replays that recording while rigsense.rig.subscribe listens on loopback. Every w
 """
 import json
 import os
-import socket
 import subprocess
 import threading
 from pathlib import Path
 
 import pytest
+from conftest import free_port
 
 from rigsense import rig
 
 BUILD = Path(os.environ.get("RIGSENSE_BUILD_DIR", Path(__file__).resolve().parents[2] / "build"))
 RUNNER = BUILD / "src" / "apps" / "rigsense-runner"
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def runner_or_skip() -> Path:
