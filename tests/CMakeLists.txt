@@ -95,14 +95,14 @@ endif()
 
 if(RIGSENSE_BUILD_PYTHON)
   file(GLOB RIGSENSE_PY_TESTS CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/python/tests/test_*.py")
-  # glibc's malloc gives a freed block of a few MB back to the kernel (munmap, or trimming the heap's
-  # top) and the next one of that size is faulted in again, page by page; the tests' arrays of a few
-  # MB (images, depth maps, audio) did that thousands of times (perf: page faults in numpy). Keeping blocks
-  # up to 32 MB on the heap and up to 256 MB of free heap top, the Python tests but test_face_eyes
-  # took 300 CPU-s instead of 331 (files two at a time; test_tracking_table 3.6 against 6.6,
-  # test_rig_speech 4.8 against 9.4, test_rig_voice 5.3 against 9.1) and the largest peak memory
-  # grew 15 % (test_sim_session: 451 against 392 MB). Only the allocator's policy changes, not the
-  # code or its results (mallopt(3)).
+  # glibc's malloc gives a freed block of a few MB back to the kernel (munmap, or trimming the
+  # heap's top) and the next one of that size is faulted in again, page by page; the tests' arrays
+  # of a few MB (images, depth maps, audio) did that thousands of times (perf: page faults in
+  # numpy). Keeping blocks up to 32 MB on the heap and up to 256 MB of free heap top, the Python
+  # tests but test_face_eyes took 300 CPU-s instead of 331 (files two at a time; test_tracking_table
+  # 3.6 against 6.6, test_rig_speech 4.8 against 9.4, test_rig_voice 5.3 against 9.1) and the
+  # largest peak memory grew 15 % (test_sim_session: 451 against 392 MB). Only the allocator's
+  # policy changes, not the code or its results (mallopt(3)).
   set(RIGSENSE_PY_TEST_MALLOC "MALLOC_MMAP_THRESHOLD_=33554432;MALLOC_TRIM_THRESHOLD_=268435456")
   foreach(py_test IN LISTS RIGSENSE_PY_TESTS)
     get_filename_component(name "${py_test}" NAME_WE)

@@ -1,5 +1,6 @@
 """Shared pytest helpers: where the real data, the reference oracles and the built runner live."""
 import os
+import random
 import socket
 import subprocess
 from pathlib import Path
@@ -48,6 +49,7 @@ def _ephemeral_ports_start() -> int:
         return 32768  # Linux's default
 
 
+_EPHEMERAL_PORTS_START = _ephemeral_ports_start()
 _handed_out = set()
 
 
@@ -58,8 +60,7 @@ def free_port() -> int:
     to itself. Bound to 0, the kernel gave ports from that range: a runner then failed to bind
     its publish port ("Address already in use") while the view connecting to it retried (the
     browser test, once under load)."""
-    import random
-    upper = _ephemeral_ports_start()
+    upper = _EPHEMERAL_PORTS_START
     for _ in range(1000):
         port = random.randrange(20000, upper)
         if port in _handed_out:

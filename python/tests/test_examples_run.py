@@ -6,8 +6,8 @@ user, and nothing is written into the source tree. Only what a user passes on th
 anyway is overridden, and ports: --output, free loopback ports for publish and control and for
 the sources' loopback endpoints, and, for the live configs that run until stopped, --duration.
 The shipped ports may be taken: docs/runner.md's BodySender example, which test_docs_code_blocks
-runs beside this test, binds the live rig's tracker port 5570 and sends a body; the live rig's
-kinect0 tracker went "running" and made a frame set of it (two runs of the suite in one day). A replay must publish primitives; a live config
+runs beside this test, binds the live rig's tracker port 5570 and sends a body, and the live
+rig's kinect0 tracker made a frame set of it. A replay must publish primitives; a live config
 without its devices must start, say why it has no data, and stop cleanly.
 """
 import json

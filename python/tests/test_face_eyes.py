@@ -17,7 +17,7 @@ def synthetic_eye(centre=(81.3, 58.6), iris_radius=12.0, size=(120, 160), seed=3
     s = 4
     # Only the pixels that reach the opening (x 50-110, y 48-72) differ from the skin: those are
     # supersampled (a 28 x 64 box, not the whole 120 x 160 image: the eyes were most of this file's time).
-    x0, x1, y0, y1 = max(49, 0), min(113, w), max(46, 0), min(74, h)
+    x0, x1, y0, y1 = 49, min(113, w), 46, min(74, h)
     ys, xs = np.mgrid[y0 * s:y1 * s, x0 * s:x1 * s]
     u, v = (xs + 0.5) / s - 0.5, (ys + 0.5) / s - 0.5
     box = np.full(u.shape, 160.0)
